@@ -1,0 +1,1 @@
+"""petrel-ctrl: control-design and linear-analysis workbench for the PETREL glider."""

@@ -1,0 +1,51 @@
+"""Names, units and order of the model's states, controls and outputs.
+
+The state is the paper's eq. (4) order (MODEL.md sec. 1): body-frame velocities of the
+centre of buoyancy ``nu = [u v w]`` [m/s] and ``Omega = [p q r]`` [rad/s], z-y-x Euler
+angles ``Theta = [phi theta psi]`` [rad] and the NED position of the CB ``[x y z]`` [m]
+(z is depth, positive down).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "STATE_NAMES",
+    "STATE_UNITS",
+    "CONTROL_NAMES",
+    "CONTROL_UNITS",
+    "OUTPUT_NAMES",
+    "OUTPUT_UNITS",
+    "state_index",
+    "control_index",
+]
+
+STATE_NAMES: tuple[str, ...] = (
+    "u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "z",
+)
+STATE_UNITS: tuple[str, ...] = (
+    "m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s", "rad", "rad", "rad", "m", "m", "m",
+)
+
+#: Table 3 controls in the model's sign convention (MODEL.md sec. 1).
+CONTROL_NAMES: tuple[str, ...] = ("m0", "lp", "gamma_r", "n", "delta_h", "delta_v")
+CONTROL_UNITS: tuple[str, ...] = ("kg", "m", "rad", "rev/s", "rad", "rad")
+
+#: Named outputs of the model function besides ``xdot``.
+OUTPUT_NAMES: tuple[str, ...] = ("speed", "alpha", "beta", "path_angle", "depth")
+OUTPUT_UNITS: tuple[str, ...] = ("m/s", "rad", "rad", "rad", "m")
+
+
+def state_index(name: str) -> int:
+    """Position of state ``name`` in the state vector (raises ValueError naming the choices)."""
+    try:
+        return STATE_NAMES.index(name)
+    except ValueError:
+        raise ValueError(f"unknown state {name!r}; expected one of {STATE_NAMES}") from None
+
+
+def control_index(name: str) -> int:
+    """Position of control ``name`` in the control vector."""
+    try:
+        return CONTROL_NAMES.index(name)
+    except ValueError:
+        raise ValueError(f"unknown control {name!r}; expected one of {CONTROL_NAMES}") from None

@@ -1,0 +1,47 @@
+"""Shared fixtures: the bundled parameter sets and figure clean-up."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import matplotlib
+import pytest
+
+matplotlib.use("Agg")
+
+from petrel_ctrl import params  # noqa: E402
+
+REFERENCE = Path(__file__).parent / "reference"
+
+
+@pytest.fixture(scope="session")
+def r1() -> params.Vehicle:
+    """Bundled reading R1 (the default set)."""
+    return params.load()
+
+
+@pytest.fixture(scope="session")
+def reading_b() -> params.Vehicle:
+    """Bundled turn-calibrated reading B."""
+    return params.bundled("petrel_turn_calibrated")
+
+
+@pytest.fixture(scope="session")
+def reference():
+    """Load a reference TOML from tests/reference by file name."""
+
+    def _load(name: str) -> dict:
+        return tomllib.loads((REFERENCE / name).read_text("utf-8"))
+
+    return _load
+
+
+@pytest.fixture(autouse=True)
+def mplcleanup():
+    """Close every figure a test leaves open and restore rcParams."""
+    import matplotlib.pyplot as plt
+
+    with matplotlib.rc_context():
+        yield
+    plt.close("all")

@@ -1,0 +1,146 @@
+"""The nonlinear 6-DOF model of PETREL as named CasADi functions.
+
+One symbolic definition (MODEL.md sec. 2-8, paper eq. 1-39 with quasi-static internal
+masses) serves numeric evaluation, simulation, trim and exact linearisation.
+
+    (M_RB + M_A) nu6_dot = [ P x Omega + F_g+b + F_prop + F_visc + F_A       ]
+                           [ Pi x Omega + P x nu + M_g + T_prop + M_visc + M_A ]
+    P = m_v (nu + Omega x r_G),  Pi = J_B Omega + m_v r_G x nu          (eq. 25-34)
+    eta_dot = [R_nb nu; T(Theta) Omega]                                  (eq. 6-7)
+
+State, control and output names and units: :mod:`petrel_ctrl.signals`.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import casadi as ca
+
+from .actuators import actuator_rates
+from .frames import R_nb, T_euler, gravity_dir_b
+from .hydrodynamics import (
+    V_EPS,
+    added_mass_coriolis,
+    added_mass_matrix,
+    flow_angles,
+    propeller_loads,
+    restoring_loads,
+    viscous_loads,
+)
+from .mass import M_RB, mass_properties
+from .params import Vehicle
+from .signals import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES
+
+__all__ = [
+    "dynamics",
+    "dynamics_with_actuators",
+    "outputs",
+    "kinetic_energy",
+    "N_STATES",
+    "N_CONTROLS",
+]
+
+N_STATES = len(STATE_NAMES)
+N_CONTROLS = len(CONTROL_NAMES)
+
+
+def _rhs(vehicle: Vehicle, x: ca.SX, u: ca.SX) -> tuple[ca.SX, list[ca.SX]]:
+    """State derivative and named outputs for state ``x`` (12) and controls ``u`` (6)."""
+    nu_b, omega_b = x[0:3], x[3:6]
+    phi, theta, psi = x[6], x[7], x[8]
+    m_b, l_p, gamma_r, n_rps, delta_h, delta_v = (u[i] for i in range(N_CONTROLS))
+
+    m_v, r_G_b, J_B = mass_properties(vehicle, m_b, l_p, gamma_r)
+    M = M_RB(m_v, r_G_b, J_B) + ca.DM(added_mass_matrix(vehicle))
+
+    g_b = gravity_dir_b(phi, theta)
+    P = m_v * (nu_b + ca.cross(omega_b, r_G_b))                    # eq. 25-28, frozen masses
+    Pi = ca.mtimes(J_B, omega_b) + m_v * ca.cross(r_G_b, nu_b)
+    # Net mass m0 = m_v - m (eq. 9); with m_v = m_fixed + m_b this is m_b plus any
+    # mismatch between the fixed masses and the displacement (zero for Table 1).
+    m_0 = m_v - vehicle.mass.m_displaced
+    F_gb, M_gb = restoring_loads(vehicle, m_0, m_v, r_G_b, g_b)
+    F_prop, T_prop = propeller_loads(vehicle, n_rps)
+    F_visc, M_visc = viscous_loads(vehicle, nu_b, omega_b, delta_h, delta_v)
+    F_A, M_A = added_mass_coriolis(vehicle, nu_b, omega_b)
+
+    force = ca.cross(P, omega_b) + F_gb + F_prop + F_visc + F_A       # eq. 33
+    moment = ca.cross(Pi, omega_b) + ca.cross(P, nu_b) + M_gb + T_prop + M_visc + M_A  # eq. 34
+    nu6_dot = ca.solve(M, ca.vertcat(force, moment))
+
+    v_n = ca.mtimes(R_nb(phi, theta, psi), nu_b)
+    xdot = ca.vertcat(nu6_dot, ca.mtimes(T_euler(phi, theta), omega_b), v_n)
+    return xdot, _outputs(x, v_n)
+
+
+def _outputs(x: ca.SX, v_n: ca.SX) -> list[ca.SX]:
+    """speed, alpha, beta, path_angle, depth for state ``x`` and NED velocity ``v_n``."""
+    V, alpha, beta = flow_angles(x[0:3])
+    # Glide-path angle of the velocity over still water: + climbing, - diving.
+    path_angle = ca.atan2(-v_n[2], ca.sqrt(v_n[0] ** 2 + v_n[1] ** 2 + V_EPS**2))
+    return [V, alpha, beta, path_angle, x[11]]
+
+
+@functools.lru_cache(maxsize=32)
+def dynamics(vehicle: Vehicle) -> ca.Function:
+    """The model as the CasADi function ``f(x, u) -> (xdot, speed, alpha, beta, path_angle, depth)``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Parameter set (its ``model`` readings select the equations).
+
+    Returns
+    -------
+    casadi.Function
+        Named ``f``; inputs ``x`` (12,) state [m/s, rad/s, rad, m] and ``u`` (6,) controls
+        [kg, m, rad, rev/s, rad, rad]; outputs ``xdot`` (12,) and the scalars ``speed``
+        [m/s], ``alpha``, ``beta``, ``path_angle`` [rad] and ``depth`` [m].  Call as
+        ``f(x=x, u=u)['xdot']`` or ``f(x, u)[0]``.  Finite for every finite input: zero
+        speed and pitch at +-90 deg are regularised (see :mod:`petrel_ctrl.hydrodynamics`,
+        :func:`petrel_ctrl.frames.T_euler`).
+    """
+    x = ca.SX.sym("x", N_STATES)
+    u = ca.SX.sym("u", N_CONTROLS)
+    xdot, outputs = _rhs(vehicle, x, u)
+    return ca.Function("f", [x, u], [xdot, *outputs], ["x", "u"], ["xdot", *OUTPUT_NAMES])
+
+
+@functools.lru_cache(maxsize=32)
+def dynamics_with_actuators(vehicle: Vehicle) -> ca.Function:
+    """The model with six actuator states: ``f_act(x, u) -> (xdot, ...)``.
+
+    ``x`` (18,) is the 12 vehicle states followed by the actual control positions (in
+    :data:`CONTROL_NAMES` order), ``u`` (6,) the commands; see :mod:`petrel_ctrl.actuators`.
+    Outputs as :func:`dynamics`.
+    """
+    x = ca.SX.sym("x", N_STATES + N_CONTROLS)
+    cmd = ca.SX.sym("u", N_CONTROLS)
+    a = x[N_STATES:]
+    xdot, outputs = _rhs(vehicle, x[:N_STATES], a)
+    xdot = ca.vertcat(xdot, actuator_rates(vehicle, a, cmd))
+    return ca.Function("f_act", [x, cmd], [xdot, *outputs], ["x", "u"], ["xdot", *OUTPUT_NAMES])
+
+
+@functools.lru_cache(maxsize=1)
+def outputs() -> ca.Function:
+    """Named outputs alone, ``h(x) -> (speed, alpha, beta, path_angle, depth)``.
+
+    The same expressions as the outputs of :func:`dynamics` (they depend on the state
+    only), without the cost of the equations of motion; ``x`` is (12,).
+    """
+    x = ca.SX.sym("x", N_STATES)
+    v_n = ca.mtimes(R_nb(x[6], x[7], x[8]), x[0:3])
+    return ca.Function("h", [x], _outputs(x, v_n), ["x"], list(OUTPUT_NAMES))
+
+
+@functools.lru_cache(maxsize=32)
+def kinetic_energy(vehicle: Vehicle) -> ca.Function:
+    """Kinetic energy T = nu6' (M_RB + M_A) nu6 / 2 [J] as ``T(x, u)`` (rigid body + added mass)."""
+    x = ca.SX.sym("x", N_STATES)
+    u = ca.SX.sym("u", N_CONTROLS)
+    m_v, r_G_b, J_B = mass_properties(vehicle, u[0], u[1], u[2])
+    M = M_RB(m_v, r_G_b, J_B) + ca.DM(added_mass_matrix(vehicle))
+    nu6 = x[0:6]
+    return ca.Function("T", [x, u], [0.5 * ca.mtimes([nu6.T, M, nu6])], ["x", "u"], ["T"])

@@ -1,0 +1,139 @@
+"""The CasADi model: interface, exact Jacobians, invariants, singularities (issue 2)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from petrel_ctrl import model, params
+from petrel_ctrl.errors import SimulationError
+from petrel_ctrl.signals import OUTPUT_NAMES
+from petrel_ctrl.simulate import Segment, simulate
+
+rng = np.random.default_rng(20261213)
+
+
+def _random_state() -> np.ndarray:
+    x = np.zeros(12)
+    x[0] = rng.uniform(0.2, 2.0)
+    x[1:3] = rng.uniform(-0.2, 0.2, 2)
+    x[3:6] = rng.uniform(-0.2, 0.2, 3)
+    x[6:9] = rng.uniform(-0.6, 0.6, 3)
+    x[9:] = rng.uniform(-50, 50, 3)
+    return x
+
+
+def _random_controls() -> np.ndarray:
+    return np.array([rng.uniform(-0.7, 0.7), rng.uniform(-0.2, 0.2), rng.uniform(-1.5, 1.5),
+                     rng.uniform(-17, 17), rng.uniform(-0.78, 0.78), rng.uniform(-0.78, 0.78)])
+
+
+def test_function_interface(r1):
+    f = model.dynamics(r1)
+    assert f.name() == "f"
+    assert f.name_in() == ["x", "u"]
+    assert f.name_out() == ["xdot", *OUTPUT_NAMES]
+    out = f(x=[1.0, 0, 0.1, 0, 0, 0, 0, 0.2, 0, 0, 0, 5.0], u=np.zeros(6))
+    assert float(out["speed"]) == pytest.approx(np.hypot(1.0, 0.1))
+    assert float(out["alpha"]) == pytest.approx(np.arctan2(0.1, 1.0))
+    assert float(out["depth"]) == 5.0
+    # path angle: nose 0.2 rad up minus alpha ~ 0.1 rad -> climbing at ~0.1003 rad
+    assert float(out["path_angle"]) == pytest.approx(0.2 - np.arctan2(0.1, 1.0), rel=1e-12)
+
+
+@pytest.mark.parametrize("reading", ["R1", "B", "full"])
+def test_casadi_jacobian_equals_central_differences(r1, reading_b, reading):
+    v = {"R1": r1, "B": reading_b,
+         "full": dataclasses.replace(r1, model=dataclasses.replace(r1.model, am_coriolis="full",
+                                                                   force_frame="wind"))}[reading]
+    f = model.dynamics(v)
+    xs, us = ca.SX.sym("x", 12), ca.SX.sym("u", 6)
+    xdot = f(xs, us)[0]
+    jac = ca.Function("J", [xs, us], [ca.jacobian(xdot, xs), ca.jacobian(xdot, us)])
+    fx = lambda x, u: np.array(f(x, u)[0]).ravel()  # noqa: E731
+    for _ in range(5):
+        x, u = _random_state(), _random_controls()
+        A, B = (np.array(m) for m in jac(x, u))
+        h = 1e-6
+        A_fd = np.column_stack([(fx(x + h * e, u) - fx(x - h * e, u)) / (2 * h) for e in np.eye(12)])
+        B_fd = np.column_stack([(fx(x, u + h * e) - fx(x, u - h * e)) / (2 * h) for e in np.eye(6)])
+        np.testing.assert_allclose(A, A_fd, rtol=1e-6, atol=1e-7 * max(1.0, np.abs(A).max()))
+        np.testing.assert_allclose(B, B_fd, rtol=1e-6, atol=1e-7 * max(1.0, np.abs(B).max()))
+
+
+def _free_vehicle(v: params.Vehicle, am: str) -> params.Vehicle:
+    """No viscous loads, no gravity (thrust is off with n = 0)."""
+    zero = {f.name: 0.0 for f in dataclasses.fields(params.Viscous)}
+    return dataclasses.replace(
+        v,
+        viscous=params.Viscous(**zero),
+        environment=dataclasses.replace(v.environment, g=0.0),
+        model=dataclasses.replace(v.model, am_coriolis=am),
+    )
+
+
+def _energy_drift(v: params.Vehicle) -> float:
+    x0 = np.zeros(12)
+    x0[:6] = [0.6, -0.3, 0.4, 0.5, 0.08, -0.4]  # tumbling: every velocity non-zero
+    u = {"m0": 0.3, "lp": 0.1, "gamma_r": 0.6}   # internal masses fixed, off-centre
+    res = simulate(v, [Segment(duration=60.0, controls=u)], x0, dt=0.5, pitch_limit_deg=89.9)
+    T = model.kinetic_energy(v)
+    uu = np.array([0.3, 0.1, 0.6, 0, 0, 0])
+    E = np.array([float(T(x, uu)) for x in res.x])
+    assert np.ptp(res["phi"]) > 3.0  # it really tumbles (several roll revolutions)
+    return float(np.max(np.abs(E - E[0])) / E[0])
+
+
+def _power(v: params.Vehicle, x: np.ndarray, u: np.ndarray) -> tuple[float, float]:
+    """dT/dt = nu6' M nu6_dot along the model (exact, no integration), and T."""
+    xs = ca.SX.sym("x", 12)
+    T = model.kinetic_energy(v)(xs, u)
+    dT = ca.Function("dT", [xs], [ca.mtimes(ca.jacobian(T, xs), model.dynamics(v)(xs, u)[0]), T])
+    p, e = dT(x)
+    return float(p), float(e)
+
+
+@pytest.mark.parametrize("am", ["none", "full"])
+def test_kinetic_energy_is_conserved_without_loads(r1, am):
+    v = _free_vehicle(r1, am)
+    for _ in range(5):
+        x, u = _random_state(), _random_controls()
+        u[3] = 0.0  # no thrust
+        p, e = _power(v, x, u)
+        assert abs(p) < 1e-12 * e
+    # and along a tumbling trajectory (limited by the integrator tolerance, 1e-8 relative)
+    assert _energy_drift(v) < 1e-5
+
+
+def test_no_munk_reading_does_not_conserve_energy(r1):
+    # MODEL.md sec. 5: the force-side Kirchhoff terms do work the missing Munk moment would
+    # cancel.  The same check must see that, or it could not see anything.
+    v = _free_vehicle(r1, "no_munk")
+    x, u = _random_state(), np.zeros(6)
+    p, e = _power(v, x, u)
+    assert abs(p) > 1e-4 * e
+    assert _energy_drift(v) > 1e-3
+
+
+def test_no_nan_at_zero_speed_or_vertical_pitch(r1):
+    f = model.dynamics(r1)
+    xs, us = ca.SX.sym("x", 12), ca.SX.sym("u", 6)
+    jac = ca.Function("J", [xs, us], [ca.jacobian(f(xs, us)[0], ca.vertcat(xs, us))])
+    u = np.array([0.5, 0.05, 0.3, 5.0, 0.1, -0.1])
+    for x in (np.zeros(12), np.r_[np.zeros(7), np.pi / 2, np.zeros(4)],
+              np.r_[0.0, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, -np.pi / 2, np.zeros(4)]):
+        outs = [np.array(o) for o in f(x, u)]
+        assert all(np.all(np.isfinite(o)) for o in outs)
+        assert np.all(np.isfinite(np.array(jac(x, u))))
+    out = f(x=np.zeros(12), u=u)
+    assert float(out["alpha"]) == 0.0 and float(out["beta"]) == 0.0
+
+
+def test_simulation_stops_clearly_at_the_pitch_singularity(r1):
+    x0 = np.zeros(12)
+    x0[0], x0[4], x0[7] = 0.5, 0.5, np.radians(70)  # pitching up fast
+    with pytest.raises(SimulationError, match=r"\|pitch\| > 85\.0 deg\) at t = .* s .*theta="):
+        simulate(r1, [Segment(duration=20.0, controls={})], x0)

@@ -1,0 +1,264 @@
+"""Open-loop simulation of the nonlinear model with piecewise-constant control schedules.
+
+Each constant-control segment is one call of a CasADi CVODES integrator (BDF, adaptive
+step, error-controlled) over a fixed output grid; the right-hand side is the compiled
+CasADi function of :mod:`petrel_ctrl.model`, so no Python code runs on the hot path.
+Time inside a segment is scaled to [0, 1] so that one integrator per number of output
+samples serves every segment length (integrators are cached).
+
+For zero-order-hold closed loops, :func:`zoh_step` gives a compiled one-sample step.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from .actuators import check_controls
+from .errors import SimulationError
+from .model import N_CONTROLS, N_STATES, dynamics, dynamics_with_actuators
+from .model import outputs as model_outputs
+from .params import Vehicle
+from .signals import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES
+
+__all__ = ["Segment", "SimResult", "simulate", "initial_state", "zoh_step", "DEFAULT_X0"]
+
+#: The paper's initial state (sec. 4): u = 0.01 m/s, everything else zero.
+DEFAULT_X0 = np.r_[0.01, np.zeros(N_STATES - 1)]
+
+# Integrator tolerances: relative 1e-8 and absolute 1e-10 keep steady values (speeds,
+# angles, diameters) accurate to ~1e-7 relative while the 4000 s spiral takes ~10 ms.
+_RTOL, _ATOL = 1e-8, 1e-10
+
+
+@dataclass(frozen=True, kw_only=True)
+class Segment:
+    """A constant-control piece of a schedule.
+
+    Attributes
+    ----------
+    duration : float
+        Length [s] (> 0); with ``until_heading_change_rad`` the largest length allowed.
+    controls : mapping or array_like
+        Control values by name (missing ones are 0) or as a (6,) array in
+        :data:`CONTROL_NAMES` order [kg, m, rad, rev/s, rad, rad].
+    until_heading_change_rad : float, optional
+        End the segment at the first sample where |psi - psi_start| reaches this [rad].
+    label : str
+        Name of the segment in results and plots.
+    """
+
+    duration: float
+    controls: Mapping[str, float] | Sequence[float]
+    until_heading_change_rad: float | None = None
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise SimulationError(f"segment {self.label!r}: duration = {self.duration!r} s; expected > 0")
+        h = self.until_heading_change_rad
+        if h is not None and not (math.isfinite(h) and h > 0):
+            raise SimulationError(
+                f"segment {self.label!r}: until_heading_change_rad = {h!r}; expected > 0"
+            )
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Time histories of a simulation.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times [s].
+    x : ndarray, shape (N, 12) or (N, 18)
+        States (:data:`STATE_NAMES`; then the actual actuator positions if simulated).
+    u : ndarray, shape (N, 6)
+        Control commands held from each sample to the next.
+    outputs : dict of str -> ndarray (N,)
+        ``speed`` [m/s], ``alpha``, ``beta``, ``path_angle`` [rad], ``depth`` [m].
+    segments : tuple of (label, t_start, t_end)
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    outputs: dict[str, np.ndarray]
+    segments: tuple[tuple[str, float, float], ...] = field(default=())
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Channel by name: a state, a control, an output, or ``<control>_actual``."""
+        if name in STATE_NAMES:
+            return self.x[:, STATE_NAMES.index(name)]
+        if name in CONTROL_NAMES:
+            return self.u[:, CONTROL_NAMES.index(name)]
+        if name in self.outputs:
+            return self.outputs[name]
+        if name.endswith("_actual") and self.x.shape[1] > N_STATES:
+            return self.x[:, N_STATES + CONTROL_NAMES.index(name[: -len("_actual")])]
+        raise KeyError(
+            f"unknown channel {name!r}; expected a state {STATE_NAMES}, a control "
+            f"{CONTROL_NAMES} or an output {tuple(self.outputs)}"
+        )
+
+    def segment(self, label: str) -> SimResult:
+        """The part of the result belonging to the segment called ``label``."""
+        for lab, t0, t1 in self.segments:
+            if lab == label:
+                return self.between(t0, t1)
+        raise KeyError(f"no segment {label!r}; segments are {[s[0] for s in self.segments]}")
+
+    def between(self, t0: float, t1: float) -> SimResult:
+        """Samples with t0 <= t <= t1 [s]."""
+        k = (self.t >= t0 - 1e-9) & (self.t <= t1 + 1e-9)
+        return SimResult(self.t[k], self.x[k], self.u[k], {n: o[k] for n, o in self.outputs.items()},
+                         tuple(s for s in self.segments if s[1] < t1 and s[2] > t0))
+
+
+def initial_state(**values: float) -> np.ndarray:
+    """A state vector (12,) from named entries, starting from :data:`DEFAULT_X0`."""
+    x0 = DEFAULT_X0.copy()
+    for name, val in values.items():
+        x0[STATE_NAMES.index(name)] = val
+    return x0
+
+
+@functools.lru_cache(maxsize=64)
+def _segment_integrator(vehicle: Vehicle, actuators: bool, n_out: int) -> ca.Function:
+    f = dynamics_with_actuators(vehicle) if actuators else dynamics(vehicle)
+    nx = f.size1_in(0)
+    x = ca.SX.sym("x", nx)
+    p = ca.SX.sym("p", N_CONTROLS + 1)  # controls, then the segment length T [s]
+    ode = p[N_CONTROLS] * f(x, p[:N_CONTROLS])[0]  # d/dtau with t = T tau
+    grid = np.arange(1, n_out + 1) / n_out
+    opts = {"reltol": _RTOL, "abstol": _ATOL, "max_num_steps": 200000}
+    return ca.integrator("segment", "cvodes", {"x": x, "p": p, "ode": ode}, 0.0, grid, opts)
+
+
+def _fmt(vec: np.ndarray, names: Sequence[str]) -> str:
+    return ", ".join(f"{n}={v:.6g}" for n, v in zip(names, vec))
+
+
+def simulate(
+    vehicle: Vehicle,
+    schedule: Sequence[Segment],
+    x0: Any = None,
+    *,
+    dt: float = 0.1,
+    actuators: bool = False,
+    pitch_limit_deg: float = 85.0,
+) -> SimResult:
+    """Simulate the nonlinear model through a schedule of constant-control segments.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    schedule : sequence of Segment
+    x0 : array_like, shape (12,) or (18,), optional
+        Initial state (default :data:`DEFAULT_X0`, the paper's).  With ``actuators`` a
+        (12,) state is extended by actuators at the first segment's controls.
+    dt : float
+        Largest output sample spacing [s]; each segment is split into equal samples.
+    actuators : bool
+        Simulate the first-order rate-limited actuators (commands are the schedule).
+    pitch_limit_deg : float
+        Stop with :class:`SimulationError` if |pitch| exceeds this [deg] (Euler-angle
+        singularity at 90 deg).
+
+    Returns
+    -------
+    SimResult
+
+    Raises
+    ------
+    ControlLimitError
+        A segment's control is outside Table 3.
+    SimulationError
+        The integrator failed, the state became non-finite or the pitch left its range;
+        the message gives the time, state and input.
+    """
+    if not (math.isfinite(dt) and dt > 0):
+        raise SimulationError(f"dt = {dt!r} s; expected > 0")
+    if not (0 < pitch_limit_deg < 90):
+        raise SimulationError(f"pitch_limit_deg = {pitch_limit_deg!r}; expected in (0, 90)")
+    if len(schedule) == 0:
+        raise SimulationError("schedule is empty; expected at least one Segment")
+    controls = [check_controls(vehicle, s.controls, where=f"segment {s.label!r}:") for s in schedule]
+    nx = N_STATES + (N_CONTROLS if actuators else 0)
+    x = DEFAULT_X0.copy() if x0 is None else np.asarray(x0, dtype=float).ravel()
+    if actuators and x.shape == (N_STATES,):
+        x = np.r_[x, controls[0]]
+    if x.shape != (nx,) or not np.all(np.isfinite(x)):
+        raise SimulationError(f"x0 = {x!r}: expected {nx} finite numbers")
+    names = STATE_NAMES + tuple(f"{n}_actual" for n in CONTROL_NAMES)[: nx - N_STATES]
+    theta_max = math.radians(pitch_limit_deg)
+
+    ts, xs, us, segs = [np.array([0.0])], [x[None, :]], [], []
+    t = 0.0
+    for seg, u in zip(schedule, controls):
+        n_out = max(1, math.ceil(seg.duration / dt - 1e-9))
+        integ = _segment_integrator(vehicle, actuators, n_out)
+        try:
+            sol = integ(x0=x, p=np.r_[u, seg.duration])
+            X = np.array(sol["xf"]).T
+        except RuntimeError as exc:
+            raise SimulationError(
+                f"integrator failed in segment {seg.label!r} starting at t = {t:.3f} s "
+                f"(state: {_fmt(x, names)}; input: {_fmt(u, CONTROL_NAMES)}): {exc}"
+            ) from None
+        T = t + seg.duration * np.arange(1, n_out + 1) / n_out
+        bad = ~np.all(np.isfinite(X), axis=1) | (np.abs(X[:, 7]) > theta_max)
+        if seg.until_heading_change_rad is not None:
+            turned = np.abs(X[:, 8] - x[8]) >= seg.until_heading_change_rad
+            if turned.any():
+                k = int(np.argmax(turned)) + 1
+                X, T, bad = X[:k], T[:k], bad[:k]
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise SimulationError(
+                f"state left the model's domain (non-finite, or |pitch| > {pitch_limit_deg} deg) "
+                f"at t = {T[k]:.3f} s in segment {seg.label!r} (state: {_fmt(X[k], names)}; "
+                f"input: {_fmt(u, CONTROL_NAMES)})"
+            )
+        ts.append(T)
+        xs.append(X)
+        us.append(np.repeat(u[None, :], len(T), axis=0))
+        segs.append((seg.label, t, float(T[-1])))
+        t, x = float(T[-1]), X[-1]
+
+    t_all, x_all = np.concatenate(ts), np.vstack(xs)
+    # The command on [t_k, t_k+1) is that of the segment the interval belongs to; the
+    # last sample repeats the final command.
+    u_all = np.vstack([np.vstack(us), np.vstack(us)[-1:]])
+    out = model_outputs().map(len(t_all))(x_all[:, :N_STATES].T)
+    outputs = {n: np.array(o).ravel() for n, o in zip(OUTPUT_NAMES, out)}
+    return SimResult(t_all, x_all, u_all, outputs, tuple(segs))
+
+
+@functools.lru_cache(maxsize=32)
+def zoh_step(vehicle: Vehicle, h: float, actuators: bool = False, substeps: int = 4) -> ca.Function:
+    """Compiled zero-order-hold step ``F(x, u) -> x_next`` over ``h`` [s] (RK4 substeps).
+
+    For closed-loop simulation with a discrete controller at sample time ``h``; the
+    control ``u`` (6,) is held over the step.  Fixed step: choose ``h / substeps`` well
+    below the fastest time constant (0.25 s for PETREL in cruise).
+    """
+    f = dynamics_with_actuators(vehicle) if actuators else dynamics(vehicle)
+    nx = f.size1_in(0)
+    x = ca.SX.sym("x", nx)
+    u = ca.SX.sym("u", N_CONTROLS)
+    dh = h / substeps
+    xk = x
+    for _ in range(substeps):
+        k1 = f(xk, u)[0]
+        k2 = f(xk + dh / 2 * k1, u)[0]
+        k3 = f(xk + dh / 2 * k2, u)[0]
+        k4 = f(xk + dh * k3, u)[0]
+        xk = xk + dh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function("F", [x, u], [xk], ["x", "u"], ["x_next"])

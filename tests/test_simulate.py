@@ -1,0 +1,102 @@
+"""Open-loop simulator: independent integrators, bookkeeping and errors (issue 2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from petrel_ctrl import model, simulate as sim
+from petrel_ctrl.errors import ControlLimitError, SimulationError
+from petrel_ctrl.simulate import Segment, simulate
+
+
+def test_matches_scipy_on_the_first_dive(r1):
+    """CVODES through CasADi against scipy's DOP853 on the same right-hand side."""
+    u = np.array([0.5, 0.05, 0.0, 0.0, 0.0, 0.0])
+    res = simulate(r1, [Segment(duration=100.0, controls=u)], dt=1.0)
+    f = model.dynamics(r1)
+    ref = solve_ivp(lambda t, x: np.array(f(x, u)[0]).ravel(), (0, 100), sim.DEFAULT_X0,
+                    method="DOP853", rtol=1e-11, atol=1e-12, t_eval=res.t)
+    scale = np.maximum(np.abs(ref.y.T).max(axis=0), 1e-3)
+    assert np.max(np.abs(res.x - ref.y.T) / scale) < 1e-5
+
+
+def test_zoh_step_agrees_with_the_adaptive_integrator(r1):
+    u = np.array([0.0, 0.0, 0.0, 13.3, -0.1, 0.3])
+    res = simulate(r1, [Segment(duration=20.0, controls=u)], dt=0.1)
+    step = sim.zoh_step(r1, 0.1)
+    x = sim.DEFAULT_X0.copy()
+    for _ in range(200):
+        x = np.array(step(x, u)).ravel()
+    scale = np.maximum(np.abs(res.x).max(axis=0), 1e-3)
+    assert np.max(np.abs(x - res.x[-1]) / scale) < 1e-4
+
+
+def test_result_channels_and_segments(r1):
+    sched = [Segment(duration=10.0, controls={"n": 10.0}, label="a"),
+             Segment(duration=5.0, controls={"n": 10.0, "delta_v": 0.3}, label="b")]
+    res = simulate(r1, sched, dt=0.5)
+    assert res.t[0] == 0.0 and res.t[-1] == pytest.approx(15.0)
+    assert np.all(np.diff(res.t) > 0)
+    assert [s[0] for s in res.segments] == ["a", "b"]
+    b = res.segment("b")
+    assert np.all(b["delta_v"][1:] == 0.3)
+    assert res["n"][0] == 10.0 and res["delta_v"][0] == 0.0
+    # speed carries the documented V_EPS = 1e-6 m/s regularisation: 5e-9 relative at 0.01 m/s
+    np.testing.assert_allclose(res["speed"], np.linalg.norm(res.x[:, :3], axis=1), rtol=1e-8)
+    with pytest.raises(KeyError, match="unknown channel"):
+        res["nope"]
+
+
+def test_heading_stop(r1):
+    seg = Segment(duration=300.0, controls={"n": 13.3, "delta_v": 0.78},
+                  until_heading_change_rad=np.pi, label="half")
+    res = simulate(r1, [Segment(duration=20, controls={"n": 13.3}), seg], dt=0.05)
+    turn = res.segment("half")
+    assert abs(turn["psi"][-1] - turn["psi"][0]) >= np.pi
+    assert abs(turn["psi"][-2] - turn["psi"][0]) < np.pi
+
+
+def test_out_of_range_control_is_an_error_not_a_clip(r1):
+    with pytest.raises(ControlLimitError, match=r"n = 18 rev/s is outside its Table 3 range \[-17, 17\]"):
+        simulate(r1, [Segment(duration=1.0, controls={"n": 18.0})])
+    with pytest.raises(ControlLimitError, match=r"unknown control\(s\) \['rudder'\]"):
+        simulate(r1, [Segment(duration=1.0, controls={"rudder": 0.1})])
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"dt": 0.0}, r"dt = 0\.0 s; expected > 0"),
+    ({"x0": np.full(12, np.nan)}, "expected 12 finite numbers"),
+    ({"pitch_limit_deg": 95.0}, r"pitch_limit_deg = 95\.0"),
+])
+def test_bad_simulation_arguments(r1, kw, match):
+    with pytest.raises(SimulationError, match=match):
+        simulate(r1, [Segment(duration=1.0, controls={})], **kw)
+
+
+def test_bad_segment():
+    with pytest.raises(SimulationError, match=r"duration = -1\.0 s"):
+        Segment(duration=-1.0, controls={})
+
+
+def test_integrator_failure_reports_time_state_and_input(r1, monkeypatch):
+    class Failing:
+        def __call__(self, **kw):
+            raise RuntimeError("CVODES: too much work")
+
+    monkeypatch.setattr(sim, "_segment_integrator", lambda *a: Failing())
+    with pytest.raises(SimulationError, match=r"segment 'x' starting at t = 0\.000 s \(state: u=0\.01.*input: m0=0\.2"):
+        simulate(r1, [Segment(duration=1.0, controls={"m0": 0.2}, label="x")])
+
+
+def test_actuators_respect_rate_and_range(r1):
+    res = simulate(r1, [Segment(duration=3.0, controls={"n": 5.0}),
+                        Segment(duration=10.0, controls={"n": 5.0, "delta_h": 0.7, "delta_v": -0.7})],
+                   actuators=True, dt=0.05)
+    dh = res["delta_h_actual"]
+    rate = np.abs(np.diff(dh)) / np.diff(res.t)
+    assert rate.max() <= r1.actuators.rate[4] * (1 + 1e-6)
+    assert rate.max() > 0.9 * r1.actuators.rate[4]  # it does saturate
+    assert np.all(dh <= 0.7 + 1e-9) and dh[-1] == pytest.approx(0.7, abs=1e-3)
+    assert res["n_actual"][-1] == pytest.approx(5.0, rel=1e-6)

@@ -3,13 +3,20 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import click
+import numpy as np
 
 from . import paper, params, report
+from . import linearize as lin
+from . import trim as trim_mod
 from .errors import PetrelError
+from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
 
 __all__ = ["main"]
 
@@ -53,6 +60,181 @@ def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
         return
     click.echo(paper.validation_markdown(vehicle, rows))
     click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
+
+
+# --- trim and linearize ------------------------------------------------------------------
+
+_F = click.FLOAT
+# kind -> list of (option, keyword, type, help); angles on the command line are in the
+# unit their name says (deg) or radians like the controls of Table 3.
+_TRIM_OPTIONS: dict[str, list[tuple[str, str, Any, str]]] = {
+    "cruise": [
+        ("--speed", "speed", _F, "Cruise speed [m/s]."),
+        ("--n", "n", _F, "Propeller speed [rev/s] (instead of --speed)."),
+        ("--m0", "m0", _F, "Net ballast [kg] (default 0, neutral)."),
+    ],
+    "glide": [
+        ("--path-angle-deg", "path_angle_deg", _F, "Glide-path angle [deg]; dive negative. Required."),
+        ("--speed", "speed", _F, "Glide speed [m/s]."),
+        ("--m0", "m0", _F, "Net buoyancy magnitude [kg] (instead of --speed)."),
+    ],
+    "turn": [
+        ("--n", "n", _F, "Propeller speed [rev/s]. Required."),
+        ("--delta-v", "delta_v", _F, "Vertical rudder [rad]."),
+        ("--radius", "radius", _F, "Signed turning radius [m], + starboard (instead of --delta-v)."),
+    ],
+    "spiral": [
+        ("--m0", "m0", _F, "Net ballast [kg]. Required."),
+        ("--lp", "lp", _F, "Pitch-battery shift [m]. Required."),
+        ("--gamma-r", "gamma_r", _F, "Roll-mass angle [rad]."),
+        ("--radius", "radius", _F, "Signed turning radius [m] (instead of --gamma-r)."),
+    ],
+    "equilibrium": [
+        (f"--{n.replace('_', '-')}", n, _F, f"{n} [{u}] (default 0).")
+        for n, u in zip(CONTROL_NAMES, CONTROL_UNITS)
+    ],
+}
+_HELP = {
+    "cruise": "Level straight cruise at a speed or propeller speed.",
+    "glide": "Straight steady glide at a path angle, for a speed or a net buoyancy.",
+    "turn": "Level thrust-mode turn for a rudder angle or a radius.",
+    "spiral": "Steady glide spiral for a roll-mass angle or a radius.",
+    "equilibrium": "The steady motion that given controls settle to.",
+}
+
+
+def _solve_from_cli(vehicle: params.Vehicle, kind: str, opts: dict[str, Any]) -> trim_mod.TrimPoint:
+    spec = {k: v for k, v in opts.items() if v is not None}
+    if "path_angle_deg" in spec:
+        spec["path_angle"] = math.radians(spec.pop("path_angle_deg"))
+    return trim_mod.solve(vehicle, kind, **spec)
+
+
+_EIG_DROP = ("x", "y", "z", "psi")
+
+
+def _trim_json(tp: trim_mod.TrimPoint) -> dict[str, Any]:
+    ev = np.linalg.eigvals(lin.linearize(tp, drop=_EIG_DROP).A)
+    ev = ev[np.lexsort((ev.imag, ev.real))]
+    outputs = tp.outputs
+    if math.isinf(outputs["radius"]):
+        outputs["radius"] = None  # straight motion
+    return {
+        "kind": tp.kind,
+        "spec": tp.spec,
+        "x": tp.x_named,
+        "u": tp.u_named,
+        "psi_dot": tp.psi_dot,
+        "outputs": outputs,
+        "residual": tp.residual,
+        "active_limits": list(tp.active_limits),
+        "iterations": tp.iterations,
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+    }
+
+
+def _trim_table(d: dict[str, Any]) -> str:
+    deg = {"rad": "deg", "rad/s": "deg/s"}
+
+    def show(v: float | None, unit: str) -> str:
+        if v is None:
+            return f"{'inf':>12s} {unit}"
+        v = 0.0 if abs(v) < 1e-12 else v  # round-off of a symmetric trim
+        return f"{math.degrees(v):12.5g} {deg[unit]}" if unit in deg else f"{v:12.6g} {unit}"
+
+    spec = ", ".join(f"{k}={v:.6g}" for k, v in d["spec"].items())
+    lines = [f"{d['kind']} trim ({spec}): residual {d['residual']:.1e}, "
+             f"{d['iterations']} iterations, active limits: {', '.join(d['active_limits']) or 'none'}",
+             "", "state"]
+    lines += [f"  {n:8s}{show(d['x'][n], u)}" for n, u in zip(STATE_NAMES, STATE_UNITS)]
+    lines += ["controls"] + [f"  {n:8s}{show(d['u'][n], u)}" for n, u in zip(CONTROL_NAMES, CONTROL_UNITS)]
+    o = d["outputs"]
+    lines += ["motion",
+              f"  speed   {o['speed']:12.6g} m/s",
+              f"  alpha   {show(o['alpha'], 'rad')}",
+              f"  beta    {show(o['beta'], 'rad')}",
+              f"  path    {show(o['path_angle'], 'rad')}  (+ climb)",
+              f"  turn    {show(d['psi_dot'], 'rad/s')}",
+              f"  radius  {show(o['radius'], 'm')}",
+              "eigenvalues of the linearisation (x, y, z, psi dropped) [1/s]"]
+    for re, im in d["eigenvalues"]:
+        if im < 0:
+            continue
+        wn = math.hypot(re, im)
+        zeta = -re / wn if wn > 0 else float("nan")
+        osc = f"  wn {wn:.4g} rad/s, zeta {zeta:.3f}" if im > 0 else ""
+        lines.append(f"  {re:10.4g} {'+-' if im > 0 else '  '}{abs(im):8.4g}j{osc}")
+    return "\n".join(lines)
+
+
+def _add_options(func: Callable, kind: str) -> Callable:
+    for opt, kw, typ, hlp in reversed(_TRIM_OPTIONS[kind]):
+        func = click.option(opt, kw, type=typ, default=None, help=hlp)(func)
+    return func
+
+
+@main.group("trim")
+def trim_group() -> None:
+    """Solve for a steady motion (SI units; angles in rad unless the option says deg)."""
+
+
+@main.group("linearize")
+def linearize_group() -> None:
+    """Linearise at a trim point and write A, B, C, D with names (.npz or .mat)."""
+
+
+def _make_trim_command(kind: str) -> None:
+    def cmd(params_file: Path | None, as_json: bool, **opts: Any) -> None:
+        tp = _solve_from_cli(_load(params_file), kind, opts)
+        d = _trim_json(tp)
+        click.echo(json.dumps(report._jsonable(d), indent=2) if as_json else _trim_table(d))
+
+    cmd = click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, radians).")(cmd)
+    cmd = click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)(cmd)
+    trim_group.command(kind, help=_HELP[kind])(_add_options(cmd, kind))
+
+
+def _make_linearize_command(kind: str) -> None:
+    def cmd(params_file: Path | None, out: Path, dt: float | None, actuators: bool,
+            drop: str, **opts: Any) -> None:
+        tp = _solve_from_cli(_load(params_file), kind, opts)
+        names = tuple(s for s in drop.split(",") if s)
+        try:
+            sys_ = lin.linearize(tp, drop=names, actuators=actuators, dt=dt)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc)) from None
+        data = {
+            "A": sys_.A, "B": sys_.B, "C": sys_.C, "D": sys_.D,
+            "state_names": np.array(sys_.state_labels), "input_names": np.array(sys_.input_labels),
+            "output_names": np.array(sys_.output_labels),
+            "x_trim": tp.x, "u_trim": tp.u, "dt": 0.0 if dt is None else dt,
+        }
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if out.suffix == ".mat":
+            import scipy.io
+
+            scipy.io.savemat(out, data)
+        elif out.suffix == ".npz":
+            np.savez(out, **data)
+        else:
+            raise click.BadParameter(f"--out {out}: expected a .npz or .mat file name")
+        click.echo(f"wrote {sys_.nstates}-state, {sys_.ninputs}-input, {sys_.noutputs}-output "
+                   f"{'discrete (dt=%g s)' % dt if dt else 'continuous'} model to {out}")
+
+    cmd = click.option("--drop", default="x,y", show_default=True,
+                       help="Comma-separated ignorable states to leave out (x, y, psi, z).")(cmd)
+    cmd = click.option("--actuators", is_flag=True, help="Include the first-order actuator states.")(cmd)
+    cmd = click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=None,
+                       help="Sample time [s] for a zero-order-hold discrete model.")(cmd)
+    cmd = click.option("--out", type=click.Path(path_type=Path), required=True,
+                       help="Output file, .npz or .mat.")(cmd)
+    cmd = click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)(cmd)
+    linearize_group.command(kind, help=_HELP[kind])(_add_options(cmd, kind))
+
+
+for _kind in trim_mod.KINDS:
+    _make_trim_command(_kind)
+    _make_linearize_command(_kind)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -116,21 +116,10 @@ _EIG_DROP = ("x", "y", "z", "psi")
 def _trim_json(tp: trim_mod.TrimPoint) -> dict[str, Any]:
     ev = np.linalg.eigvals(lin.linearize(tp, drop=_EIG_DROP).A)
     ev = ev[np.lexsort((ev.imag, ev.real))]
-    outputs = tp.outputs
-    if math.isinf(outputs["radius"]):
-        outputs["radius"] = None  # straight motion
-    return {
-        "kind": tp.kind,
-        "spec": tp.spec,
-        "x": tp.x_named,
-        "u": tp.u_named,
-        "psi_dot": tp.psi_dot,
-        "outputs": outputs,
-        "residual": tp.residual,
-        "active_limits": list(tp.active_limits),
-        "iterations": tp.iterations,
-        "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
-    }
+    d = report.trim_point_dict(tp)
+    d["iterations"] = tp.iterations
+    d["eigenvalues"] = [[float(e.real), float(e.imag)] for e in ev]
+    return d
 
 
 def _trim_table(d: dict[str, Any]) -> str:

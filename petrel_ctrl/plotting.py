@@ -7,6 +7,8 @@ depth positive down.
 
 from __future__ import annotations
 
+import textwrap
+
 import matplotlib
 
 matplotlib.use("Agg")  # files only; no display is assumed anywhere
@@ -14,12 +16,14 @@ matplotlib.use("Agg")  # files only; no display is assumed anywhere
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter  # noqa: E402
 
 from .params import Vehicle  # noqa: E402
-from .signals import CONTROL_NAMES  # noqa: E402
+from .signals import CONTROL_NAMES, CONTROL_UNITS  # noqa: E402
 from .simulate import SimResult  # noqa: E402
+from .trim import Family, TrimPoint  # noqa: E402
 
-__all__ = ["sim_time_histories", "close"]
+__all__ = ["sim_time_histories", "trim_map", "TRIM_QUANTITIES", "close"]
 
 _DEG = 180.0 / np.pi
 
@@ -131,4 +135,71 @@ def sim_time_histories(vehicle: Vehicle, res: SimResult, title: str) -> Figure:
     ax3.legend(fontsize=8, loc="upper left")
     ax3.set_title("3-D track", fontsize=10)
     fig.suptitle(f"{title} — {vehicle.name}, reading {vehicle.reading}", fontsize=12)
+    return fig
+
+
+def _q_state(name: str, deg: bool = True):
+    i = ("u", "v", "w", "p", "q", "r", "phi", "theta").index(name)
+    return lambda tp: tp.x[i] * (_DEG if deg else 1.0)
+
+
+#: Quantities a trim map can show: name -> (axis label, function of a TrimPoint).
+TRIM_QUANTITIES = {
+    "speed": ("speed V [m/s]", lambda tp: tp.outputs["speed"]),
+    "path_angle": ("glide path angle [deg] (+ climb)", lambda tp: tp.outputs["path_angle"] * _DEG),
+    "alpha": ("attack angle alpha [deg]", lambda tp: tp.outputs["alpha"] * _DEG),
+    "beta": ("sideslip beta [deg]", lambda tp: tp.outputs["beta"] * _DEG),
+    "theta": ("pitch theta [deg]", _q_state("theta")),
+    "phi": ("roll phi [deg]", _q_state("phi")),
+    "radius": ("turning radius [m]", lambda tp: tp.outputs["radius"]),
+    "turn_rate": ("turn rate [deg/s]", lambda tp: tp.psi_dot * _DEG),
+    "sink_rate": ("vertical speed [m/s] (+ down)",
+                  lambda tp: -tp.outputs["speed"] * np.sin(tp.outputs["path_angle"])),
+    **{n: (f"{n} [{'deg' if u == 'rad' else u}]",
+           (lambda i, d: (lambda tp: tp.u[i] * (_DEG if d else 1.0)))(i, u == "rad"))
+       for i, (n, u) in enumerate(zip(CONTROL_NAMES, CONTROL_UNITS))},
+}
+
+
+def trim_map(title: str, families: dict[str, Family], x: str, panels: list[str],
+             log_x: bool = False) -> Figure:
+    """Trim quantities against one swept quantity, one line per family.
+
+    ``x`` and ``panels`` are keys of :data:`TRIM_QUANTITIES`.  The end of a family that
+    stopped at the envelope edge is marked with an x and the reason's first words.
+    """
+    ncol = 2
+    nrow = int(np.ceil(len(panels) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(11, 2.9 * nrow + 0.6), layout="constrained",
+                             squeeze=False)
+    xlabel, xf = TRIM_QUANTITIES[x]
+    for ax, name in zip(axes.flat, panels):
+        ylabel, yf = TRIM_QUANTITIES[name]
+        for k, (label, fam) in enumerate(families.items()):
+            pts: list[TrimPoint] = list(fam.points)
+            xs = np.array([xf(p) for p in pts])
+            ys = np.array([yf(p) for p in pts])
+            ys = np.where(np.abs(ys) < 1e-10, 0.0, ys)  # round-off of symmetric trims
+            ax.plot(xs, ys, ".-", color=f"C{k}", ms=4, label=label)
+            if fam.stop_reason and pts:
+                ax.plot(xs[-1], ys[-1], "x", color=f"C{k}", ms=9, mew=2)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        if log_x:
+            ax.set_xscale("log")
+            ax.xaxis.set_major_locator(FixedLocator([1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000]))
+            ax.xaxis.set_major_formatter(ScalarFormatter())
+            ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.grid(True, alpha=0.3)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=8)
+    notes = [f"{label}: {fam.stop_reason.split(':')[0]}" for label, fam in families.items()
+             if fam.stop_reason]
+    notes += [f"{label}: no equilibrium for the first {len(fam.skipped)} value(s) of the sweep"
+              for label, fam in families.items() if fam.skipped]
+    text = title
+    if notes:
+        text += "\n" + textwrap.fill("; ".join(notes) + ". x: last point before the envelope edge.", 130)
+    fig.suptitle(text, fontsize=10)
     return fig

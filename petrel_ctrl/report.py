@@ -15,8 +15,9 @@ import numpy as np
 from . import plotting
 from .paper import CASES, CaseResult, ValidationRow, validation_markdown
 from .params import Vehicle
+from .trim import Family, TrimPoint
 
-__all__ = ["write_json", "write_paper_report"]
+__all__ = ["write_json", "write_paper_report", "write_trim_report", "trim_point_dict"]
 
 
 def _jsonable(obj: Any) -> Any:
@@ -66,4 +67,53 @@ def write_paper_report(
     md = out_dir / "validation.md"
     md.write_text(validation_markdown(vehicle, rows), encoding="utf-8")
     written.append(md)
+    return written
+
+
+def trim_point_dict(tp: TrimPoint) -> dict[str, Any]:
+    """A trim point as plain data (SI units, radians; radius None when straight)."""
+    out = tp.outputs
+    return {
+        "kind": tp.kind, "spec": tp.spec, "x": tp.x_named, "u": tp.u_named,
+        "psi_dot": tp.psi_dot, "residual": tp.residual, "active_limits": list(tp.active_limits),
+        "outputs": {k: (None if np.isinf(v) else v) for k, v in out.items()},
+    }
+
+
+# Which quantities each default family's trim map shows (keys of plotting.TRIM_QUANTITIES).
+_TRIM_MAPS = {
+    "cruise": ("Level cruise, neutral and 0.3 kg heavy", ["cruise", "cruise heavy"], "speed",
+               ["n", "delta_h", "theta", "alpha", "phi", "delta_v"], False),
+    "glide": ("Straight glides at |m0| = 0.5 kg", ["glide down", "glide up"], "path_angle",
+              ["lp", "speed", "theta", "alpha", "sink_rate"], False),
+    "turn": ("Level turns at n = 13.3 rev/s", ["turn"], "radius",
+             ["delta_v", "delta_h", "phi", "beta", "speed", "turn_rate"], True),
+    "spiral": ("Glide spirals at m0 = 0.5 kg, lp = 0.01 m", ["spiral"], "radius",
+               ["gamma_r", "phi", "speed", "sink_rate", "theta", "alpha"], True),
+}
+
+
+def write_trim_report(vehicle: Vehicle, families: dict[str, Family], out_dir: Path) -> list[Path]:
+    """Trim maps of the families (``trim_<map>.png``) and ``trim_families.json``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for key, (title, names, x, panels, log_x) in _TRIM_MAPS.items():
+        fams = {n: families[n] for n in names if n in families and families[n].points}
+        if not fams:
+            continue
+        fig = plotting.trim_map(f"{title} — {vehicle.name}, reading {vehicle.reading}", fams, x,
+                                panels, log_x)
+        path = out_dir / f"trim_{key}.png"
+        fig.savefig(path, dpi=110)
+        plotting.close(fig)
+        written.append(path)
+    data = {
+        name: {
+            "sweep": fam.sweep, "values": fam.values, "stop_reason": fam.stop_reason,
+            "skipped": [{"value": v, "reason": r} for v, r in fam.skipped],
+            "points": [trim_point_dict(p) for p in fam.points],
+        }
+        for name, fam in families.items()
+    }
+    written.append(write_json(out_dir / "trim_families.json", data))
     return written

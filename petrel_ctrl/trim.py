@@ -14,9 +14,10 @@ momentum equations plus the conditions.  Where the paper leaves a choice, the ki
 and says so (e.g. a cruise turn uses the vertical rudder with the roll mass centred), so no
 objective is needed and a solution is exact.
 
-Solution: IPOPT on the feasibility problem with the Table 3 bounds (globalised, so a
-spec outside the envelope ends at a best point with its active limits), then a Newton
-polish to machine precision.  Solvers are built once per problem shape and cached; the
+Solution: Newton from the initial guess (a family's neighbour, or a simple physical
+estimate); if that fails or leaves the bounds, IPOPT on the feasibility problem with the
+Table 3 bounds (globalised, so a spec outside the envelope ends at a best point with its
+active limits), then a Newton polish to machine precision.  Solvers are built once per problem shape and cached; the
 spec enters as parameters, so a family of trims re-uses them.
 
 Residual: the largest of |u_dot, v_dot, w_dot| / g and |p_dot, q_dot, r_dot| l / g
@@ -52,6 +53,7 @@ __all__ = [
     "family",
     "solve",
     "KINDS",
+    "default_families",
 ]
 
 TRIM_VARIABLES: tuple[str, ...] = ("u", "v", "w", "phi", "theta", "psi_dot", *CONTROL_NAMES)
@@ -255,18 +257,24 @@ def _solve(
     ubx = np.array([lo_all[n][1] for n in free]) / scale
     z0 = np.clip(np.array([guess.get(n, 0.0) for n in free]) / scale, lbx, ubx)
 
-    sol = ipopt(x0=z0, p=p, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
-    iters = int(ipopt.stats().get("iter_count", 0))
-    zf = np.array(sol["x"]).ravel()
-    # Newton polish (unbounded): converges quadratically from IPOPT's point; kept only if
-    # it improves the residual and stays inside the bounds.
-    zn = np.array(newton(zf, p)).ravel()
-    iters += int(newton.stats().get("iter_count", 0))
-    r_ip = float(resid(zf, p)[1])
-    r_nt = float(resid(zn, p)[1]) if np.all(np.isfinite(zn)) else math.inf
-    inside = np.all(zn >= lbx - 1e-12) and np.all(zn <= ubx + 1e-12)
-    if r_nt < r_ip and inside:
-        zf = zn
+    def inside(z: np.ndarray) -> bool:
+        return bool(np.all(np.isfinite(z)) and np.all(z >= lbx - 1e-12) and np.all(z <= ubx + 1e-12))
+
+    # Newton from the guess first (quadratic, ~0.2 ms; a family's neighbour is a good
+    # guess); IPOPT with the bounds only when that fails, then a Newton polish.
+    zf = np.array(newton(z0, p)).ravel()
+    iters = int(newton.stats().get("iter_count", 0))
+    status = "Newton from the guess"
+    if not (inside(zf) and float(resid(zf, p)[1]) < RESIDUAL_TOL):
+        sol = ipopt(x0=z0, p=p, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
+        iters += int(ipopt.stats().get("iter_count", 0))
+        status = f"IPOPT ({ipopt.stats()['return_status']}) and Newton"
+        zf = np.array(sol["x"]).ravel()
+        zn = np.array(newton(zf, p)).ravel()
+        iters += int(newton.stats().get("iter_count", 0))
+        # keep the polish only if it improves the residual and stays inside the bounds
+        if inside(zn) and float(resid(zn, p)[1]) < float(resid(zf, p)[1]):
+            zf = zn
     r_mom, r_all = (float(v) for v in resid(zf, p))
 
     z = zall.copy()
@@ -290,8 +298,8 @@ def _solve(
         limits = ", ".join(active + motion_active) or "none"
         raise TrimError(
             f"no equilibrium found for {_fmt_spec(kind, spec)}: best scaled residual "
-            f"{r_all:.2e} (tolerance {RESIDUAL_TOL:.0e}) after IPOPT ({ipopt.stats()['return_status']}) "
-            f"and Newton; limits active at the best point: {limits}; solved for {list(free)} "
+            f"{r_all:.2e} (tolerance {RESIDUAL_TOL:.0e}) after Newton from the guess, then {status}; "
+            f"limits active at the best point: {limits}; solved for {list(free)} "
             f"with {dict(fixed)} fixed; best point: {best}"
         )
     x = np.array(_state_from_z(ca.DM(z), depth)).ravel()
@@ -665,3 +673,28 @@ def solve(vehicle: Vehicle, kind: str, **spec: Any) -> TrimPoint:
         depth = spec.pop("depth", 0.0)
         return equilibrium(vehicle, spec, depth=depth)
     raise TrimError(f"trim kind {kind!r}: expected one of {list(KINDS)}")
+
+
+def default_families(vehicle: Vehicle, quick: bool = False) -> dict[str, Family]:
+    """The envelope swept by the reports (fewer points with ``quick``).
+
+    * ``cruise``: level cruise, speed 0.5-2.0 m/s, neutral ballast;
+    * ``cruise heavy``: the same 0.3 kg heavy (a ballast error the rudders must carry);
+    * ``glide down`` / ``glide up``: straight glides at the paper's |m0| = 0.5 kg, path
+      angle 10-60 deg (the shallow end has no equilibrium in this model: reported as
+      skipped);
+    * ``turn``: level turns at n = 13.3 rev/s, radius 100 m down to 5 m;
+    * ``spiral``: glide spirals at the paper's m0 = 0.5 kg, l_p = 0.01 m, radius 2 km down.
+    """
+    k = 5 if quick else 31
+    kg = 6 if quick else 26
+    return {
+        "cruise": family(vehicle, "cruise", "speed", np.linspace(0.5, 2.0, k)),
+        "cruise heavy": family(vehicle, "cruise", "speed", np.linspace(0.5, 2.0, k), m0=0.3),
+        "glide down": family(vehicle, "glide", "path_angle",
+                             -np.radians(np.linspace(10, 60, kg)), m0=0.5),
+        "glide up": family(vehicle, "glide", "path_angle",
+                           np.radians(np.linspace(10, 60, kg)), m0=0.5),
+        "turn": family(vehicle, "turn", "radius", np.geomspace(100, 5, k), n=13.3),
+        "spiral": family(vehicle, "spiral", "radius", np.geomspace(2000, 100, k), m0=0.5, lp=0.01),
+    }

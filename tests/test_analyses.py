@@ -1,0 +1,37 @@
+"""Every script in analyses/ runs, as a user runs it, in a temporary folder on a short
+horizon (STYLE.md point 10)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ANALYSES = Path(__file__).resolve().parents[1] / "analyses"
+
+# script -> (arguments for a short run, files it must write relative to the run folder)
+RUNS = {
+    "paper_scenarios.py": (["--out", "out", "--json"], ["out/validation.json", "out/fig_4_4.png"]),
+    "trim_families.py": (["--quick", "--out", "out"], ["out/trim_families.json", "out/trim_glide.png"]),
+    "bench_simulate.py": (["--quick", "--repeat", "1"], []),
+    "bench_trim.py": (["--quick"], []),
+}
+
+
+def test_every_script_is_covered():
+    assert {p.name for p in ANALYSES.glob("*.py")} == set(RUNS)
+
+
+@pytest.mark.parametrize("script", sorted(RUNS))
+def test_script_runs(tmp_path, script):
+    args, outputs = RUNS[script]
+    res = subprocess.run([sys.executable, str(ANALYSES / script), *args], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    for rel in outputs:
+        assert (tmp_path / rel).stat().st_size > 0, rel
+    if script.startswith("bench_"):
+        json.loads(res.stdout.strip().splitlines()[-1])  # the machine-readable last line

@@ -1,0 +1,170 @@
+"""Linear analysis (issue 4) against numpy, python-control, scipy and closed forms."""
+
+from __future__ import annotations
+
+import math
+
+import control
+import numpy as np
+import pytest
+import scipy.linalg
+
+from petrel_ctrl import analysis as an
+from petrel_ctrl import linearize as lin
+from petrel_ctrl import trim
+
+
+@pytest.fixture(scope="module")
+def cruise(r1):
+    return trim.trim_cruise(r1, n=13.3)
+
+
+@pytest.fixture(scope="module")
+def glide(r1):
+    return trim.equilibrium(r1, {"m0": 0.5, "lp": 0.05})
+
+
+@pytest.mark.parametrize("which", ["cruise", "glide"])
+def test_modes_match_numpy(request, which):
+    tp = request.getfixturevalue(which)
+    sys = lin.linearize(tp, drop=("x", "y", "z", "psi"))
+    ev = np.linalg.eigvals(sys.A)
+    ms = an.modes(sys)
+    # every eigenvalue appears once (pairs once, im > 0), with wn and zeta as defined
+    got = [m.eigenvalue for m in ms] + [np.conj(m.eigenvalue) for m in ms if m.eigenvalue.imag > 0]
+    assert len(got) == len(ev)
+    for lam in ev:
+        assert np.min(np.abs(np.array(got) - lam)) < 1e-10
+    for m in ms:
+        assert m.wn == pytest.approx(abs(m.eigenvalue))
+        assert m.zeta == pytest.approx(-m.eigenvalue.real / abs(m.eigenvalue))
+        assert sum(m.participation.values()) == pytest.approx(1.0)
+        if m.period is not None:
+            assert m.period == pytest.approx(2 * math.pi / m.eigenvalue.imag)
+
+
+def test_mode_labels_on_a_synthetic_system():
+    """Block-diagonal system whose modes are known: each block moves named states only."""
+    names = ["u", "v", "w", "p", "q", "r", "phi", "theta", "psi"]
+    A = np.zeros((9, 9))
+    i = {n: k for k, n in enumerate(names)}
+    A[i["u"], i["u"]] = -0.3                                        # surge
+    A[i["w"], i["w"]] = -2.0                                        # heave-pitch (real, heave)
+    A[np.ix_([i["q"], i["theta"]], [i["q"], i["theta"]])] = [[-0.2, -0.1], [1.0, 0.0]]  # pitch pendulum
+    A[np.ix_([i["p"], i["phi"]], [i["p"], i["phi"]])] = [[-4.0, 0.0], [1.0, -0.01]]    # roll (two real)
+    A[np.ix_([i["v"], i["r"]], [i["v"], i["r"]])] = [[-0.4, -0.5], [0.5, -0.4]]        # sway-yaw pair
+    A[i["psi"], i["r"]] = 1.0                                       # heading integrates r
+    A[i["u"], i["theta"]] = 0.05                                    # and the pitch drags surge a bit
+    sys = control.ss(A, np.zeros((9, 1)), np.eye(9), np.zeros((9, 1)), states=names)
+    labels = {round(m.eigenvalue.real, 3): m.label for m in an.modes(sys)}
+    assert labels[-0.3] == "surge"
+    assert labels[-2.0] == "heave-pitch"
+    assert labels[-0.1] == "pitch pendulum"          # -0.1 +- 0.3j
+    assert labels[-0.4] == "sway-yaw (Dutch-roll-like)"
+    assert labels[-4.0] == "roll"
+    assert labels[0.0] == "heading (integrator)"
+    A2 = A.copy()
+    A2[i["u"], i["u"]] = +0.05
+    assert any(m.label == "UNSTABLE surge" and not m.stable for m in an.modes(
+        control.ss(A2, np.zeros((9, 1)), np.eye(9), np.zeros((9, 1)), states=names)))
+
+
+@pytest.mark.parametrize("which", ["cruise", "glide"])
+def test_channels_against_ss2tf_and_direct_evaluation(request, which):
+    tp = request.getfixturevalue(which)
+    sys = lin.linearize(tp, drop=("x", "y"))
+    w = np.geomspace(1e-3, 1e2, 60)
+    for ch in an.channels(tp):
+        i, o = sys.input_labels.index(ch.input), sys.output_labels.index(ch.output)
+        direct = np.array([sys.C[o] @ np.linalg.solve(1j * x * np.eye(sys.nstates) - sys.A, sys.B[:, i])
+                           + sys.D[o, i] for x in w])
+        ours = an.frequency_response(ch.tf, w)
+        ref_tf = control.ss2tf(control.ss(sys.A, sys.B[:, [i]], sys.C[[o]], sys.D[[o]][:, [i]]))
+        theirs = an.frequency_response(ref_tf, w)
+        # ours cancels pole-zero pairs within 0.1 % only where the response moves < 0.1 %
+        assert np.max(np.abs(ours - direct) / np.abs(direct)) < 1e-3, ch.name
+        assert np.max(np.abs(theirs - direct) / np.abs(direct)) < 1e-5, ch.name
+        if ch.dc_gain is not None:  # A is singular (heading, depth integrators): G(s -> 0)
+            s0 = 1e-9
+            dc = sys.C[o] @ np.linalg.solve(s0 * np.eye(sys.nstates) - sys.A, sys.B[:, i]) + sys.D[o, i]
+            assert ch.dc_gain == pytest.approx(dc.real, rel=1e-3)
+
+
+def test_surge_channel_is_first_order(cruise):
+    """n -> u at a straight cruise: m_eff du' = 2 C_F rho n D^4 dn - rho A |X0| u du, where the
+    surge mass m + l11 is reduced by its inertial coupling to pitch through z_G (and on to
+    heave through l35): m_eff = 1 / (M^-1)_11 with M = M_RB + M_A."""
+    from petrel_ctrl import hydrodynamics, mass
+
+    ch = next(c for c in an.channels(cruise) if c.name == "n -> u")
+    v = cruise.vehicle
+    u0, n0 = cruise.x[0], cruise.u[3]
+    m_v, r_G, J = mass.mass_properties(v, 0.0, 0.0, 0.0)
+    M = mass.M_RB(m_v, r_G, J) + hydrodynamics.added_mass_matrix(v)
+    m_eff = 1.0 / np.linalg.inv(M)[0, 0]
+    pole = -v.environment.rho * v.geometry.A * abs(v.viscous.X0) * u0 / m_eff
+    gain = 2 * v.propeller.C_F * v.environment.rho * n0 * v.geometry.D ** 4 / (
+        v.environment.rho * v.geometry.A * abs(v.viscous.X0) * u0)
+    # Through the same inertia coupling u_dot also feels the pitch restoring moment, so the
+    # surge pole couples weakly to the pitch pendulum (a ~4e-5 shift no one-state closed
+    # form holds); a missing or doubled mass term would move it by percent.
+    assert len(ch.poles) == 1 and ch.poles[0].real == pytest.approx(pole, rel=2e-4)
+    assert ch.dc_gain == pytest.approx(gain, rel=2e-4)  # same coupling as the pole
+
+
+def _crossings(L, w):
+    G = an.frequency_response(L, w)
+    mag, ph = np.abs(G), np.unwrap(np.angle(G))
+    k = np.nonzero(np.diff(np.sign(mag - 1)))[0]
+    wc = w[k[0]] + (w[k[0] + 1] - w[k[0]]) * (1 - mag[k[0]]) / (mag[k[0] + 1] - mag[k[0]])
+    pm = 180 + np.degrees(np.interp(wc, w, ph))
+    j = np.nonzero(np.diff(np.sign(np.degrees(ph) + 180)))[0]
+    gm = 1 / np.interp(w[j[0]], w, mag) if len(j) else math.inf
+    return wc, pm, gm
+
+
+def test_margins_against_a_dense_crossing_search():
+    s = control.tf("s")
+    L = 2.0 * (s + 0.5) / (s * (s + 1) * (s + 2) * (0.2 * s + 1))
+    m = an.margins(L)
+    w = np.geomspace(1e-3, 1e2, 400_000)
+    wc, pm, gm = _crossings(L, w)
+    assert m.w_gain_crossover == pytest.approx(wc, rel=1e-4)
+    assert m.phase_margin == pytest.approx(pm, abs=0.01)
+    assert m.gain_margin == pytest.approx(gm, rel=1e-3)
+    assert m.delay_margin == pytest.approx(math.radians(pm) / wc, rel=1e-3)
+    # disk margin: 1 / max |S| + ... bounded by the classic ones: alpha <= 2 sin(pm / 2)-ish
+    S = 1 / (1 + an.frequency_response(L, w))
+    T = 1 - S
+    assert m.disk_margin == pytest.approx(1 / np.max(np.abs(S - T) / 2), rel=1e-2)
+
+
+def test_finite_gramian_tends_to_the_lyapunov_solution():
+    rng = np.random.default_rng(1)
+    Q, _ = np.linalg.qr(rng.standard_normal((4, 4)))
+    A = Q @ np.diag([-0.05, -0.3, -2.0, -4.0]) @ Q.T + np.diag([0.1, 0.0, 0.0], 1)  # stable
+    assert np.max(np.linalg.eigvals(A).real) < 0
+    B = rng.standard_normal((4, 2))
+    W = an._finite_gramian(A, B @ B.T, 400.0)
+    ref = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+    np.testing.assert_allclose(W, ref, rtol=1e-6, atol=1e-9)
+
+
+def test_controllability_rank_and_a_lost_direction(cruise, glide):
+    sys = lin.linearize(glide, drop=("x", "y"), inputs=("m0", "lp", "gamma_r"))
+    c = an.controllability(sys, glide)
+    assert c.full and 0 < c.weakness < 1
+    # with only lp, the symmetric glide's lateral states cannot be reached
+    only_lp = lin.linearize(glide, drop=("x", "y"), inputs=("lp",))
+    c2 = an.controllability(only_lp, glide)
+    assert c2.rank == 5 and not c2.full  # u, w, q, theta, z
+    o = an.observability(sys, glide, ["z", "phi", "theta", "psi"])
+    assert o.full
+
+
+def test_linear_validity_error_grows_with_the_step(cruise):
+    v = an.linear_validity(cruise, "delta_h", ["theta", "z"], [0.005, 0.05, 0.3, 0.6], duration=60.0)
+    e = v.errors[np.isfinite(v.errors)]
+    assert e[0] < 1e-3 and np.all(np.diff(e) > 0)
+    assert v.limit is not None and 0.05 < v.limit < 0.6
+    assert v.responses[0][0].shape == (2, len(v.t))

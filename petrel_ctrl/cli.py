@@ -12,7 +12,7 @@ from typing import Any
 import click
 import numpy as np
 
-from . import paper, params, report
+from . import paper, params, report, stability_report
 from . import linearize as lin
 from . import trim as trim_mod
 from .errors import PetrelError
@@ -60,6 +60,25 @@ def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
         return
     click.echo(paper.validation_markdown(vehicle, rows))
     click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
+
+
+@main.command("report")
+@click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=Path("reports/stability"),
+              show_default=True, help="Folder for index.html, summary.json and the figures.")
+@click.option("--quick", is_flag=True, help="Short families and fewer steps: a first look, and the tests.")
+@click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
+def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress: bool) -> None:
+    """Trim across the envelope, linearise, analyse and write the stability report."""
+    vehicle = _load(params_file)
+    res = stability_report.build(vehicle, out_dir, quick=quick, progress=not no_progress)
+    click.echo(res.summary.get("verdict", {}).get("text", "no verdict (see failures)"))
+    click.echo(f"report: {out_dir / 'index.html'} ({len(res.written)} files, "
+               f"{res.summary['build_time_s']:.1f} s)")
+    if res.failures:
+        for f in res.failures:
+            click.echo(f"petrel-ctrl: error: section '{f['section']}' failed: {f['error']}", err=True)
+        sys.exit(1)
 
 
 # --- trim and linearize ------------------------------------------------------------------

@@ -203,3 +203,106 @@ def trim_map(title: str, families: dict[str, Family], x: str, panels: list[str],
         text += "\n" + textwrap.fill("; ".join(notes) + ". x: last point before the envelope edge.", 130)
     fig.suptitle(text, fontsize=10)
     return fig
+
+
+def eigen_map(title: str, sweeps: dict[str, tuple[str, np.ndarray, list[np.ndarray]]]) -> Figure:
+    """Eigenvalues across trim families: a root locus in the operating point.
+
+    ``sweeps[label] = (colour-bar label, sweep values (n,), [eigenvalues of point i])``.
+    Left: every mode; right: the slow ones (|Re| < 0.2 1/s).  Integrators (lambda = 0) are
+    not shown.  Each family gets its own marker and colour bar.
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), layout="constrained")
+    markers = ["o", "s", "^", "D", "v", "P"]
+    cmaps = ["viridis", "plasma", "cividis", "magma"]
+    for k, (label, (cbar_label, values, eigs)) in enumerate(sweeps.items()):
+        pts = [(v, e) for v, ev in zip(values, eigs) for e in ev if abs(e) > 1e-8]
+        if not pts:
+            continue
+        c = np.array([p[0] for p in pts])
+        z = np.array([p[1] for p in pts])
+        for ax in axes:
+            sc = ax.scatter(z.real, z.imag, c=c, cmap=cmaps[k % len(cmaps)], marker=markers[k % 6],
+                            s=18, label=label, edgecolors="none")
+        cb = fig.colorbar(sc, ax=axes, shrink=0.85, pad=0.01, aspect=30)
+        cb.set_label(f"{label}: {cbar_label}", fontsize=8)
+    for ax in axes:
+        ax.axvline(0, color="k", lw=0.8)
+        ax.axhline(0, color="0.7", lw=0.5)
+        ax.set_xlabel("Re(lambda) [1/s]")
+        ax.set_ylabel("Im(lambda) [rad/s]")
+        ax.grid(True, alpha=0.3)
+    axes[1].set_xlim(-0.2, 0.02)
+    axes[1].set_title("slow modes (|Re| < 0.2 1/s)", fontsize=9)
+    axes[0].set_title("all modes", fontsize=9)
+    axes[0].legend(fontsize=8, loc="upper left")
+    # lines of constant damping on the zoom: where a reader reads zeta off
+    for zeta in (0.1, 0.3, 0.7):
+        wn = np.linspace(0, 2, 50)
+        for sgn in (1, -1):
+            axes[1].plot(-zeta * wn, sgn * wn * np.sqrt(1 - zeta**2), ":", color="0.5", lw=0.7)
+        axes[1].text(-zeta * 0.2 / max(zeta, 0.2) * 0.9, 0.2 / max(zeta, 0.2) * 0.9 * np.sqrt(1 - zeta**2),
+                     f"zeta={zeta}", fontsize=7, color="0.4")
+    ylim = max(0.5, float(np.max(np.abs(axes[1].get_ylim()))))
+    axes[1].set_ylim(-min(ylim, 1.5), min(ylim, 1.5))
+    fig.suptitle(title, fontsize=11)
+    return fig
+
+
+def bode_channels(title: str, curves: dict[str, list[tuple[str, np.ndarray, np.ndarray]]]) -> Figure:
+    """Bode plots: one row per channel, ``curves[channel] = [(label, omega [rad/s], G(j omega))]``."""
+    n = len(curves)
+    fig, axes = plt.subplots(n, 2, figsize=(12, 2.4 * n + 0.8), layout="constrained", squeeze=False)
+    for row, (name, lines) in enumerate(curves.items()):
+        for k, (label, w, G) in enumerate(lines):
+            axes[row, 0].semilogx(w, 20 * np.log10(np.abs(G)), color=f"C{k}", label=label)
+            axes[row, 1].semilogx(w, np.degrees(np.unwrap(np.angle(G))), color=f"C{k}", label=label)
+        axes[row, 0].set_ylabel(f"{name}\n|G| [dB]", fontsize=9)
+        axes[row, 1].set_ylabel("phase [deg]", fontsize=9)
+        for ax in axes[row]:
+            ax.grid(True, which="both", alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("frequency omega [rad/s]")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title + "  (gain in SI units: rad, m, m/s per kg, m, rad, rev/s)", fontsize=10)
+    return fig
+
+
+def validity_steps(title: str, items: list[tuple[str, list[str], np.ndarray, np.ndarray, np.ndarray,
+                                                 float, np.ndarray, np.ndarray, float | None, str]]) -> Figure:
+    """Linear against nonlinear step responses, one row per input.
+
+    ``items``: (input, output names, t, y_nl, y_lin, amplitude, amplitudes, errors, 10 %
+    limit, input unit).  Left columns: the responses for that amplitude (solid nonlinear,
+    dashed linear); right: the prediction error against the step amplitude.
+    """
+    n = len(items)
+    fig, axes = plt.subplots(n, 3, figsize=(14, 2.6 * n + 0.8), layout="constrained", squeeze=False)
+    for row, (inp, outs, t, y_nl, y_lin, amp, amps, errs, limit, unit) in enumerate(items):
+        for j, o in enumerate(outs[:2]):
+            scale, u = (_DEG, "deg") if o in ("theta", "phi", "psi", "alpha", "beta", "path_angle") else \
+                ((_DEG, "deg/s") if o in ("p", "q", "r") else (1.0, "m/s" if o in ("u", "v", "w", "depth_rate") else "m"))
+            ax = axes[row, j]
+            ax.plot(t, y_nl[j] * scale, color="C0", label="nonlinear")
+            ax.plot(t, y_lin[j] * scale, "--", color="C1", label="linear")
+            ax.set_ylabel(f"d{o} [{u}]")
+            ax.set_title(f"step {inp} {amp:+.3g} {unit}", fontsize=9)
+            ax.grid(True, alpha=0.3)
+            ax.set_xlabel("time [s]")
+        axes[row, 0].legend(fontsize=7)
+        ax = axes[row, 2]
+        ok = np.isfinite(errs)
+        ax.loglog(np.abs(amps[ok]), np.maximum(errs[ok], 1e-6), "o-")
+        ax.axhline(0.1, color="r", lw=0.8, ls="--")
+        if limit is not None:
+            ax.axvline(limit, color="r", lw=0.8)
+            x0, x1 = np.log(np.abs(amps[ok]).min()), np.log(np.abs(amps[ok]).max())
+            right = x1 > x0 and (np.log(limit) - x0) / (x1 - x0) > 0.6
+            ax.text(limit, 0.14, f" {limit:.3g} {unit} ", color="r", fontsize=8,
+                    ha="right" if right else "left", va="bottom",
+                    bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
+        ax.set_xlabel(f"|step of {inp}| [{unit}]")
+        ax.set_ylabel("linear prediction error [-]")
+        ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    return fig

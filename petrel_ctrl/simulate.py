@@ -137,7 +137,9 @@ def _segment_integrator(vehicle: Vehicle, actuators: bool, n_out: int) -> ca.Fun
     p = ca.SX.sym("p", N_CONTROLS + 1)  # controls, then the segment length T [s]
     ode = p[N_CONTROLS] * f(x, p[:N_CONTROLS])[0]  # d/dtau with t = T tau
     grid = np.arange(1, n_out + 1) / n_out
-    opts = {"reltol": _RTOL, "abstol": _ATOL, "max_num_steps": 200000}
+    # SUNDIALS' own warnings go to stderr; failures are reported by simulate() instead.
+    opts = {"reltol": _RTOL, "abstol": _ATOL, "max_num_steps": 200000,
+            "disable_internal_warnings": True}
     return ca.integrator("segment", "cvodes", {"x": x, "p": p, "ode": ode}, 0.0, grid, opts)
 
 

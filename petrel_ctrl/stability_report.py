@@ -1,0 +1,378 @@
+"""The stability report: trim PETREL across its envelope, linearise, analyse, write.
+
+:func:`build` runs the sections below, each guarded so that a failure is recorded (and
+shown in the report) while the others go on, and writes into ``out_dir``:
+
+* ``summary.json``: every number in the report (the HTML is rendered from it alone);
+* ``index.html``: the report, with relative links to its figures;
+* ``fig_*.png``: eigenvalue maps, Bode plots, linear-vs-nonlinear steps, trim maps.
+
+Sections: trim families and the trim table; modes at every trim point and the stability
+verdict; eigenvalue maps; design channels (transfer functions, Bode); controllability
+and observability; validity of the linearisation; the paper validation table.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import sys
+import time
+import traceback
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import numpy as np
+from tqdm import tqdm
+
+from . import analysis, paper, plotting, report, trim
+from .linearize import linearize
+from .params import Vehicle
+from .signals import CONTROL_NAMES, CONTROL_UNITS
+
+__all__ = ["ReportResult", "build", "SENSORS", "format_number"]
+
+#: Outputs assumed measured for the observability section: depth and the attitude (AHRS).
+SENSORS = ("z", "phi", "theta", "psi")
+_MODE_INPUTS = {"cruise": ("n", "delta_h", "delta_v"), "glide": ("m0", "lp", "gamma_r")}
+_FAMILY_MODE = {"cruise": "cruise", "cruise heavy": "cruise", "turn": "cruise",
+                "glide down": "glide", "glide up": "glide", "spiral": "glide"}
+_SWEEP_LABEL = {"speed": "speed [m/s]", "path_angle": "glide path angle [deg]",
+                "radius": "turning radius [m]"}
+_EIG_GROUPS = {
+    "thrust": ("Straight cruise (colour: speed)", ["cruise", "cruise heavy"]),
+    "turn": ("Level turns at n = 13.3 rev/s (colour: radius)", ["turn"]),
+    "glide": ("Straight glides, |m0| = 0.5 kg (colour: path angle)", ["glide down", "glide up"]),
+    "spiral": ("Glide spirals, m0 = 0.5 kg, lp = 0.01 m (colour: radius)", ["spiral"]),
+}
+_VALIDITY_FAMILIES = ("cruise", "glide down")
+_VALIDITY_OUTPUTS = {"n": ("u", "theta"), "delta_h": ("theta", "z"), "delta_v": ("r", "psi"),
+                     "m0": ("path_angle", "u"), "lp": ("theta", "path_angle"), "gamma_r": ("phi", "r")}
+_DEG = 180.0 / math.pi
+#: Relative error of the linear prediction that bounds the linearisation's validity.
+VALIDITY_THRESHOLD = 0.10
+
+
+def format_number(x: Any) -> str:
+    """How the report prints a number (4 significant digits; None as a dash)."""
+    if x is None:
+        return "—"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, int):
+        return str(x)
+    if isinstance(x, float):
+        if math.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        if math.isnan(x):
+            return "n/a"
+        return f"{x:.4g}"
+    return str(x)
+
+
+@dataclass
+class ReportResult:
+    """What :func:`build` produced: the summary, the files and any failed sections."""
+
+    out_dir: Path
+    summary: dict[str, Any]
+    written: list[Path] = field(default_factory=list)
+    failures: list[dict[str, str]] = field(default_factory=list)
+
+
+def _short_reason(reason: str | None) -> str:
+    """First clause of a family's stop reason, with the active limits (the rest is in details)."""
+    if not reason:
+        return "complete"
+    head = reason.split(": no equilibrium found")[0].split(": control limit")[0]
+    if "limits active at the best point:" in reason:
+        lim = reason.split("limits active at the best point:")[1].split(";")[0].strip()
+        return f"{head}: no equilibrium (at the best point: {lim})" if lim != "none" else \
+            f"{head}: no equilibrium (no limit active: the motion does not exist)"
+    if "control limit reached" in reason:
+        return f"{head}: control limit reached ({reason.split('(')[-1]}"
+    return head
+
+
+def _sweep_display(sweep: str, value: float) -> float:
+    return value * _DEG if sweep == "path_angle" else value
+
+
+def _representative(points: tuple, k: int = 3) -> list[int]:
+    n = len(points)
+    return sorted({0, n // 2, n - 1})[:k] if n else []
+
+
+def _trim_row(tp: trim.TrimPoint) -> dict[str, Any]:
+    o = tp.outputs
+    row = {
+        "speed_mps": o["speed"], "path_angle_deg": o["path_angle"] * _DEG,
+        "theta_deg": tp.x[7] * _DEG, "alpha_deg": o["alpha"] * _DEG, "phi_deg": tp.x[6] * _DEG,
+        "beta_deg": o["beta"] * _DEG, "radius_m": None if math.isinf(o["radius"]) else o["radius"],
+    }
+    for name, unit, val in zip(CONTROL_NAMES, CONTROL_UNITS, tp.u):
+        row[f"{name}_deg" if unit == "rad" else f"{name}_{unit.replace('/', 'p')}"] = (
+            val * _DEG if unit == "rad" else float(val))
+    row["residual"] = tp.residual
+    return row
+
+
+def _mode_row(m: analysis.Mode) -> dict[str, Any]:
+    return {"re": m.eigenvalue.real, "im": m.eigenvalue.imag, "wn_radps": m.wn, "zeta": m.zeta,
+            "time_constant_s": None if math.isinf(m.time_constant) else m.time_constant,
+            "period_s": m.period, "label": m.label, "stable": m.stable}
+
+
+def _spec_text(fam_name: str, tp: trim.TrimPoint) -> str:
+    o = tp.outputs
+    if fam_name.startswith("cruise"):
+        return f"{fam_name}, V = {o['speed']:.4g} m/s"
+    if fam_name.startswith("glide"):
+        return f"{fam_name}, path {o['path_angle'] * _DEG:.4g} deg"
+    return f"{fam_name}, R = {o['radius']:.4g} m"
+
+
+class _Run:
+    """Bookkeeping of one build: guarded sections, progress, written files."""
+
+    def __init__(self, out_dir: Path, progress: bool, total: int) -> None:
+        self.out_dir = out_dir
+        self.failures: list[dict[str, str]] = []
+        self.written: list[Path] = []
+        self.bar = tqdm(total=total, desc="stability report", unit="step", file=sys.stderr,
+                        disable=not progress, leave=False)
+
+    @contextlib.contextmanager
+    def section(self, name: str) -> Iterator[None]:
+        self.bar.set_postfix_str(name)
+        try:
+            yield
+        except Exception as exc:  # noqa: BLE001  a failed section is reported, the rest go on
+            self.failures.append({"section": name, "error": f"{type(exc).__name__}: {exc}",
+                                  "where": traceback.format_exc(limit=-2).strip().splitlines()[-1]})
+        finally:
+            self.bar.update(1)
+
+    def save(self, fig: Any, name: str) -> str:
+        path = self.out_dir / name
+        fig.savefig(path, dpi=100)
+        plotting.close(fig)
+        self.written.append(path)
+        return name
+
+
+def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: bool = True) -> ReportResult:
+    """Build the stability report into ``out_dir`` (see the module docstring).
+
+    ``quick`` uses short families and fewer validity steps (for tests and a first look).
+    A failing section is recorded in ``failures`` (and in the report); the rest is kept.
+    """
+    t_start = time.perf_counter()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    run = _Run(out_dir, progress, total=8)
+    S: dict[str, Any] = {
+        "title": f"Stability report: {vehicle.name}, reading {vehicle.reading}",
+        "vehicle": {"name": vehicle.name, "reading": vehicle.reading,
+                    "description": vehicle.description,
+                    "source": "Wang et al. (2011), China Ocean Eng. 25(1) 97-112; shared/MODEL.md"},
+        "quick": quick, "sensors": list(SENSORS), "figures": {},
+        "reachability_scales": ", ".join(f"{v:g} {u}" for u, v in analysis.STATE_SCALES.items()),
+        "validity_threshold_pct": 100 * VALIDITY_THRESHOLD,
+    }
+    families: dict[str, trim.Family] = {}
+    points_modes: dict[str, list[list[analysis.Mode]]] = {}
+
+    with run.section("trim families"):
+        fams = trim.default_families(vehicle, quick=quick)
+        S["families"] = {
+            name: {
+                "sweep": fam.sweep, "sweep_label": _SWEEP_LABEL[fam.sweep],
+                "values": [_sweep_display(fam.sweep, v) for v in fam.values],
+                "stop_reason": fam.stop_reason,
+                "stop_short": _short_reason(fam.stop_reason),
+                "skipped": [{"value": _sweep_display(fam.sweep, v), "reason": r} for v, r in fam.skipped],
+                "rows": [_trim_row(p) for p in fam.points],
+            }
+            for name, fam in fams.items()
+        }
+        families = fams
+        for path in report.write_trim_report(vehicle, families, out_dir):
+            run.written.append(path)
+            if path.suffix == ".png":
+                S["figures"][path.stem] = path.name
+
+    with run.section("modes and verdict"):
+        found = {name: [analysis.modes(linearize(p, drop=("x", "y", "z", "psi"))) for p in fam.points]
+                 for name, fam in families.items()}
+        for name, ms in found.items():
+            S["families"][name]["modes"] = [[_mode_row(m) for m in mm] for mm in ms]
+        points_modes = found
+        S["verdict"] = _verdict(families, points_modes)
+
+    with run.section("eigenvalue maps"):
+        for key, (title, names) in _EIG_GROUPS.items():
+            sweeps = {}
+            for n in names:
+                if n in families and families[n].points:
+                    fam = families[n]
+                    vals = np.array([_sweep_display(fam.sweep, v) for v in fam.values])
+                    eigs = [np.array([m.eigenvalue for m in mm] + [np.conj(m.eigenvalue) for m in mm
+                                                                    if m.eigenvalue.imag > 0])
+                            for mm in points_modes[n]]
+                    sweeps[n] = (_SWEEP_LABEL[fam.sweep], vals, eigs)
+            if sweeps:
+                fig = plotting.eigen_map(f"Open-loop eigenvalues — {title}", sweeps)
+                S["figures"][f"eig_{key}"] = run.save(fig, f"fig_eig_{key}.png")
+
+    with run.section("design channels"):
+        channels_out: dict[str, Any] = {}
+        w = np.geomspace(1e-3, 1e1, 300)
+        for name in ("cruise", "glide down", "glide up"):
+            fam = families.get(name)
+            if not fam or not fam.points:
+                continue
+            mode = _FAMILY_MODE[name]
+            entries, curves = [], {}
+            for i in _representative(fam.points):
+                tp = fam.points[i]
+                label = _spec_text(name, tp)
+                chans = analysis.channels(tp, mode)
+                entries.append({"point": label, "channels": [_channel_row(c) for c in chans]})
+                for c in chans:
+                    curves.setdefault(c.name, []).append((label, w, analysis.frequency_response(c.tf, w)))
+            channels_out[name] = entries
+            fig = plotting.bode_channels(f"Design channels — {name}", curves)
+            S["figures"][f"bode_{name.replace(' ', '_')}"] = run.save(fig, f"fig_bode_{name.replace(' ', '_')}.png")
+        S["channels"] = channels_out
+
+    with run.section("controllability and observability"):
+        reach_rows = []
+        for name, fam in families.items():
+            mode = _FAMILY_MODE[name]
+            for i in _representative(fam.points):
+                tp = fam.points[i]
+                sys_ = linearize(tp, drop=("x", "y"), inputs=_MODE_INPUTS[mode])
+                c = analysis.controllability(sys_, tp)
+                o = analysis.observability(sys_, tp, SENSORS)
+                weakest = max(c.weakest, key=lambda k: abs(c.weakest[k]))
+                reach_rows.append({"point": _spec_text(name, tp), "inputs": ", ".join(_MODE_INPUTS[mode]),
+                             "states": c.n, "ctrb_rank": c.rank, "ctrb_weakness": c.weakness,
+                             "ctrb_weakest_state": weakest, "obsv_rank": o.rank,
+                             "obsv_weakness": o.weakness, "tol": c.tol, "horizon_s": c.horizon})
+        S["reachability"] = reach_rows
+
+    with run.section("validity of the linearisation"):
+        validity_out: dict[str, Any] = {}
+        fracs = np.array([0.03, 0.3]) if quick else np.array([0.01, 0.03, 0.1, 0.2, 0.4, 0.7])
+        for name in _VALIDITY_FAMILIES:
+            fam = families.get(name)
+            if not fam or not fam.points:
+                continue
+            tp = fam.points[len(fam.points) // 2]
+            mode = _FAMILY_MODE[name]
+            items, rows = [], []
+            for inp in _MODE_INPUTS[mode]:
+                lo, hi = vehicle.limits.bounds(inp)
+                half = (hi - lo) / 2
+                k = CONTROL_NAMES.index(inp)
+                if inp == "n":
+                    lo = 0.0  # reverse thrust leaves the forward-flight model (MODEL.md sec. 8)
+                # steps toward the larger room inside Table 3, up to 70 % of that room
+                up, down = hi - tp.u[k], tp.u[k] - lo
+                amps = fracs * up if up >= down else -fracs * down
+                outs = _VALIDITY_OUTPUTS[inp]
+                val = analysis.linear_validity(tp, inp, outs, amps, duration=60.0 if quick else 120.0,
+                                               threshold=VALIDITY_THRESHOLD)
+                unit = "deg" if CONTROL_UNITS[k] == "rad" else CONTROL_UNITS[k]
+                scale = _DEG if CONTROL_UNITS[k] == "rad" else 1.0
+                rows.append({"input": inp, "unit": unit, "outputs": ", ".join(outs),
+                             "amplitudes": [abs(a) * scale for a in amps],
+                             "errors": [float(e) if np.isfinite(e) else
+                                        ("left model domain" if np.isinf(e) else None) for e in val.errors],
+                             "limit_10pct": None if val.limit is None else val.limit * scale,
+                             "limit_fraction_of_range": None if val.limit is None else val.limit / half})
+                j = int(np.nanargmin(np.abs(np.nan_to_num(val.errors, nan=np.inf) - 0.1)))
+                resp = val.responses[j] or next(r for r in val.responses if r is not None)
+                items.append((inp, list(outs), val.t, resp[0], resp[1], amps[j] * scale, np.abs(amps) * scale,
+                              val.errors, None if val.limit is None else val.limit * scale, unit))
+            validity_out[name] = {"point": _spec_text(name, tp), "rows": rows}
+            fig = plotting.validity_steps(f"Linear vs nonlinear steps at {_spec_text(name, tp)}", items)
+            S["figures"][f"validity_{name.replace(' ', '_')}"] = run.save(
+                fig, f"fig_validity_{name.replace(' ', '_')}.png")
+        S["validity"] = validity_out
+
+    with run.section("paper validation"):
+        rows = paper.validation_table(vehicle, paper.run_all(vehicle))
+        S["paper_validation"] = [dict(r.to_dict(), rel_error_pct=100 * r.rel_error) for r in rows]
+
+    S["failures"] = run.failures
+    S["build_time_s"] = time.perf_counter() - t_start
+    run.bar.close()
+    run.written.append(report.write_json(out_dir / "summary.json", S))
+    run.written.append(_write_html(S, out_dir / "index.html"))
+    return ReportResult(out_dir, S, run.written, run.failures)
+
+
+def _channel_row(c: analysis.Channel) -> dict[str, Any]:
+    def cx(z: np.ndarray) -> list[dict[str, float]]:
+        return [{"re": float(x.real), "im": float(x.imag)} for x in sorted(z, key=lambda v: (v.real, v.imag))
+                if x.imag >= -1e-12]
+
+    return {"name": c.name, "input": c.input, "output": c.output, "dc_gain": c.dc_gain,
+            "integrating": c.dc_gain is None, "poles": cx(c.poles), "zeros": cx(c.zeros),
+            "rhp_zeros": int(np.sum(c.zeros.real > 1e-9))}
+
+
+def _verdict(families: dict[str, trim.Family], modes: dict[str, list[list[analysis.Mode]]]) -> dict[str, Any]:
+    per_family, unstable = {}, []
+    least: tuple[float, str, analysis.Mode] | None = None
+    n_points = 0
+    for name, fam in families.items():
+        fam_least = None
+        n_unstable = 0
+        for tp, mm in zip(fam.points, modes.get(name, [])):
+            n_points += 1
+            for m in mm:
+                if m.integrator:
+                    continue
+                if not m.stable:
+                    n_unstable += 1
+                    unstable.append({"point": _spec_text(name, tp), "label": m.label,
+                                     "re": m.eigenvalue.real, "im": m.eigenvalue.imag})
+                osc = m.eigenvalue.imag > 1e-9
+                if osc and (fam_least is None or m.zeta < fam_least[0]):
+                    fam_least = (m.zeta, _spec_text(name, tp), m)
+        if fam_least:
+            per_family[name] = {"stable": n_unstable == 0, "points": len(fam.points),
+                                "least_damped_zeta": fam_least[0], "least_damped_label": fam_least[2].label,
+                                "least_damped_at": fam_least[1],
+                                "least_damped_period_s": fam_least[2].period}
+            if least is None or fam_least[0] < least[0]:
+                least = fam_least
+    stable = not unstable
+    text = (f"Open-loop stable at every one of the {n_points} trim points of the envelope."
+            if stable else f"Open-loop unstable at {len({u['point'] for u in unstable})} of the "
+                           f"{n_points} trim points (listed below).")
+    if least:
+        text += (f" Least damped: the {least[2].label} mode, zeta = {least[0]:.3g} "
+                 f"(period {least[2].period:.3g} s) at {least[1]}.")
+    return {"stable_everywhere": stable, "points": n_points, "unstable": unstable,
+            "least_damped_zeta": least[0] if least else None,
+            "least_damped_label": least[2].label if least else None,
+            "least_damped_at": least[1] if least else None, "per_family": per_family, "text": text}
+
+
+def _write_html(summary: dict[str, Any], path: Path) -> Path:
+    env = jinja2.Environment(
+        loader=jinja2.FunctionLoader(
+            lambda name: resources.files("petrel_ctrl").joinpath("templates", name).read_text("utf-8")),
+        autoescape=jinja2.select_autoescape(["html"]), undefined=jinja2.StrictUndefined,
+        trim_blocks=True, lstrip_blocks=True,
+    )
+    env.filters["num"] = format_number
+    path.write_text(env.get_template("stability.html").render(s=summary), encoding="utf-8")
+    return path

@@ -1,0 +1,117 @@
+"""The stability report (issue 4), built on the quick families into a temporary folder."""
+
+from __future__ import annotations
+
+import json
+import re
+from html.parser import HTMLParser
+
+import pytest
+
+from petrel_ctrl import analysis, stability_report
+
+SECTIONS = ("verdict", "trim", "modes", "channels", "reach", "validity", "paper")
+VOID = {"meta", "img", "br", "hr", "link", "input"}
+NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[+-]?\d+)?(?![\w.])")
+
+
+class _Page(HTMLParser):
+    """Collects ids, image sources and visible text, and checks that tags nest."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.stack: list[str] = []
+        self.ids: set[str] = set()
+        self.images: list[str] = []
+        self.text: list[str] = []
+        self._skip = 0
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if "id" in a:
+            self.ids.add(a["id"])
+        if tag == "img":
+            self.images.append(a["src"])
+        if tag in ("style", "title"):
+            self._skip += 1
+        if tag not in VOID:
+            self.stack.append(tag)
+
+    def handle_endtag(self, tag):
+        if tag in VOID:
+            return
+        assert self.stack and self.stack[-1] == tag, f"</{tag}> closes <{self.stack[-1:]}>"
+        self.stack.pop()
+        if tag in ("style", "title"):
+            self._skip -= 1
+
+    def handle_data(self, data):
+        if not self._skip:
+            self.text.append(data)
+
+
+@pytest.fixture(scope="module")
+def built(r1, tmp_path_factory):
+    out = tmp_path_factory.mktemp("stability")
+    return stability_report.build(r1, out, quick=True, progress=False)
+
+
+def _json_numbers(obj, out: set[str]) -> set[str]:
+    if isinstance(obj, dict):
+        for v in obj.values():
+            _json_numbers(v, out)
+    elif isinstance(obj, list):
+        for v in obj:
+            _json_numbers(v, out)
+    elif isinstance(obj, str):
+        out.update(NUMBER.findall(obj))
+    elif isinstance(obj, (int, float)) and not isinstance(obj, bool):
+        out.add(stability_report.format_number(obj))
+    return out
+
+
+def test_report_has_every_section_and_parses(built):
+    assert not built.failures
+    page = _Page()
+    page.feed((built.out_dir / "index.html").read_text())
+    page.close()
+    assert page.stack == []
+    assert set(SECTIONS) <= page.ids
+    assert len(page.images) >= 10
+    for src in page.images:
+        assert (built.out_dir / src).stat().st_size > 5_000, src
+
+
+def test_every_number_in_the_html_comes_from_summary_json(built):
+    summary = json.loads((built.out_dir / "summary.json").read_text())
+    allowed = _json_numbers(summary, set())
+    page = _Page()
+    page.feed((built.out_dir / "index.html").read_text())
+    shown = NUMBER.findall(" ".join(page.text))
+    assert len(shown) > 500
+    missing = sorted({n for n in shown if n not in allowed})
+    assert not missing, missing[:20]
+
+
+def test_summary_content(built):
+    s = json.loads((built.out_dir / "summary.json").read_text())
+    assert s["verdict"]["stable_everywhere"] is True  # MODEL.md sec. 13: all R1 trims stable
+    assert s["verdict"]["points"] == sum(len(f["rows"]) for f in s["families"].values())
+    # the least-damped mode of the glide is the ~20 s pitch oscillation (MODEL.md sec. 13)
+    g = s["verdict"]["per_family"]["glide down"]
+    assert 18 < g["least_damped_period_s"] < 23 and g["least_damped_zeta"] < 0.15
+    assert len(s["paper_validation"]) == 17
+    assert {r["input"] for r in s["validity"]["cruise"]["rows"]} == {"n", "delta_h", "delta_v"}
+
+
+def test_a_failing_section_is_reported_and_the_rest_kept(r1, tmp_path, monkeypatch):
+    def broken(*a, **k):
+        raise RuntimeError("synthetic failure in channels")
+
+    monkeypatch.setattr(analysis, "channels", broken)
+    res = stability_report.build(r1, tmp_path, quick=True, progress=False)
+    assert [f["section"] for f in res.failures] == ["design channels"]
+    html = (tmp_path / "index.html").read_text()
+    assert "synthetic failure in channels" in html
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert "verdict" in s and "validity" in s and "channels" not in s

@@ -18,6 +18,9 @@ RUNS = {
     "trim_families.py": (["--quick", "--out", "out"], ["out/trim_families.json", "out/trim_glide.png"]),
     "bench_simulate.py": (["--quick", "--repeat", "1"], []),
     "bench_trim.py": (["--quick"], []),
+    "bench_report.py": (["--quick"], []),
+    "stability_report.py": (["--quick", "--out", "out", "--no-progress"], ["out/index.html", "out/summary.json"]),
+    "design_channels.py": (["glide", "--speed", "0.4"], []),
 }
 
 

@@ -1,0 +1,129 @@
+"""The discrete PID and the tuner (issue 5)."""
+
+from __future__ import annotations
+
+import math
+
+import control
+import numpy as np
+import pytest
+
+from petrel_ctrl import linearize as lin
+from petrel_ctrl.control import autopilot as ap
+from petrel_ctrl.control.pid import PID, PIDGains, PIDLimits
+from petrel_ctrl.control.tuning import LoopTarget, TuningError, tune_pid
+
+
+def test_pid_terms_against_closed_forms():
+    h = 0.1
+    p = PID(PIDGains(kp=2.0, ki=0.5), PIDLimits(), h, u_ff=1.0)
+    out = [p.step(1.0, 0.0) for _ in range(10)]
+    # u_k = u_ff + kp e + ki e h k (forward Euler: the integral lags one sample)
+    np.testing.assert_allclose(out, [1.0 + 2.0 + 0.5 * h * k for k in range(10)], rtol=1e-12)
+    # filtered derivative on the measurement: a unit ramp y = t gives -kd (1 - a^k) -> -kd
+    d = PID(PIDGains(kp=0.0, kd=3.0, t_f=0.5), PIDLimits(), h)
+    ys = [d.step(0.0, k * h) for k in range(200)]
+    a = 0.5 / (0.5 + h)
+    np.testing.assert_allclose(ys[1:], [-3.0 * (1 - a**k) for k in range(1, 200)], rtol=1e-10)
+    # a measured rate gives the same derivative without differencing
+    g = PID(PIDGains(kp=0.0, kd=3.0, t_f=0.5), PIDLimits(), h)
+    yg = [g.step(0.0, k * h, y_rate=1.0) for k in range(200)]
+    np.testing.assert_allclose(yg[1:], [-3.0 * (1 - a ** (k + 1)) for k in range(1, 200)], rtol=1e-10)
+
+
+def test_limits_rate_and_bumpless_reset():
+    p = PID(PIDGains(kp=10.0), PIDLimits(u_min=-1.0, u_max=1.0, rate_max=2.0), 0.1)
+    p.reset(u0=0.0, r=0.0, y=0.0)
+    out = [p.step(1.0, 0.0) for _ in range(8)]
+    np.testing.assert_allclose(out, [0.2, 0.4, 0.6, 0.8, 1.0, 1.0, 1.0, 1.0])  # 2 /s, then 1
+    assert p.saturated
+    q = PID(PIDGains(kp=1.5, ki=0.2), PIDLimits(), 0.1, u_ff=0.3)
+    q.reset(u0=0.77, r=2.0, y=1.0)
+    assert q.step(2.0, 1.0) == pytest.approx(0.77)  # bumpless: the first output is u0
+
+
+@pytest.mark.parametrize("aw", ["back_calculation", "conditional"])
+def test_anti_windup_recovers_faster_than_a_winding_integrator(aw):
+    """First-order plant y' = -y + u, |u| <= 1, big step: the windup overshoot is larger."""
+    def run(mode):
+        pid = PID(PIDGains(kp=2.0, ki=2.0), PIDLimits(u_min=-1.0, u_max=1.0, anti_windup=mode), 0.05)
+        y, ys = 0.0, []
+        for _ in range(800):
+            u = pid.step(0.9, y)
+            y += 0.05 * (-y + u)
+            ys.append(y)
+        return max(ys) - 0.9
+    assert run(aw) < 0.3 * run("none")
+
+
+def test_bad_gains_and_limits_are_rejected():
+    with pytest.raises(ValueError, match="t_f"):
+        PIDGains(kp=1.0, t_f=-1.0)
+    with pytest.raises(ValueError, match="u_min"):
+        PIDLimits(u_min=1.0, u_max=0.0)
+    with pytest.raises(ValueError, match="anti_windup"):
+        PIDLimits(anti_windup="clamp")
+
+
+def _independent_loop(tp, inp, out, gains, h, closed=None, drop=("x", "y", "z", "psi")):
+    """L(s) from the linear model by ss2tf, the PID written out, the ZOH delay by Pade.
+
+    States the loop neither sees nor feeds back (the heading and depth integrators) are
+    dropped: uncancelled in a full-order ss2tf they would show as closed-loop poles at 0.
+    """
+    sys = lin.linearize(tp, drop=drop, actuators=True) if closed is None else closed
+    i, o = sys.input_labels.index(inp), sys.output_labels.index(out)
+    G = control.ss2tf(control.ss(sys.A, sys.B[:, [i]], sys.C[[o]], sys.D[[o]][:, [i]]))
+    s = control.tf("s")
+    C = gains.kp + gains.ki / s + (gains.kd * s / (gains.t_f * s + 1) if gains.kd else 0)
+    return G * C * control.tf(*control.pade(h / 2, 3))
+
+
+# python-control evaluates the full-order ss2tf polynomials (16th order) at high
+# frequency, where they overflow; the margins near crossover are unaffected.
+_FULL_ORDER = pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+
+
+@_FULL_ORDER
+def test_cruise_loops_meet_their_targets_independently(r1):
+    from petrel_ctrl.control.tuning import close_loop_on
+
+    d = ap.design_cruise(r1, 1.5, 0.1)
+    sys = lin.linearize(d.trim, drop=("x", "y", "psi"), actuators=True)
+    loops = {
+        "pitch": _independent_loop(d.trim, "delta_h", "theta", d.loops["pitch"].gains, 0.1),
+        "heading": _independent_loop(d.trim, "delta_v", "psi", d.loops["heading"].gains, 0.1,
+                                     drop=("x", "y", "z")),
+        "speed": _independent_loop(d.trim, "n", "u", d.loops["speed"].gains, 0.1),
+        "depth": _independent_loop(d.trim, "theta_cmd", "z", d.loops["depth"].gains, 0.1,
+                                   close_loop_on(sys, "delta_h", "theta", d.loops["pitch"].controller, "theta_cmd")),
+    }
+    for name, L in loops.items():
+        gm, pm, *_ = control.stability_margins(L)
+        assert pm >= 59.0, (name, pm)
+        assert (not np.isfinite(gm)) or 20 * math.log10(gm) >= 6.0 - 1e-6, (name, gm)
+        assert np.all(control.feedback(L, 1).poles().real < 0), name
+    # the cascade keeps its separation: outer crossover <= inner / 4
+    assert d.loops["depth"].crossover <= d.loops["pitch"].crossover / 4 + 1e-12
+
+
+@_FULL_ORDER
+def test_glide_loops_meet_their_targets_independently(r1):
+    d = ap.design_glide(r1, 30.0, 0.5, 0.5)
+    for ph, tp in (("dive", d.dive), ("climb", d.climb)):
+        for loop, inp, out in (("pitch", "lp", "theta"), ("heading", "gamma_r", "psi")):
+            drop = ("x", "y", "z") if out == "psi" else ("x", "y", "z", "psi")
+            L = _independent_loop(tp, inp, out, d.loops[f"{loop} {ph}"].gains, 0.5, drop=drop)
+            gm, pm, *_ = control.stability_margins(L)
+            assert pm >= 59.0 and 20 * math.log10(gm) >= 6.0 - 1e-6, (loop, ph, pm, gm)
+
+
+def test_a_given_crossover_is_met_and_an_impossible_target_is_explained():
+    s = control.tf("s")
+    G = 1 / (s * (s + 1))
+    t = tune_pid(G, LoopTarget(crossover=0.5), name="double")
+    L = t.loop
+    assert abs(np.abs(L(0.5j)) - 1) < 1e-6 and t.margins.phase_margin == pytest.approx(60.0, abs=0.5)
+    # a triple integrator has -270 deg everywhere: 60 deg of margin needs +150 deg of lead
+    with pytest.raises(TuningError, match=r"triple: no PID controller meets PM >= 60 deg.*tried crossovers"):
+        tune_pid(1 / s**3, LoopTarget(), name="triple")

@@ -36,6 +36,9 @@ __all__ = [
     "dynamics",
     "dynamics_with_actuators",
     "outputs",
+    "dynamics_in_current",
+    "current_n",
+    "CURRENT_PARAMETERS",
     "kinetic_energy",
     "N_STATES",
     "N_CONTROLS",
@@ -121,6 +124,38 @@ def dynamics_with_actuators(vehicle: Vehicle) -> ca.Function:
     xdot, outputs = _rhs(vehicle, x[:N_STATES], a)
     xdot = ca.vertcat(xdot, actuator_rates(vehicle, a, cmd))
     return ca.Function("f_act", [x, cmd], [xdot, *outputs], ["x", "u"], ["xdot", *OUTPUT_NAMES])
+
+
+#: Current profile parameters: [north, east] at the surface, [north, east] at and below
+#: ``depth_deep``, then ``depth_deep`` [m/s, m/s, m/s, m/s, m].
+CURRENT_PARAMETERS = ("north_surface", "east_surface", "north_deep", "east_deep", "depth_deep")
+
+
+def current_n(z: ca.SX, c: ca.SX) -> ca.SX:
+    """Horizontal water velocity in NED [m/s] at depth z [m] for profile parameters c (5,).
+
+    Linear from the surface value at z <= 0 to the deep value at z >= depth_deep, constant
+    beyond; no vertical current.
+    """
+    s = ca.fmin(ca.fmax(z / ca.fmax(c[4], 1e-6), 0.0), 1.0)
+    return ca.vertcat(c[0] + (c[2] - c[0]) * s, c[1] + (c[3] - c[1]) * s, 0.0)
+
+
+@functools.lru_cache(maxsize=32)
+def dynamics_in_current(vehicle: Vehicle, actuators: bool = False) -> ca.Function:
+    """``f_c(x, u, c) -> xdot`` with a horizontal current (profile :func:`current_n`).
+
+    The velocity states are then relative to the water: the equations of motion are those
+    of still water (exact for a uniform current, where the water frame is inertial) and
+    the position rates gain the current, ``p_dot_n = R_nb nu_r + v_c(z)``.  In a sheared
+    profile the vehicle's drift through the shear is neglected (quasi-uniform current).
+    """
+    f = dynamics_with_actuators(vehicle) if actuators else dynamics(vehicle)
+    x = ca.SX.sym("x", f.size1_in(0))
+    u = ca.SX.sym("u", N_CONTROLS)
+    c = ca.SX.sym("c", len(CURRENT_PARAMETERS))
+    add = ca.vertcat(ca.DM.zeros(9), current_n(x[11], c), ca.DM.zeros(f.size1_in(0) - N_STATES))
+    return ca.Function("f_c", [x, u, c], [f(x, u)[0] + add], ["x", "u", "c"], ["xdot"])
 
 
 @functools.lru_cache(maxsize=1)

@@ -22,7 +22,7 @@ import numpy as np
 
 from .actuators import check_controls
 from .errors import SimulationError
-from .model import N_CONTROLS, N_STATES, dynamics, dynamics_with_actuators
+from .model import N_CONTROLS, N_STATES, dynamics, dynamics_in_current, dynamics_with_actuators
 from .model import outputs as model_outputs
 from .params import Vehicle
 from .signals import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES
@@ -244,23 +244,30 @@ def simulate(
 
 
 @functools.lru_cache(maxsize=32)
-def zoh_step(vehicle: Vehicle, h: float, actuators: bool = False, substeps: int = 4) -> ca.Function:
+def zoh_step(vehicle: Vehicle, h: float, actuators: bool = False, substeps: int = 4,
+             current: bool = False) -> ca.Function:
     """Compiled zero-order-hold step ``F(x, u) -> x_next`` over ``h`` [s] (RK4 substeps).
 
     For closed-loop simulation with a discrete controller at sample time ``h``; the
     control ``u`` (6,) is held over the step.  Fixed step: choose ``h / substeps`` well
-    below the fastest time constant (0.25 s for PETREL in cruise).
+    below the fastest time constant (0.1 s rudder actuators, 0.25 s roll rate).  With
+    ``current`` the function is ``F(x, u, c)`` with the current profile parameters of
+    :func:`petrel_ctrl.model.dynamics_in_current`.
     """
-    f = dynamics_with_actuators(vehicle) if actuators else dynamics(vehicle)
-    nx = f.size1_in(0)
+    fc = dynamics_in_current(vehicle, actuators)
+    nx = fc.size1_in(0)
     x = ca.SX.sym("x", nx)
     u = ca.SX.sym("u", N_CONTROLS)
+    c = ca.SX.sym("c", fc.size1_in(2))
+    f = (lambda xx: fc(xx, u, c)) if current else (lambda xx: fc(xx, u, ca.DM.zeros(c.numel())))
     dh = h / substeps
     xk = x
     for _ in range(substeps):
-        k1 = f(xk, u)[0]
-        k2 = f(xk + dh / 2 * k1, u)[0]
-        k3 = f(xk + dh / 2 * k2, u)[0]
-        k4 = f(xk + dh * k3, u)[0]
+        k1 = f(xk)
+        k2 = f(xk + dh / 2 * k1)
+        k3 = f(xk + dh / 2 * k2)
+        k4 = f(xk + dh * k3)
         xk = xk + dh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    if current:
+        return ca.Function("F", [x, u, c], [xk], ["x", "u", "c"], ["x_next"])
     return ca.Function("F", [x, u], [xk], ["x", "u"], ["x_next"])

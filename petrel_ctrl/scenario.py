@@ -1,0 +1,261 @@
+"""Closed-loop scenarios as TOML files a user can copy and edit.
+
+Bundled in ``petrel_ctrl/data/scenarios/``: ``cruise_depth_step``, ``cruise_heading_step``,
+``cruise_depth_heading``, ``glide_sawtooth`` and ``glide_sawtooth_current``.  Loading rejects
+unknown keys, missing keys and out-of-range values, naming the key, the value and the
+valid range.  Angles in files are in degrees (keys ending ``_deg``); everything else SI.
+
+Layout::
+
+    name, description, mode = "cruise" | "glide", duration [s], dt [s], seed
+    [initial]    speed [m/s] (cruise), depth [m], heading_deg
+    [reference]  depth = [[t, value], ...], heading_deg = [[t, value], ...], speed = [[t, v], ...]
+                 (piecewise constant from each time on; cruise)
+    [glide]      path_angle_deg, m0 [kg], depth_top, depth_bottom [m], heading_deg, yos
+    [current]    speed_surface, direction_surface_deg, speed_deep, direction_deep_deg, depth_deep
+                 (NED, direction the water flows toward, clockwise from north)
+    [noise]      depth [m], heading_deg, pitch_deg, roll_deg, speed [m/s], rate_degps (1-sigma)
+    [spec]       settle_band (fraction of the step), max_overshoot (fraction), heading_tol_deg
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .errors import PetrelError
+
+__all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "load_scenario",
+           "BUNDLED_SCENARIOS"]
+
+BUNDLED_SCENARIOS = ("cruise_depth_step", "cruise_heading_step", "cruise_depth_heading",
+                     "glide_sawtooth", "glide_sawtooth_current")
+
+
+class ScenarioError(PetrelError, ValueError):
+    """A scenario file is invalid (names the key, value and valid range)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Current:
+    """Horizontal current, NED, linear in depth from the surface to ``depth_deep``."""
+
+    speed_surface: float = 0.0
+    direction_surface_deg: float = 0.0
+    speed_deep: float = 0.0
+    direction_deep_deg: float = 0.0
+    depth_deep: float = 100.0
+
+    def parameters(self) -> tuple[float, float, float, float, float]:
+        """The profile parameters of :func:`petrel_ctrl.model.current_n`."""
+        a, b = math.radians(self.direction_surface_deg), math.radians(self.direction_deep_deg)
+        return (self.speed_surface * math.cos(a), self.speed_surface * math.sin(a),
+                self.speed_deep * math.cos(b), self.speed_deep * math.sin(b), self.depth_deep)
+
+    @property
+    def any(self) -> bool:
+        return self.speed_surface > 0 or self.speed_deep > 0
+
+
+@dataclass(frozen=True, kw_only=True)
+class Noise:
+    """One-sigma white measurement noise (seeded)."""
+
+    depth: float = 0.0
+    heading_deg: float = 0.0
+    pitch_deg: float = 0.0
+    roll_deg: float = 0.0
+    speed: float = 0.0
+    rate_degps: float = 0.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class Glide:
+    """Sawtooth between depth_top and depth_bottom at a glide angle, holding a heading."""
+
+    path_angle_deg: float
+    m0: float
+    depth_top: float
+    depth_bottom: float
+    heading_deg: float
+    yos: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class Spec:
+    """Tracking specification the scenario is judged against."""
+
+    settle_band: float = 0.02
+    max_overshoot: float = 0.10
+    heading_tol_deg: float = 2.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario:
+    """A closed-loop scenario (see the module docstring for the file layout)."""
+
+    name: str
+    description: str
+    mode: str
+    duration: float
+    dt: float
+    seed: int
+    initial_speed: float
+    initial_depth: float
+    initial_heading_deg: float
+    depth_ref: tuple[tuple[float, float], ...]
+    heading_ref_deg: tuple[tuple[float, float], ...]
+    speed_ref: tuple[tuple[float, float], ...]
+    glide: Glide | None
+    current: Current
+    noise: Noise
+    spec: Spec
+
+    @staticmethod
+    def reference_at(table: tuple[tuple[float, float], ...], t: float) -> float:
+        """Piecewise-constant reference value at time t [s]."""
+        v = table[0][1]
+        for tk, vk in table:
+            if t >= tk:
+                v = vk
+        return v
+
+
+# key -> (low, high) inclusive ranges; None: no bound
+_RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
+    "": {"duration": (1.0, 86400.0), "dt": (0.01, 5.0), "seed": (0, 2**32 - 1)},
+    "initial": {"speed": (0.3, 2.3), "depth": (0.0, 500.0), "heading_deg": (-360.0, 360.0)},
+    "glide": {"path_angle_deg": (22.0, 45.0), "m0": (0.05, 0.7), "depth_top": (0.0, 500.0),
+              "depth_bottom": (1.0, 500.0), "heading_deg": (-360.0, 360.0), "yos": (1, 20)},
+    "current": {"speed_surface": (0.0, 1.0), "direction_surface_deg": (-360.0, 360.0),
+                "speed_deep": (0.0, 1.0), "direction_deep_deg": (-360.0, 360.0),
+                "depth_deep": (1.0, 1000.0)},
+    "noise": {"depth": (0.0, 5.0), "heading_deg": (0.0, 20.0), "pitch_deg": (0.0, 10.0),
+              "roll_deg": (0.0, 10.0), "speed": (0.0, 0.5), "rate_degps": (0.0, 10.0)},
+    "spec": {"settle_band": (0.001, 0.5), "max_overshoot": (0.0, 1.0), "heading_tol_deg": (0.1, 45.0)},
+}
+_REF_RANGES = {"depth": (0.0, 500.0), "heading_deg": (-720.0, 720.0), "speed": (0.3, 2.3)}
+
+
+def _num(origin: str, key: str, v: Any, rng: tuple[float | None, float | None], integer: bool = False) -> Any:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
+        raise ScenarioError(f"{origin}: {key} = {v!r}: expected {'an integer' if integer else 'a number'}")
+    if not math.isfinite(v):
+        raise ScenarioError(f"{origin}: {key} = {v!r}: expected a finite number")
+    lo, hi = rng
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        raise ScenarioError(f"{origin}: {key} = {v!r} is outside its valid range [{lo}, {hi}]")
+    return v
+
+
+def _table(origin: str, section: str, data: dict[str, Any], required: set[str]) -> dict[str, Any]:
+    allowed = _RANGES[section]
+    where = section or "top level"
+    unknown = sorted(set(data) - set(allowed))
+    if unknown:
+        raise ScenarioError(f"{origin}: [{where}] unknown key(s) {unknown}; expected among {sorted(allowed)}")
+    missing = sorted(required - set(data))
+    if missing:
+        raise ScenarioError(f"{origin}: [{where}] missing key(s) {missing}")
+    out = {}
+    for k, v in data.items():
+        key = f"{section}.{k}" if section else k
+        out[k] = _num(origin, key, v, allowed[k], integer=k in ("seed", "yos"))
+    return out
+
+
+def _ref(origin: str, key: str, v: Any) -> tuple[tuple[float, float], ...]:
+    if not isinstance(v, list) or not v or not all(isinstance(p, list) and len(p) == 2 for p in v):
+        raise ScenarioError(f"{origin}: reference.{key} = {v!r}: expected [[time_s, value], ...]")
+    out = []
+    for t, val in v:
+        _num(origin, f"reference.{key} time", t, (0.0, None))
+        _num(origin, f"reference.{key}", val, _REF_RANGES[key])
+        out.append((float(t), float(val)))
+    if [p[0] for p in out] != sorted(p[0] for p in out) or out[0][0] != 0.0:
+        raise ScenarioError(f"{origin}: reference.{key}: times must start at 0 and increase")
+    return tuple(out)
+
+
+def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
+    """Parse and validate scenario text (see :func:`load_scenario`)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{origin}: not valid TOML: {exc}") from None
+    sections = {"initial", "reference", "glide", "current", "noise", "spec"}
+    top = {k: v for k, v in data.items() if k not in sections}
+    for k in ("name", "description", "mode"):
+        if not isinstance(top.pop(k, None), str):
+            raise ScenarioError(f"{origin}: {k} is missing or not a string")
+    mode = data["mode"]
+    if mode not in ("cruise", "glide"):
+        raise ScenarioError(f"{origin}: mode = {mode!r}: expected 'cruise' or 'glide'")
+    t = _table(origin, "", top, {"duration", "dt", "seed"})
+    ini = _table(origin, "initial", data.get("initial", {}),
+                 {"depth", "heading_deg"} | ({"speed"} if mode == "cruise" else set()))
+    refs = data.get("reference", {})
+    if not isinstance(refs, dict):
+        raise ScenarioError(f"{origin}: [reference] must be a table")
+    unknown = sorted(set(refs) - set(_REF_RANGES))
+    if unknown:
+        raise ScenarioError(f"{origin}: [reference] unknown key(s) {unknown}; expected among {sorted(_REF_RANGES)}")
+    glide = None
+    if mode == "glide":
+        if "glide" not in data:
+            raise ScenarioError(f"{origin}: a glide scenario needs a [glide] table")
+        g = _table(origin, "glide", data["glide"], set(_RANGES["glide"]))
+        if not g["depth_top"] < g["depth_bottom"]:
+            raise ScenarioError(f"{origin}: glide.depth_top = {g['depth_top']} must be < depth_bottom = {g['depth_bottom']}")
+        glide = Glide(**{k: float(v) if k != "yos" else int(v) for k, v in g.items()})
+    elif "glide" in data:
+        raise ScenarioError(f"{origin}: [glide] is for mode = 'glide' only")
+    if mode == "cruise" and "depth" not in refs:
+        raise ScenarioError(f"{origin}: a cruise scenario needs reference.depth")
+    speed0 = float(ini.get("speed", 0.0))
+    return Scenario(
+        name=str(data["name"]), description=str(data["description"]), mode=mode,
+        duration=float(t["duration"]), dt=float(t["dt"]), seed=int(t["seed"]),
+        initial_speed=speed0, initial_depth=float(ini["depth"]),
+        initial_heading_deg=float(ini["heading_deg"]),
+        depth_ref=_ref(origin, "depth", refs["depth"]) if "depth" in refs else ((0.0, float(ini["depth"])),),
+        heading_ref_deg=_ref(origin, "heading_deg", refs["heading_deg"]) if "heading_deg" in refs
+        else ((0.0, float(ini["heading_deg"])),),
+        speed_ref=_ref(origin, "speed", refs["speed"]) if "speed" in refs else ((0.0, speed0),),
+        glide=glide,
+        current=Current(**_table(origin, "current", data.get("current", {}), set())),
+        noise=Noise(**_table(origin, "noise", data.get("noise", {}), set())),
+        spec=Spec(**_table(origin, "spec", data.get("spec", {}), set())),
+    )
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A bundled scenario by name, or a scenario file.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown name, unreadable file, or an invalid key or value (named in the message).
+    """
+    s = str(name_or_path)
+    if s in BUNDLED_SCENARIOS:
+        text = resources.files("petrel_ctrl").joinpath("data", "scenarios", f"{s}.toml").read_text("utf-8")
+        return loads_scenario(text, origin=f"bundled:{s}.toml")
+    p = Path(s)
+    if not p.suffix and not p.exists():
+        raise ScenarioError(f"scenario {s!r}: not a bundled scenario {list(BUNDLED_SCENARIOS)} "
+                            "and no such file")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError(f"scenario file {s!r} cannot be read: {exc.strerror}") from None
+    return loads_scenario(text, origin=s)
+
+
+def bundled_scenario_text(name: str) -> str:
+    """Text of a bundled scenario file (to copy and edit)."""
+    return resources.files("petrel_ctrl").joinpath("data", "scenarios", f"{name}.toml").read_text("utf-8")

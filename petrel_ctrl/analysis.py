@@ -32,6 +32,7 @@ __all__ = [
     "Channel",
     "CHANNELS",
     "channels",
+    "siso",
     "frequency_response",
     "Margins",
     "margins",
@@ -319,7 +320,7 @@ def _cancel(poles: np.ndarray, zeros: np.ndarray, tol: float = 1e-6) -> tuple[np
     return np.array(p), np.array(z)
 
 
-def _siso(sys: control.StateSpace, inp: str, out: str) -> control.TransferFunction:
+def siso(sys: control.StateSpace, inp: str, out: str) -> control.TransferFunction:
     """Minimal SISO transfer function from poles, invariant zeros and the gain at a test point.
 
     Decoupling zeros of uncontrollable or unobservable modes coincide with their poles to
@@ -366,7 +367,7 @@ def channels(tp: TrimPoint, mode: str | None = None) -> list[Channel]:
     sys = linearize(tp, drop=("x", "y"))
     out = []
     for inp, o in CHANNELS[mode]:
-        tf = _siso(sys, inp, o)
+        tf = siso(sys, inp, o)
         p, z = tf.poles(), tf.zeros()
         integrating = np.any(np.abs(p) < 1e-7)
         dc = None if integrating else float(np.real(tf(0)))

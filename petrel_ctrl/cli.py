@@ -81,6 +81,126 @@ def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress
         sys.exit(1)
 
 
+# --- closed loop ----------------------------------------------------------------------------
+
+def _loop_rows(loops: dict) -> list[dict[str, Any]]:
+    rows = []
+    for k, l in loops.items():
+        m = l.margins
+        rows.append({"loop": k, "kp": l.gains.kp, "ki": l.gains.ki, "kd": l.gains.kd, "t_f": l.gains.t_f,
+                     "crossover_radps": l.crossover, "phase_margin_deg": m.phase_margin,
+                     "gain_margin_db": m.gain_margin_db, "delay_margin_s": m.delay_margin,
+                     "disk_margin": m.disk_margin, "bandwidth_radps": l.bandwidth, **l.step,
+                     "explanation": l.explanation})
+    return rows
+
+
+@main.command("sim")
+@click.argument("scenario")
+@click.option("--controller", type=click.Choice(["pid", "mpc"]), default="pid", show_default=True)
+@click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--gains", "gains_file", type=click.Path(path_type=Path),
+              help="PID gains written by 'petrel-ctrl tune pid --out' (default: tune now).")
+@click.option("--schedule", is_flag=True, help="Cruise: gain-schedule the PID on the measured speed.")
+@click.option("--out", "out_root", type=click.Path(path_type=Path), default=Path("reports/closed_loop"),
+              show_default=True, help="Root folder; the run goes into <root>/<scenario>-<controller>/.")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Override the scenario's duration [s] (a short look).")
+@click.option("--json", "as_json", is_flag=True, help="Print {scenario, controller, metrics, events}.")
+def sim_cmd(scenario: str, controller: str, params_file: Path | None, gains_file: Path | None,
+            schedule: bool, out_root: Path, duration: float | None, as_json: bool) -> None:
+    """Run a closed-loop scenario (a bundled NAME or a scenario FILE) on the nonlinear model.
+
+    Bundled: cruise_depth_step, cruise_heading_step, cruise_depth_heading, glide_sawtooth,
+    glide_sawtooth_current.
+    """
+    from . import closed_loop
+    from .control import autopilot
+    from .scenario import load_scenario
+
+    vehicle = _load(params_file)
+    sc = load_scenario(scenario)
+    if controller == "pid":
+        try:
+            gains = autopilot.load_gains(str(gains_file)) if gains_file else None
+            ctrl = autopilot.pid_autopilot(vehicle, sc, gains, schedule=schedule)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc)) from None
+    else:
+        from .control import mpc
+
+        ctrl = mpc.mpc_autopilot(vehicle, sc)
+    with tqdm_progress(f"{sc.name} ({controller})"):
+        res = closed_loop.run(vehicle, sc, ctrl, duration=duration)
+    out = out_root / f"{sc.name}-{controller}"
+    band = (sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None
+    report.write_closed_loop_report(vehicle, res, sc.description, out, band)
+    summary = report.closed_loop_summary(res)
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+        return
+    click.echo(f"{sc.name} with {controller}: {json.dumps(summary['metrics'], indent=1)}")
+    click.echo(f"wrote {out}/closed_loop.png and metrics.json", err=True)
+
+
+class tqdm_progress:
+    """A spinner-style progress line on stderr for a long run (no-op when not a terminal)."""
+
+    def __init__(self, what: str) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=1, desc=what, file=sys.stderr, leave=False, disable=not sys.stderr.isatty())
+
+    def __enter__(self) -> "tqdm_progress":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.bar.update(1)
+        self.bar.close()
+
+
+@main.group("tune")
+def tune_group() -> None:
+    """Tune autopilots from the linear models."""
+
+
+@tune_group.command("pid")
+@click.option("--mode", type=click.Choice(["cruise", "glide"]), required=True)
+@click.option("--speed", type=float, default=1.5, show_default=True, help="Cruise speed [m/s].")
+@click.option("--path-angle-deg", type=float, default=30.0, show_default=True, help="Glide angle magnitude [deg].")
+@click.option("--m0", type=float, default=0.5, show_default=True, help="Glide |net buoyancy| [kg].")
+@click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Controller sample time [s] (default 0.1 cruise, 0.5 glide).")
+@click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--out", type=click.Path(path_type=Path), help="Write the gains (JSON) for 'sim --gains'.")
+@click.option("--json", "as_json", is_flag=True)
+def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: float | None,
+                 params_file: Path | None, out: Path | None, as_json: bool) -> None:
+    """Tune the PID loops (inner first) to PM >= 60 deg, GM >= 6 dB and print what they achieve."""
+    from .control import autopilot
+
+    vehicle = _load(params_file)
+    if mode == "cruise":
+        design = autopilot.design_cruise(vehicle, speed, dt or 0.1)
+    else:
+        design = autopilot.design_glide(vehicle, path_angle_deg, m0, dt or 0.5)
+    rows = _loop_rows(design.loops)
+    if out:
+        autopilot.save_gains(design.autopilot_gains(), str(out))
+    if as_json:
+        click.echo(json.dumps(report._jsonable(rows), indent=2))
+    else:
+        for r in rows:
+            click.echo(f"{r['loop']:14s} kp {r['kp']:+.4g}  ki {r['ki']:+.4g}  kd {r['kd']:+.4g}  t_f {r['t_f']:.3g} s | "
+                       f"wc {r['crossover_radps']:.3g} rad/s  PM {r['phase_margin_deg']:.1f} deg  "
+                       f"GM {r['gain_margin_db']:.1f} dB  DM {r['disk_margin']:.2f}  "
+                       f"BW {r['bandwidth_radps']:.3g} rad/s  rise {r['rise_time_s']:.3g} s  "
+                       f"overshoot {r['overshoot_pct']:.1f} %")
+            click.echo(f"{'':14s} {r['explanation']}")
+    if out:
+        click.echo(f"wrote gains to {out}", err=True)
+
+
 # --- trim and linearize ------------------------------------------------------------------
 
 _F = click.FLOAT

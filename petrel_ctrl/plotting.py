@@ -306,3 +306,64 @@ def validity_steps(title: str, items: list[tuple[str, list[str], np.ndarray, np.
         ax.grid(True, which="both", alpha=0.3)
     fig.suptitle(title, fontsize=10)
     return fig
+
+
+def closed_loop_figure(vehicle: Vehicle, res, title: str,
+                       band: tuple[float, float] | None = None) -> Figure:
+    """Closed-loop run: depth and heading against their references (``band``: a glide's
+    yo band [m]), speed and attitude, actuator commands against the actual actuators, and
+    the horizontal track."""
+    from .signals import CONTROL_UNITS
+
+    fig = plt.figure(figsize=(15, 10), layout="constrained")
+    gs = fig.add_gridspec(3, 3)
+    t = res.t
+    ax = fig.add_subplot(gs[0, 0])
+    ax.plot(t, res["z"], label="depth z")
+    if np.any(np.isfinite(res.refs["depth"])):
+        ax.step(t, res.refs["depth"], "k--", where="post", lw=1, label="reference")
+    if band is not None:
+        for zb in band:
+            ax.axhline(zb, color="k", ls="--", lw=1)
+        ax.plot([], [], "k--", lw=1, label="yo band")
+    ax.invert_yaxis()
+    ax.set_ylabel("depth [m]")
+    ax = fig.add_subplot(gs[0, 1])
+    ax.plot(t, np.degrees(res["psi"]), label="heading psi")
+    ax.step(t, np.degrees(res.refs["heading"]), "k--", where="post", lw=1, label="reference")
+    ax.set_ylabel("heading [deg]")
+    ax = fig.add_subplot(gs[1, 0])
+    ax.plot(t, np.degrees(res["theta"]), label="pitch theta")
+    ax.plot(t, np.degrees(res["phi"]), label="roll phi")
+    ax.set_ylabel("attitude [deg]")
+    ax = fig.add_subplot(gs[1, 1])
+    ax.plot(t, np.hypot(np.hypot(res["u"], res["v"]), res["w"]), label="speed V")
+    if np.any(np.isfinite(res.refs["speed"])):
+        ax.step(t, res.refs["speed"], "k--", where="post", lw=1, label="reference")
+    ax.set_ylabel("speed over water [m/s]")
+    ax = fig.add_subplot(gs[2, 0:2])
+    lo, hi = np.array(vehicle.limits.lower), np.array(vehicle.limits.upper)
+    for i, name in enumerate(CONTROL_NAMES):
+        a = res[f"{name}_actual"]
+        if np.ptp(a) > 0 or np.any(res.u[:, i] != 0):
+            s = max(abs(lo[i]), abs(hi[i]))
+            ax.plot(t, a / s, color=f"C{i}", label=f"{name} actual [{CONTROL_UNITS[i]}]")
+            ax.step(t, res.u[:, i] / s, ":", color=f"C{i}", where="post", lw=0.8)
+    ax.set_ylabel("actuator / limit [-]  (dotted: command)")
+    ax.set_ylim(-1.05, 1.05)
+    for a in fig.axes:
+        a.set_xlabel("time [s]")
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8, loc="best")
+    ax = fig.add_subplot(gs[:, 2])
+    ax.plot(res["y"], res["x"])
+    ax.plot(res["y"][0], res["x"][0], "go", ms=5, label="start")
+    ax.plot(res["y"][-1], res["x"][-1], "ro", ms=5, label="end")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("east y [m]")
+    ax.set_ylabel("north x [m]")
+    ax.set_title("horizontal track", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle(title, fontsize=11)
+    return fig

@@ -17,7 +17,8 @@ from .paper import CASES, CaseResult, ValidationRow, validation_markdown
 from .params import Vehicle
 from .trim import Family, TrimPoint
 
-__all__ = ["write_json", "write_paper_report", "write_trim_report", "trim_point_dict"]
+__all__ = ["write_json", "write_paper_report", "write_trim_report", "trim_point_dict",
+           "write_closed_loop_report", "closed_loop_summary"]
 
 
 def _jsonable(obj: Any) -> Any:
@@ -29,9 +30,9 @@ def _jsonable(obj: Any) -> Any:
         return _jsonable(obj.tolist())
     if isinstance(obj, (np.floating, float)):
         v = float(obj)
-        if not np.isfinite(v):
-            raise ValueError(f"non-finite number {v} cannot be written to JSON")
-        return v
+        # JSON has no inf/NaN: an infinite margin, a straight radius or a metric that was
+        # not reached (a rise time never reached) is written as null
+        return v if np.isfinite(v) else None
     if isinstance(obj, np.integer):
         return int(obj)
     if isinstance(obj, np.bool_):
@@ -40,7 +41,7 @@ def _jsonable(obj: Any) -> Any:
 
 
 def write_json(path: Path, data: Any) -> Path:
-    """Write ``data`` as indented JSON (numpy scalars and arrays converted; NaN refused)."""
+    """Write ``data`` as indented JSON (numpy scalars and arrays converted; inf/NaN as null)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(_jsonable(data), indent=2) + "\n", encoding="utf-8")
     return path
@@ -117,3 +118,21 @@ def write_trim_report(vehicle: Vehicle, families: dict[str, Family], out_dir: Pa
     }
     written.append(write_json(out_dir / "trim_families.json", data))
     return written
+
+
+def closed_loop_summary(res: Any) -> dict[str, Any]:
+    """``{"scenario", "controller", "metrics", "events"}`` of a closed-loop run (JSON-ready)."""
+    return _jsonable({"scenario": res.scenario, "controller": res.controller,
+                      "metrics": res.metrics, "events": res.events})
+
+
+def write_closed_loop_report(vehicle: Vehicle, res: Any, description: str, out_dir: Path,
+                             band: tuple[float, float] | None = None) -> list[Path]:
+    """``closed_loop.png`` and ``metrics.json`` of a closed-loop run into ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fig = plotting.closed_loop_figure(vehicle, res, f"{res.scenario} — {res.controller} — {description}",
+                                      band)
+    png = out_dir / "closed_loop.png"
+    fig.savefig(png, dpi=100)
+    plotting.close(fig)
+    return [png, write_json(out_dir / "metrics.json", closed_loop_summary(res))]

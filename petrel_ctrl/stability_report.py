@@ -9,7 +9,8 @@ shown in the report) while the others go on, and writes into ``out_dir``:
 
 Sections: trim families and the trim table; modes at every trim point and the stability
 verdict; eigenvalue maps; design channels (transfer functions, Bode); controllability
-and observability; validity of the linearisation; the paper validation table.
+and observability; validity of the linearisation; the tuned PID autopilots (margins and
+closed-loop poles); the paper validation table.
 """
 
 from __future__ import annotations
@@ -173,7 +174,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
     """
     t_start = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
-    run = _Run(out_dir, progress, total=8)
+    run = _Run(out_dir, progress, total=9)
     S: dict[str, Any] = {
         "title": f"Stability report: {vehicle.name}, reading {vehicle.reading}",
         "vehicle": {"name": vehicle.name, "reading": vehicle.reading,
@@ -304,6 +305,29 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
             S["figures"][f"validity_{name.replace(' ', '_')}"] = run.save(
                 fig, f"fig_validity_{name.replace(' ', '_')}.png")
         S["validity"] = validity_out
+
+    with run.section("PID autopilots"):
+        from .control import autopilot
+
+        pid = {}
+        for label, design in (("cruise at 1.5 m/s", autopilot.design_cruise(vehicle, 1.5, 0.1)),
+                              ("glide at 30 deg, |m0| = 0.5 kg", autopilot.design_glide(vehicle, 30.0, 0.5, 0.5))):
+            rows = []
+            for k, l in design.loops.items():
+                m = l.margins
+                poles = sorted(l.closed_loop_poles, key=lambda z: (z.real, z.imag))
+                rows.append({
+                    "loop": l.name, "kp": l.gains.kp, "ki": l.gains.ki, "kd": l.gains.kd, "t_f_s": l.gains.t_f,
+                    "crossover_radps": l.crossover, "phase_margin_deg": m.phase_margin,
+                    "gain_margin_db": m.gain_margin_db, "delay_margin_s": m.delay_margin,
+                    "disk_margin": m.disk_margin, "bandwidth_radps": l.bandwidth,
+                    "rise_time_s": l.step["rise_time_s"], "overshoot_pct": l.step["overshoot_pct"],
+                    "slowest_pole": max((p.real for p in poles), default=None),
+                    "least_damping": min((-p.real / abs(p) for p in poles if abs(p) > 0 and p.imag > 1e-9), default=None),
+                    "poles": [{"re": float(p.real), "im": float(p.imag)} for p in poles if p.imag >= -1e-12],
+                    "explanation": l.explanation})
+            pid[label] = {"h_s": design.h, "loops": rows}
+        S["pid"] = pid
 
     with run.section("paper validation"):
         rows = paper.validation_table(vehicle, paper.run_all(vehicle))

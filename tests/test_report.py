@@ -10,7 +10,7 @@ import pytest
 
 from petrel_ctrl import analysis, stability_report
 
-SECTIONS = ("verdict", "trim", "modes", "channels", "reach", "validity", "paper")
+SECTIONS = ("verdict", "trim", "modes", "channels", "reach", "validity", "pid", "paper")
 VOID = {"meta", "img", "br", "hr", "link", "input"}
 NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[+-]?\d+)?(?![\w.])")
 
@@ -58,7 +58,8 @@ def built(r1, tmp_path_factory):
 
 def _json_numbers(obj, out: set[str]) -> set[str]:
     if isinstance(obj, dict):
-        for v in obj.values():
+        for k, v in obj.items():
+            out.update(NUMBER.findall(k))  # keys are part of summary.json too
             _json_numbers(v, out)
     elif isinstance(obj, list):
         for v in obj:

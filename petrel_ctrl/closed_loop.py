@@ -1,0 +1,237 @@
+"""Closed-loop simulation of the nonlinear model with a discrete controller, and its metrics.
+
+The plant is the nonlinear model with its six first-order, rate-limited actuators (the
+controller commands them) and an optional horizontal current; it is advanced by a compiled
+RK4 zero-order-hold step of the controller's sample time.  Each sample the controller sees
+the measurements (depth z, attitude phi theta psi, speed u over the water, rates q r) with
+seeded white noise, and returns six commands, which are checked against Table 3 before
+they reach the plant (a controller that asks for more is a bug, and says so).
+
+Metrics (per scenario, SI with names saying otherwise):
+
+* depth and heading steps: rise time (10-90 %), overshoot (fraction of the step), settling
+  time (into ``spec.settle_band`` of the step for good), steady-state error (mean over the
+  last 10 % of the run);
+* ``depth_rmse_m``, ``heading_rmse_deg``: RMS tracking errors over the run (in glide the
+  depth error is the distance outside the yo band);
+* actuator travel (sum of |change| of the actual actuator) and saturation time (time the
+  controller output sat at a limit);
+* ``max_limit_violation``: largest excess of any actual actuator over its Table 3 range
+  (as a fraction of the range) or over its rate limit (as a fraction of the rate), 0 when
+  none (excesses below 1e-9, the round-off of the rate estimate |da|/h, count as none);
+* energy: propeller shaft work 2 pi C_T rho |n|^3 D^5 dt [J], buoyancy-engine work against
+  the ambient pressure g z |d m0| while pumping out (becoming lighter) [J], pump efficiency 1.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from .actuators import check_controls
+from .errors import SimulationError
+from .model import N_STATES
+from .model import outputs as model_outputs
+from .params import Vehicle
+from .scenario import Scenario
+from .signals import CONTROL_NAMES, STATE_NAMES
+from .simulate import zoh_step
+from .trim import TrimPoint, trim_cruise, trim_glide
+
+__all__ = ["Controller", "ClosedLoopResult", "initial_trim", "run", "step_metrics"]
+
+_RK4_MAX_STEP = 0.025  # s: well below the 0.1 s rudder actuator time constant
+
+
+class Controller(Protocol):
+    name: str
+
+    def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None: ...
+
+    def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray: ...
+
+    @property
+    def events(self) -> dict[str, Any]: ...
+
+
+@dataclass(frozen=True)
+class ClosedLoopResult:
+    """Time histories and metrics of a closed-loop run.
+
+    ``x`` (N, 18): states then actual actuators; ``u`` (N, 6): commands held from each
+    sample; ``refs``: depth [m], heading [rad], speed [m/s] references; ``metrics`` and
+    ``events`` as in the module docstring.
+    """
+
+    scenario: str
+    controller: str
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    refs: dict[str, np.ndarray]
+    metrics: dict[str, Any]
+    events: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name in STATE_NAMES:
+            return self.x[:, STATE_NAMES.index(name)]
+        if name in CONTROL_NAMES:
+            return self.u[:, CONTROL_NAMES.index(name)]
+        if name.endswith("_actual"):
+            return self.x[:, N_STATES + CONTROL_NAMES.index(name[: -len("_actual")])]
+        raise KeyError(f"unknown channel {name!r}")
+
+
+def initial_trim(vehicle: Vehicle, sc: Scenario) -> TrimPoint:
+    """The trim a scenario starts from: level cruise at its speed, or the straight dive."""
+    if sc.mode == "cruise":
+        return trim_cruise(vehicle, sc.initial_speed, depth=sc.initial_depth)
+    assert sc.glide is not None
+    return trim_glide(vehicle, -math.radians(sc.glide.path_angle_deg), m0=sc.glide.m0,
+                      depth=sc.initial_depth)
+
+
+def _refs(sc: Scenario, t: float) -> dict[str, float]:
+    if sc.mode == "glide":
+        assert sc.glide is not None
+        return {"depth": math.nan, "heading": math.radians(sc.glide.heading_deg), "speed": math.nan}
+    return {"depth": Scenario.reference_at(sc.depth_ref, t),
+            "heading": math.radians(Scenario.reference_at(sc.heading_ref_deg, t)),
+            "speed": Scenario.reference_at(sc.speed_ref, t)}
+
+
+def _measure(x: np.ndarray, sc: Scenario, rng: np.random.Generator) -> dict[str, float]:
+    n, d = sc.noise, math.radians
+    e = rng.standard_normal(7)
+    return {"z": x[11] + n.depth * e[0], "theta": x[7] + d(n.pitch_deg) * e[1],
+            "phi": x[6] + d(n.roll_deg) * e[2], "psi": x[8] + d(n.heading_deg) * e[3],
+            "u": x[0] + n.speed * e[4], "q": x[4] + d(n.rate_degps) * e[5], "r": x[5] + d(n.rate_degps) * e[6]}
+
+
+def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: float | None = None,
+        start: TrimPoint | None = None) -> ClosedLoopResult:
+    """Run a scenario in closed loop from its initial trim.
+
+    ``duration`` [s] overrides the scenario's (short test runs).  Raises
+    :class:`SimulationError` (time, state, input) if the state leaves the model's domain.
+    """
+    t0_wall = time.perf_counter()
+    h = sc.dt
+    T = sc.duration if duration is None else duration
+    n_steps = int(round(T / h))
+    tp = start or initial_trim(vehicle, sc)
+    x = np.r_[tp.x, tp.u]
+    x[8] = math.radians(sc.initial_heading_deg)
+    substeps = max(1, math.ceil(h / _RK4_MAX_STEP - 1e-9))
+    current = sc.current.any
+    F = zoh_step(vehicle, h, actuators=True, substeps=substeps, current=current)
+    c = np.array(sc.current.parameters())
+    rng = np.random.default_rng(sc.seed)
+    ts = np.arange(n_steps + 1) * h
+    X = np.empty((n_steps + 1, len(x)))
+    U = np.empty((n_steps + 1, len(CONTROL_NAMES)))
+    R = {k: np.empty(n_steps + 1) for k in ("depth", "heading", "speed")}
+    X[0] = x
+    controller.start(_measure(x, sc, rng), _refs(sc, 0.0), tp.u)
+    theta_max = math.radians(85.0)
+    for k in range(n_steps + 1):
+        t = ts[k]
+        refs = _refs(sc, t)
+        for key in R:
+            R[key][k] = refs[key]
+        u = controller.step(t, _measure(x, sc, rng), refs)
+        check_controls(vehicle, u, where=f"{controller.name} command at t = {t:.2f} s:")
+        U[k] = u
+        if k == n_steps:
+            break
+        x = np.array(F(x, u, c) if current else F(x, u)).ravel()
+        if not np.all(np.isfinite(x)) or abs(x[7]) > theta_max:
+            raise SimulationError(
+                f"closed loop left the model's domain at t = {ts[k + 1]:.2f} s in {sc.name} "
+                f"({controller.name}): state {dict(zip(STATE_NAMES, np.round(x[:12], 4)))}, "
+                f"input {dict(zip(CONTROL_NAMES, np.round(u, 4)))}")
+        X[k + 1] = x
+    wall = time.perf_counter() - t0_wall
+    res = ClosedLoopResult(sc.name, controller.name, ts, X, U, R, {}, dict(controller.events))
+    metrics = _metrics(vehicle, sc, res)
+    metrics["sim_time_s"] = float(ts[-1])
+    metrics["wall_time_s"] = wall
+    return ClosedLoopResult(sc.name, controller.name, ts, X, U, R, metrics, res.events)
+
+
+def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: float,
+                 band: float, t_end: float | None = None) -> dict[str, float]:
+    """Rise time (10-90 %), overshoot (fraction), settling time and steady-state error of a
+    response y(t) to a step from y0 to y1 at t_step, up to t_end (default the end)."""
+    t_end = t[-1] if t_end is None else t_end
+    k = (t >= t_step) & (t <= t_end)
+    tt, yy = t[k], y[k]
+    dy = y1 - y0
+    s = (yy - y0) / dy  # 0 -> 1
+    i10 = np.argmax(s >= 0.1) if np.any(s >= 0.1) else None
+    i90 = np.argmax(s >= 0.9) if np.any(s >= 0.9) else None
+    rise = float(tt[i90] - tt[i10]) if i10 is not None and i90 is not None else math.nan
+    overshoot = float(max(0.0, np.max(s) - 1.0))
+    out = np.nonzero(np.abs(s - 1.0) > band)[0]
+    settle = float(tt[out[-1] + 1] - t_step) if len(out) and out[-1] + 1 < len(tt) else (
+        0.0 if not len(out) else math.nan)
+    tail = tt >= tt[-1] - 0.1 * (tt[-1] - t_step)
+    sse = float(np.mean(np.abs(yy[tail] - y1)))
+    return {"rise_time_s": rise, "overshoot": overshoot, "settling_time_s": settle, "steady_state_error": sse}
+
+
+def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str, Any]:
+    t, m = res.t, {}
+    h = sc.dt
+    z, psi = res["z"], res["psi"]
+    if sc.mode == "cruise":
+        m["depth_rmse_m"] = float(np.sqrt(np.mean((z - res.refs["depth"]) ** 2)))
+        for (t0, v0), (t1, v1) in zip(sc.depth_ref, sc.depth_ref[1:]):
+            m["depth_step"] = step_metrics(t, z, t1, v0, v1, sc.spec.settle_band)
+        for (t0, v0), (t1, v1) in zip(sc.heading_ref_deg, sc.heading_ref_deg[1:]):
+            hs = step_metrics(t, np.degrees(psi), t1, v0, v1, sc.spec.settle_band)
+            hs["steady_state_error_deg"] = hs.pop("steady_state_error")
+            m["heading_step"] = hs
+        if len(sc.depth_ref) == 1:
+            m["depth_max_deviation_m"] = float(np.max(np.abs(z - res.refs["depth"])))
+    else:
+        g = sc.glide
+        assert g is not None
+        outside = np.maximum(0.0, g.depth_top - z) + np.maximum(0.0, z - g.depth_bottom)
+        m["depth_rmse_m"] = float(np.sqrt(np.mean(outside**2)))
+        m["depth_overshoot_bottom_m"] = float(max(0.0, np.max(z) - g.depth_bottom))
+        sw = res.events.get("switches", [])
+        m["yos_completed"] = sum(1 for s in sw if s["to"] == "dive")
+        # glide path angle over the water on the steady parts (no switch in the last 60 s)
+        # the model's path angle of the velocity over the water (exact, with roll)
+        h_out = model_outputs().map(len(t))(res.x[:, :N_STATES].T)
+        path = np.degrees(np.array(h_out[3]).ravel())
+        t_sw = np.array([s["t"] for s in sw])
+        steady = np.array([not np.any((ti - t_sw >= 0) & (ti - t_sw < 150.0)) for ti in t]) & (t > 150.0)
+        if np.any(steady):
+            m["glide_angle_error_deg"] = float(np.sqrt(np.mean((np.abs(path[steady]) - g.path_angle_deg) ** 2)))
+    psi_err = np.degrees(np.array([math.remainder(a - b, 2 * math.pi) for a, b in zip(psi, res.refs["heading"])]))
+    m["heading_rmse_deg"] = float(np.sqrt(np.mean(psi_err**2)))
+    m["heading_final_error_deg"] = float(np.mean(np.abs(psi_err[t >= t[-1] - 0.1 * t[-1]])))
+    # actuators: travel, saturation, limit violations
+    A = res.x[:, N_STATES:]
+    lo, hi = np.array(vehicle.limits.lower), np.array(vehicle.limits.upper)
+    rate = np.array(vehicle.actuators.rate)
+    rng = hi - lo
+    excess_range = np.max(np.maximum(A - hi, lo - A) / rng)
+    excess_rate = np.max((np.abs(np.diff(A, axis=0)) / h - rate) / rate) if len(A) > 1 else -1.0
+    worst = float(max(0.0, excess_range, excess_rate))
+    m["max_limit_violation"] = worst if worst > 1e-9 else 0.0  # below 1e-9: round-off of |da|/h
+    m["actuator_travel"] = {n: float(np.sum(np.abs(np.diff(A[:, i])))) for i, n in enumerate(CONTROL_NAMES)}
+    m["saturation_time_s"] = res.events.get("saturated_s", {})
+    n_rps = A[:, 3]
+    v = vehicle
+    P = 2 * math.pi * v.propeller.C_T * v.environment.rho * np.abs(n_rps) ** 3 * v.geometry.D**5
+    m["energy_propeller_J"] = float(np.sum(P[:-1]) * h)
+    dm = np.diff(A[:, 0])
+    m["energy_buoyancy_J"] = float(np.sum(v.environment.g * np.maximum(z[:-1], 0.0) * np.maximum(-dm, 0.0)))
+    return m

@@ -1,0 +1,394 @@
+"""PID autopilots for PETREL, designed from the linear models.
+
+**Cruise** (propeller and rudders): depth -> pitch command -> delta_h (cascade), heading ->
+delta_v, speed -> n.  **Glide** (buoyancy and internal masses): pitch -> l_p, heading ->
+gamma_r (bank to turn), and a sawtooth supervisor that commands m0 = +|m0| (dive) until
+the lower depth of the yo band and -|m0| (climb) until the upper one, holding the
+commanded glide angle through the pitch of the glide trim at that angle.
+
+Loops are tuned by :func:`petrel_ctrl.control.tuning.tune_pid` on the linear model with
+the first-order actuators included (the loop sees the commanded actuator), inner loops
+first.  Crossovers are capped per loop by what the actuators can follow (rate limits:
+20 deg/s rudders, 0.01 m/s pitch battery) and, in glide, by the right-half-plane zero of
+gamma_r -> yaw rate.  Each controller's output is limited to Table 3 and to its
+actuator's rate limit, so the plant never receives an out-of-range command.
+
+A cruise design can be gain-scheduled across a trim family on the measured speed:
+gains are interpolated linearly between the design speeds and held at the end values
+outside them (the schedule records its range).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis import siso
+from ..linearize import linearize
+from ..params import Vehicle
+from ..signals import CONTROL_NAMES
+from ..scenario import Scenario
+from ..trim import TrimPoint, trim_cruise, trim_glide
+from .pid import PID, PIDGains, PIDLimits
+from .tuning import LoopTarget, TunedLoop, close_loop_on, tune_pid
+
+__all__ = [
+    "AutopilotGains",
+    "save_gains",
+    "load_gains",
+    "pid_autopilot",
+    "CruiseTargets",
+    "CruiseDesign",
+    "design_cruise",
+    "GainSchedule",
+    "schedule_cruise",
+    "CruiseAutopilot",
+    "GlideTargets",
+    "GlideDesign",
+    "design_glide",
+    "GlideAutopilot",
+    "wrap_angle",
+]
+
+
+def wrap_angle(a: float) -> float:
+    """Angle in (-pi, pi] [rad]."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class AutopilotGains:
+    """What an autopilot runs on: its mode, trim spec(s), sample time and loop gains.
+
+    ``trims``: {'cruise': {'speed': V}} or {'dive': {...}, 'climb': {...}} as trim-function
+    keywords (SI, radians); ``gains``: loop name -> PIDGains; ``settings``: theta_max_deg,
+    gamma_r_max_deg, anti_windup.  Written and read by :func:`save_gains` / :func:`load_gains`.
+    """
+
+    mode: str
+    h: float
+    trims: dict[str, dict[str, float]]
+    gains: dict[str, PIDGains]
+    settings: dict[str, object]
+
+
+def save_gains(g: AutopilotGains, path: str) -> None:
+    """Write gains as JSON (the file ``petrel-ctrl sim --gains`` reads)."""
+    import json
+
+    data = {"mode": g.mode, "h": g.h, "trims": g.trims, "settings": g.settings,
+            "gains": {k: {"kp": v.kp, "ki": v.ki, "kd": v.kd, "t_f": v.t_f, "b": v.b} for k, v in g.gains.items()}}
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump(data, fh, indent=2, default=float)
+        fh.write("\n")
+
+
+def load_gains(path: str) -> AutopilotGains:
+    """Read a gains file written by :func:`save_gains` (ValueError naming what is wrong)."""
+    import json
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            d = json.load(fh)
+        gains = {k: PIDGains(**v) for k, v in d["gains"].items()}
+        g = AutopilotGains(str(d["mode"]), float(d["h"]), d["trims"], gains, d["settings"])
+    except (OSError, KeyError, TypeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"gains file {path!r}: {exc}") from None
+    need = {"cruise": {"pitch", "depth", "heading", "speed"},
+            "glide": {"pitch dive", "pitch climb", "heading dive", "heading climb"}}.get(g.mode)
+    if need is None or not need <= set(g.gains):
+        raise ValueError(f"gains file {path!r}: mode {g.mode!r} needs loops {sorted(need or [])}, "
+                         f"has {sorted(g.gains)}")
+    return g
+
+
+@dataclass(frozen=True, kw_only=True)
+class CruiseTargets:
+    """Loop targets of the cruise autopilot (crossover caps in rad/s)."""
+
+    pitch: LoopTarget = LoopTarget(max_crossover=0.6, derivative_filter=5.0)
+    depth: LoopTarget = LoopTarget(structure="PI")
+    heading: LoopTarget = LoopTarget(max_crossover=0.4, derivative_filter=5.0)
+    speed: LoopTarget = LoopTarget(structure="PI", max_crossover=0.5)
+    separation: float = 4.0      # outer crossover <= inner / separation
+    theta_max_deg: float = 20.0  # pitch command limit of the depth loop
+    anti_windup: str = "back_calculation"
+
+
+@dataclass(frozen=True)
+class CruiseDesign:
+    """Tuned cruise loops at one trim (``loops``: pitch, depth, heading, speed)."""
+
+    trim: TrimPoint
+    h: float
+    loops: dict[str, TunedLoop]
+    targets: CruiseTargets
+
+    @property
+    def speed(self) -> float:
+        return float(self.trim.outputs["speed"])
+
+    def autopilot_gains(self) -> AutopilotGains:
+        t = self.targets
+        return AutopilotGains("cruise", self.h, {"cruise": {"speed": self.speed}},
+                              {k: l.gains for k, l in self.loops.items()},
+                              {"theta_max_deg": t.theta_max_deg, "anti_windup": t.anti_windup})
+
+
+def design_cruise(vehicle: Vehicle, speed: float, h: float,
+                  targets: CruiseTargets = CruiseTargets()) -> CruiseDesign:
+    """Tune the cruise loops at the level cruise trim of ``speed`` [m/s], sample time h [s]."""
+    tp = trim_cruise(vehicle, speed)
+    sys = linearize(tp, drop=("x", "y"), actuators=True)
+    pitch = tune_pid(siso(sys, "delta_h", "theta"), targets.pitch, h=h, name="pitch (delta_h <- theta)")
+    outer = close_loop_on(sys, "delta_h", "theta", pitch.controller, "theta_cmd")
+    depth = tune_pid(siso(outer, "theta_cmd", "z"), targets.depth, h=h, name="depth (theta_cmd <- z)",
+                     max_crossover=pitch.crossover / targets.separation)
+    heading = tune_pid(siso(sys, "delta_v", "psi"), targets.heading, h=h, name="heading (delta_v <- psi)")
+    spd = tune_pid(siso(sys, "n", "u"), targets.speed, h=h, name="speed (n <- u)")
+    return CruiseDesign(tp, h, {"pitch": pitch, "depth": depth, "heading": heading, "speed": spd}, targets)
+
+
+@dataclass(frozen=True)
+class GainSchedule:
+    """Cruise designs at several speeds; gains interpolated on the measured speed."""
+
+    speeds: np.ndarray
+    designs: tuple[CruiseDesign, ...]
+
+    def gains_at(self, loop: str, speed: float) -> PIDGains:
+        """Linear interpolation of kp, ki, kd, t_f in speed; end values outside the range."""
+        v = float(np.clip(speed, self.speeds[0], self.speeds[-1]))
+        g = [d.loops[loop].gains for d in self.designs]
+        interp = {k: float(np.interp(v, self.speeds, [getattr(x, k) for x in g])) for k in ("kp", "ki", "kd", "t_f")}
+        return PIDGains(**interp, b=g[0].b)
+
+    def feedforward_at(self, speed: float) -> dict[str, float]:
+        """Trim controls interpolated in speed."""
+        v = float(np.clip(speed, self.speeds[0], self.speeds[-1]))
+        return {n: float(np.interp(v, self.speeds, [d.trim.u[i] for d in self.designs]))
+                for i, n in enumerate(CONTROL_NAMES)}
+
+
+def schedule_cruise(vehicle: Vehicle, speeds: np.ndarray, h: float,
+                    targets: CruiseTargets = CruiseTargets()) -> GainSchedule:
+    """Cruise designs across speeds [m/s] (increasing) for gain scheduling."""
+    speeds = np.asarray(speeds, dtype=float)
+    if speeds.ndim != 1 or len(speeds) < 2 or np.any(np.diff(speeds) <= 0):
+        raise ValueError(f"speeds = {speeds!r}: expected at least two increasing values")
+    return GainSchedule(speeds, tuple(design_cruise(vehicle, float(v), h, targets) for v in speeds))
+
+
+def _limits(vehicle: Vehicle, name: str, anti_windup: str, lo: float | None = None, hi: float | None = None) -> PIDLimits:
+    i = CONTROL_NAMES.index(name)
+    lo_t, hi_t = vehicle.limits.bounds(name)
+    return PIDLimits(u_min=lo_t if lo is None else max(lo, lo_t), u_max=hi_t if hi is None else min(hi, hi_t),
+                     rate_max=vehicle.actuators.rate[i], anti_windup=anti_windup)
+
+
+@dataclass
+class CruiseAutopilot:
+    """Cascaded PID cruise autopilot (see the module docstring).
+
+    Built from :class:`AutopilotGains` (a design's, or a gains file's) and the trim they
+    belong to; ``schedule`` re-interpolates the gains on the measured speed each sample.
+    """
+
+    gains: AutopilotGains
+    trim: TrimPoint
+    schedule: GainSchedule | None = None
+    name: str = "pid"
+    pids: dict[str, PID] = field(init=False)
+    saturated_steps: dict[str, int] = field(init=False)
+
+    @classmethod
+    def from_design(cls, design: CruiseDesign, schedule: GainSchedule | None = None) -> CruiseAutopilot:
+        return cls(design.autopilot_gains(), design.trim, schedule)
+
+    def __post_init__(self) -> None:
+        g, v, h = self.gains, self.trim.vehicle, self.gains.h
+        aw = str(g.settings.get("anti_windup", "back_calculation"))
+        u = self.trim.u_named
+        th = math.radians(float(g.settings.get("theta_max_deg", 20.0)))
+        self.pids = {
+            "pitch": PID(g.gains["pitch"], _limits(v, "delta_h", aw), h, u["delta_h"]),
+            "depth": PID(g.gains["depth"], PIDLimits(u_min=-th, u_max=th, anti_windup=aw), h,
+                         float(self.trim.x[7])),
+            "heading": PID(g.gains["heading"], _limits(v, "delta_v", aw), h, u["delta_v"]),
+            "speed": PID(g.gains["speed"], _limits(v, "n", aw, lo=0.0), h, u["n"]),
+        }
+        self.saturated_steps = {k: 0 for k in self.pids}
+
+    def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None:
+        """Bumpless engagement: the first outputs equal the actuators' current commands."""
+        p = self.pids
+        p["depth"].reset(float(meas["theta"]), refs["depth"], meas["z"])
+        p["pitch"].reset(float(u0[4]), meas["theta"], meas["theta"])
+        p["heading"].reset(float(u0[5]), meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]), meas["psi"])
+        p["speed"].reset(float(u0[3]), refs["speed"], meas["u"])
+
+    def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
+        """Commands (6,) from measurements and references (SI, radians)."""
+        p = self.pids
+        if self.schedule is not None:
+            for k in p:
+                p[k].gains = self.schedule.gains_at(k, meas["u"])
+            ff = self.schedule.feedforward_at(meas["u"])
+            p["pitch"].u_ff, p["heading"].u_ff, p["speed"].u_ff = ff["delta_h"], ff["delta_v"], ff["n"]
+        theta_cmd = p["depth"].step(refs["depth"], meas["z"])
+        # derivative terms from the rate gyros: theta_dot ~ q, psi_dot ~ r at small roll
+        delta_h = p["pitch"].step(theta_cmd, meas["theta"], meas["q"])
+        delta_v = p["heading"].step(meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]), meas["psi"],
+                                    meas["r"])
+        n = p["speed"].step(refs["speed"], meas["u"])
+        for k, pid in p.items():
+            self.saturated_steps[k] += int(pid.saturated)
+        u = self.trim.u.copy()
+        u[3], u[4], u[5] = n, delta_h, delta_v
+        return u
+
+    @property
+    def events(self) -> dict[str, object]:
+        return {"saturated_s": {k: n * self.gains.h for k, n in self.saturated_steps.items()}}
+
+
+@dataclass(frozen=True, kw_only=True)
+class GlideTargets:
+    """Loop targets of the glide autopilot."""
+
+    pitch: LoopTarget = LoopTarget(max_crossover=0.15, derivative_filter=5.0)
+    # gamma_r -> yaw rate has a right-half-plane zero near 0.04-0.12 1/s: stay below it
+    heading: LoopTarget = LoopTarget(max_crossover=0.02, derivative_filter=5.0)
+    anti_windup: str = "back_calculation"
+    gamma_r_max_deg: float = 60.0
+
+
+@dataclass(frozen=True)
+class GlideDesign:
+    """Tuned glide loops at the dive and climb trims of one glide angle."""
+
+    dive: TrimPoint
+    climb: TrimPoint
+    h: float
+    loops: dict[str, TunedLoop]  # 'pitch dive', 'pitch climb', 'heading dive', 'heading climb'
+    targets: GlideTargets
+    path_angle_deg: float = 30.0
+    m0: float = 0.5
+
+    def autopilot_gains(self) -> AutopilotGains:
+        pa, m0 = math.radians(self.path_angle_deg), self.m0
+        return AutopilotGains("glide", self.h, {"dive": {"path_angle": -pa, "m0": m0},
+                                                "climb": {"path_angle": pa, "m0": m0}},
+                              {k: l.gains for k, l in self.loops.items()},
+                              {"gamma_r_max_deg": self.targets.gamma_r_max_deg,
+                               "anti_windup": self.targets.anti_windup})
+
+
+def design_glide(vehicle: Vehicle, path_angle_deg: float, m0: float, h: float,
+                 targets: GlideTargets = GlideTargets()) -> GlideDesign:
+    """Tune pitch and heading loops at the dive and climb trims (|path angle| [deg], |m0| [kg])."""
+    dive = trim_glide(vehicle, -math.radians(path_angle_deg), m0=m0)
+    climb = trim_glide(vehicle, math.radians(path_angle_deg), m0=m0)
+    loops = {}
+    for name, tp in (("dive", dive), ("climb", climb)):
+        sys = linearize(tp, drop=("x", "y"), actuators=True)
+        loops[f"pitch {name}"] = tune_pid(siso(sys, "lp", "theta"), targets.pitch, h=h,
+                                          name=f"pitch, {name} (lp <- theta)")
+        loops[f"heading {name}"] = tune_pid(siso(sys, "gamma_r", "psi"), targets.heading, h=h,
+                                            name=f"heading, {name} (gamma_r <- psi)")
+    return GlideDesign(dive, climb, h, loops, targets, path_angle_deg, m0)
+
+
+@dataclass
+class GlideAutopilot:
+    """Sawtooth supervisor with pitch and heading PIDs (see the module docstring)."""
+
+    gains: AutopilotGains
+    dive: TrimPoint
+    climb: TrimPoint
+    depth_top: float
+    depth_bottom: float
+    name: str = "pid"
+    phase: str = "dive"
+    switches: list[dict[str, float]] = field(default_factory=list)
+    pids: dict[str, PID] = field(init=False)
+    saturated_steps: dict[str, int] = field(init=False)
+
+    @classmethod
+    def from_design(cls, design: GlideDesign, depth_top: float, depth_bottom: float) -> GlideAutopilot:
+        return cls(design.autopilot_gains(), design.dive, design.climb, depth_top, depth_bottom)
+
+    def __post_init__(self) -> None:
+        gs, v, h = self.gains, self.dive.vehicle, self.gains.h
+        aw = str(gs.settings.get("anti_windup", "back_calculation"))
+        g = math.radians(float(gs.settings.get("gamma_r_max_deg", 60.0)))
+        self.pids = {}
+        for ph, tp in (("dive", self.dive), ("climb", self.climb)):
+            self.pids[f"pitch {ph}"] = PID(gs.gains[f"pitch {ph}"], _limits(v, "lp", aw), h, tp.u_named["lp"])
+            self.pids[f"heading {ph}"] = PID(gs.gains[f"heading {ph}"],
+                                             _limits(v, "gamma_r", aw, -g, g), h, tp.u_named["gamma_r"])
+        self.saturated_steps = {k: 0 for k in self.pids}
+
+    def _trim(self) -> TrimPoint:
+        return self.dive if self.phase == "dive" else self.climb
+
+    def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None:
+        self.phase = "dive" if meas["z"] < self.depth_bottom else "climb"
+        tp = self._trim()
+        self.pids[f"pitch {self.phase}"].reset(float(u0[1]), float(tp.x[7]), meas["theta"])
+        self.pids[f"heading {self.phase}"].reset(
+            float(u0[2]), meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]), meas["psi"])
+
+    def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
+        z = meas["z"]
+        new = "climb" if (self.phase == "dive" and z >= self.depth_bottom) else \
+            "dive" if (self.phase == "climb" and z <= self.depth_top) else self.phase
+        if new != self.phase:
+            last_lp = self.pids[f"pitch {self.phase}"].u_prev
+            last_g = self.pids[f"heading {self.phase}"].u_prev
+            self.phase = new
+            # new trim feed-forward, approached at the actuators' rate limits
+            self.pids[f"pitch {new}"].reset(None, y=meas["theta"], u_prev=last_lp)
+            self.pids[f"heading {new}"].reset(None, y=meas["psi"], u_prev=last_g)
+            self.switches.append({"t": t, "depth": z, "to": new})
+        tp = self._trim()
+        lp = self.pids[f"pitch {self.phase}"].step(float(tp.x[7]), meas["theta"], meas["q"])
+        gr = self.pids[f"heading {self.phase}"].step(meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]),
+                                                     meas["psi"], meas["r"])
+        for k in (f"pitch {self.phase}", f"heading {self.phase}"):
+            self.saturated_steps[k] += int(self.pids[k].saturated)
+        u = np.zeros(len(CONTROL_NAMES))
+        u[0], u[1], u[2] = tp.u_named["m0"], lp, gr
+        return u
+
+    @property
+    def events(self) -> dict[str, object]:
+        return {"saturated_s": {k: n * self.gains.h for k, n in self.saturated_steps.items()},
+                "switches": list(self.switches)}
+
+
+def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: AutopilotGains | None = None,
+                  *, schedule: bool = False) -> CruiseAutopilot | GlideAutopilot:
+    """The PID autopilot for a scenario: tuned now at its trim, or from given gains.
+
+    ``schedule`` (cruise) gain-schedules over speeds 0.8-2.0 m/s on the measured speed.
+    """
+    if gains is not None and gains.mode != sc.mode:
+        raise ValueError(f"gains are for mode {gains.mode!r}, the scenario {sc.name!r} is {sc.mode!r}")
+    if sc.mode == "cruise":
+        if gains is None:
+            design = design_cruise(vehicle, sc.initial_speed, sc.dt)
+            sched = schedule_cruise(vehicle, np.array([0.8, 1.2, 1.6, 2.0]), sc.dt) if schedule else None
+            return CruiseAutopilot.from_design(design, sched)
+        tp = trim_cruise(vehicle, float(gains.trims["cruise"]["speed"]))
+        return CruiseAutopilot(gains, tp)
+    assert sc.glide is not None
+    g = sc.glide
+    if gains is None:
+        design = design_glide(vehicle, g.path_angle_deg, g.m0, sc.dt)
+        return GlideAutopilot.from_design(design, g.depth_top, g.depth_bottom)
+    dive = trim_glide(vehicle, **gains.trims["dive"])
+    climb = trim_glide(vehicle, **gains.trims["climb"])
+    return GlideAutopilot(gains, dive, climb, g.depth_top, g.depth_bottom)

@@ -1,0 +1,148 @@
+"""PID autopilots in closed loop on the nonlinear model (issue 5)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from petrel_ctrl import closed_loop as cl
+from petrel_ctrl.cli import main
+from petrel_ctrl.control import autopilot as ap
+from petrel_ctrl.errors import ControlLimitError
+from petrel_ctrl.scenario import ScenarioError, bundled_scenario_text, load_scenario, loads_scenario
+
+
+@pytest.fixture(scope="module")
+def cruise_design(r1):
+    return ap.design_cruise(r1, 1.5, 0.1)
+
+
+@pytest.fixture(scope="module")
+def depth_step(r1, cruise_design):
+    return cl.run(r1, load_scenario("cruise_depth_step"), ap.CruiseAutopilot.from_design(cruise_design))
+
+
+def test_depth_step_meets_its_spec(depth_step):
+    m = depth_step.metrics["depth_step"]
+    assert m["overshoot"] <= 0.10  # scenario spec: no more than 10 %
+    assert m["settling_time_s"] < 200.0  # settles into 2 % of the step (0.4 m) and stays
+    assert m["steady_state_error"] < 0.02 * 20.0
+    assert depth_step.metrics["heading_rmse_deg"] < 2.0
+    assert depth_step.metrics["max_limit_violation"] == 0.0
+    for k in ("depth_rmse_m", "heading_rmse_deg", "max_limit_violation", "sim_time_s", "wall_time_s"):
+        assert k in depth_step.metrics
+
+
+@pytest.mark.parametrize("name", ["cruise_heading_step", "cruise_depth_heading"])
+def test_heading_change_within_two_degrees(r1, cruise_design, name):
+    res = cl.run(r1, load_scenario(name), ap.CruiseAutopilot.from_design(cruise_design))
+    hs = res.metrics["heading_step"]
+    assert hs["steady_state_error_deg"] < 2.0 and res.metrics["heading_final_error_deg"] < 2.0
+    assert hs["overshoot"] <= 0.10
+    if "depth_step" in res.metrics:
+        assert res.metrics["depth_step"]["overshoot"] <= 0.10
+
+
+def test_anti_windup_limits_overshoot_under_saturation(r1, cruise_design, depth_step):
+    no_aw = dataclasses.replace(cruise_design, targets=dataclasses.replace(cruise_design.targets, anti_windup="none"))
+    res = cl.run(r1, load_scenario("cruise_depth_step"), ap.CruiseAutopilot.from_design(no_aw))
+    assert depth_step.metrics["saturation_time_s"]["depth"] > 10.0  # the pitch command did saturate
+    ovs_aw = depth_step.metrics["depth_step"]["overshoot"]
+    ovs_none = res.metrics["depth_step"]["overshoot"]
+    assert ovs_none > 0.3 and ovs_none > 10 * ovs_aw
+
+
+def test_the_same_seed_gives_the_same_run(r1, cruise_design):
+    sc = load_scenario("cruise_depth_heading")
+    a = cl.run(r1, sc, ap.CruiseAutopilot.from_design(cruise_design), duration=60.0)
+    b = cl.run(r1, sc, ap.CruiseAutopilot.from_design(cruise_design), duration=60.0)
+    c = cl.run(r1, dataclasses.replace(sc, seed=sc.seed + 1), ap.CruiseAutopilot.from_design(cruise_design),
+               duration=60.0)
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.u, b.u)
+    assert not np.array_equal(a.x, c.x)
+
+
+@pytest.fixture(scope="module")
+def glide_runs(r1):
+    d = ap.design_glide(r1, 30.0, 0.5, 0.5)
+    out = {}
+    for name in ("glide_sawtooth", "glide_sawtooth_current"):
+        sc = load_scenario(name)
+        out[name] = (sc, cl.run(r1, sc, ap.GlideAutopilot.from_design(d, sc.glide.depth_top, sc.glide.depth_bottom)))
+    return out
+
+
+def test_glide_sawtooth_flies_the_yo_band_and_holds_heading(glide_runs):
+    sc, res = glide_runs["glide_sawtooth"]
+    m = res.metrics
+    assert m["yos_completed"] >= sc.glide.yos
+    assert m["depth_overshoot_bottom_m"] < 5.0 and np.min(res["z"]) > sc.glide.depth_top - 5.0
+    assert m["heading_final_error_deg"] < 2.0
+    assert m["glide_angle_error_deg"] < 1.0  # the trim pitch holds the commanded 30 deg
+    assert m["energy_buoyancy_J"] > 0 and m["energy_propeller_J"] == 0.0
+    assert m["max_limit_violation"] == 0.0
+
+
+def test_the_current_drifts_the_track_by_its_integral(glide_runs):
+    sc, still = glide_runs["glide_sawtooth"]
+    _, drift = glide_runs["glide_sawtooth_current"]
+    # eastward current 0.2 m/s at the surface, 0.1 at 100 m: the mean over the yo band is
+    # ~0.15 m/s, i.e. ~360 m east over 2400 s (the autopilot holds heading, not track)
+    dy = drift["y"][-1] - still["y"][-1]
+    c = sc.current if sc.current.any else load_scenario("glide_sawtooth_current").current
+    z = drift["z"]
+    v_east = c.speed_surface + (c.speed_deep - c.speed_surface) * np.clip(z / c.depth_deep, 0, 1)
+    expected = float(np.sum(v_east[:-1]) * 0.5)
+    assert dy == pytest.approx(expected, rel=0.1)
+    assert drift.metrics["heading_final_error_deg"] < 2.0
+
+
+def test_a_controller_asking_beyond_table3_is_stopped(r1):
+    class Greedy:
+        name = "greedy"
+        events: dict = {}
+
+        def start(self, meas, refs, u0):
+            pass
+
+        def step(self, t, meas, refs):
+            return np.array([0, 0, 0, 20.0, 0, 0])
+
+    with pytest.raises(ControlLimitError, match=r"greedy command at t = 0\.00 s: n = 20"):
+        cl.run(r1, load_scenario("cruise_depth_step"), Greedy(), duration=1.0)
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda t: t.replace("seed = 1", "seed = 1\nwind = 3"), r"\[top level\] unknown key\(s\) \['wind'\]"),
+    (lambda t: t.replace("speed = 1.5          # m/s", "speed = 4.0"), r"initial\.speed = 4\.0 is outside its valid range \[0\.3, 2\.3\]"),
+    (lambda t: t.replace("dt = 0.1", "dt = -0.1"), r"dt = -0\.1 is outside"),
+    (lambda t: t.replace("depth = 0.02", "depth = -1.0"), r"noise\.depth = -1\.0 is outside"),
+    (lambda t: t.replace("[[0.0, 10.0], [20.0, 30.0]]", "[[5.0, 10.0]]"), "times must start at 0"),
+    (lambda t: t.replace('mode = "cruise"', 'mode = "hover"'), "mode = 'hover'"),
+    (lambda t: t + "\n[glide]\n", r"\[glide\] is for mode = 'glide' only"),
+])
+def test_bad_scenario_files_are_rejected(edit, match):
+    with pytest.raises(ScenarioError, match=match):
+        loads_scenario(edit(bundled_scenario_text("cruise_depth_step")), origin="x.toml")
+
+
+def test_cli_tune_then_sim_with_the_gains(tmp_path):
+    g = tmp_path / "gains.json"
+    r = CliRunner().invoke(main, ["tune", "pid", "--mode", "cruise", "--out", str(g)])
+    assert r.exit_code == 0, r.output
+    assert "PM 60.0 deg" in r.stdout and g.exists()
+    r = CliRunner().invoke(main, ["sim", "cruise_depth_step", "--controller", "pid", "--gains", str(g),
+                                  "--json", "--out", str(tmp_path), "--duration", "60"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert set(d) == {"scenario", "controller", "metrics", "events"} and d["controller"] == "pid"
+    assert (tmp_path / "cruise_depth_step-pid" / "closed_loop.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "cruise_depth_step-pid" / "metrics.json").read_text()) == d
+    r = CliRunner().invoke(main, ["sim", "no_such_scenario"])
+    assert r.exit_code == 2 and "not a bundled scenario" in r.stderr
+    _ = math

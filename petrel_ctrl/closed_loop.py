@@ -4,7 +4,7 @@ The plant is the nonlinear model with its six first-order, rate-limited actuator
 controller commands them) and an optional horizontal current; it is advanced by a compiled
 RK4 zero-order-hold step of the controller's sample time.  Each sample the controller sees
 the measurements (depth z, attitude phi theta psi, speed u over the water, rates q r) with
-seeded white noise, and returns six commands, which are checked against Table 3 before
+seeded white noise and the actuator positions (encoders, exact), and returns six commands, which are checked against Table 3 before
 they reach the plant (a controller that asks for more is a bug, and says so).
 
 Metrics (per scenario, SI with names saying otherwise):
@@ -109,7 +109,8 @@ def _measure(x: np.ndarray, sc: Scenario, rng: np.random.Generator) -> dict[str,
     e = rng.standard_normal(7)
     return {"z": x[11] + n.depth * e[0], "theta": x[7] + d(n.pitch_deg) * e[1],
             "phi": x[6] + d(n.roll_deg) * e[2], "psi": x[8] + d(n.heading_deg) * e[3],
-            "u": x[0] + n.speed * e[4], "q": x[4] + d(n.rate_degps) * e[5], "r": x[5] + d(n.rate_degps) * e[6]}
+            "u": x[0] + n.speed * e[4], "q": x[4] + d(n.rate_degps) * e[5], "r": x[5] + d(n.rate_degps) * e[6],
+            "act": x[N_STATES:].copy()}  # actuator encoders (exact)
 
 
 def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: float | None = None,

@@ -1,0 +1,549 @@
+"""Linear MPC on the CasADi-linearised model, solved by OSQP (the only module importing osqp).
+
+Model: the zero-order-hold discretisation (sample h) of the linearisation at a trim with
+the first-order actuators, in deviation variables x = X - X*, u = U - U*, plus a constant
+input disturbance d (offset-free tracking):
+
+    x+ = A x + B u + E d,   d+ = d,   y = C_y x (tracked),   y_m = C_m x (measured)
+
+estimated by a steady-state Kalman filter.  A target calculation gives the steady state
+(x_s, u_s) that puts the tracked outputs on their references under d.  The QP over
+z = [x_0..x_N, u_0..u_{N-1}, s_1..s_N] is
+
+    min  sum_{k<N} |x_k - x_s|^2_Qx + |u_{k-1} - u_s|^2_Ru + |u_k - u_{k-1}|^2_Rd
+         + |[x_N; u_{N-1}] - [x_s; u_s]|^2_P + rho 1's + |s|^2
+    s.t. x_0 = x_hat, x_{k+1} = A x_k + B u_k + E d_hat,
+         u_min <= u_k <= u_max (Table 3 less the trim), |u_k - u_{k-1}| <= rate h,
+         y_lo - s_k <= C_c x_k <= y_hi + s_k, s_k >= 0  (pitch and depth, soft)
+
+with P the solution of the discrete Riccati equation of the augmented system
+xi = [x; u_prev], input du: the unconstrained MPC is the LQR of that system.  The QP is
+built once (fixed sparsity); each step updates q, l and u and warm-starts from the shifted
+previous solution.  The linear penalty rho per unit of slack is exact (the soft constraints
+hold whenever they can) as long as rho exceeds their multipliers, and keeps the QP always
+feasible.
+
+Solver handling: only an OSQP ``solved`` status is applied.  Any other (inaccurate,
+maximum iterations, infeasible, non-finite data) is counted and logged with its step; the
+controller then applies the shifted previous plan while one is left, then a safe hold (the
+last applied input).  OSQP tolerances 3e-6 (absolute and relative) with polishing keep the
+applied input within 1e-3 of its range of a high-accuracy solution (tested against
+Clarabel; see OSQP_SETTINGS for the measured trade-off).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import osqp
+import scipy.linalg
+import scipy.sparse as sp
+
+from ..linearize import linearize
+from ..params import Vehicle
+from ..scenario import Scenario
+from ..signals import CONTROL_NAMES
+from ..trim import TrimPoint, trim_cruise, trim_glide
+from .autopilot import wrap_angle
+
+__all__ = ["SolveStatus", "MPCWeights", "MPCModel", "LinearMPC", "MPCAutopilot", "mpc_model",
+           "mpc_autopilot", "lqr_first_input", "OSQP_SETTINGS"]
+
+
+class SolveStatus(enum.Enum):
+    """OSQP outcomes, mapped to what the controller does with them."""
+
+    SOLVED = "solved"
+    INACCURATE = "solved inaccurate"
+    MAX_ITER = "maximum iterations"
+    PRIMAL_INFEASIBLE = "primal infeasible"
+    DUAL_INFEASIBLE = "dual infeasible"
+    NON_FINITE_DATA = "non-finite data"
+    OTHER = "other"
+
+
+_STATUS_MAP = {
+    "solved": SolveStatus.SOLVED,
+    "solved inaccurate": SolveStatus.INACCURATE,
+    "maximum iterations reached": SolveStatus.MAX_ITER,
+    "primal infeasible": SolveStatus.PRIMAL_INFEASIBLE,
+    "primal infeasible inaccurate": SolveStatus.PRIMAL_INFEASIBLE,
+    "dual infeasible": SolveStatus.DUAL_INFEASIBLE,
+    "dual infeasible inaccurate": SolveStatus.DUAL_INFEASIBLE,
+}
+
+#: OSQP settings (see the module docstring for why these tolerances).
+# Measured on 120 s of the cruise depth-and-heading run against Clarabel (largest applied
+# input error as a fraction of its range; median solve; steps not solved of 1200):
+# 1e-4 unpolished 5.3e-3, 0.8 ms, 0; 1e-5 polished 1.2e-3 (over 1e-3 on a step where the
+# polish failed); 3e-6 polished 8.1e-5, 1.8 ms, 11 (each to the shifted plan).
+OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": True, "max_iter": 4000,
+                 "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True}
+
+
+@dataclass(frozen=True, kw_only=True)
+class MPCWeights:
+    """Weights and horizon.
+
+    ``q_y``: per tracked output [1/unit^2]; ``r_du`` per input on its change [1/unit^2];
+    ``r_u`` per input on its distance from the target; ``q_reg``: on all states, for a
+    well-posed Riccati equation.
+    """
+
+    # Bryson's rule, 1 / (acceptable excursion)^2, for the cruise MPC (depth 5 m, heading
+    # 5 deg, speed 0.1 m/s; rudder change 2 deg and thrust change 1 rev/s per sample).
+    # Equal weights let the optimiser trade heading for depth through the propeller-torque
+    # roll (yaw rate tilts into pitch): a 48 deg heading excursion on a depth step.
+    horizon: int = 40
+    q_y: tuple[float, ...] = (1 / 5.0**2, 1 / math.radians(5.0) ** 2, 1 / 0.1**2)
+    r_du: tuple[float, ...] = (1 / 0.035**2, 1 / 0.035**2, 1 / 1.0**2)
+    r_u: tuple[float, ...] = (1 / 0.3**2, 1 / 0.3**2, 1 / 5.0**2)
+    q_reg: float = 1e-3
+    # Exact penalty per unit of slack. It is also the multiplier of s >= 0 whenever the soft
+    # constraints are inactive: 1e4 made cold solves take 845 ADMM iterations, 1e2 takes 75.
+    rho_slack: float = 1e2
+
+    def __post_init__(self) -> None:
+        if not 2 <= self.horizon <= 400:
+            raise ValueError(f"MPC horizon = {self.horizon}: expected 2..400 steps")
+        for name in ("q_y", "r_du", "r_u"):
+            if any(not (math.isfinite(v) and v >= 0) for v in getattr(self, name)):
+                raise ValueError(f"MPC weights {name} = {getattr(self, name)}: expected finite values >= 0")
+
+
+@dataclass(frozen=True)
+class MPCModel:
+    """Discrete deviation model at a trim and the rows the MPC uses (see module docstring)."""
+
+    trim: TrimPoint
+    h: float
+    A: np.ndarray
+    B: np.ndarray
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    C_y: np.ndarray           # tracked outputs
+    tracked: tuple[str, ...]
+    C_m: np.ndarray           # measured outputs
+    measured: tuple[str, ...]
+    C_c: np.ndarray           # softly constrained outputs
+    constrained: tuple[str, ...]
+    y_lo: np.ndarray          # soft bounds, deviation units
+    y_hi: np.ndarray
+    u_lo: np.ndarray          # input bounds, deviation units (scaled)
+    u_hi: np.ndarray
+    du_max: np.ndarray        # per-step input change (scaled)
+    s_x: np.ndarray           # state scales: x_physical = s_x * x
+    s_u: np.ndarray           # input scales: u_physical = s_u * u
+    E: np.ndarray             # disturbance input: an effective-actuator bias on the vehicle
+
+
+def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[str, ...],
+              constrained: dict[str, tuple[float, float]]) -> MPCModel:
+    """The MPC model at a trim: vehicle states (x, y dropped) and the inputs' actuator states.
+
+    ``tracked`` and ``constrained`` name kept states or linearisation outputs; the
+    constraint bounds are absolute values (converted to deviations).
+    """
+    v = tp.vehicle
+    full = linearize(tp, drop=("x", "y"), actuators=True, dt=h)
+    keep = [s for s in full.state_labels if not s.endswith("_actual") or s[: -len("_actual")] in inputs]
+    ix = [full.state_labels.index(s) for s in keep]
+    iu = [full.input_labels.index(n) for n in inputs]
+    A = np.asarray(full.A)[np.ix_(ix, ix)]
+    B = np.asarray(full.B)[np.ix_(ix, iu)]
+    C_all = np.asarray(full.C)[:, ix]
+    out = list(full.output_labels)
+
+    def rows(names):
+        return np.array([C_all[out.index(n)] for n in names])
+
+    measured = tuple(n for n in ("z", "phi", "theta", "psi", "u", "q", "r") if n in out) + \
+        tuple(f"{n}_actual" for n in inputs)
+    y0 = {n: float(tp.x[("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "z").index(n)])
+          for n in ("z", "theta")}
+    y_lo = np.array([constrained[n][0] - y0.get(n, 0.0) for n in constrained])
+    y_hi = np.array([constrained[n][1] - y0.get(n, 0.0) for n in constrained])
+    k = [CONTROL_NAMES.index(n) for n in inputs]
+    lo, hi = np.array(v.limits.lower)[k], np.array(v.limits.upper)[k]
+    if "n" in inputs:  # forward thrust only: reverse thrust leaves the model's domain
+        lo[list(inputs).index("n")] = 0.0
+    # Scaled variables (x = s_x x_bar, u = s_u u_bar): states by a typical excursion,
+    # inputs and actuator states by half their range.  OSQP's ADMM needs far fewer
+    # iterations on O(1) variables (a cold solve: 675 iterations unscaled).
+    typical = {"u": 0.1, "v": 0.1, "w": 0.1, "p": 0.05, "q": 0.05, "r": 0.05,
+               "phi": 0.1, "theta": 0.1, "psi": 0.1, "z": 5.0}
+    half = dict(zip(CONTROL_NAMES, (np.array(v.limits.upper) - np.array(v.limits.lower)) / 2))
+    s_x = np.array([typical[n] if n in typical else half[n[: -len("_actual")]] for n in keep])
+    s_u = np.array([half[n] for n in inputs])
+    Sx, Sxi = np.diag(s_x), np.diag(1 / s_x)
+    As = Sxi @ A @ Sx
+    # The offset-free disturbance is a bias on the actuators' effect on the vehicle (the
+    # vehicle rows of the actuator columns), not on the actuator states: the encoders read
+    # those exactly, so a disturbance there could never explain a speed or depth offset.
+    act = [keep.index(f"{n}_actual") for n in inputs]
+    E = As[:, act].copy()
+    E[act, :] = 0.0
+    return MPCModel(tp, h, As, Sxi @ B @ np.diag(s_u), tuple(keep), tuple(inputs),
+                    rows(tracked) @ Sx, tuple(tracked), rows(measured) @ Sx, measured,
+                    rows(list(constrained)) @ Sx, tuple(constrained), y_lo, y_hi,
+                    (lo - tp.u[k]) / s_u, (hi - tp.u[k]) / s_u, np.array(v.actuators.rate)[k] * h / s_u,
+                    s_x, s_u, E)
+
+
+def _augmented_lqr(m: MPCModel, w: MPCWeights) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A_xi, B_xi, Q_xi, R_du, P) of xi = [x; u_prev] with input du; P from the DARE."""
+    nx, nu = m.B.shape
+    Qx = m.C_y.T @ np.diag(w.q_y) @ m.C_y + w.q_reg * np.eye(nx)
+    A_xi = np.block([[m.A, m.B], [np.zeros((nu, nx)), np.eye(nu)]])
+    B_xi = np.vstack([m.B, np.eye(nu)])
+    # input weights are per physical unit^2: in scaled inputs they grow by s_u^2
+    Q_xi = scipy.linalg.block_diag(Qx, np.diag(np.array(w.r_u) * m.s_u**2) + 1e-9 * np.eye(nu))
+    R = np.diag(np.array(w.r_du) * m.s_u**2)
+    P = scipy.linalg.solve_discrete_are(A_xi, B_xi, Q_xi, R)
+    return A_xi, B_xi, Q_xi, R, 0.5 * (P + P.T)
+
+
+def lqr_first_input(m: MPCModel, w: MPCWeights, x0: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
+    """First input of the finite-horizon LQR (backward Riccati recursion from P) for
+    regulation to the trim: the unconstrained MPC's answer, computed independently."""
+    A, B, Q, R, P = _augmented_lqr(m, w)
+    Pk = P
+    K = None
+    for _ in range(w.horizon):
+        S = R + B.T @ Pk @ B
+        K = np.linalg.solve(S, B.T @ Pk @ A)
+        Pk = Q + A.T @ Pk @ (A - B @ K)
+    xi = np.r_[x0, u_prev]
+    return u_prev - K @ xi
+
+
+@dataclass
+class LinearMPC:
+    """The QP of one MPC model, built once; :meth:`solve` updates vectors and solves."""
+
+    model: MPCModel
+    weights: MPCWeights = field(default_factory=MPCWeights)
+    settings: dict = field(default_factory=lambda: dict(OSQP_SETTINGS))
+
+    def __post_init__(self) -> None:
+        m, w = self.model, self.weights
+        N = w.horizon
+        nx, nu = m.B.shape
+        nc = m.C_c.shape[0]
+        if len(w.q_y) != m.C_y.shape[0] or len(w.r_du) != nu or len(w.r_u) != nu:
+            raise ValueError(f"MPC weights: q_y needs {m.C_y.shape[0]} values, r_du and r_u {nu}")
+        self.N, self.nx, self.nu, self.nc = N, nx, nu, nc
+        self.nz = (N + 1) * nx + N * nu + N * nc
+        _, _, Q_xi, Rd, P = _augmented_lqr(m, w)
+        self.P_term = P
+        Qx, Ru = Q_xi[:nx, :nx], Q_xi[nx:, nx:]
+        self.Qx, self.Ru, self.Rd = Qx, Ru, Rd
+        ix = lambda k: slice(k * nx, (k + 1) * nx)  # noqa: E731
+        iu = lambda k: slice((N + 1) * nx + k * nu, (N + 1) * nx + (k + 1) * nu)  # noqa: E731
+        isl = lambda k: slice((N + 1) * nx + N * nu + (k - 1) * nc, (N + 1) * nx + N * nu + k * nc)  # noqa: E731
+        self._ix, self._iu, self._is = ix, iu, isl
+        H = sp.lil_matrix((self.nz, self.nz))
+        for k in range(N):
+            H[ix(k), ix(k)] = Qx
+            if k >= 1:
+                H[iu(k - 1), iu(k - 1)] = H[iu(k - 1), iu(k - 1)].toarray() + Ru
+            # du_k = u_k - u_{k-1}
+            H[iu(k), iu(k)] = H[iu(k), iu(k)].toarray() + Rd
+            if k >= 1:
+                H[iu(k - 1), iu(k - 1)] = H[iu(k - 1), iu(k - 1)].toarray() + Rd
+                H[iu(k - 1), iu(k)] = -Rd
+                H[iu(k), iu(k - 1)] = -Rd
+        H[ix(N), ix(N)] = P[:nx, :nx]
+        H[iu(N - 1), iu(N - 1)] = H[iu(N - 1), iu(N - 1)].toarray() + P[nx:, nx:]
+        H[ix(N), iu(N - 1)] = P[:nx, nx:]
+        H[iu(N - 1), ix(N)] = P[nx:, :nx]
+        for k in range(1, N + 1):
+            H[isl(k), isl(k)] = np.eye(nc)
+        self.H = sp.csc_matrix(2 * H)
+        # constraints: dynamics (equalities), input bounds, rate bounds, soft outputs, slacks >= 0
+        rows = []
+        Aeq = sp.lil_matrix(((N + 1) * nx, self.nz))
+        Aeq[ix(0), ix(0)] = np.eye(nx)
+        for k in range(N):
+            Aeq[slice((k + 1) * nx, (k + 2) * nx), ix(k + 1)] = np.eye(nx)
+            Aeq[slice((k + 1) * nx, (k + 2) * nx), ix(k)] = -m.A
+            Aeq[slice((k + 1) * nx, (k + 2) * nx), iu(k)] = -m.B
+        rows.append(Aeq)
+        Ain = sp.lil_matrix((N * nu, self.nz))
+        Arate = sp.lil_matrix((N * nu, self.nz))
+        for k in range(N):
+            Ain[slice(k * nu, (k + 1) * nu), iu(k)] = np.eye(nu)
+            Arate[slice(k * nu, (k + 1) * nu), iu(k)] = np.eye(nu)
+            if k >= 1:
+                Arate[slice(k * nu, (k + 1) * nu), iu(k - 1)] = -np.eye(nu)
+        rows += [Ain, Arate]
+        Alo = sp.lil_matrix((N * nc, self.nz))
+        Ahi = sp.lil_matrix((N * nc, self.nz))
+        Asl = sp.lil_matrix((N * nc, self.nz))
+        for k in range(1, N + 1):
+            r = slice((k - 1) * nc, k * nc)
+            Alo[r, ix(k)] = m.C_c
+            Alo[r, isl(k)] = np.eye(nc)
+            Ahi[r, ix(k)] = m.C_c
+            Ahi[r, isl(k)] = -np.eye(nc)
+            Asl[r, isl(k)] = np.eye(nc)
+        rows += [Alo, Ahi, Asl]
+        self.Acon = sp.csc_matrix(sp.vstack(rows))
+        self._n_eq = (N + 1) * nx
+        self.prob = osqp.OSQP()
+        l, u = self._bounds(np.zeros(nx), np.zeros(nu), np.zeros(nu))
+        self.prob.setup(self.H, self._linear(np.zeros(nx), np.zeros(nu), np.zeros(nu)), self.Acon, l, u,
+                        **self.settings)
+        self.last_z: np.ndarray | None = None
+
+    # vectors ------------------------------------------------------------------------------
+    def _linear(self, x_s: np.ndarray, u_s: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
+        N, m = self.N, self.model
+        q = np.zeros(self.nz)
+        for k in range(N):
+            q[self._ix(k)] = -2 * self.Qx @ x_s
+            if k >= 1:
+                q[self._iu(k - 1)] += -2 * self.Ru @ u_s
+        q[self._iu(0)] += -2 * self.Rd @ u_prev
+        t = -2 * self.P_term @ np.r_[x_s, u_s]
+        q[self._ix(N)] += t[: self.nx]
+        q[self._iu(N - 1)] += t[self.nx:]
+        for k in range(1, N + 1):
+            q[self._is(k)] = self.weights.rho_slack
+        _ = m
+        return q
+
+    def _bounds(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        N, nx, nu, nc, m = self.N, self.nx, self.nu, self.nc, self.model
+        beq = np.r_[x0, np.tile(m.E @ d, N)]
+        lin, uin = np.tile(m.u_lo, N), np.tile(m.u_hi, N)
+        lr, ur = np.tile(-m.du_max, N), np.tile(m.du_max, N)
+        lr[:nu] += u_prev
+        ur[:nu] += u_prev
+        inf = np.full(N * nc, np.inf)
+        l = np.r_[beq, lin, lr, np.tile(m.y_lo, N), -inf, np.zeros(N * nc)]
+        u = np.r_[beq, uin, ur, inf, np.tile(m.y_hi, N), inf]
+        return l, u
+
+    def target(self, d: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Steady state (x_s, u_s) with C_y x_s = r under the disturbance d (least squares)."""
+        m = self.model
+        nx, nu = self.nx, self.nu
+        M = np.block([[m.A - np.eye(nx), m.B], [m.C_y, np.zeros((m.C_y.shape[0], nu))]])
+        rhs = np.r_[-m.E @ d, r]
+        sol = np.linalg.lstsq(M, rhs, rcond=None)[0]
+        return sol[:nx], sol[nx:]
+
+    def solve(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray) -> tuple[SolveStatus, np.ndarray | None, dict]:
+        """Update the vectors, warm-start, solve.  Returns (status, plan of inputs (N, nu)
+        or None, info with iterations and solve time [s])."""
+        x_s, u_s = self.target(d, r)
+        q = self._linear(x_s, u_s, u_prev)
+        l, u = self._bounds(x0, u_prev, d)
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(x0)) and np.all(np.isfinite(u_prev))):
+            return SolveStatus.NON_FINITE_DATA, None, {"iter": 0, "solve_time_s": 0.0}
+        self.prob.update(q=q, l=l, u=u)
+        if self.last_z is not None:
+            self.prob.warm_start(x=self._shifted(self.last_z))
+        t0 = time.perf_counter()
+        res = self.prob.solve(raise_error=False)
+        dt = time.perf_counter() - t0
+        status = _STATUS_MAP.get(res.info.status, SolveStatus.OTHER)
+        info = {"iter": int(res.info.iter), "solve_time_s": dt, "osqp_status": res.info.status}
+        if status is not SolveStatus.SOLVED or res.x is None or not np.all(np.isfinite(res.x)):
+            return (status if status is not SolveStatus.SOLVED else SolveStatus.OTHER), None, info
+        self.last_z = np.array(res.x)
+        plan = np.array([res.x[self._iu(k)] for k in range(self.N)])
+        return status, plan, info
+
+    def _shifted(self, z: np.ndarray) -> np.ndarray:
+        N, nx, nu, nc = self.N, self.nx, self.nu, self.nc
+        zs = z.copy()
+        X = z[: (N + 1) * nx].reshape(N + 1, nx)
+        U = z[(N + 1) * nx:(N + 1) * nx + N * nu].reshape(N, nu)
+        S = z[(N + 1) * nx + N * nu:].reshape(N, nc)
+        zs[: (N + 1) * nx] = np.vstack([X[1:], X[-1:]]).ravel()
+        zs[(N + 1) * nx:(N + 1) * nx + N * nu] = np.vstack([U[1:], U[-1:]]).ravel()
+        zs[(N + 1) * nx + N * nu:] = np.vstack([S[1:], S[-1:]]).ravel()
+        return zs
+
+    def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
+        """(P, q, A, l, u) of the current QP in OSQP form (for checking with another solver)."""
+        x_s, u_s = self.target(d, r)
+        l, u = self._bounds(x0, u_prev, d)
+        return self.H, self._linear(x_s, u_s, u_prev), self.Acon, l, u
+
+
+def _kalman(m: MPCModel, noise_meas: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steady-state Kalman gain of the disturbance-augmented model (A_a, C_a, L)."""
+    nx, nu = m.B.shape
+    A_a = np.block([[m.A, m.E], [np.zeros((nu, nx)), np.eye(nu)]])
+    C_a = np.hstack([m.C_m, np.zeros((m.C_m.shape[0], nu))])
+    Qw = scipy.linalg.block_diag(1e-6 * np.eye(nx), 1e-4 * np.eye(nu))
+    Rv = np.diag(np.maximum(noise_meas, 1e-6) ** 2)
+    Pf = scipy.linalg.solve_discrete_are(A_a.T, C_a.T, Qw, Rv)
+    L = Pf @ C_a.T @ np.linalg.inv(C_a @ Pf @ C_a.T + Rv)
+    return A_a, C_a, L
+
+
+@dataclass
+class MPCAutopilot:
+    """MPC autopilot for a scenario: cruise (delta_h, delta_v, n tracking depth, heading,
+    speed) or glide (lp, gamma_r, m0 tracking glide-path angle, heading, net buoyancy,
+    with the sawtooth supervisor choosing dive or climb and its MPC)."""
+
+    mpcs: dict[str, LinearMPC]
+    noise_meas: np.ndarray
+    mode: str
+    depth_band: tuple[float, float] | None = None
+    path_angle: float = 0.0
+    name: str = "mpc"
+    phase: str = "cruise"
+    log: list[dict] = field(default_factory=list)
+    counts: dict[str, int] = field(default_factory=dict)
+    solve_times: list[float] = field(default_factory=list)
+    iters: list[int] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self._filters = {k: _kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
+        self.counts = {"steps": 0, "solved": 0, "not_solved": 0, "fallback_shifted": 0, "fallback_hold": 0}
+        self.switches: list[dict[str, float]] = []
+
+    def _ctx(self):
+        mpc = self.mpcs[self.phase]
+        return mpc, mpc.model, self._filters[self.phase]
+
+    def _meas_vector(self, meas: dict[str, float], m: MPCModel) -> np.ndarray:
+        tp = m.trim
+        base = {n: float(tp.x[("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "z").index(n)])
+                for n in ("z", "phi", "theta", "psi", "u", "q", "r")}
+        y = []
+        for n in m.measured:
+            if n.endswith("_actual"):
+                k = CONTROL_NAMES.index(n[: -len("_actual")])
+                y.append(meas["act"][k] - tp.u[k])
+            else:
+                y.append(meas[n] - base[n])
+        return np.array(y)
+
+    def _init_estimate(self, meas: dict[str, float]) -> None:
+        mpc, m, (A_a, C_a, L) = self._ctx()
+        nx, nu = m.B.shape
+        xa = np.zeros(nx + nu)
+        y = self._meas_vector(meas, m)
+        # least-squares initial state from the measurements
+        xa[:nx] = np.linalg.lstsq(m.C_m, y, rcond=None)[0]
+        self.xa = xa
+        k = [CONTROL_NAMES.index(n) for n in m.inputs]
+        self.u_prev = (np.array(meas["act"])[k] - m.trim.u[k]) / m.s_u
+        self.plan: np.ndarray | None = None
+        self.plan_age = 0
+        mpc.last_z = None
+
+    def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None:
+        if self.mode == "glide":
+            self.phase = "dive" if meas["z"] < self.depth_band[1] else "climb"
+        self._init_estimate(meas)
+
+    def _refs(self, meas: dict[str, float], refs: dict[str, float], m: MPCModel) -> np.ndarray:
+        tp = m.trim
+        r = []
+        for n in m.tracked:
+            if n == "z":
+                r.append(refs["depth"] - tp.x[11])
+            elif n == "psi":
+                r.append(meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]) - tp.x[8])
+            elif n == "u":
+                r.append(refs["speed"] - tp.x[0])
+            elif n == "path_angle":
+                r.append(0.0)  # the trim's own path angle is the commanded one
+            elif n == "m0_actual":
+                r.append(0.0)
+        return np.array(r)
+
+    def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
+        if self.mode == "glide":
+            z = meas["z"]
+            new = "climb" if (self.phase == "dive" and z >= self.depth_band[1]) else \
+                "dive" if (self.phase == "climb" and z <= self.depth_band[0]) else self.phase
+            if new != self.phase:
+                self.phase = new
+                self.switches.append({"t": t, "depth": z, "to": new})
+                self._init_estimate(meas)
+        mpc, m, (A_a, C_a, L) = self._ctx()
+        nx, nu = m.B.shape
+        # correct the estimate with this sample's measurements
+        y = self._meas_vector(meas, m)
+        self.xa = self.xa + L @ (y - C_a @ self.xa)
+        x_hat, d_hat = self.xa[:nx], self.xa[nx:]
+        status, plan, info = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m))
+        self.counts["steps"] += 1
+        self.iters.append(info["iter"])
+        self.solve_times.append(info["solve_time_s"])
+        if status is SolveStatus.SOLVED and plan is not None:
+            self.counts["solved"] += 1
+            self.plan, self.plan_age = plan, 0
+            du = plan[0]
+        else:
+            self.counts["not_solved"] += 1
+            self.log.append({"t": t, "status": status.value, "osqp": info.get("osqp_status", "")})
+            self.plan_age += 1
+            if self.plan is not None and self.plan_age < len(self.plan):
+                du = self.plan[self.plan_age]
+                self.counts["fallback_shifted"] += 1
+            else:
+                du = self.u_prev  # safe hold
+                self.counts["fallback_hold"] += 1
+            # a fallback is clipped to the bounds it was planned under (rate and range)
+            du = np.clip(du, np.maximum(m.u_lo, self.u_prev - m.du_max), np.minimum(m.u_hi, self.u_prev + m.du_max))
+        self.u_prev = du
+        # predict to the next sample
+        self.xa = A_a @ self.xa + np.r_[m.B @ du, np.zeros(nu)]
+        u = m.trim.u.copy()
+        for i, n in enumerate(m.inputs):
+            u[CONTROL_NAMES.index(n)] += m.s_u[i] * du[i]
+        # The QP's bounds are Table 3 less the trim, met to the solver tolerance (1e-6): that
+        # round-off is clipped here, and its largest value is reported in the events.
+        lo, hi = np.array(m.trim.vehicle.limits.lower), np.array(m.trim.vehicle.limits.upper)
+        uc = np.minimum(np.maximum(u, lo), hi)
+        self.max_clip = max(getattr(self, "max_clip", 0.0), float(np.max(np.abs(uc - u))))
+        return uc
+
+    @property
+    def events(self) -> dict[str, object]:
+        st = np.array(self.solve_times) * 1e3
+        return {**self.counts, "median_solve_ms": float(np.median(st)) if len(st) else None,
+                "max_solve_ms": float(np.max(st)) if len(st) else None,
+                "median_iterations": float(np.median(self.iters)) if self.iters else None,
+                "max_output_clip": getattr(self, "max_clip", 0.0),
+                "non_solved_log": self.log[:50], "switches": self.switches}
+
+
+def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = None) -> MPCAutopilot:
+    """The MPC autopilot for a scenario, built at its trim(s)."""
+    noise = sc.noise
+    d2r = math.radians
+    if sc.mode == "cruise":
+        tp = trim_cruise(vehicle, sc.initial_speed, depth=sc.initial_depth)
+        model = mpc_model(tp, sc.dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"),
+                          {"theta": (-d2r(30), d2r(30)), "z": (0.5, 300.0)})
+        nm = np.r_[noise.depth, d2r(noise.roll_deg), d2r(noise.pitch_deg), d2r(noise.heading_deg),
+                   noise.speed, d2r(noise.rate_degps), d2r(noise.rate_degps), 1e-4, 1e-4, 1e-4]
+        return MPCAutopilot({"cruise": LinearMPC(model, weights or MPCWeights())}, nm, "cruise")
+    g = sc.glide
+    assert g is not None
+    w = weights or MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 10.0),
+                              r_u=(10.0, 1.0, 0.1))
+    mpcs = {}
+    for ph, sign in (("dive", -1.0), ("climb", 1.0)):
+        tp = trim_glide(vehicle, sign * d2r(g.path_angle_deg), m0=g.m0, depth=sc.initial_depth)
+        model = mpc_model(tp, sc.dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"),
+                          {"theta": (-d2r(50), d2r(50)), "z": (0.5, 300.0)})
+        mpcs[ph] = LinearMPC(model, w)
+    nm = np.r_[noise.depth, d2r(noise.roll_deg), d2r(noise.pitch_deg), d2r(noise.heading_deg),
+               noise.speed, d2r(noise.rate_degps), d2r(noise.rate_degps), 1e-4, 1e-4, 1e-4]
+    return MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom), d2r(g.path_angle_deg))

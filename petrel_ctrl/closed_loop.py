@@ -191,9 +191,13 @@ def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str,
     z, psi = res["z"], res["psi"]
     if sc.mode == "cruise":
         m["depth_rmse_m"] = float(np.sqrt(np.mean((z - res.refs["depth"]) ** 2)))
+        # steps the run reaches (a shortened run may end before a step)
         for (t0, v0), (t1, v1) in zip(sc.depth_ref, sc.depth_ref[1:]):
-            m["depth_step"] = step_metrics(t, z, t1, v0, v1, sc.spec.settle_band)
+            if t1 < t[-1]:
+                m["depth_step"] = step_metrics(t, z, t1, v0, v1, sc.spec.settle_band)
         for (t0, v0), (t1, v1) in zip(sc.heading_ref_deg, sc.heading_ref_deg[1:]):
+            if t1 >= t[-1]:
+                continue
             hs = step_metrics(t, np.degrees(psi), t1, v0, v1, sc.spec.settle_band)
             hs["steady_state_error_deg"] = hs.pop("steady_state_error")
             m["heading_step"] = hs

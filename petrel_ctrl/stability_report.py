@@ -10,7 +10,8 @@ shown in the report) while the others go on, and writes into ``out_dir``:
 Sections: trim families and the trim table; modes at every trim point and the stability
 verdict; eigenvalue maps; design channels (transfer functions, Bode); controllability
 and observability; validity of the linearisation; the tuned PID autopilots (margins and
-closed-loop poles); the paper validation table.
+closed-loop poles); the MPC (unconstrained closed-loop eigenvalues, PID against MPC on
+the cruise scenarios); the paper validation table.
 """
 
 from __future__ import annotations
@@ -174,7 +175,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
     """
     t_start = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
-    run = _Run(out_dir, progress, total=9)
+    run = _Run(out_dir, progress, total=10)
     S: dict[str, Any] = {
         "title": f"Stability report: {vehicle.name}, reading {vehicle.reading}",
         "vehicle": {"name": vehicle.name, "reading": vehicle.reading,
@@ -328,6 +329,42 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                     "explanation": l.explanation})
             pid[label] = {"h_s": design.h, "loops": rows}
         S["pid"] = pid
+
+    with run.section("MPC"):
+        from . import closed_loop
+        from .control import autopilot, mpc
+        from .scenario import load_scenario
+
+        poles = []
+        for V in (1.0, 1.5, 2.0):
+            tp = trim.trim_cruise(vehicle, V)
+            mm = mpc.mpc_model(tp, 0.1, ("delta_h", "delta_v", "n"), ("z", "psi", "u"),
+                               {"theta": (-0.5, 0.5), "z": (0.5, 300.0)})
+            lam = mpc.unconstrained_poles(mm, mpc.MPCWeights())
+            lam = sorted((x for x in lam if x.imag >= -1e-12), key=lambda x: -x.real)
+            osc = [x for x in lam if x.imag > 1e-9]
+            poles.append({"point": f"cruise, V = {V:.4g} m/s", "slowest_re": float(lam[0].real),
+                          "least_damping": min((-x.real / abs(x) for x in osc), default=None),
+                          "stable": bool(all(x.real < 0 for x in lam)),
+                          "poles": [{"re": float(x.real), "im": float(x.imag)} for x in lam]})
+        comparison = []
+        for name in ("cruise_depth_step", "cruise_heading_step"):
+            sc = load_scenario(name)
+            dur = 120.0 if quick else None
+            for label, ctrl in (("pid", autopilot.pid_autopilot(vehicle, sc)), ("mpc", mpc.mpc_autopilot(vehicle, sc))):
+                res = closed_loop.run(vehicle, sc, ctrl, duration=dur)
+                mt = res.metrics
+                step = mt.get("depth_step") or mt.get("heading_step") or {}
+                comparison.append({
+                    "scenario": name, "controller": label, "rise_time_s": step.get("rise_time_s"),
+                    "overshoot_pct": 100 * step["overshoot"] if "overshoot" in step else None,
+                    "settling_time_s": step.get("settling_time_s"), "depth_rmse_m": mt["depth_rmse_m"],
+                    "heading_rmse_deg": mt["heading_rmse_deg"],
+                    "rudder_travel_rad": mt["actuator_travel"]["delta_h"] + mt["actuator_travel"]["delta_v"],
+                    "energy_propeller_J": mt["energy_propeller_J"], "wall_time_s": mt["wall_time_s"],
+                    "sim_time_s": mt["sim_time_s"],
+                    "not_solved": res.events.get("not_solved"), "median_solve_ms": res.events.get("median_solve_ms")})
+        S["mpc"] = {"horizon": mpc.MPCWeights().horizon, "h_s": 0.1, "poles": poles, "comparison": comparison}
 
     with run.section("paper validation"):
         rows = paper.validation_table(vehicle, paper.run_all(vehicle))

@@ -19,6 +19,7 @@ RUNS = {
     "bench_simulate.py": (["--quick", "--repeat", "1"], []),
     "bench_trim.py": (["--quick"], []),
     "bench_report.py": (["--quick"], []),
+    "bench_mpc.py": (["--quick"], []),
     "stability_report.py": (["--quick", "--out", "out", "--no-progress"], ["out/index.html", "out/summary.json"]),
     "design_channels.py": (["glide", "--speed", "0.4"], []),
 }

@@ -79,12 +79,15 @@ def _independent_loop(tp, inp, out, gains, h, closed=None, drop=("x", "y", "z", 
     return G * C * control.tf(*control.pade(h / 2, 3))
 
 
-# python-control evaluates the full-order ss2tf polynomials (16th order) at high
-# frequency, where they overflow; the margins near crossover are unaffected.
-_FULL_ORDER = pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+# The independent loops are full-order ss2tf polynomials (16th order): scipy warns about
+# their near-zero leading numerator coefficients and python-control's evaluation overflows
+# at high frequency; the margins near crossover are unaffected.
+_FULL_ORDER = [pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning"),
+               pytest.mark.filterwarnings("ignore:Badly conditioned filter coefficients")]
 
 
-@_FULL_ORDER
+@_FULL_ORDER[0]
+@_FULL_ORDER[1]
 def test_cruise_loops_meet_their_targets_independently(r1):
     from petrel_ctrl.control.tuning import close_loop_on
 
@@ -107,7 +110,8 @@ def test_cruise_loops_meet_their_targets_independently(r1):
     assert d.loops["depth"].crossover <= d.loops["pitch"].crossover / 4 + 1e-12
 
 
-@_FULL_ORDER
+@_FULL_ORDER[0]
+@_FULL_ORDER[1]
 def test_glide_loops_meet_their_targets_independently(r1):
     d = ap.design_glide(r1, 30.0, 0.5, 0.5)
     for ph, tp in (("dive", d.dive), ("climb", d.climb)):

@@ -51,7 +51,7 @@ from ..trim import TrimPoint, trim_cruise, trim_glide
 from .autopilot import wrap_angle
 
 __all__ = ["SolveStatus", "MPCWeights", "MPCModel", "LinearMPC", "MPCAutopilot", "mpc_model",
-           "mpc_autopilot", "lqr_first_input", "OSQP_SETTINGS"]
+           "mpc_autopilot", "lqr_first_input", "unconstrained_poles", "OSQP_SETTINGS"]
 
 
 class SolveStatus(enum.Enum):
@@ -294,6 +294,24 @@ class LinearMPC:
         rows += [Alo, Ahi, Asl]
         self.Acon = sp.csc_matrix(sp.vstack(rows))
         self._n_eq = (N + 1) * nx
+        # q, l and u are affine in (x_s, u_s, u_prev) and (x_0, u_prev, d): the maps are
+        # taken once from the loop-built vectors on basis vectors, so each step is a
+        # few matrix-vector products.
+        z3 = (np.zeros(nx), np.zeros(nu), np.zeros(nu))
+        self._q0 = self._linear(*z3)
+        self._Mq = np.column_stack(
+            [self._linear(*(e[:nx], e[nx:nx + nu], e[nx + nu:])) - self._q0 for e in np.eye(nx + 2 * nu)])
+        l0, u0 = self._bounds(*z3)
+        cols_l, cols_u = [], []
+        fin_l, fin_u = np.isfinite(l0), np.isfinite(u0)
+        for e in np.eye(nx + 2 * nu):
+            le, ue = self._bounds(e[:nx], e[nx:nx + nu], e[nx + nu:])
+            dl, du = np.zeros_like(l0), np.zeros_like(u0)
+            dl[fin_l], du[fin_u] = le[fin_l] - l0[fin_l], ue[fin_u] - u0[fin_u]  # infinite rows stay
+            cols_l.append(dl)
+            cols_u.append(du)
+        self._l0, self._u0 = l0, u0
+        self._Ml, self._Mu = np.column_stack(cols_l), np.column_stack(cols_u)
         self.prob = osqp.OSQP()
         l, u = self._bounds(np.zeros(nx), np.zeros(nu), np.zeros(nu))
         self.prob.setup(self.H, self._linear(np.zeros(nx), np.zeros(nu), np.zeros(nu)), self.Acon, l, u,
@@ -333,17 +351,19 @@ class LinearMPC:
         """Steady state (x_s, u_s) with C_y x_s = r under the disturbance d (least squares)."""
         m = self.model
         nx, nu = self.nx, self.nu
-        M = np.block([[m.A - np.eye(nx), m.B], [m.C_y, np.zeros((m.C_y.shape[0], nu))]])
-        rhs = np.r_[-m.E @ d, r]
-        sol = np.linalg.lstsq(M, rhs, rcond=None)[0]
+        if not hasattr(self, "_target_pinv"):
+            M = np.block([[m.A - np.eye(nx), m.B], [m.C_y, np.zeros((m.C_y.shape[0], nu))]])
+            self._target_pinv = np.linalg.pinv(M)  # least squares, once
+        sol = self._target_pinv @ np.r_[-m.E @ d, r]
         return sol[:nx], sol[nx:]
 
     def solve(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray) -> tuple[SolveStatus, np.ndarray | None, dict]:
         """Update the vectors, warm-start, solve.  Returns (status, plan of inputs (N, nu)
         or None, info with iterations and solve time [s])."""
         x_s, u_s = self.target(d, r)
-        q = self._linear(x_s, u_s, u_prev)
-        l, u = self._bounds(x0, u_prev, d)
+        q = self._q0 + self._Mq @ np.r_[x_s, u_s, u_prev]
+        v = np.r_[x0, u_prev, d]
+        l, u = self._l0 + self._Ml @ v, self._u0 + self._Mu @ v
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(x0)) and np.all(np.isfinite(u_prev))):
             return SolveStatus.NON_FINITE_DATA, None, {"iter": 0, "solve_time_s": 0.0}
         self.prob.update(q=q, l=l, u=u)
@@ -547,3 +567,12 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = N
     nm = np.r_[noise.depth, d2r(noise.roll_deg), d2r(noise.pitch_deg), d2r(noise.heading_deg),
                noise.speed, d2r(noise.rate_degps), d2r(noise.rate_degps), 1e-4, 1e-4, 1e-4]
     return MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom), d2r(g.path_angle_deg))
+
+
+def unconstrained_poles(m: MPCModel, w: MPCWeights) -> np.ndarray:
+    """Closed-loop eigenvalues of the unconstrained MPC (its LQR on xi = [x; u_prev]) with
+    perfect state knowledge, as continuous-time equivalents ln(z) / h [1/s]."""
+    A, B, Q, R, P = _augmented_lqr(m, w)
+    K = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+    z = np.linalg.eigvals(A - B @ K)
+    return np.log(z.astype(complex)) / m.h

@@ -1,0 +1,141 @@
+"""Benchmark: MPC solve time per step for horizons 20/40/60, in the same run as (a) the
+identical QP through CVXPY (parametrised, OSQP, same tolerances) and (b) python-control's
+``control.optimal`` MPC for a few steps; and the wall time of a 600 s closed-loop cruise
+at 10 Hz.  Its last line is one JSON object with median_ms_n40, ratio_vs_cvxpy and
+ratio_vs_python_control (ratios > 1: petrel-ctrl is faster).
+
+    python analyses/bench_mpc.py [--quick]
+
+CVXPY is a benchmark-only dependency (``pip install -e ".[bench]"``); without it its
+ratio is null.  A benchmark, not a test: the machine is shared, so read the ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from petrel_ctrl import closed_loop as cl
+from petrel_ctrl import params
+from petrel_ctrl.control import mpc
+from petrel_ctrl.scenario import load_scenario
+
+
+def _recorded_run(v, sc, horizon, duration):
+    a = mpc.mpc_autopilot(v, sc, mpc.MPCWeights(horizon=horizon))
+    M = a.mpcs["cruise"]
+    seen = []
+    solve = M.solve
+
+    def record(x0, up, d, r):
+        out = solve(x0, up, d, r)
+        seen.append((x0.copy(), up.copy(), d.copy(), r.copy()))
+        return out
+
+    M.solve = record
+    t0 = time.perf_counter()
+    cl.run(v, sc, a, duration=duration)
+    return a, M, seen, time.perf_counter() - t0
+
+
+def _cvxpy_times(M, seen, n):
+    try:
+        import cvxpy as cp
+    except ImportError:
+        return None
+    P, q, A, l, u = M.qp_matrices(*seen[0])
+    z = cp.Variable(M.nz)
+    qp, lp, up = cp.Parameter(M.nz), cp.Parameter(len(l)), cp.Parameter(len(u))
+    big = 1e20  # CVXPY parameters must be finite: the one-sided rows get a large bound
+    prob = cp.Problem(cp.Minimize(0.5 * cp.quad_form(z, cp.psd_wrap(P)) + qp @ z), [A @ z >= lp, A @ z <= up])
+    times = []
+    for args in seen[:n]:
+        P_, q_, A_, l_, u_ = M.qp_matrices(*args)
+        qp.value, lp.value, up.value = q_, np.maximum(l_, -big), np.minimum(u_, big)
+        t0 = time.perf_counter()
+        prob.solve(solver=cp.OSQP, warm_start=True, eps_abs=mpc.OSQP_SETTINGS["eps_abs"],
+                   eps_rel=mpc.OSQP_SETTINGS["eps_rel"], polish=True, max_iter=4000)
+        times.append(time.perf_counter() - t0)
+    return np.array(times)
+
+
+def _python_control_times(M, steps, horizon):
+    import control
+    import control.optimal as opt
+
+    m = M.model
+    sys = control.ss(m.A, m.B, np.eye(M.nx), 0, dt=m.h)
+    Qx, Ru = M.Qx, np.diag(np.array([1.0, 1.0, 1.0]))
+    cost = opt.quadratic_cost(sys, Qx, Ru)
+    cons = [opt.input_range_constraint(sys, m.u_lo, m.u_hi)]
+    T = np.arange(horizon) * m.h
+    times = []
+    x0 = np.zeros(M.nx)
+    x0[list(m.states).index("z")] = 20.0 / m.s_x[list(m.states).index("z")]
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        res = opt.solve_ocp(sys, T, x0, cost, cons, print_summary=False)
+        times.append(time.perf_counter() - t0)
+        x0 = m.A @ x0 + m.B @ res.inputs[:, 0]
+    return np.array(times)
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="short runs, a few comparison steps")
+    args = ap.parse_args(argv)
+    v = params.load()
+    sc = load_scenario("cruise_depth_heading")
+    duration = 30.0 if args.quick else 120.0
+    out: dict = {}
+    M40, seen40 = None, None
+    for N in (20, 40, 60):
+        a, M, seen, _ = _recorded_run(v, sc, N, duration)
+        st = np.array(a.solve_times) * 1e3
+        it = np.array(a.iters)
+        out[f"n{N}"] = {"median_ms": float(np.median(st)), "p95_ms": float(np.percentile(st, 95)),
+                        "max_ms": float(st.max()), "median_iterations": float(np.median(it)),
+                        "not_solved": a.counts["not_solved"]}
+        print(f"horizon {N}: solve median {np.median(st):.2f} ms, p95 {np.percentile(st, 95):.2f}, "
+              f"max {st.max():.1f}; iterations median {np.median(it):.0f}; not solved {a.counts['not_solved']}")
+        if N == 40:
+            M40, seen40 = M, seen
+    ours = out["n40"]["median_ms"]
+    n_cmp = 20 if args.quick else 200
+    # our solves on the same recorded sequence, for a like-for-like CVXPY comparison
+    fresh = mpc.LinearMPC(M40.model, M40.weights)
+    t_ours = []
+    for s in seen40[:n_cmp]:
+        t0 = time.perf_counter()
+        fresh.solve(*s)
+        t_ours.append(time.perf_counter() - t0)
+    t_ours = np.array(t_ours)
+    t_cvx = _cvxpy_times(M40, seen40, n_cmp)
+    ratio_cvx = None if t_cvx is None else float(np.median(t_cvx) / np.median(t_ours))
+    if t_cvx is None:
+        print("CVXPY not installed (pip install -e '.[bench]'): no CVXPY ratio")
+    else:
+        print(f"same {n_cmp} QPs (horizon 40): petrel-ctrl {1e3 * np.median(t_ours):.2f} ms median "
+              f"(with vector updates), CVXPY+OSQP {1e3 * np.median(t_cvx):.2f} ms: ratio {ratio_cvx:.1f}x")
+    steps = 2 if args.quick else 5
+    t_pc = _python_control_times(M40, steps, 40)
+    ratio_pc = float(np.median(t_pc) / np.median(t_ours))
+    print(f"python-control optimal.solve_ocp (horizon 40, input bounds only, SLSQP): "
+          f"{1e3 * np.median(t_pc):.0f} ms a step over {steps} steps: ratio {ratio_pc:.0f}x")
+    T = 60.0 if args.quick else 600.0
+    a = mpc.mpc_autopilot(v, sc)
+    t0 = time.perf_counter()
+    cl.run(v, sc, a, duration=T)
+    wall = time.perf_counter() - t0
+    print(f"closed loop {T:.0f} s at 10 Hz (cruise depth + heading): {wall:.1f} s wall (target < 10 s for 600 s)")
+    out.update({"median_ms_n40": ours, "ratio_vs_cvxpy": ratio_cvx, "ratio_vs_python_control": ratio_pc,
+                f"closed_loop_{T:.0f}s_wall_s": wall})
+    print(json.dumps(out))
+    return out
+
+
+if __name__ == "__main__":
+    main()

@@ -72,7 +72,7 @@ def format_number(x: Any) -> str:
             return "inf" if x > 0 else "-inf"
         if math.isnan(x):
             return "n/a"
-        return f"{x:.4g}"
+        return f"{x:.4g}" if x != 0 else "0"  # no "-0" for a negated zero
     return str(x)
 
 

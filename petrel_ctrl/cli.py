@@ -201,6 +201,51 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
         click.echo(f"wrote gains to {out}", err=True)
 
 
+@tune_group.command("mpc")
+@click.option("--scenario", default="cruise_depth_heading", show_default=True,
+              help="A cruise scenario (bundled name or file).")
+@click.option("--horizons", default="20,40,60", show_default=True, help="Comma-separated horizons [samples].")
+@click.option("--effort", default="0.3,1,3", show_default=True,
+              help="Comma-separated scales of the input-change weights.")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=150.0, show_default=True,
+              help="Simulated time per run [s].")
+@click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=Path("reports/tune_mpc"),
+              show_default=True)
+@click.option("--json", "as_json", is_flag=True)
+def tune_mpc_cmd(scenario: str, horizons: str, effort: str, duration: float, params_file: Path | None,
+                 out_dir: Path, as_json: bool) -> None:
+    """Sweep MPC horizon and effort weight: tracking against effort, and solve time per horizon."""
+    from . import mpc_sweep, plotting
+    from .scenario import load_scenario
+
+    try:
+        hs = [int(x) for x in horizons.split(",") if x]
+        ks = [float(x) for x in effort.split(",") if x]
+    except ValueError:
+        raise click.BadParameter(f"--horizons {horizons!r} / --effort {effort!r}: expected comma-separated numbers") from None
+    vehicle = _load(params_file)
+    sc = load_scenario(scenario)
+    try:
+        rows = mpc_sweep.sweep(vehicle, sc, hs, ks, duration)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fig = plotting.mpc_tradeoff(rows, f"MPC tuning on {sc.name} ({duration:g} s each)")
+    fig.savefig(out_dir / "mpc_tradeoff.png", dpi=100)
+    plotting.close(fig)
+    report.write_json(out_dir / "mpc_sweep.json", rows)
+    if as_json:
+        click.echo(json.dumps(report._jsonable(rows), indent=2))
+    else:
+        for r in rows:
+            click.echo(f"N {r['horizon']:3d}  effort x{r['effort_scale']:<4g} depth RMSE {r['depth_rmse_m']:.3f} m  "
+                       f"heading RMSE {r['heading_rmse_deg']:.2f} deg  rudder travel {r['rudder_travel_rad']:.2f} rad  "
+                       f"solve median {r['median_solve_ms']:.2f} ms p95 {r['p95_solve_ms']:.1f} ms  "
+                       f"not solved {r['not_solved']}")
+    click.echo(f"wrote {out_dir}/mpc_tradeoff.png and mpc_sweep.json", err=True)
+
+
 # --- trim and linearize ------------------------------------------------------------------
 
 _F = click.FLOAT

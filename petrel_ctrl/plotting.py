@@ -367,3 +367,32 @@ def closed_loop_figure(vehicle: Vehicle, res, title: str,
     ax.legend(fontsize=8)
     fig.suptitle(title, fontsize=11)
     return fig
+
+
+def mpc_tradeoff(rows: list[dict], title: str) -> Figure:
+    """Tracking against effort for each horizon (left) and solve time against horizon (right)."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6), layout="constrained")
+    horizons = sorted({r["horizon"] for r in rows})
+    for i, N in enumerate(horizons):
+        rr = sorted((r for r in rows if r["horizon"] == N), key=lambda r: r["effort_scale"])
+        x = [r["rudder_travel_rad"] for r in rr]
+        y = [r["depth_settling_s"] if r["depth_settling_s"] is not None else np.nan for r in rr]
+        a1.plot(x, y, "o-", color=f"C{i}", label=f"horizon {N}")
+        for r, xi, yi in zip(rr, x, y):
+            a1.annotate(f"x{r['effort_scale']:g}", (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    a1.set_xlabel("rudder travel [rad] (effort)")
+    a1.set_ylabel("depth-step settling time [s] (tracking)")
+    a1.set_title("effort weight scale (labels) against tracking", fontsize=9)
+    a1.legend(fontsize=8)
+    med = [np.median([r["median_solve_ms"] for r in rows if r["horizon"] == N]) for N in horizons]
+    p95 = [np.median([r["p95_solve_ms"] for r in rows if r["horizon"] == N]) for N in horizons]
+    a2.plot(horizons, med, "o-", label="median")
+    a2.plot(horizons, p95, "s--", label="95th percentile")
+    a2.set_xlabel("horizon [samples]")
+    a2.set_ylabel("QP solve time [ms]")
+    a2.set_title("solver cost of the horizon", fontsize=9)
+    a2.legend(fontsize=8)
+    for a in (a1, a2):
+        a.grid(True, alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    return fig

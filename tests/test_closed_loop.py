@@ -146,3 +146,18 @@ def test_cli_tune_then_sim_with_the_gains(tmp_path):
     r = CliRunner().invoke(main, ["sim", "no_such_scenario"])
     assert r.exit_code == 2 and "not a bundled scenario" in r.stderr
     _ = math
+
+
+def test_cli_tune_mpc_sweep(tmp_path):
+    r = CliRunner().invoke(main, ["tune", "mpc", "--horizons", "10,20", "--effort", "1,3", "--duration", "30",
+                                  "--out", str(tmp_path), "--json"])
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.stdout)
+    assert {(x["horizon"], x["effort_scale"]) for x in rows} == {(10, 1.0), (10, 3.0), (20, 1.0), (20, 3.0)}
+    # a heavier effort weight moves the rudders less, at either horizon
+    for N in (10, 20):
+        lo, hi = (next(x for x in rows if x["horizon"] == N and x["effort_scale"] == k) for k in (1.0, 3.0))
+        assert hi["rudder_travel_rad"] < lo["rudder_travel_rad"]
+    assert (tmp_path / "mpc_tradeoff.png").stat().st_size > 10_000
+    r = CliRunner().invoke(main, ["tune", "mpc", "--scenario", "glide_sawtooth", "--duration", "10", "--out", str(tmp_path)])
+    assert r.exit_code != 0 and "sweeps cruise scenarios" in r.output

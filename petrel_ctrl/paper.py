@@ -35,12 +35,12 @@ __all__ = [
 _N = 13.3  # propeller speed of the thrust-mode cases [rev/s] (A12)
 
 
-def _schedule_41() -> list[Segment]:
+def _schedule_41(circles: int = 1, dive_s: float = 30.0) -> list[Segment]:
     return [
         Segment(duration=30.0, controls={"n": _N}, label="surge"),
-        Segment(duration=300.0, controls={"n": _N, "delta_v": 0.78},
-                until_heading_change_rad=2 * math.pi, label="swerve"),
-        Segment(duration=30.0, controls={"n": _N, "delta_h": -0.139}, label="dive"),
+        Segment(duration=200.0 * circles, controls={"n": _N, "delta_v": 0.78},
+                until_heading_change_rad=2 * math.pi * circles, label="swerve"),
+        Segment(duration=dive_s, controls={"n": _N, "delta_h": -0.139}, label="dive"),
     ]
 
 
@@ -50,12 +50,7 @@ def _schedule_41_held() -> list[Segment]:
     # 9.39 m steady), and the 30 s dive ends 0.5 deg short of its steady pitch.  The
     # paper reports steady values, so the 4.1 metrics are measured with the same controls
     # held: three circles (fit on the last) and a 120 s dive (mean of the last 10 s).
-    return [
-        Segment(duration=30.0, controls={"n": _N}, label="surge"),
-        Segment(duration=600.0, controls={"n": _N, "delta_v": 0.78},
-                until_heading_change_rad=6 * math.pi, label="swerve"),
-        Segment(duration=120.0, controls={"n": _N, "delta_h": -0.139}, label="dive"),
-    ]
+    return _schedule_41(circles=3, dive_s=120.0)
 
 
 def _schedule_42() -> list[Segment]:

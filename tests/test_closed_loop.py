@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
-
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -145,7 +143,6 @@ def test_cli_tune_then_sim_with_the_gains(tmp_path):
     assert json.loads((tmp_path / "cruise_depth_step-pid" / "metrics.json").read_text()) == d
     r = CliRunner().invoke(main, ["sim", "no_such_scenario"])
     assert r.exit_code == 2 and "not a bundled scenario" in r.stderr
-    _ = math
 
 
 def test_cli_tune_mpc_sweep(tmp_path):

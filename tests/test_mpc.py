@@ -10,7 +10,6 @@ import pytest
 import scipy.sparse as sp
 
 from petrel_ctrl import closed_loop as cl
-from petrel_ctrl import params
 from petrel_ctrl.control import mpc
 from petrel_ctrl.scenario import load_scenario
 
@@ -138,4 +137,3 @@ def test_bad_weights_are_rejected():
         mpc.MPCWeights(horizon=1)
     with pytest.raises(ValueError, match="q_y"):
         mpc.MPCWeights(q_y=(1.0, -1.0, 1.0))
-    _ = params

@@ -320,7 +320,7 @@ class LinearMPC:
 
     # vectors ------------------------------------------------------------------------------
     def _linear(self, x_s: np.ndarray, u_s: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
-        N, m = self.N, self.model
+        N = self.N
         q = np.zeros(self.nz)
         for k in range(N):
             q[self._ix(k)] = -2 * self.Qx @ x_s
@@ -332,11 +332,10 @@ class LinearMPC:
         q[self._iu(N - 1)] += t[self.nx:]
         for k in range(1, N + 1):
             q[self._is(k)] = self.weights.rho_slack
-        _ = m
         return q
 
     def _bounds(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        N, nx, nu, nc, m = self.N, self.nx, self.nu, self.nc, self.model
+        N, nu, nc, m = self.N, self.nu, self.nc, self.model
         beq = np.r_[x0, np.tile(m.E @ d, N)]
         lin, uin = np.tile(m.u_lo, N), np.tile(m.u_hi, N)
         lr, ur = np.tile(-m.du_max, N), np.tile(m.du_max, N)

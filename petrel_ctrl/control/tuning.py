@@ -287,7 +287,7 @@ def close_loop_on(sys: control.StateSpace, inp: str, meas: str, C: control.Trans
         raise ValueError(f"close_loop_on: output {meas!r} has direct feedthrough; not supported")
     Ac, Bc, Cc, Dc = (np.asarray(m) for m in (Cs.A, Cs.B, Cs.C, Cs.D))
     bi = B[:, [i]]
-    n, nc = A.shape[0], Ac.shape[0]
+    nc = Ac.shape[0]
     Acl = np.block([[A - bi @ Dc @ Cm[[o]], bi @ Cc], [-Bc @ Cm[[o]], Ac]])
     others = [k for k in range(B.shape[1]) if k != i]
     Bcl = np.block([[bi @ Dc, B[:, others]], [Bc, np.zeros((nc, len(others)))]])

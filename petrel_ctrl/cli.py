@@ -130,8 +130,14 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, gains_file
         from .control import mpc
 
         ctrl = mpc.mpc_autopilot(vehicle, sc)
-    with tqdm_progress(f"{sc.name} ({controller})"):
-        res = closed_loop.run(vehicle, sc, ctrl, duration=duration)
+    from tqdm import tqdm
+
+    with tqdm(desc=f"{sc.name} ({controller})", unit="sample", file=sys.stderr, leave=False) as bar:
+        def progress(k: int, n: int) -> None:
+            bar.total = n
+            bar.update(k - bar.n)
+
+        res = closed_loop.run(vehicle, sc, ctrl, duration=duration, progress=progress)
     out = out_root / f"{sc.name}-{controller}"
     band = (sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None
     report.write_closed_loop_report(vehicle, res, sc.description, out, band)
@@ -141,22 +147,6 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, gains_file
         return
     click.echo(f"{sc.name} with {controller}: {json.dumps(summary['metrics'], indent=1)}")
     click.echo(f"wrote {out}/closed_loop.png and metrics.json", err=True)
-
-
-class tqdm_progress:
-    """A spinner-style progress line on stderr for a long run (no-op when not a terminal)."""
-
-    def __init__(self, what: str) -> None:
-        from tqdm import tqdm
-
-        self.bar = tqdm(total=1, desc=what, file=sys.stderr, leave=False, disable=not sys.stderr.isatty())
-
-    def __enter__(self) -> "tqdm_progress":
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.bar.update(1)
-        self.bar.close()
 
 
 @main.group("tune")

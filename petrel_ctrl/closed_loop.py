@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from collections.abc import Callable
 from typing import Any, Protocol
 
 import numpy as np
@@ -114,11 +115,12 @@ def _measure(x: np.ndarray, sc: Scenario, rng: np.random.Generator) -> dict[str,
 
 
 def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: float | None = None,
-        start: TrimPoint | None = None) -> ClosedLoopResult:
+        start: TrimPoint | None = None, progress: Callable[[int, int], None] | None = None) -> ClosedLoopResult:
     """Run a scenario in closed loop from its initial trim.
 
-    ``duration`` [s] overrides the scenario's (short test runs).  Raises
-    :class:`SimulationError` (time, state, input) if the state leaves the model's domain.
+    ``duration`` [s] overrides the scenario's (short test runs); ``progress(k, n)`` is
+    called every 100 samples (a progress bar).  Raises :class:`SimulationError` (time,
+    state, input) if the state leaves the model's domain.
     """
     t0_wall = time.perf_counter()
     h = sc.dt
@@ -144,6 +146,8 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
         refs = _refs(sc, t)
         for key in R:
             R[key][k] = refs[key]
+        if progress is not None and k % 100 == 0:
+            progress(k, n_steps)
         u = controller.step(t, _measure(x, sc, rng), refs)
         check_controls(vehicle, u, where=f"{controller.name} command at t = {t:.2f} s:")
         U[k] = u

@@ -83,18 +83,6 @@ def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress
 
 # --- closed loop ----------------------------------------------------------------------------
 
-def _loop_rows(loops: dict) -> list[dict[str, Any]]:
-    rows = []
-    for k, l in loops.items():
-        m = l.margins
-        rows.append({"loop": k, "kp": l.gains.kp, "ki": l.gains.ki, "kd": l.gains.kd, "t_f": l.gains.t_f,
-                     "crossover_radps": l.crossover, "phase_margin_deg": m.phase_margin,
-                     "gain_margin_db": m.gain_margin_db, "delay_margin_s": m.delay_margin,
-                     "disk_margin": m.disk_margin, "bandwidth_radps": l.bandwidth, **l.step,
-                     "explanation": l.explanation})
-    return rows
-
-
 @main.command("sim")
 @click.argument("scenario")
 @click.option("--controller", type=click.Choice(["pid", "mpc"]), default="pid", show_default=True)
@@ -174,14 +162,14 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
         design = autopilot.design_cruise(vehicle, speed, dt or 0.1)
     else:
         design = autopilot.design_glide(vehicle, path_angle_deg, m0, dt or 0.5)
-    rows = _loop_rows(design.loops)
+    rows = [loop.summary() for loop in design.loops.values()]
     if out:
         autopilot.save_gains(design.autopilot_gains(), str(out))
     if as_json:
         click.echo(json.dumps(report._jsonable(rows), indent=2))
     else:
         for r in rows:
-            click.echo(f"{r['loop']:14s} kp {r['kp']:+.4g}  ki {r['ki']:+.4g}  kd {r['kd']:+.4g}  t_f {r['t_f']:.3g} s | "
+            click.echo(f"{r['loop']:14s} kp {r['kp']:+.4g}  ki {r['ki']:+.4g}  kd {r['kd']:+.4g}  t_f {r['t_f_s']:.3g} s | "
                        f"wc {r['crossover_radps']:.3g} rad/s  PM {r['phase_margin_deg']:.1f} deg  "
                        f"GM {r['gain_margin_db']:.1f} dB  DM {r['disk_margin']:.2f}  "
                        f"BW {r['bandwidth_radps']:.3g} rad/s  rise {r['rise_time_s']:.3g} s  "

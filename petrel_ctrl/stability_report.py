@@ -313,20 +313,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
         pid = {}
         for label, design in (("cruise at 1.5 m/s", autopilot.design_cruise(vehicle, 1.5, 0.1)),
                               ("glide at 30 deg, |m0| = 0.5 kg", autopilot.design_glide(vehicle, 30.0, 0.5, 0.5))):
-            rows = []
-            for k, l in design.loops.items():
-                m = l.margins
-                poles = sorted(l.closed_loop_poles, key=lambda z: (z.real, z.imag))
-                rows.append({
-                    "loop": l.name, "kp": l.gains.kp, "ki": l.gains.ki, "kd": l.gains.kd, "t_f_s": l.gains.t_f,
-                    "crossover_radps": l.crossover, "phase_margin_deg": m.phase_margin,
-                    "gain_margin_db": m.gain_margin_db, "delay_margin_s": m.delay_margin,
-                    "disk_margin": m.disk_margin, "bandwidth_radps": l.bandwidth,
-                    "rise_time_s": l.step["rise_time_s"], "overshoot_pct": l.step["overshoot_pct"],
-                    "slowest_pole": max((p.real for p in poles), default=None),
-                    "least_damping": min((-p.real / abs(p) for p in poles if abs(p) > 0 and p.imag > 1e-9), default=None),
-                    "poles": [{"re": float(p.real), "im": float(p.imag)} for p in poles if p.imag >= -1e-12],
-                    "explanation": l.explanation})
+            rows = [loop.summary() for loop in design.loops.values()]
             pid[label] = {"h_s": design.h, "loops": rows}
         S["pid"] = pid
 

@@ -28,12 +28,13 @@ import numpy as np
 import scipy.optimize
 
 from ..analysis import Margins, frequency_response, margins
+from ..errors import PetrelError
 from .pid import PIDGains
 
 __all__ = ["LoopTarget", "TunedLoop", "pid_tf", "tune_pid", "close_loop_on", "TuningError"]
 
 
-class TuningError(ValueError):
+class TuningError(PetrelError, ValueError):
     """No controller of the requested structure meets the target on this plant."""
 
 
@@ -114,6 +115,23 @@ class TunedLoop:
     plant: control.TransferFunction = field(repr=False)
     controller: control.TransferFunction = field(repr=False)
     loop: control.TransferFunction = field(repr=False)
+
+    def summary(self) -> dict[str, object]:
+        """Gains, achieved margins, bandwidth, step metrics, closed-loop poles (SI, deg, dB)."""
+        m = self.margins
+        poles = sorted(self.closed_loop_poles, key=lambda z: (z.real, z.imag))
+        osc = [p for p in poles if p.imag > 1e-9 and abs(p) > 0]
+        return {
+            "loop": self.name, "kp": self.gains.kp, "ki": self.gains.ki, "kd": self.gains.kd,
+            "t_f_s": self.gains.t_f, "crossover_radps": self.crossover,
+            "phase_margin_deg": m.phase_margin, "gain_margin_db": m.gain_margin_db,
+            "delay_margin_s": m.delay_margin, "disk_margin": m.disk_margin,
+            "bandwidth_radps": self.bandwidth, **self.step,
+            "slowest_pole": max((p.real for p in poles), default=None),
+            "least_damping": min((-p.real / abs(p) for p in osc), default=None),
+            "poles": [{"re": float(p.real), "im": float(p.imag)} for p in poles if p.imag >= -1e-12],
+            "explanation": self.explanation,
+        }
 
 
 def pid_tf(g: PIDGains) -> control.TransferFunction:

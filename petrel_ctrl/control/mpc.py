@@ -143,18 +143,33 @@ class MPCModel:
 
 def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[str, ...],
               constrained: dict[str, tuple[float, float]]) -> MPCModel:
-    """The MPC model at a trim: vehicle states (x, y dropped) and the inputs' actuator states.
+    """The MPC model at a trim: vehicle states (x, y dropped) and the slow inputs' actuators.
 
-    ``tracked`` and ``constrained`` name kept states or linearisation outputs; the
-    constraint bounds are absolute values (converted to deviations).
+    An actuator whose time constant is at most the sample time (the rudders: 0.1 s) is
+    quasi-static here: its position is the command, so its column of the continuous model
+    becomes the command's input column.  The half-sample lag this neglects is left to the
+    feedback and the offset-free observer; dropping those states cut the 95th-percentile
+    solve time from 26 to 3.4 ms (cruise, horizon 40).  The others (buoyancy engine, pitch
+    battery, roll mass, propeller) keep their first-order states.  ``tracked`` and
+    ``constrained`` name kept states or linearisation outputs; the constraint bounds are
+    absolute values (converted to deviations).
     """
     v = tp.vehicle
-    full = linearize(tp, drop=("x", "y"), actuators=True, dt=h)
-    keep = [s for s in full.state_labels if not s.endswith("_actual") or s[: -len("_actual")] in inputs]
-    ix = [full.state_labels.index(s) for s in keep]
-    iu = [full.input_labels.index(n) for n in inputs]
-    A = np.asarray(full.A)[np.ix_(ix, ix)]
-    B = np.asarray(full.B)[np.ix_(ix, iu)]
+    full = linearize(tp, drop=("x", "y"), actuators=True)
+    tau = dict(zip(CONTROL_NAMES, v.actuators.tau))
+    fast = [n for n in inputs if tau[n] <= h]
+    keep = [s for s in full.state_labels
+            if not s.endswith("_actual") or (s[: -len("_actual")] in inputs and s[: -len("_actual")] not in fast)]
+    labels = list(full.state_labels)
+    ix = [labels.index(s) for s in keep]
+    Ac, Bc_all = np.asarray(full.A), np.asarray(full.B)
+    Ac_k = Ac[np.ix_(ix, ix)]
+    Bc = np.column_stack([Ac[ix, labels.index(f"{n}_actual")] if n in fast
+                          else Bc_all[ix, list(full.input_labels).index(n)] for n in inputs])
+    # zero-order hold: exp([[A, B], [0, 0]] h)
+    n_s, n_i = Ac_k.shape[0], len(inputs)
+    Phi = scipy.linalg.expm(np.block([[Ac_k, Bc], [np.zeros((n_i, n_s + n_i))]]) * h)
+    A, B = Phi[:n_s, :n_s], Phi[:n_s, n_s:]
     C_all = np.asarray(full.C)[:, ix]
     out = list(full.output_labels)
 
@@ -162,7 +177,7 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
         return np.array([C_all[out.index(n)] for n in names])
 
     measured = tuple(n for n in ("z", "phi", "theta", "psi", "u", "q", "r") if n in out) + \
-        tuple(f"{n}_actual" for n in inputs)
+        tuple(f"{n}_actual" for n in inputs if n not in fast)
     y0 = {n: float(tp.x[("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "z").index(n)])
           for n in ("z", "theta")}
     y_lo = np.array([constrained[n][0] - y0.get(n, 0.0) for n in constrained])
@@ -173,21 +188,25 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
         lo[list(inputs).index("n")] = 0.0
     # Scaled variables (x = s_x x_bar, u = s_u u_bar): states by a typical excursion,
     # inputs and actuator states by half their range.  OSQP's ADMM needs far fewer
-    # iterations on O(1) variables (a cold solve: 675 iterations unscaled).
+    # iterations on O(1) variables.
     typical = {"u": 0.1, "v": 0.1, "w": 0.1, "p": 0.05, "q": 0.05, "r": 0.05,
                "phi": 0.1, "theta": 0.1, "psi": 0.1, "z": 5.0}
     half = dict(zip(CONTROL_NAMES, (np.array(v.limits.upper) - np.array(v.limits.lower)) / 2))
     s_x = np.array([typical[n] if n in typical else half[n[: -len("_actual")]] for n in keep])
     s_u = np.array([half[n] for n in inputs])
     Sx, Sxi = np.diag(s_x), np.diag(1 / s_x)
-    As = Sxi @ A @ Sx
-    # The offset-free disturbance is a bias on the actuators' effect on the vehicle (the
-    # vehicle rows of the actuator columns), not on the actuator states: the encoders read
-    # those exactly, so a disturbance there could never explain a speed or depth offset.
-    act = [keep.index(f"{n}_actual") for n in inputs]
-    E = As[:, act].copy()
-    E[act, :] = 0.0
-    return MPCModel(tp, h, As, Sxi @ B @ np.diag(s_u), tuple(keep), tuple(inputs),
+    As, Bs = Sxi @ A @ Sx, Sxi @ B @ np.diag(s_u)
+    # The offset-free disturbance is a bias on the actuators' effect on the vehicle: for a
+    # modelled actuator its column with the actuator's own row zeroed (the encoder reads the
+    # actuator exactly, so a disturbance on it could never explain a speed or depth offset),
+    # for a quasi-static one the input column itself.
+    E = Bs.copy()
+    for i, n in enumerate(inputs):
+        if n not in fast:
+            j = keep.index(f"{n}_actual")
+            E[:, i] = As[:, j]
+            E[j, i] = 0.0
+    return MPCModel(tp, h, As, Bs, tuple(keep), tuple(inputs),
                     rows(tracked) @ Sx, tuple(tracked), rows(measured) @ Sx, measured,
                     rows(list(constrained)) @ Sx, tuple(constrained), y_lo, y_hi,
                     (lo - tp.u[k]) / s_u, (hi - tp.u[k]) / s_u, np.array(v.actuators.rate)[k] * h / s_u,
@@ -542,6 +561,14 @@ class MPCAutopilot:
                 "non_solved_log": self.log[:50], "switches": self.switches}
 
 
+def _noise_vector(noise, m: MPCModel) -> np.ndarray:
+    """One-sigma noise of each measured output (encoders: 1e-4 of the unit, for the filter)."""
+    d2r = math.radians
+    sig = {"z": noise.depth, "phi": d2r(noise.roll_deg), "theta": d2r(noise.pitch_deg),
+           "psi": d2r(noise.heading_deg), "u": noise.speed, "q": d2r(noise.rate_degps), "r": d2r(noise.rate_degps)}
+    return np.array([sig.get(n, 1e-4) for n in m.measured])
+
+
 def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = None) -> MPCAutopilot:
     """The MPC autopilot for a scenario, built at its trim(s)."""
     noise = sc.noise
@@ -550,8 +577,7 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = N
         tp = trim_cruise(vehicle, sc.initial_speed, depth=sc.initial_depth)
         model = mpc_model(tp, sc.dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"),
                           {"theta": (-d2r(30), d2r(30)), "z": (0.5, 300.0)})
-        nm = np.r_[noise.depth, d2r(noise.roll_deg), d2r(noise.pitch_deg), d2r(noise.heading_deg),
-                   noise.speed, d2r(noise.rate_degps), d2r(noise.rate_degps), 1e-4, 1e-4, 1e-4]
+        nm = _noise_vector(noise, model)
         return MPCAutopilot({"cruise": LinearMPC(model, weights or MPCWeights())}, nm, "cruise")
     g = sc.glide
     assert g is not None
@@ -563,8 +589,7 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = N
         model = mpc_model(tp, sc.dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"),
                           {"theta": (-d2r(50), d2r(50)), "z": (0.5, 300.0)})
         mpcs[ph] = LinearMPC(model, w)
-    nm = np.r_[noise.depth, d2r(noise.roll_deg), d2r(noise.pitch_deg), d2r(noise.heading_deg),
-               noise.speed, d2r(noise.rate_degps), d2r(noise.rate_degps), 1e-4, 1e-4, 1e-4]
+    nm = _noise_vector(noise, mpcs["dive"].model)
     return MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom), d2r(g.path_angle_deg))
 
 

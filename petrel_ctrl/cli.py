@@ -166,7 +166,7 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
     if out:
         autopilot.save_gains(design.autopilot_gains(), str(out))
     if as_json:
-        click.echo(json.dumps(report._jsonable(rows), indent=2))
+        click.echo(json.dumps(report.jsonable(rows), indent=2))
     else:
         for r in rows:
             click.echo(f"{r['loop']:14s} kp {r['kp']:+.4g}  ki {r['ki']:+.4g}  kd {r['kd']:+.4g}  t_f {r['t_f_s']:.3g} s | "
@@ -214,7 +214,7 @@ def tune_mpc_cmd(scenario: str, horizons: str, effort: str, duration: float, par
     plotting.close(fig)
     report.write_json(out_dir / "mpc_sweep.json", rows)
     if as_json:
-        click.echo(json.dumps(report._jsonable(rows), indent=2))
+        click.echo(json.dumps(report.jsonable(rows), indent=2))
     else:
         for r in rows:
             click.echo(f"N {r['horizon']:3d}  effort x{r['effort_scale']:<4g} depth RMSE {r['depth_rmse_m']:.3f} m  "
@@ -338,7 +338,7 @@ def _make_trim_command(kind: str) -> None:
     def cmd(params_file: Path | None, as_json: bool, **opts: Any) -> None:
         tp = _solve_from_cli(_load(params_file), kind, opts)
         d = _trim_json(tp)
-        click.echo(json.dumps(report._jsonable(d), indent=2) if as_json else _trim_table(d))
+        click.echo(json.dumps(report.jsonable(d), indent=2) if as_json else _trim_table(d))
 
     cmd = click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, radians).")(cmd)
     cmd = click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)(cmd)

@@ -17,17 +17,18 @@ from .paper import CASES, CaseResult, ValidationRow, validation_markdown
 from .params import Vehicle
 from .trim import Family, TrimPoint
 
-__all__ = ["write_json", "write_paper_report", "write_trim_report", "trim_point_dict",
+__all__ = ["jsonable", "write_json", "write_paper_report", "write_trim_report", "trim_point_dict",
            "write_closed_loop_report", "closed_loop_summary"]
 
 
-def _jsonable(obj: Any) -> Any:
+def jsonable(obj: Any) -> Any:
+    """Plain JSON data from results (numpy converted; inf and NaN as null)."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return jsonable(obj.tolist())
     if isinstance(obj, (np.floating, float)):
         v = float(obj)
         # JSON has no inf/NaN: an infinite margin, a straight radius or a metric that was
@@ -43,7 +44,7 @@ def _jsonable(obj: Any) -> Any:
 def write_json(path: Path, data: Any) -> Path:
     """Write ``data`` as indented JSON (numpy scalars and arrays converted; inf/NaN as null)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_jsonable(data), indent=2) + "\n", encoding="utf-8")
+    path.write_text(json.dumps(jsonable(data), indent=2) + "\n", encoding="utf-8")
     return path
 
 
@@ -122,7 +123,7 @@ def write_trim_report(vehicle: Vehicle, families: dict[str, Family], out_dir: Pa
 
 def closed_loop_summary(res: Any) -> dict[str, Any]:
     """``{"scenario", "controller", "metrics", "events"}`` of a closed-loop run (JSON-ready)."""
-    return _jsonable({"scenario": res.scenario, "controller": res.controller,
+    return jsonable({"scenario": res.scenario, "controller": res.controller,
                       "metrics": res.metrics, "events": res.events})
 
 

@@ -38,7 +38,7 @@ import numpy as np
 from .errors import TrimError
 from .model import dynamics
 from .params import Vehicle
-from .signals import CONTROL_NAMES, STATE_NAMES
+from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES
 
 __all__ = [
     "TRIM_VARIABLES",
@@ -321,7 +321,7 @@ def _check(name: str, value: float, lo: float, hi: float, unit: str, kind: str) 
 
 def _check_control(vehicle: Vehicle, name: str, value: float, kind: str) -> float:
     lo, hi = vehicle.limits.bounds(name)
-    unit = dict(zip(CONTROL_NAMES, ("kg", "m", "rad", "rev/s", "rad", "rad")))[name]
+    unit = CONTROL_UNITS[CONTROL_NAMES.index(name)]
     return _check(name, value, lo, hi, unit, kind)
 
 

@@ -46,7 +46,7 @@ import scipy.sparse as sp
 from ..linearize import linearize
 from ..params import Vehicle
 from ..scenario import Scenario
-from ..signals import CONTROL_NAMES
+from ..signals import CONTROL_NAMES, STATE_NAMES
 from ..trim import TrimPoint, trim_cruise, trim_glide
 from .autopilot import wrap_angle
 
@@ -178,8 +178,7 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
 
     measured = tuple(n for n in ("z", "phi", "theta", "psi", "u", "q", "r") if n in out) + \
         tuple(f"{n}_actual" for n in inputs if n not in fast)
-    y0 = {n: float(tp.x[("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "z").index(n)])
-          for n in ("z", "theta")}
+    y0 = {n: float(tp.x[STATE_NAMES.index(n)]) for n in ("z", "theta")}
     y_lo = np.array([constrained[n][0] - y0.get(n, 0.0) for n in constrained])
     y_hi = np.array([constrained[n][1] - y0.get(n, 0.0) for n in constrained])
     k = [CONTROL_NAMES.index(n) for n in inputs]
@@ -331,6 +330,9 @@ class LinearMPC:
             cols_u.append(du)
         self._l0, self._u0 = l0, u0
         self._Ml, self._Mu = np.column_stack(cols_l), np.column_stack(cols_u)
+        # target calculation: least squares of [[A - I, B], [C_y, 0]] [x_s; u_s] = [-E d; r]
+        self._target_pinv = np.linalg.pinv(np.block([[m.A - np.eye(nx), m.B],
+                                                     [m.C_y, np.zeros((m.C_y.shape[0], nu))]]))
         self.prob = osqp.OSQP()
         l, u = self._bounds(np.zeros(nx), np.zeros(nu), np.zeros(nu))
         self.prob.setup(self.H, self._linear(np.zeros(nx), np.zeros(nu), np.zeros(nu)), self.Acon, l, u,
@@ -367,21 +369,13 @@ class LinearMPC:
 
     def target(self, d: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Steady state (x_s, u_s) with C_y x_s = r under the disturbance d (least squares)."""
-        m = self.model
-        nx, nu = self.nx, self.nu
-        if not hasattr(self, "_target_pinv"):
-            M = np.block([[m.A - np.eye(nx), m.B], [m.C_y, np.zeros((m.C_y.shape[0], nu))]])
-            self._target_pinv = np.linalg.pinv(M)  # least squares, once
-        sol = self._target_pinv @ np.r_[-m.E @ d, r]
-        return sol[:nx], sol[nx:]
+        sol = self._target_pinv @ np.r_[-self.model.E @ d, r]
+        return sol[: self.nx], sol[self.nx:]
 
     def solve(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray) -> tuple[SolveStatus, np.ndarray | None, dict]:
         """Update the vectors, warm-start, solve.  Returns (status, plan of inputs (N, nu)
         or None, info with iterations and solve time [s])."""
-        x_s, u_s = self.target(d, r)
-        q = self._q0 + self._Mq @ np.r_[x_s, u_s, u_prev]
-        v = np.r_[x0, u_prev, d]
-        l, u = self._l0 + self._Ml @ v, self._u0 + self._Mu @ v
+        q, l, u = self._vectors(x0, u_prev, d, r)
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(x0)) and np.all(np.isfinite(u_prev))):
             return SolveStatus.NON_FINITE_DATA, None, {"iter": 0, "solve_time_s": 0.0}
         self.prob.update(q=q, l=l, u=u)
@@ -409,11 +403,18 @@ class LinearMPC:
         zs[(N + 1) * nx + N * nu:] = np.vstack([S[1:], S[-1:]]).ravel()
         return zs
 
-    def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
-        """(P, q, A, l, u) of the current QP in OSQP form (for checking with another solver)."""
+    def _vectors(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray,
+                 r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, l, u) of the step's QP, from the precomputed affine maps."""
         x_s, u_s = self.target(d, r)
-        l, u = self._bounds(x0, u_prev, d)
-        return self.H, self._linear(x_s, u_s, u_prev), self.Acon, l, u
+        q = self._q0 + self._Mq @ np.r_[x_s, u_s, u_prev]
+        v = np.r_[x0, u_prev, d]
+        return q, self._l0 + self._Ml @ v, self._u0 + self._Mu @ v
+
+    def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
+        """(P, q, A, l, u) of the QP :meth:`solve` gives OSQP (for checking with another solver)."""
+        q, l, u = self._vectors(x0, u_prev, d, r)
+        return self.H, q, self.Acon, l, u
 
 
 def _kalman(m: MPCModel, noise_meas: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -438,7 +439,6 @@ class MPCAutopilot:
     noise_meas: np.ndarray
     mode: str
     depth_band: tuple[float, float] | None = None
-    path_angle: float = 0.0
     name: str = "mpc"
     phase: str = "cruise"
     log: list[dict] = field(default_factory=list)
@@ -450,6 +450,7 @@ class MPCAutopilot:
         self._filters = {k: _kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
         self.counts = {"steps": 0, "solved": 0, "not_solved": 0, "fallback_shifted": 0, "fallback_hold": 0}
         self.switches: list[dict[str, float]] = []
+        self.max_clip = 0.0
 
     def _ctx(self):
         mpc = self.mpcs[self.phase]
@@ -457,8 +458,7 @@ class MPCAutopilot:
 
     def _meas_vector(self, meas: dict[str, float], m: MPCModel) -> np.ndarray:
         tp = m.trim
-        base = {n: float(tp.x[("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "z").index(n)])
-                for n in ("z", "phi", "theta", "psi", "u", "q", "r")}
+        base = {n: float(tp.x[STATE_NAMES.index(n)]) for n in ("z", "phi", "theta", "psi", "u", "q", "r")}
         y = []
         for n in m.measured:
             if n.endswith("_actual"):
@@ -548,7 +548,7 @@ class MPCAutopilot:
         # round-off is clipped here, and its largest value is reported in the events.
         lo, hi = np.array(m.trim.vehicle.limits.lower), np.array(m.trim.vehicle.limits.upper)
         uc = np.minimum(np.maximum(u, lo), hi)
-        self.max_clip = max(getattr(self, "max_clip", 0.0), float(np.max(np.abs(uc - u))))
+        self.max_clip = max(self.max_clip, float(np.max(np.abs(uc - u))))
         return uc
 
     @property
@@ -557,7 +557,7 @@ class MPCAutopilot:
         return {**self.counts, "median_solve_ms": float(np.median(st)) if len(st) else None,
                 "max_solve_ms": float(np.max(st)) if len(st) else None,
                 "median_iterations": float(np.median(self.iters)) if self.iters else None,
-                "max_output_clip": getattr(self, "max_clip", 0.0),
+                "max_output_clip": self.max_clip,
                 "non_solved_log": self.log[:50], "switches": self.switches}
 
 
@@ -590,7 +590,7 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = N
                           {"theta": (-d2r(50), d2r(50)), "z": (0.5, 300.0)})
         mpcs[ph] = LinearMPC(model, w)
     nm = _noise_vector(noise, mpcs["dive"].model)
-    return MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom), d2r(g.path_angle_deg))
+    return MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))
 
 
 def unconstrained_poles(m: MPCModel, w: MPCWeights) -> np.ndarray:

@@ -51,13 +51,15 @@ def _cvxpy_times(M, seen, n):
     qp, lp, up = cp.Parameter(M.nz), cp.Parameter(len(l)), cp.Parameter(len(u))
     big = 1e20  # CVXPY parameters must be finite: the one-sided rows get a large bound
     prob = cp.Problem(cp.Minimize(0.5 * cp.quad_form(z, cp.psd_wrap(P)) + qp @ z), [A @ z >= lp, A @ z <= up])
+    # the same OSQP settings as ours (CVXPY passes them through)
+    same = {k: mpc.OSQP_SETTINGS[k] for k in ("eps_abs", "eps_rel", "polishing", "scaling", "max_iter",
+                                               "check_termination")}
     times = []
     for args in seen[:n]:
         P_, q_, A_, l_, u_ = M.qp_matrices(*args)
         qp.value, lp.value, up.value = q_, np.maximum(l_, -big), np.minimum(u_, big)
         t0 = time.perf_counter()
-        prob.solve(solver=cp.OSQP, warm_start=True, eps_abs=mpc.OSQP_SETTINGS["eps_abs"],
-                   eps_rel=mpc.OSQP_SETTINGS["eps_rel"], polish=True, max_iter=4000)
+        prob.solve(solver=cp.OSQP, warm_start=True, **same)
         times.append(time.perf_counter() - t0)
     return np.array(times)
 

@@ -89,7 +89,8 @@ def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
 @click.option("--gains", "gains_file", type=click.Path(path_type=Path),
               help="PID gains written by 'petrel-ctrl tune pid --out' (default: tune now).")
-@click.option("--schedule", is_flag=True, help="Cruise: gain-schedule the PID on the measured speed.")
+@click.option("--schedule", is_flag=True,
+              help="Cruise: schedule the PID gains, or the MPC's model, on the measured speed.")
 @click.option("--out", "out_root", type=click.Path(path_type=Path), default=Path("reports/closed_loop"),
               show_default=True, help="Root folder; the run goes into <root>/<scenario>-<controller>/.")
 @click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=None,
@@ -99,8 +100,8 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, gains_file
             schedule: bool, out_root: Path, duration: float | None, as_json: bool) -> None:
     """Run a closed-loop scenario (a bundled NAME or a scenario FILE) on the nonlinear model.
 
-    Bundled: cruise_depth_step, cruise_heading_step, cruise_depth_heading, glide_sawtooth,
-    glide_sawtooth_current.
+    Bundled: cruise_depth_step, cruise_heading_step, cruise_depth_heading, cruise_speed_step,
+    cruise_infeasible_bounds (an MPC diagnostic), glide_sawtooth, glide_sawtooth_current.
     """
     from . import closed_loop
     from .control import autopilot
@@ -115,8 +116,16 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, gains_file
         except ValueError as exc:
             raise click.BadParameter(str(exc)) from None
     else:
+        import dataclasses
+
         from .control import mpc
 
+        if schedule:
+            if sc.mode != "cruise":
+                raise click.BadParameter(f"scenario {sc.name} is a {sc.mode}: --schedule with the MPC is "
+                                         "for cruise scenarios (the glide MPC switches dive and climb models)",
+                                         param_hint="--schedule")
+            sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=True))
         ctrl = mpc.mpc_autopilot(vehicle, sc)
     from tqdm import tqdm
 
@@ -130,6 +139,12 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, gains_file
     band = (sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None
     report.write_closed_loop_report(vehicle, res, sc.description, out, band)
     summary = report.closed_loop_summary(res)
+    ev = res.events
+    if ev.get("not_solved"):
+        statuses = sorted({e["status"] for e in ev.get("non_solved_log", [])})
+        click.echo(f"petrel-ctrl: warning: the MPC did not solve {ev['not_solved']} of {ev['steps']} steps "
+                   f"({', '.join(statuses)}): {ev['fallback_shifted']} ran on the shifted previous plan, "
+                   f"{ev['fallback_hold']} held the last input (see events)", err=True)
     if as_json:
         click.echo(json.dumps(summary, indent=2))
         return

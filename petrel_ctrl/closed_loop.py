@@ -205,6 +205,9 @@ def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str,
             hs = step_metrics(t, np.degrees(psi), t1, v0, v1, sc.spec.settle_band)
             hs["steady_state_error_deg"] = hs.pop("steady_state_error")
             m["heading_step"] = hs
+        for (t0, v0), (t1, v1) in zip(sc.speed_ref, sc.speed_ref[1:]):
+            if t1 < t[-1]:
+                m["speed_step"] = step_metrics(t, res["u"], t1, v0, v1, sc.spec.settle_band)
         if len(sc.depth_ref) == 1:
             m["depth_max_deviation_m"] = float(np.max(np.abs(z - res.refs["depth"])))
     else:

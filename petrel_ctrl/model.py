@@ -128,22 +128,22 @@ def dynamics_with_actuators(vehicle: Vehicle) -> ca.Function:
 
 #: Current profile parameters: [north, east] at the surface, [north, east] at and below
 #: ``depth_deep``, then ``depth_deep`` [m/s, m/s, m/s, m/s, m].
-CURRENT_PARAMETERS = ("north_surface", "east_surface", "north_deep", "east_deep", "depth_deep")
+CURRENT_PARAMETERS = ("north_surface", "east_surface", "north_deep", "east_deep", "depth_deep", "down")
 
 
 def current_n(z: ca.SX, c: ca.SX) -> ca.SX:
-    """Horizontal water velocity in NED [m/s] at depth z [m] for profile parameters c (5,).
+    """Water velocity in NED [m/s] at depth z [m] for profile parameters c (6,).
 
-    Linear from the surface value at z <= 0 to the deep value at z >= depth_deep, constant
-    beyond; no vertical current.
+    Horizontal: linear from the surface value at z <= 0 to the deep value at z >= depth_deep,
+    constant beyond.  Vertical: uniform, c[5] (positive down).
     """
     s = ca.fmin(ca.fmax(z / ca.fmax(c[4], 1e-6), 0.0), 1.0)
-    return ca.vertcat(c[0] + (c[2] - c[0]) * s, c[1] + (c[3] - c[1]) * s, 0.0)
+    return ca.vertcat(c[0] + (c[2] - c[0]) * s, c[1] + (c[3] - c[1]) * s, c[5])
 
 
 @functools.lru_cache(maxsize=32)
 def dynamics_in_current(vehicle: Vehicle, actuators: bool = False) -> ca.Function:
-    """``f_c(x, u, c) -> xdot`` with a horizontal current (profile :func:`current_n`).
+    """``f_c(x, u, c) -> xdot`` with a current (profile :func:`current_n`).
 
     The velocity states are then relative to the water: the equations of motion are those
     of still water (exact for a uniform current, where the water frame is inertial) and

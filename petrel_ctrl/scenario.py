@@ -1,7 +1,9 @@
 """Closed-loop scenarios as TOML files a user can copy and edit.
 
 Bundled in ``petrel_ctrl/data/scenarios/``: ``cruise_depth_step``, ``cruise_heading_step``,
-``cruise_depth_heading``, ``glide_sawtooth`` and ``glide_sawtooth_current``.  Loading rejects
+``cruise_depth_heading``, ``cruise_speed_step`` (MPC scheduled by speed),
+``cruise_infeasible_bounds`` (a diagnostic: hard MPC bounds no input can meet),
+``glide_sawtooth`` and ``glide_sawtooth_current``.  Loading rejects
 unknown keys, missing keys and out-of-range values, naming the key, the value and the
 valid range.  Angles in files are in degrees (keys ending ``_deg``); everything else SI.
 
@@ -12,10 +14,13 @@ Layout::
     [reference]  depth = [[t, value], ...], heading_deg = [[t, value], ...], speed = [[t, v], ...]
                  (piecewise constant from each time on; cruise)
     [glide]      path_angle_deg, m0 [kg], depth_top, depth_bottom [m], heading_deg, yos
-    [current]    speed_surface, direction_surface_deg, speed_deep, direction_deep_deg, depth_deep
-                 (NED, direction the water flows toward, clockwise from north)
+    [current]    speed_surface, direction_surface_deg, speed_deep, direction_deep_deg, depth_deep,
+                 down [m/s] (NED, direction the water flows toward, clockwise from north;
+                 down: a uniform vertical current, positive down)
     [noise]      depth [m], heading_deg, pitch_deg, roll_deg, speed [m/s], rate_degps (1-sigma)
     [spec]       settle_band (fraction of the step), max_overshoot (fraction), heading_tol_deg
+    [mpc]        depth_min, depth_max [m], pitch_max_deg, hard_bounds, schedule, schedule_speeds
+                 (MPC only: see :class:`MPCOptions`)
 """
 
 from __future__ import annotations
@@ -29,10 +34,11 @@ from typing import Any
 
 from .errors import PetrelError
 
-__all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "load_scenario",
+__all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS"]
 
 BUNDLED_SCENARIOS = ("cruise_depth_step", "cruise_heading_step", "cruise_depth_heading",
+                     "cruise_speed_step", "cruise_infeasible_bounds",
                      "glide_sawtooth", "glide_sawtooth_current")
 
 
@@ -42,23 +48,25 @@ class ScenarioError(PetrelError, ValueError):
 
 @dataclass(frozen=True, kw_only=True)
 class Current:
-    """Horizontal current, NED, linear in depth from the surface to ``depth_deep``."""
+    """Current, NED: horizontal, linear in depth from the surface to ``depth_deep``; a
+    uniform vertical part ``down`` [m/s, positive down] (upwelling < 0)."""
 
     speed_surface: float = 0.0
     direction_surface_deg: float = 0.0
     speed_deep: float = 0.0
     direction_deep_deg: float = 0.0
     depth_deep: float = 100.0
+    down: float = 0.0
 
-    def parameters(self) -> tuple[float, float, float, float, float]:
+    def parameters(self) -> tuple[float, float, float, float, float, float]:
         """The profile parameters of :func:`petrel_ctrl.model.current_n`."""
         a, b = math.radians(self.direction_surface_deg), math.radians(self.direction_deep_deg)
         return (self.speed_surface * math.cos(a), self.speed_surface * math.sin(a),
-                self.speed_deep * math.cos(b), self.speed_deep * math.sin(b), self.depth_deep)
+                self.speed_deep * math.cos(b), self.speed_deep * math.sin(b), self.depth_deep, self.down)
 
     @property
     def any(self) -> bool:
-        return self.speed_surface > 0 or self.speed_deep > 0
+        return self.speed_surface > 0 or self.speed_deep > 0 or self.down != 0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -95,6 +103,25 @@ class Spec:
 
 
 @dataclass(frozen=True, kw_only=True)
+class MPCOptions:
+    """The MPC's output bounds and options (the ``[mpc]`` table; the PID autopilots ignore it).
+
+    ``depth_min``, ``depth_max`` [m] and ``pitch_max_deg`` (|theta|; default 30 in cruise,
+    50 in glide) bound the predicted outputs, softly unless ``hard_bounds`` (a diagnostic:
+    the QP can then be infeasible, and the controller runs on its fallback).  ``schedule``
+    (cruise): one model per trim speed of ``schedule_speeds`` [m/s], the one nearest the
+    measured speed in use.
+    """
+
+    depth_min: float = 0.5
+    depth_max: float = 300.0
+    pitch_max_deg: float | None = None
+    hard_bounds: bool = False
+    schedule: bool = False
+    schedule_speeds: tuple[float, ...] = (1.0, 1.25, 1.5, 1.75, 2.0, 2.25)
+
+
+@dataclass(frozen=True, kw_only=True)
 class Scenario:
     """A closed-loop scenario (see the module docstring for the file layout)."""
 
@@ -114,6 +141,7 @@ class Scenario:
     current: Current
     noise: Noise
     spec: Spec
+    mpc: MPCOptions = MPCOptions()
 
     @staticmethod
     def reference_at(table: tuple[tuple[float, float], ...], t: float) -> float:
@@ -133,11 +161,42 @@ _RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
               "depth_bottom": (1.0, 500.0), "heading_deg": (-360.0, 360.0), "yos": (1, 20)},
     "current": {"speed_surface": (0.0, 1.0), "direction_surface_deg": (-360.0, 360.0),
                 "speed_deep": (0.0, 1.0), "direction_deep_deg": (-360.0, 360.0),
-                "depth_deep": (1.0, 1000.0)},
+                "depth_deep": (1.0, 1000.0), "down": (-0.5, 0.5)},
     "noise": {"depth": (0.0, 5.0), "heading_deg": (0.0, 20.0), "pitch_deg": (0.0, 10.0),
               "roll_deg": (0.0, 10.0), "speed": (0.0, 0.5), "rate_degps": (0.0, 10.0)},
     "spec": {"settle_band": (0.001, 0.5), "max_overshoot": (0.0, 1.0), "heading_tol_deg": (0.1, 45.0)},
+    "mpc": {"depth_min": (0.0, 500.0), "depth_max": (1.0, 1000.0), "pitch_max_deg": (5.0, 80.0)},
 }
+_MPC_FLAGS = ("hard_bounds", "schedule")
+
+
+def _mpc_options(origin: str, data: Any, mode: str) -> MPCOptions:
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{origin}: [mpc] must be a table")
+    data = dict(data)
+    flags = {}
+    for k in _MPC_FLAGS:
+        if k in data:
+            v = data.pop(k)
+            if not isinstance(v, bool):
+                raise ScenarioError(f"{origin}: mpc.{k} = {v!r}: expected true or false")
+            flags[k] = v
+    speeds = data.pop("schedule_speeds", None)
+    if speeds is not None:
+        if not isinstance(speeds, list) or len(speeds) < 2:
+            raise ScenarioError(f"{origin}: mpc.schedule_speeds = {speeds!r}: expected a list of >= 2 speeds")
+        speeds = tuple(float(_num(origin, "mpc.schedule_speeds", v, _REF_RANGES["speed"])) for v in speeds)
+        if list(speeds) != sorted(set(speeds)):
+            raise ScenarioError(f"{origin}: mpc.schedule_speeds = {list(speeds)}: expected increasing speeds")
+        flags["schedule_speeds"] = speeds
+    if flags.get("schedule") and mode != "cruise":
+        raise ScenarioError(f"{origin}: mpc.schedule is for mode = 'cruise' only (the glide MPC "
+                            "switches its dive and climb models)")
+    t = _table(origin, "mpc", data, set())
+    opts = MPCOptions(**{k: float(v) for k, v in t.items()}, **flags)
+    if not opts.depth_min < opts.depth_max:
+        raise ScenarioError(f"{origin}: mpc.depth_min = {opts.depth_min} must be < depth_max = {opts.depth_max}")
+    return opts
 _REF_RANGES = {"depth": (0.0, 500.0), "heading_deg": (-720.0, 720.0), "speed": (0.3, 2.3)}
 
 
@@ -187,7 +246,7 @@ def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{origin}: not valid TOML: {exc}") from None
-    sections = {"initial", "reference", "glide", "current", "noise", "spec"}
+    sections = {"initial", "reference", "glide", "current", "noise", "spec", "mpc"}
     top = {k: v for k, v in data.items() if k not in sections}
     for k in ("name", "description", "mode"):
         if not isinstance(top.pop(k, None), str):
@@ -230,6 +289,7 @@ def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
         current=Current(**_table(origin, "current", data.get("current", {}), set())),
         noise=Noise(**_table(origin, "noise", data.get("noise", {}), set())),
         spec=Spec(**_table(origin, "spec", data.get("spec", {}), set())),
+        mpc=_mpc_options(origin, data.get("mpc", {}), mode),
     )
 
 

@@ -123,10 +123,20 @@ def test_a_controller_asking_beyond_table3_is_stopped(r1):
     (lambda t: t.replace("[[0.0, 10.0], [20.0, 30.0]]", "[[5.0, 10.0]]"), "times must start at 0"),
     (lambda t: t.replace('mode = "cruise"', 'mode = "hover"'), "mode = 'hover'"),
     (lambda t: t + "\n[glide]\n", r"\[glide\] is for mode = 'glide' only"),
+    (lambda t: t + "\n[mpc]\nhard_bounds = 1\n", r"mpc\.hard_bounds = 1: expected true or false"),
+    (lambda t: t + "\n[mpc]\ndepth_min = 50.0\ndepth_max = 20.0\n", r"mpc\.depth_min = 50\.0 must be < depth_max"),
+    (lambda t: t + "\n[mpc]\nschedule_speeds = [1.5, 1.0]\n", r"mpc\.schedule_speeds = \[1\.5, 1\.0\]: expected increasing"),
+    (lambda t: t + "\n[mpc]\npitch_max_deg = 90.0\n", r"mpc\.pitch_max_deg = 90\.0 is outside its valid range \[5\.0, 80\.0\]"),
+    (lambda t: t + "\n[current]\ndown = 2.0\n", r"current\.down = 2\.0 is outside"),
 ])
 def test_bad_scenario_files_are_rejected(edit, match):
     with pytest.raises(ScenarioError, match=match):
         loads_scenario(edit(bundled_scenario_text("cruise_depth_step")), origin="x.toml")
+
+
+def test_mpc_scheduling_is_for_cruise_scenarios():
+    with pytest.raises(ScenarioError, match=r"mpc\.schedule is for mode = 'cruise' only"):
+        loads_scenario(bundled_scenario_text("glide_sawtooth") + "\n[mpc]\nschedule = true\n", origin="x.toml")
 
 
 def test_cli_tune_then_sim_with_the_gains(tmp_path):

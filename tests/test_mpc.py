@@ -44,7 +44,7 @@ def test_unconstrained_first_input_is_the_lqr_law(r1):
     for _ in range(3):
         x0 = 0.05 * rng.standard_normal(q.nx)  # small: no bound is reached
         u_prev = 0.01 * rng.standard_normal(q.nu)
-        status, plan, _ = q.solve(x0, u_prev, np.zeros(q.nu), np.zeros(3))
+        status, plan, _ = q.solve(x0, u_prev, np.zeros(q.nd), np.zeros(3))
         assert status is mpc.SolveStatus.SOLVED
         u_lqr = mpc.lqr_first_input(model, w, x0, u_prev)
         np.testing.assert_allclose(plan[0], u_lqr, atol=1e-6)
@@ -85,6 +85,8 @@ def test_closed_loop_respects_input_and_rate_limits(r1, cruise_mpc):
     du = np.abs(np.diff(res.u, axis=0))
     rate = np.array(r1.actuators.rate) * 0.1
     assert np.all(du <= rate * (1 + 1e-6) + 1e-9)  # commands change within the rate limits
+    # the QP met them to its tolerance: what the controller clipped is solver round-off
+    assert 0.0 <= res.events["max_clip_of_range"] < 1e-4
     m = res.metrics["depth_step"]
     assert m["overshoot"] <= 0.10 and m["steady_state_error"] < 0.4
     assert res.events["fallback_hold"] == 0
@@ -117,6 +119,85 @@ def test_a_failing_solver_falls_back_to_the_end(r1):
     assert res.metrics["max_limit_violation"] == 0.0
 
 
+def test_an_infeasible_by_construction_scenario_runs_on_the_fallback(r1):
+    """Hard depth bound above the start depth: every QP is primal infeasible (OSQP says so),
+    the run goes to the end holding the input, every step counted; with the bound soft
+    (the default) the same scenario solves every step."""
+    sc = load_scenario("cruise_infeasible_bounds")
+    sc = dataclasses.replace(sc, duration=20.0)
+    res = cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+    e = res.events
+    assert e["steps"] == 201 and e["solved"] == 0 and e["not_solved"] == 201 and e["fallback_hold"] == 201
+    assert {x["status"] for x in e["non_solved_log"]} == {"primal infeasible"}
+    assert res.metrics["max_limit_violation"] == 0.0 and res.t[-1] == pytest.approx(20.0)
+    soft = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, hard_bounds=False))
+    a = mpc.mpc_autopilot(r1, soft)
+    res = cl.run(r1, soft, a)
+    assert res.events["not_solved"] == 0
+    assert res["z"][-1] < res["z"][0] - 1.0  # the soft bound pulls it up toward 20 m
+
+
+def test_a_failing_step_uses_the_shifted_plan(r1):
+    """Every third QP reported unsolved: the controller applies the previous plan's next
+    input (counted as shifted), never the hold, and never an unsolved result."""
+    sc = dataclasses.replace(load_scenario("cruise_depth_step"), duration=30.0)
+    a = mpc.mpc_autopilot(r1, sc)
+    M = a.mpcs["cruise"]
+    solve, calls, plans, applied = M.solve, [0], [], []
+
+    def flaky(*args):
+        calls[0] += 1
+        if calls[0] % 3 == 0:
+            return mpc.SolveStatus.INACCURATE, None, {"iter": 0, "solve_time_s": 0.0, "osqp_status": "solved inaccurate"}
+        out = solve(*args)
+        plans.append(out[1])
+        return out
+
+    M.solve = flaky
+    step = a.step
+
+    def record(t, meas, refs):
+        u = step(t, meas, refs)
+        applied.append(a.u_prev.copy())
+        return u
+
+    a.step = record
+    cl.run(r1, sc, a)
+    e = a.events
+    assert e["not_solved"] == 100 and e["fallback_shifted"] == 100 and e["fallback_hold"] == 0
+    # the third step applies the second step's plan, one sample on (within the clip to the rates)
+    np.testing.assert_allclose(applied[2], plans[1][1], atol=1e-9)
+
+
+def test_scheduling_switches_models_and_carries_the_estimate(r1):
+    """Speed step 1.2 -> 2.0 m/s: the MPC moves through the trim speeds' models in order,
+    each switch keeping the physical state estimate, and the step settles."""
+    sc = load_scenario("cruise_speed_step")
+    a = mpc.mpc_autopilot(r1, sc)
+    assert [s for s, _ in a.schedule] == [1.0, 1.25, 1.5, 1.75, 2.0, 2.25]
+    res = cl.run(r1, sc, a)
+    to = [s["to"] for s in res.events["switches"]]
+    assert to[-1] == "cruise@2" and to == sorted(to, key=lambda k: float(k.split("@")[1]))
+    assert all(abs(float(s["to"].split("@")[1]) - s["speed"]) < 0.2 for s in res.events["switches"])
+    st = res.metrics["speed_step"]
+    assert st["settling_time_s"] < 60.0 and abs(res["u"][-1] - 2.0) < 0.02
+    assert res.metrics["depth_max_deviation_m"] < 0.5 and res.events["not_solved"] == 0
+    # the estimate carried over: physical state and input the same about the new trim
+    rng = np.random.default_rng(0)
+    a.phase = "cruise@1.5"
+    m_old, m_new = a.mpcs["cruise@1.5"].model, a.mpcs["cruise@1.75"].model
+    a.xa = 0.1 * rng.standard_normal(len(a.xa))
+    a.u_prev = 0.1 * rng.standard_normal(3)
+    nx = m_old.A.shape[0]
+    x_before = mpc._trim_values(m_old) + m_old.s_x * a.xa[:nx]
+    u_before = m_old.trim.u[[4, 5, 3]] + m_old.s_u * a.u_prev
+    d_before = a.xa[nx:].copy()
+    a.transfer("cruise@1.75")
+    np.testing.assert_allclose(mpc._trim_values(m_new) + m_new.s_x * a.xa[:nx], x_before, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(m_new.trim.u[[4, 5, 3]] + m_new.s_u * a.u_prev, u_before, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(a.xa[nx:], d_before)
+
+
 def test_offset_free_under_model_mismatch(r1):
     """The plant has 20 % more drag and a lower centre of gravity than the MPC's model:
     the disturbance observer removes the steady depth and speed errors."""
@@ -129,7 +210,30 @@ def test_offset_free_under_model_mismatch(r1):
     tail = res.t > res.t[-1] - 30.0
     assert np.max(np.abs(res["z"][tail] - 30.0)) < 0.05
     assert np.max(np.abs(res["u"][tail] - 1.5)) < 0.01
-    assert np.abs(np.mean(a.xa[-3:])) > 1e-3  # it did estimate a disturbance
+    assert np.max(np.abs(a.xa[a.mpcs["cruise"].nx:])) > 1e-3  # it did estimate a disturbance
+
+
+def _tail_depth_error(vehicle, sc, autopilot):
+    res = cl.run(vehicle, sc, autopilot)
+    tail = res.t > res.t[-1] - 30.0
+    return np.max(np.abs(res["z"][tail] - 30.0))
+
+
+def test_offset_free_under_a_vertical_current(r1):
+    """A constant 5 cm/s downwelling: the MPC holds the depth to the noise level.  The same
+    MPC without its depth-rate disturbance (actuator biases only) keeps a steady offset,
+    so this is a disturbance that needs removing.  (A horizontal current changes nothing
+    but the track in this relative-velocity model.)"""
+    sc = load_scenario("cruise_depth_step")
+    sc = dataclasses.replace(sc, current=dataclasses.replace(sc.current, down=0.05))
+    a = mpc.mpc_autopilot(r1, sc)
+    assert _tail_depth_error(r1, sc, a) < 0.05
+    d_z = a.xa[-1]  # the depth-rate disturbance [m/s]
+    assert 0.02 < d_z < 0.08
+    M = a.mpcs["cruise"]
+    ablated = dataclasses.replace(M.model, E=M.model.E[:, :-1])
+    b = mpc.MPCAutopilot({"cruise": mpc.LinearMPC(ablated, M.weights)}, a.noise_meas, "cruise")
+    assert _tail_depth_error(r1, sc, b) > 0.3
 
 
 def test_bad_weights_are_rejected():

@@ -1,8 +1,8 @@
 """Linear MPC on the CasADi-linearised model, solved by OSQP (the only module importing osqp).
 
 Model: the zero-order-hold discretisation (sample h) of the linearisation at a trim with
-the first-order actuators, in deviation variables x = X - X*, u = U - U*, plus a constant
-input disturbance d (offset-free tracking):
+the first-order actuators, in deviation variables x = X - X*, u = U - U*, plus constant
+disturbances d (offset-free tracking: a bias on each actuator's effect, and a depth rate):
 
     x+ = A x + B u + E d,   d+ = d,   y = C_y x (tracked),   y_m = C_m x (measured)
 
@@ -26,9 +26,11 @@ feasible.
 Solver handling: only an OSQP ``solved`` status is applied.  Any other (inaccurate,
 maximum iterations, infeasible, non-finite data) is counted and logged with its step; the
 controller then applies the shifted previous plan while one is left, then a safe hold (the
-last applied input).  OSQP tolerances 3e-6 (absolute and relative) with polishing keep the
-applied input within 1e-3 of its range of a high-accuracy solution (tested against
-Clarabel; see OSQP_SETTINGS for the measured trade-off).
+last applied input).  OSQP tolerances 3e-6 (absolute and relative), without polishing,
+keep the applied input within 1e-3 of its range of a high-accuracy solution (tested against
+Clarabel; see OSQP_SETTINGS for the measured trade-off).  The input and rate bounds then
+hold to that tolerance, and the controller clips the applied input onto them exactly,
+reporting the largest such clip.
 """
 
 from __future__ import annotations
@@ -77,11 +79,17 @@ _STATUS_MAP = {
 }
 
 #: OSQP settings (see the module docstring for why these tolerances).
-# Measured on 120 s of the cruise depth-and-heading run against Clarabel (largest applied
-# input error as a fraction of its range; median solve; steps not solved of 1200):
-# 1e-4 unpolished 5.3e-3, 0.8 ms, 0; 1e-5 polished 1.2e-3 (over 1e-3 on a step where the
-# polish failed); 3e-6 polished 8.1e-5, 1.8 ms, 11 (each to the shifted plan).
-OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": True, "max_iter": 4000,
+# Measured on the 1201 QPs of 120 s of the cruise depth-and-heading run (horizon 40), each
+# against Clarabel at 1e-10 (largest applied-input error as a fraction of its range; median
+# and mean solve; QPs not solved):
+#   OSQP's default Ruiz scaling (10 passes), polished, 3e-6: 3.0e-4, 1.71 / 7.61 ms, 12
+#   the same unpolished:                                      2.9e-4, 0.97 / 6.51 ms, 13
+#   1 scaling pass, unpolished, 3e-6:                         4.3e-4, 0.83 / 3.08 ms, 0
+#   1 scaling pass, unpolished, 1e-5:                         1.4e-3 (over the 1e-3 target)
+# The variables are already scaled to O(1) (mpc_model), and more Ruiz passes slowed ADMM
+# when the pitch bound is active (a 20 m depth step rides it for ~8 s): 620 iterations a
+# solve there with 10 passes, 155 with one, 248 with none.  Polishing cost ~0.7 ms a solve.
+OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
                  "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True}
 
 
@@ -138,7 +146,7 @@ class MPCModel:
     du_max: np.ndarray        # per-step input change (scaled)
     s_x: np.ndarray           # state scales: x_physical = s_x * x
     s_u: np.ndarray           # input scales: u_physical = s_u * u
-    E: np.ndarray             # disturbance input: an effective-actuator bias on the vehicle
+    E: np.ndarray             # disturbance inputs: effective-actuator biases, a depth-rate bias
 
 
 def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[str, ...],
@@ -205,6 +213,14 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
             j = keep.index(f"{n}_actual")
             E[:, i] = As[:, j]
             E[j, i] = 0.0
+    # One more: a depth-rate bias [m/s], a vertical current.  In the relative-velocity
+    # model a uniform current reaches the tracked outputs only through z_dot; no actuator
+    # bias explains it (measured: a 5 cm/s vertical current left a 0.6 m depth offset with
+    # the actuator biases alone), since the vehicle then holds depth at a pitch and heave
+    # the model would call a climb.
+    e_z = np.zeros(len(keep))
+    e_z[keep.index("z")] = h / s_x[keep.index("z")]
+    E = np.column_stack([E, e_z])
     return MPCModel(tp, h, As, Bs, tuple(keep), tuple(inputs),
                     rows(tracked) @ Sx, tuple(tracked), rows(measured) @ Sx, measured,
                     rows(list(constrained)) @ Sx, tuple(constrained), y_lo, y_hi,
@@ -246,6 +262,9 @@ class LinearMPC:
     model: MPCModel
     weights: MPCWeights = field(default_factory=MPCWeights)
     settings: dict = field(default_factory=lambda: dict(OSQP_SETTINGS))
+    #: output bounds as hard constraints (slacks fixed at 0): a diagnostic, the QP can then
+    #: be infeasible
+    hard_bounds: bool = False
 
     def __post_init__(self) -> None:
         m, w = self.model, self.weights
@@ -255,6 +274,7 @@ class LinearMPC:
         if len(w.q_y) != m.C_y.shape[0] or len(w.r_du) != nu or len(w.r_u) != nu:
             raise ValueError(f"MPC weights: q_y needs {m.C_y.shape[0]} values, r_du and r_u {nu}")
         self.N, self.nx, self.nu, self.nc = N, nx, nu, nc
+        self.nd = m.E.shape[1]
         self.nz = (N + 1) * nx + N * nu + N * nc
         _, _, Q_xi, Rd, P = _augmented_lqr(m, w)
         self.P_term = P
@@ -319,10 +339,11 @@ class LinearMPC:
         self._q0 = self._linear(*z3)
         self._Mq = np.column_stack(
             [self._linear(*(e[:nx], e[nx:nx + nu], e[nx + nu:])) - self._q0 for e in np.eye(nx + 2 * nu)])
-        l0, u0 = self._bounds(*z3)
+        nd = self.nd
+        l0, u0 = self._bounds(np.zeros(nx), np.zeros(nu), np.zeros(nd))
         cols_l, cols_u = [], []
         fin_l, fin_u = np.isfinite(l0), np.isfinite(u0)
-        for e in np.eye(nx + 2 * nu):
+        for e in np.eye(nx + nu + nd):
             le, ue = self._bounds(e[:nx], e[nx:nx + nu], e[nx + nu:])
             dl, du = np.zeros_like(l0), np.zeros_like(u0)
             dl[fin_l], du[fin_u] = le[fin_l] - l0[fin_l], ue[fin_u] - u0[fin_u]  # infinite rows stay
@@ -334,10 +355,17 @@ class LinearMPC:
         self._target_pinv = np.linalg.pinv(np.block([[m.A - np.eye(nx), m.B],
                                                      [m.C_y, np.zeros((m.C_y.shape[0], nu))]]))
         self.prob = osqp.OSQP()
-        l, u = self._bounds(np.zeros(nx), np.zeros(nu), np.zeros(nu))
-        self.prob.setup(self.H, self._linear(np.zeros(nx), np.zeros(nu), np.zeros(nu)), self.Acon, l, u,
-                        **self.settings)
+        self.prob.setup(self.H, self._q0, self.Acon, l0, u0, **self.settings)
         self.last_z: np.ndarray | None = None
+        self._u_all = slice((N + 1) * nx, (N + 1) * nx + N * nu)
+        # warm start: each block of the previous solution (states, inputs, slacks) one step
+        # on, its last step repeated; one gather per step
+        blocks, o = [], 0
+        for n_steps, size in ((N + 1, nx), (N, nu), (N, nc)):
+            idx = o + np.arange(n_steps * size).reshape(n_steps, size)
+            blocks.append(np.vstack([idx[1:], idx[-1:]]).ravel())
+            o += n_steps * size
+        self._shift_perm = np.concatenate(blocks)
 
     # vectors ------------------------------------------------------------------------------
     def _linear(self, x_s: np.ndarray, u_s: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
@@ -364,12 +392,12 @@ class LinearMPC:
         ur[:nu] += u_prev
         inf = np.full(N * nc, np.inf)
         l = np.r_[beq, lin, lr, np.tile(m.y_lo, N), -inf, np.zeros(N * nc)]
-        u = np.r_[beq, uin, ur, inf, np.tile(m.y_hi, N), inf]
+        u = np.r_[beq, uin, ur, inf, np.tile(m.y_hi, N), np.zeros(N * nc) if self.hard_bounds else inf]
         return l, u
 
     def target(self, d: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Steady state (x_s, u_s) with C_y x_s = r under the disturbance d (least squares)."""
-        sol = self._target_pinv @ np.r_[-self.model.E @ d, r]
+        sol = self._target_pinv @ np.concatenate((-self.model.E @ d, r))
         return sol[: self.nx], sol[self.nx:]
 
     def solve(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray) -> tuple[SolveStatus, np.ndarray | None, dict]:
@@ -389,26 +417,19 @@ class LinearMPC:
         if status is not SolveStatus.SOLVED or res.x is None or not np.all(np.isfinite(res.x)):
             return (status if status is not SolveStatus.SOLVED else SolveStatus.OTHER), None, info
         self.last_z = np.array(res.x)
-        plan = np.array([res.x[self._iu(k)] for k in range(self.N)])
+        plan = self.last_z[self._u_all].reshape(self.N, self.nu)
         return status, plan, info
 
     def _shifted(self, z: np.ndarray) -> np.ndarray:
-        N, nx, nu, nc = self.N, self.nx, self.nu, self.nc
-        zs = z.copy()
-        X = z[: (N + 1) * nx].reshape(N + 1, nx)
-        U = z[(N + 1) * nx:(N + 1) * nx + N * nu].reshape(N, nu)
-        S = z[(N + 1) * nx + N * nu:].reshape(N, nc)
-        zs[: (N + 1) * nx] = np.vstack([X[1:], X[-1:]]).ravel()
-        zs[(N + 1) * nx:(N + 1) * nx + N * nu] = np.vstack([U[1:], U[-1:]]).ravel()
-        zs[(N + 1) * nx + N * nu:] = np.vstack([S[1:], S[-1:]]).ravel()
-        return zs
+        """The previous solution one step on (each block's last step repeated)."""
+        return z[self._shift_perm]
 
     def _vectors(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray,
                  r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, l, u) of the step's QP, from the precomputed affine maps."""
         x_s, u_s = self.target(d, r)
-        q = self._q0 + self._Mq @ np.r_[x_s, u_s, u_prev]
-        v = np.r_[x0, u_prev, d]
+        q = self._q0 + self._Mq @ np.concatenate((x_s, u_s, u_prev))
+        v = np.concatenate((x0, u_prev, d))
         return q, self._l0 + self._Ml @ v, self._u0 + self._Mu @ v
 
     def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
@@ -419,10 +440,10 @@ class LinearMPC:
 
 def _kalman(m: MPCModel, noise_meas: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Steady-state Kalman gain of the disturbance-augmented model (A_a, C_a, L)."""
-    nx, nu = m.B.shape
-    A_a = np.block([[m.A, m.E], [np.zeros((nu, nx)), np.eye(nu)]])
-    C_a = np.hstack([m.C_m, np.zeros((m.C_m.shape[0], nu))])
-    Qw = scipy.linalg.block_diag(1e-6 * np.eye(nx), 1e-4 * np.eye(nu))
+    nx, nd = m.E.shape
+    A_a = np.block([[m.A, m.E], [np.zeros((nd, nx)), np.eye(nd)]])
+    C_a = np.hstack([m.C_m, np.zeros((m.C_m.shape[0], nd))])
+    Qw = scipy.linalg.block_diag(1e-6 * np.eye(nx), 1e-4 * np.eye(nd))
     Rv = np.diag(np.maximum(noise_meas, 1e-6) ** 2)
     Pf = scipy.linalg.solve_discrete_are(A_a.T, C_a.T, Qw, Rv)
     L = Pf @ C_a.T @ np.linalg.inv(C_a @ Pf @ C_a.T + Rv)
@@ -441,6 +462,8 @@ class MPCAutopilot:
     depth_band: tuple[float, float] | None = None
     name: str = "mpc"
     phase: str = "cruise"
+    #: cruise gain scheduling: (trim speed [m/s], key in ``mpcs``), increasing speeds
+    schedule: tuple[tuple[float, str], ...] = ()
     log: list[dict] = field(default_factory=list)
     counts: dict[str, int] = field(default_factory=dict)
     solve_times: list[float] = field(default_factory=list)
@@ -457,21 +480,21 @@ class MPCAutopilot:
         return mpc, mpc.model, self._filters[self.phase]
 
     def _meas_vector(self, meas: dict[str, float], m: MPCModel) -> np.ndarray:
+        """Measured outputs less their trim values, in the order of ``m.measured``."""
         tp = m.trim
-        base = {n: float(tp.x[STATE_NAMES.index(n)]) for n in ("z", "phi", "theta", "psi", "u", "q", "r")}
-        y = []
-        for n in m.measured:
+        y = np.empty(len(m.measured))
+        for i, n in enumerate(m.measured):
             if n.endswith("_actual"):
                 k = CONTROL_NAMES.index(n[: -len("_actual")])
-                y.append(meas["act"][k] - tp.u[k])
+                y[i] = meas["act"][k] - tp.u[k]
             else:
-                y.append(meas[n] - base[n])
-        return np.array(y)
+                y[i] = meas[n] - tp.x[STATE_NAMES.index(n)]
+        return y
 
     def _init_estimate(self, meas: dict[str, float]) -> None:
         mpc, m, (A_a, C_a, L) = self._ctx()
-        nx, nu = m.B.shape
-        xa = np.zeros(nx + nu)
+        nx, nd = m.E.shape
+        xa = np.zeros(nx + nd)
         y = self._meas_vector(meas, m)
         # least-squares initial state from the measurements
         xa[:nx] = np.linalg.lstsq(m.C_m, y, rcond=None)[0]
@@ -485,7 +508,35 @@ class MPCAutopilot:
     def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None:
         if self.mode == "glide":
             self.phase = "dive" if meas["z"] < self.depth_band[1] else "climb"
+        if self.schedule:
+            self.phase = min(self.schedule, key=lambda sk: abs(sk[0] - meas["u"]))[1]
         self._init_estimate(meas)
+
+    def _scheduled(self, speed: float) -> str:
+        """The model for a measured speed [m/s]: the nearest trim speed, switching to a
+        neighbour only a fifth of the spacing past the midpoint (hysteresis against noise)."""
+        speeds = [sk[0] for sk in self.schedule]
+        i = [sk[1] for sk in self.schedule].index(self.phase)
+        if i + 1 < len(speeds) and speed > speeds[i] + 0.7 * (speeds[i + 1] - speeds[i]):
+            return self.schedule[i + 1][1]
+        if i > 0 and speed < speeds[i] - 0.7 * (speeds[i] - speeds[i - 1]):
+            return self.schedule[i - 1][1]
+        return self.phase
+
+    def transfer(self, new: str) -> None:
+        """Switch to the model ``new``, carrying the estimate over in physical units (state
+        and last input re-expressed about the new trim; the disturbances, already in the
+        models' common scaled units, kept).  The new QP starts cold."""
+        old_m, new_m = self.mpcs[self.phase].model, self.mpcs[new].model
+        nx = old_m.A.shape[0]
+        x_phys = _trim_values(old_m) + old_m.s_x * self.xa[:nx]
+        self.xa = np.concatenate(((x_phys - _trim_values(new_m)) / new_m.s_x, self.xa[nx:]))
+        k = [CONTROL_NAMES.index(n) for n in old_m.inputs]
+        u_phys = old_m.trim.u[k] + old_m.s_u * self.u_prev
+        self.u_prev = (u_phys - new_m.trim.u[k]) / new_m.s_u
+        self.phase = new
+        self.plan, self.plan_age = None, 0
+        self.mpcs[new].last_z = None
 
     def _refs(self, meas: dict[str, float], refs: dict[str, float], m: MPCModel) -> np.ndarray:
         tp = m.trim
@@ -512,6 +563,11 @@ class MPCAutopilot:
                 self.phase = new
                 self.switches.append({"t": t, "depth": z, "to": new})
                 self._init_estimate(meas)
+        elif self.schedule:
+            new = self._scheduled(meas["u"])
+            if new != self.phase:
+                self.switches.append({"t": t, "speed": meas["u"], "to": new})
+                self.transfer(new)
         mpc, m, (A_a, C_a, L) = self._ctx()
         nx, nu = m.B.shape
         # correct the estimate with this sample's measurements
@@ -536,20 +592,26 @@ class MPCAutopilot:
             else:
                 du = self.u_prev  # safe hold
                 self.counts["fallback_hold"] += 1
-            # a fallback is clipped to the bounds it was planned under (rate and range)
-            du = np.clip(du, np.maximum(m.u_lo, self.u_prev - m.du_max), np.minimum(m.u_hi, self.u_prev + m.du_max))
+        # The QP meets its input and rate bounds to the solver tolerance (eps_abs in the
+        # scaled inputs), a fallback plan only those it was planned under: the applied input
+        # is clipped to both around the last applied one.  A solved plan's clip is round-off;
+        # its largest value, as a fraction of the input's range, is reported in the events.
+        lo = np.maximum(m.u_lo, self.u_prev - m.du_max)
+        hi = np.minimum(m.u_hi, self.u_prev + m.du_max)
+        dc = np.minimum(np.maximum(du, lo), hi)
+        if status is SolveStatus.SOLVED:
+            self.max_clip = max(self.max_clip, float(np.max(np.abs(dc - du))) / 2)  # scaled range is 2
+        du = dc
         self.u_prev = du
         # predict to the next sample
-        self.xa = A_a @ self.xa + np.r_[m.B @ du, np.zeros(nu)]
+        self.xa = A_a @ self.xa
+        self.xa[:nx] += m.B @ du
         u = m.trim.u.copy()
         for i, n in enumerate(m.inputs):
             u[CONTROL_NAMES.index(n)] += m.s_u[i] * du[i]
-        # The QP's bounds are Table 3 less the trim, met to the solver tolerance (1e-6): that
-        # round-off is clipped here, and its largest value is reported in the events.
-        lo, hi = np.array(m.trim.vehicle.limits.lower), np.array(m.trim.vehicle.limits.upper)
-        uc = np.minimum(np.maximum(u, lo), hi)
-        self.max_clip = max(self.max_clip, float(np.max(np.abs(uc - u))))
-        return uc
+        # and in physical units, against Table 3's limits themselves (float round-off)
+        lim = m.trim.vehicle.limits
+        return np.minimum(np.maximum(u, lim.lower), lim.upper)
 
     @property
     def events(self) -> dict[str, object]:
@@ -557,8 +619,14 @@ class MPCAutopilot:
         return {**self.counts, "median_solve_ms": float(np.median(st)) if len(st) else None,
                 "max_solve_ms": float(np.max(st)) if len(st) else None,
                 "median_iterations": float(np.median(self.iters)) if self.iters else None,
-                "max_output_clip": self.max_clip,
+                "max_clip_of_range": self.max_clip,
                 "non_solved_log": self.log[:50], "switches": self.switches}
+
+
+def _trim_values(m: MPCModel) -> np.ndarray:
+    """Physical trim values of the MPC model's states (vehicle states and actuator positions)."""
+    return np.array([m.trim.u[CONTROL_NAMES.index(n[: -len("_actual")])] if n.endswith("_actual")
+                     else m.trim.x[STATE_NAMES.index(n)] for n in m.states])
 
 
 def _noise_vector(noise, m: MPCModel) -> np.ndarray:
@@ -570,25 +638,36 @@ def _noise_vector(noise, m: MPCModel) -> np.ndarray:
 
 
 def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = None) -> MPCAutopilot:
-    """The MPC autopilot for a scenario, built at its trim(s)."""
+    """The MPC autopilot for a scenario, built at its trim(s), with its ``[mpc]`` options
+    (output bounds, hard bounds, cruise speed scheduling)."""
     noise = sc.noise
     d2r = math.radians
+    o = sc.mpc
     if sc.mode == "cruise":
-        tp = trim_cruise(vehicle, sc.initial_speed, depth=sc.initial_depth)
-        model = mpc_model(tp, sc.dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"),
-                          {"theta": (-d2r(30), d2r(30)), "z": (0.5, 300.0)})
-        nm = _noise_vector(noise, model)
-        return MPCAutopilot({"cruise": LinearMPC(model, weights or MPCWeights())}, nm, "cruise")
+        pitch = d2r(30.0 if o.pitch_max_deg is None else o.pitch_max_deg)
+        bounds = {"theta": (-pitch, pitch), "z": (o.depth_min, o.depth_max)}
+        w = weights or MPCWeights()
+        speeds = o.schedule_speeds if o.schedule else (sc.initial_speed,)
+        mpcs = {}
+        for v in speeds:
+            tp = trim_cruise(vehicle, v, depth=sc.initial_depth)
+            model = mpc_model(tp, sc.dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"), bounds)
+            mpcs[f"cruise@{v:g}" if o.schedule else "cruise"] = LinearMPC(model, w, hard_bounds=o.hard_bounds)
+        first = next(iter(mpcs.values())).model
+        schedule = tuple(zip(speeds, mpcs)) if o.schedule else ()
+        return MPCAutopilot(mpcs, _noise_vector(noise, first), "cruise", schedule=schedule,
+                            phase=next(iter(mpcs)))
     g = sc.glide
     assert g is not None
     w = weights or MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 10.0),
                               r_u=(10.0, 1.0, 0.1))
+    pitch = d2r(50.0 if o.pitch_max_deg is None else o.pitch_max_deg)
     mpcs = {}
     for ph, sign in (("dive", -1.0), ("climb", 1.0)):
         tp = trim_glide(vehicle, sign * d2r(g.path_angle_deg), m0=g.m0, depth=sc.initial_depth)
         model = mpc_model(tp, sc.dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"),
-                          {"theta": (-d2r(50), d2r(50)), "z": (0.5, 300.0)})
-        mpcs[ph] = LinearMPC(model, w)
+                          {"theta": (-pitch, pitch), "z": (o.depth_min, o.depth_max)})
+        mpcs[ph] = LinearMPC(model, w, hard_bounds=o.hard_bounds)
     nm = _noise_vector(noise, mpcs["dive"].model)
     return MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))
 

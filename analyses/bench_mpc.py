@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+import warnings
 
 import numpy as np
 
@@ -47,21 +48,46 @@ def _cvxpy_times(M, seen, n):
     except ImportError:
         return None
     P, q, A, l, u = M.qp_matrices(*seen[0])
+    # The same QP as a CVXPY user would write it: the dynamics as equalities, and only the
+    # finite side of each inequality row (the pattern is fixed; the values are parameters).
+    n_eq = M._n_eq
+    A = A.tocsr()
+    Aeq, Ain = A[:n_eq], A[n_eq:]
+    fin_l, fin_u = np.isfinite(l[n_eq:]), np.isfinite(u[n_eq:])
     z = cp.Variable(M.nz)
-    qp, lp, up = cp.Parameter(M.nz), cp.Parameter(len(l)), cp.Parameter(len(u))
-    big = 1e20  # CVXPY parameters must be finite: the one-sided rows get a large bound
-    prob = cp.Problem(cp.Minimize(0.5 * cp.quad_form(z, cp.psd_wrap(P)) + qp @ z), [A @ z >= lp, A @ z <= up])
-    # the same OSQP settings as ours (CVXPY passes them through)
-    same = {k: mpc.OSQP_SETTINGS[k] for k in ("eps_abs", "eps_rel", "polishing", "scaling", "max_iter",
-                                               "check_termination")}
-    times = []
-    for args in seen[:n]:
-        P_, q_, A_, l_, u_ = M.qp_matrices(*args)
-        qp.value, lp.value, up.value = q_, np.maximum(l_, -big), np.minimum(u_, big)
-        t0 = time.perf_counter()
-        prob.solve(solver=cp.OSQP, warm_start=True, **same)
-        times.append(time.perf_counter() - t0)
-    return np.array(times)
+    qp, beq = cp.Parameter(M.nz), cp.Parameter(n_eq)
+    lp, up = cp.Parameter(int(fin_l.sum())), cp.Parameter(int(fin_u.sum()))
+    prob = cp.Problem(cp.Minimize(0.5 * cp.quad_form(z, cp.psd_wrap(P)) + qp @ z),
+                      [Aeq @ z == beq, Ain[fin_l] @ z >= lp, Ain[fin_u] @ z <= up])
+
+    def set_values(args):
+        _, q_, _, l_, u_ = M.qp_matrices(*args)
+        qp.value, beq.value = q_, l_[:n_eq]
+        lp.value, up.value = l_[n_eq:][fin_l], u_[n_eq:][fin_u]
+
+    # Two settings, the faster kept (a conservative ratio): ours exactly (CVXPY passes them
+    # through), and OSQP's defaults at our tolerances (CVXPY's own reformulation may suit
+    # the default scaling and polishing better than ours).
+    keys = ("eps_abs", "eps_rel", "polishing", "scaling", "max_iter", "check_termination")
+    configs = {"our settings": {k: mpc.OSQP_SETTINGS[k] for k in keys},
+               "OSQP defaults at our tolerances": {k: mpc.OSQP_SETTINGS[k] for k in ("eps_abs", "eps_rel", "max_iter")}}
+    best = None
+    for label, opts in configs.items():
+        times, inaccurate = [], 0
+        for args in seen[:n]:
+            set_values(args)
+            t0 = time.perf_counter()
+            with warnings.catch_warnings():  # counted below instead of one warning per solve
+                warnings.simplefilter("ignore", UserWarning)
+                prob.solve(solver=cp.OSQP, warm_start=True, **opts)
+            times.append(time.perf_counter() - t0)
+            inaccurate += prob.status != cp.OPTIMAL
+        times = np.array(times)
+        print(f"  CVXPY+OSQP, {label}: median {1e3 * np.median(times):.2f} ms, "
+              f"{inaccurate} of {len(times)} not optimal")
+        if best is None or np.median(times) < np.median(best):
+            best = times
+    return best
 
 
 def _python_control_times(M, steps, horizon):
@@ -106,7 +132,9 @@ def main(argv: list[str] | None = None) -> dict:
         if N == 40:
             M40, seen40 = M, seen
     ours = out["n40"]["median_ms"]
-    n_cmp = 20 if args.quick else 200
+    # the whole recorded sequence (quiet cruise, the depth step riding the pitch bound, the
+    # heading change): which QPs are compared moves the ratio, from ~1.5x on the slow ones
+    n_cmp = 20 if args.quick else len(seen40)
     # our solves on the same recorded sequence, for a like-for-like CVXPY comparison
     fresh = mpc.LinearMPC(M40.model, M40.weights)
     t_ours = []
@@ -121,7 +149,9 @@ def main(argv: list[str] | None = None) -> dict:
         print("CVXPY not installed (pip install -e '.[bench]'): no CVXPY ratio")
     else:
         print(f"same {n_cmp} QPs (horizon 40): petrel-ctrl {1e3 * np.median(t_ours):.2f} ms median "
-              f"(with vector updates), CVXPY+OSQP {1e3 * np.median(t_cvx):.2f} ms: ratio {ratio_cvx:.1f}x")
+              f"(with vector updates), CVXPY+OSQP {1e3 * np.median(t_cvx):.2f} ms: ratio {ratio_cvx:.1f}x "
+              f"(per QP: median {np.median(t_cvx / t_ours):.1f}x, range {np.min(t_cvx / t_ours):.1f}-"
+              f"{np.max(t_cvx / t_ours):.1f}x)")
     steps = 2 if args.quick else 5
     t_pc = _python_control_times(M40, steps, 40)
     ratio_pc = float(np.median(t_pc) / np.median(t_ours))

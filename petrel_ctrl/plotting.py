@@ -308,6 +308,17 @@ def validity_steps(title: str, items: list[tuple[str, list[str], np.ndarray, np.
     return fig
 
 
+def _min_span(ax, span: float) -> None:
+    """Widen a y-axis to at least ``span`` about its centre, so a held signal reads as flat
+    rather than as round-off magnified to fill the panel."""
+    lo, hi = ax.get_ylim()
+    if abs(hi - lo) < span:
+        c, inverted = 0.5 * (lo + hi), hi < lo
+        lo, hi = c - span / 2, c + span / 2
+        ax.set_ylim((hi, lo) if inverted else (lo, hi))
+    ax.ticklabel_format(axis="y", useOffset=False)
+
+
 def closed_loop_figure(vehicle: Vehicle, res, title: str,
                        band: tuple[float, float] | None = None) -> Figure:
     """Closed-loop run: depth and heading against their references (``band``: a glide's
@@ -328,19 +339,23 @@ def closed_loop_figure(vehicle: Vehicle, res, title: str,
         ax.plot([], [], "k--", lw=1, label="yo band")
     ax.invert_yaxis()
     ax.set_ylabel("depth [m]")
+    _min_span(ax, 0.2)
     ax = fig.add_subplot(gs[0, 1])
     ax.plot(t, np.degrees(res["psi"]), label="heading psi")
     ax.step(t, np.degrees(res.refs["heading"]), "k--", where="post", lw=1, label="reference")
     ax.set_ylabel("heading [deg]")
+    _min_span(ax, 0.5)
     ax = fig.add_subplot(gs[1, 0])
     ax.plot(t, np.degrees(res["theta"]), label="pitch theta")
     ax.plot(t, np.degrees(res["phi"]), label="roll phi")
     ax.set_ylabel("attitude [deg]")
+    _min_span(ax, 1.0)
     ax = fig.add_subplot(gs[1, 1])
     ax.plot(t, np.hypot(np.hypot(res["u"], res["v"]), res["w"]), label="speed V")
     if np.any(np.isfinite(res.refs["speed"])):
         ax.step(t, res.refs["speed"], "k--", where="post", lw=1, label="reference")
     ax.set_ylabel("speed over water [m/s]")
+    _min_span(ax, 0.05)
     ax = fig.add_subplot(gs[2, 0:2])
     lo, hi = np.array(vehicle.limits.lower), np.array(vehicle.limits.upper)
     for i, name in enumerate(CONTROL_NAMES):
@@ -351,6 +366,12 @@ def closed_loop_figure(vehicle: Vehicle, res, title: str,
             ax.step(t, res.u[:, i] / s, ":", color=f"C{i}", where="post", lw=0.8)
     ax.set_ylabel("actuator / limit [-]  (dotted: command)")
     ax.set_ylim(-1.05, 1.05)
+    ev = res.events
+    if ev.get("not_solved"):
+        ax.text(0.99, 0.04, f"MPC: {ev['not_solved']} of {ev['steps']} steps not solved; "
+                f"{ev['fallback_shifted']} on the shifted plan, {ev['fallback_hold']} held",
+                transform=ax.transAxes, ha="right", va="bottom", fontsize=9, color="C3",
+                bbox={"facecolor": "white", "edgecolor": "C3", "pad": 3})
     for a in fig.axes:
         a.set_xlabel("time [s]")
         a.grid(True, alpha=0.3)

@@ -14,7 +14,8 @@ z = [x_0..x_N, u_0..u_{N-1}, s_1..s_N] is
          + |[x_N; u_{N-1}] - [x_s; u_s]|^2_P + rho 1's + |s|^2
     s.t. x_0 = x_hat, x_{k+1} = A x_k + B u_k + E d_hat,
          u_min <= u_k <= u_max (Table 3 less the trim), |u_k - u_{k-1}| <= rate h,
-         y_lo - s_k <= C_c x_k <= y_hi + s_k, s_k >= 0  (pitch and depth, soft)
+         y_lo - s_k <= C_c x_k <= y_hi + s_k, s_k >= 0  (pitch and depth, soft;
+         the QP carries s in units of _SLACK_UNIT, for ADMM's sake)
 
 with P the solution of the discrete Riccati equation of the augmented system
 xi = [x; u_prev], input du: the unconstrained MPC is the LQR of that system.  The QP is
@@ -81,16 +82,31 @@ _STATUS_MAP = {
 #: OSQP settings (see the module docstring for why these tolerances).
 # Measured on the 1201 QPs of 120 s of the cruise depth-and-heading run (horizon 40), each
 # against Clarabel at 1e-10 (largest applied-input error as a fraction of its range; median
-# and mean solve; QPs not solved):
-#   OSQP's default Ruiz scaling (10 passes), polished, 3e-6: 3.0e-4, 1.71 / 7.61 ms, 12
-#   the same unpolished:                                      2.9e-4, 0.97 / 6.51 ms, 13
-#   1 scaling pass, unpolished, 3e-6:                         4.3e-4, 0.83 / 3.08 ms, 0
-#   1 scaling pass, unpolished, 1e-5:                         1.4e-3 (over the 1e-3 target)
-# The variables are already scaled to O(1) (mpc_model), and more Ruiz passes slowed ADMM
-# when the pitch bound is active (a 20 m depth step rides it for ~8 s): 620 iterations a
-# solve there with 10 passes, 155 with one, 248 with none.  Polishing cost ~0.7 ms a solve.
+# and mean solve; QPs not solved), with the slacks in _SLACK_UNIT:
+#   OSQP's default Ruiz scaling (10 passes), polished, 3e-6: 7.2e-4, 1.54 / 4.27 ms, 2
+#   the same unpolished:                                      5.0e-4, 0.82 / 3.43 ms, 1
+#   1 scaling pass, unpolished, 3e-6 (these settings):        5.1e-4, 1.32 / 2.45 ms, 0
+#   1 scaling pass, unpolished, 1e-5:                         1.3e-3 (over the 1e-3 target)
+# The variables are already scaled to O(1) (mpc_model); more Ruiz passes slowed ADMM when
+# the pitch bound is active (a 20 m depth step rides it for ~8 s): the mean, and the
+# 95th percentile (6.5 against 14 ms), matter more to a closed loop than the median.
+# Polishing cost ~0.7 ms a solve and bought no accuracy that the target needs.
 OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
                  "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True}
+
+
+# The QP carries the slacks as s = _SLACK_UNIT s' (a column scaling: each row keeps its
+# value and its multiplier; penalties stay per unit of the true slack).  Measured (horizon
+# 40; ADMM iterations a solve; solve time of the 1201 QPs of 120 s of cruise depth+heading;
+# QPs unsolved in 20 s of recovery from 10 m past a soft depth bound):
+#   unit 1:    quiet cruise 134, depth step 208, 4.0 s of solves; recovery 392, 1 unsolved
+#   unit 0.2:  2.7 s of solves; riding a depth bound 87 (1: 142); recovery 745, 1 unsolved
+#   unit 0.05: quiet cruise 44, depth step 90, 2.2 s; recovery 1361, 15 unsolved
+# Small units speed the usual case (slacks at zero) and slow the rare one (a bound
+# already violated); 0.2 takes most of the first and little of the second.
+_SLACK_UNIT = 0.2
+#: how far inside its own bounds the MPC puts a clipped target [m for depth]
+_TARGET_MARGIN = {"z": 0.5}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -300,7 +316,7 @@ class LinearMPC:
         H[ix(N), iu(N - 1)] = P[:nx, nx:]
         H[iu(N - 1), ix(N)] = P[nx:, :nx]
         for k in range(1, N + 1):
-            H[isl(k), isl(k)] = np.eye(nc)
+            H[isl(k), isl(k)] = _SLACK_UNIT**2 * np.eye(nc)
         self.H = sp.csc_matrix(2 * H)
         # constraints: dynamics (equalities), input bounds, rate bounds, soft outputs, slacks >= 0
         rows = []
@@ -325,10 +341,10 @@ class LinearMPC:
         for k in range(1, N + 1):
             r = slice((k - 1) * nc, k * nc)
             Alo[r, ix(k)] = m.C_c
-            Alo[r, isl(k)] = np.eye(nc)
+            Alo[r, isl(k)] = _SLACK_UNIT * np.eye(nc)
             Ahi[r, ix(k)] = m.C_c
-            Ahi[r, isl(k)] = -np.eye(nc)
-            Asl[r, isl(k)] = np.eye(nc)
+            Ahi[r, isl(k)] = -_SLACK_UNIT * np.eye(nc)
+            Asl[r, isl(k)] = _SLACK_UNIT * np.eye(nc)
         rows += [Alo, Ahi, Asl]
         self.Acon = sp.csc_matrix(sp.vstack(rows))
         self._n_eq = (N + 1) * nx
@@ -380,7 +396,7 @@ class LinearMPC:
         q[self._ix(N)] += t[: self.nx]
         q[self._iu(N - 1)] += t[self.nx:]
         for k in range(1, N + 1):
-            q[self._is(k)] = self.weights.rho_slack
+            q[self._is(k)] = self.weights.rho_slack * _SLACK_UNIT
         return q
 
     def _bounds(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -471,7 +487,8 @@ class MPCAutopilot:
 
     def __post_init__(self) -> None:
         self._filters = {k: _kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
-        self.counts = {"steps": 0, "solved": 0, "not_solved": 0, "fallback_shifted": 0, "fallback_hold": 0}
+        self.counts = {"steps": 0, "solved": 0, "not_solved": 0, "fallback_shifted": 0, "fallback_hold": 0,
+                       "reference_clipped": 0}
         self.switches: list[dict[str, float]] = []
         self.max_clip = 0.0
 
@@ -552,7 +569,22 @@ class MPCAutopilot:
                 r.append(0.0)  # the trim's own path angle is the commanded one
             elif n == "m0_actual":
                 r.append(0.0)
-        return np.array(r)
+        r = np.array(r)
+        # A reference beyond the MPC's own output bounds (a depth below depth_max) is moved
+        # inside them by _TARGET_MARGIN: the target calculation asks only for a steady state
+        # the bounds allow, and noise does not keep the bound flickering in and out of the
+        # active set.  Measured, 200 s at a 300 m bound with a 330 m reference: left outside,
+        # 1170 ADMM iterations a step and 7 QPs unsolved (68 s wall); on the bound, 4
+        # unsolved; 0.5 m inside, 38 iterations, none unsolved (2.9 s).  Counted in events.
+        for i, n in enumerate(m.tracked):
+            if n in m.constrained:
+                j = m.constrained.index(n)
+                mg = _TARGET_MARGIN.get(n, 0.0)
+                c = min(max(r[i], m.y_lo[j] + mg), m.y_hi[j] - mg)
+                if c != r[i]:
+                    self.counts["reference_clipped"] += 1
+                    r[i] = c
+        return r
 
     def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
         if self.mode == "glide":

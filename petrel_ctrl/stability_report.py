@@ -335,13 +335,15 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                           "stable": bool(all(x.real < 0 for x in lam)),
                           "poles": [{"re": float(x.real), "im": float(x.imag)} for x in lam]})
         comparison = []
-        for name in ("cruise_depth_step", "cruise_heading_step"):
+        # the speed step with both scheduled by speed (its scenario schedules the MPC)
+        for name in ("cruise_depth_step", "cruise_heading_step", "cruise_speed_step"):
             sc = load_scenario(name)
             dur = 120.0 if quick else None
-            for label, ctrl in (("pid", autopilot.pid_autopilot(vehicle, sc)), ("mpc", mpc.mpc_autopilot(vehicle, sc))):
+            pid = autopilot.pid_autopilot(vehicle, sc, schedule=sc.mpc.schedule)
+            for label, ctrl in (("pid", pid), ("mpc", mpc.mpc_autopilot(vehicle, sc))):
                 res = closed_loop.run(vehicle, sc, ctrl, duration=dur)
                 mt = res.metrics
-                step = mt.get("depth_step") or mt.get("heading_step") or {}
+                step = mt.get("depth_step") or mt.get("heading_step") or mt.get("speed_step") or {}
                 comparison.append({
                     "scenario": name, "controller": label, "rise_time_s": step.get("rise_time_s"),
                     "overshoot_pct": 100 * step["overshoot"] if "overshoot" in step else None,

@@ -100,6 +100,16 @@ def test_the_current_drifts_the_track_by_its_integral(glide_runs):
     assert drift.metrics["heading_final_error_deg"] < 2.0
 
 
+def test_a_gain_scheduled_cruise_meets_the_speed_step_spec(r1):
+    """Speed 1.2 -> 2.0 m/s with the PID scheduled on speed (0.8-2.0 m/s designs): within
+    the scenario's overshoot spec, settled in 15 s, depth held."""
+    sc = load_scenario("cruise_speed_step")
+    res = cl.run(r1, sc, ap.pid_autopilot(r1, sc, schedule=True))
+    st = res.metrics["speed_step"]
+    assert st["overshoot"] <= sc.spec.max_overshoot and st["settling_time_s"] < 15.0
+    assert abs(res["u"][-1] - 2.0) < 0.02 and res.metrics["depth_max_deviation_m"] < 0.2
+
+
 def test_a_controller_asking_beyond_table3_is_stopped(r1):
     class Greedy:
         name = "greedy"

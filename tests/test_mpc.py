@@ -196,8 +196,13 @@ def test_scheduling_switches_models_and_carries_the_estimate(r1):
     assert to[-1] == "cruise@2" and to == sorted(to, key=lambda k: float(k.split("@")[1]))
     assert all(abs(float(s["to"].split("@")[1]) - s["speed"]) < 0.2 for s in res.events["switches"])
     st = res.metrics["speed_step"]
-    assert st["settling_time_s"] < 60.0 and abs(res["u"][-1] - 2.0) < 0.02
+    assert st["settling_time_s"] < 15.0 and abs(res["u"][-1] - 2.0) < 0.02
     assert res.metrics["depth_max_deviation_m"] < 0.5 and res.events["not_solved"] == 0
+    # one model at 1.2 m/s instead: its disturbance observer takes the 0.8 m/s of model
+    # error, and the same step settles far later
+    fixed = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=False))
+    one = cl.run(r1, fixed, mpc.mpc_autopilot(r1, fixed)).metrics["speed_step"]["settling_time_s"]
+    assert one > 3 * st["settling_time_s"]
     # the estimate carried over: physical state and input the same about the new trim
     rng = np.random.default_rng(0)
     a.phase = "cruise@1.5"

@@ -236,7 +236,11 @@ class CruiseAutopilot:
             for k in p:
                 p[k].gains = self.schedule.gains_at(k, meas["u"])
             ff = self.schedule.feedforward_at(meas["u"])
-            p["pitch"].u_ff, p["heading"].u_ff, p["speed"].u_ff = ff["delta_h"], ff["delta_v"], ff["n"]
+            p["pitch"].u_ff, p["heading"].u_ff = ff["delta_h"], ff["delta_v"]
+            # The thrust feedforward is the trim thrust of the commanded speed: taken at the
+            # measured speed it rose with the speed it drives (positive feedback), and a
+            # 1.2 -> 2.0 m/s step overshot by 17 % (0.6 % unscheduled).
+            p["speed"].u_ff = self.schedule.feedforward_at(refs["speed"])["n"]
         theta_cmd = p["depth"].step(refs["depth"], meas["z"])
         # derivative terms from the rate gyros: theta_dot ~ q, psi_dot ~ r at small roll
         delta_h = p["pitch"].step(theta_cmd, meas["theta"], meas["q"])

@@ -1,8 +1,11 @@
 """Benchmark: MPC solve time per step for horizons 20/40/60, in the same run as (a) the
 identical QP through CVXPY (parametrised, OSQP, same tolerances) and (b) python-control's
 ``control.optimal`` MPC for a few steps; and the wall time of a 600 s closed-loop cruise
-at 10 Hz.  Its last line is one JSON object with median_ms_n40, ratio_vs_cvxpy and
-ratio_vs_python_control (ratios > 1: petrel-ctrl is faster).
+at 10 Hz.  Each twice: as the controller runs by default (the QP's exact unconstrained
+optimum when it meets every bound, OSQP otherwise) and with OSQP on every step.  Its last
+line is one JSON object with median_ms_n40, ratio_vs_cvxpy and ratio_vs_python_control
+(default), the same with ``_osqp_only``, and the closed-loop wall times (ratios > 1:
+petrel-ctrl is faster).
 
     python analyses/bench_mpc.py [--quick]
 
@@ -25,8 +28,15 @@ from petrel_ctrl.control import mpc
 from petrel_ctrl.scenario import load_scenario
 
 
-def _recorded_run(v, sc, horizon, duration):
+def _autopilot(v, sc, horizon=40, shortcut=True):
     a = mpc.mpc_autopilot(v, sc, mpc.MPCWeights(horizon=horizon))
+    for M in a.mpcs.values():
+        M.shortcut = shortcut
+    return a
+
+
+def _recorded_run(v, sc, horizon, duration, shortcut):
+    a = _autopilot(v, sc, horizon, shortcut)
     M = a.mpcs["cruise"]
     seen = []
     solve = M.solve
@@ -119,52 +129,72 @@ def main(argv: list[str] | None = None) -> dict:
     sc = load_scenario("cruise_depth_heading")
     duration = 30.0 if args.quick else 120.0
     out: dict = {}
+    modes = {"": True, "_osqp_only": False}  # with the unconstrained-optimum path; OSQP every step
     M40, seen40 = None, None
-    for N in (20, 40, 60):
-        a, M, seen, _ = _recorded_run(v, sc, N, duration)
-        st = np.array(a.solve_times) * 1e3
-        it = np.array(a.iters)
-        out[f"n{N}"] = {"median_ms": float(np.median(st)), "p95_ms": float(np.percentile(st, 95)),
-                        "max_ms": float(st.max()), "median_iterations": float(np.median(it)),
-                        "not_solved": a.counts["not_solved"]}
-        print(f"horizon {N}: solve median {np.median(st):.2f} ms, p95 {np.percentile(st, 95):.2f}, "
-              f"max {st.max():.1f}; iterations median {np.median(it):.0f}; not solved {a.counts['not_solved']}")
-        if N == 40:
-            M40, seen40 = M, seen
-    ours = out["n40"]["median_ms"]
+    for suffix, shortcut in modes.items():
+        print("OSQP every step" if not shortcut else
+              "default (the QP's unconstrained optimum when no bound is active, else OSQP)")
+        for N in (20, 40, 60):
+            a, M, seen, _ = _recorded_run(v, sc, N, duration, shortcut)
+            st = np.array(a.solve_times) * 1e3
+            it = np.array([i for i in a.iters if i > 0] or [0])  # OSQP's, where it ran
+            out[f"n{N}{suffix}"] = {"median_ms": float(np.median(st)), "p95_ms": float(np.percentile(st, 95)),
+                                    "max_ms": float(st.max()), "median_iterations": float(np.median(it)),
+                                    "not_solved": a.counts["not_solved"],
+                                    "unconstrained_steps": a.counts["solved_unconstrained"], "steps": a.counts["steps"]}
+            print(f"  horizon {N}: solve median {np.median(st):.3f} ms, p95 {np.percentile(st, 95):.2f}, "
+                  f"max {st.max():.1f}; OSQP iterations median {np.median(it):.0f}; "
+                  f"unconstrained optimum {a.counts['solved_unconstrained']} of {a.counts['steps']} steps; "
+                  f"not solved {a.counts['not_solved']}")
+            if N == 40 and shortcut:
+                M40, seen40 = M, seen
     # the whole recorded sequence (quiet cruise, the depth step riding the pitch bound, the
-    # heading change): which QPs are compared moves the ratio, from ~1.5x on the slow ones
+    # heading change): which QPs are compared moves the ratio
     n_cmp = 20 if args.quick else len(seen40)
-    # our solves on the same recorded sequence, for a like-for-like CVXPY comparison
-    fresh = mpc.LinearMPC(M40.model, M40.weights)
-    t_ours = []
-    for s in seen40[:n_cmp]:
-        t0 = time.perf_counter()
-        fresh.solve(*s)
-        t_ours.append(time.perf_counter() - t0)
-    t_ours = np.array(t_ours)
+    t_ours = {}
+    for suffix, shortcut in modes.items():
+        fresh = mpc.LinearMPC(M40.model, M40.weights, shortcut=shortcut)
+        tt = []
+        for s_ in seen40[:n_cmp]:
+            t0 = time.perf_counter()
+            fresh.solve(*s_)
+            tt.append(time.perf_counter() - t0)
+        t_ours[suffix] = np.array(tt)
     t_cvx = _cvxpy_times(M40, seen40, n_cmp)
-    ratio_cvx = None if t_cvx is None else float(np.median(t_cvx) / np.median(t_ours))
+    ratios = {}
+    for suffix in modes:
+        r = None if t_cvx is None else float(np.median(t_cvx) / np.median(t_ours[suffix]))
+        ratios[suffix] = r
+        if r is not None:
+            q = t_cvx / t_ours[suffix]
+            print(f"same {n_cmp} QPs (horizon 40), {'OSQP every step' if suffix else 'default'}: petrel-ctrl "
+                  f"{1e3 * np.median(t_ours[suffix]):.3f} ms median (with vector updates), CVXPY+OSQP "
+                  f"{1e3 * np.median(t_cvx):.2f} ms: ratio {r:.1f}x (per QP: median {np.median(q):.1f}x, "
+                  f"range {np.min(q):.1f}-{np.max(q):.1f}x)")
     if t_cvx is None:
         print("CVXPY not installed (pip install -e '.[bench]'): no CVXPY ratio")
-    else:
-        print(f"same {n_cmp} QPs (horizon 40): petrel-ctrl {1e3 * np.median(t_ours):.2f} ms median "
-              f"(with vector updates), CVXPY+OSQP {1e3 * np.median(t_cvx):.2f} ms: ratio {ratio_cvx:.1f}x "
-              f"(per QP: median {np.median(t_cvx / t_ours):.1f}x, range {np.min(t_cvx / t_ours):.1f}-"
-              f"{np.max(t_cvx / t_ours):.1f}x)")
     steps = 2 if args.quick else 5
     t_pc = _python_control_times(M40, steps, 40)
-    ratio_pc = float(np.median(t_pc) / np.median(t_ours))
+    ratio_pc = float(np.median(t_pc) / np.median(t_ours[""]))
+    ratio_pc_osqp = float(np.median(t_pc) / np.median(t_ours["_osqp_only"]))
     print(f"python-control optimal.solve_ocp (horizon 40, input bounds only, SLSQP): "
-          f"{1e3 * np.median(t_pc):.0f} ms a step over {steps} steps: ratio {ratio_pc:.0f}x")
+          f"{1e3 * np.median(t_pc):.0f} ms a step over {steps} steps: ratio {ratio_pc:.0f}x "
+          f"({ratio_pc_osqp:.0f}x against OSQP every step)")
     T = 60.0 if args.quick else 600.0
-    a = mpc.mpc_autopilot(v, sc)
-    t0 = time.perf_counter()
-    cl.run(v, sc, a, duration=T)
-    wall = time.perf_counter() - t0
-    print(f"closed loop {T:.0f} s at 10 Hz (cruise depth + heading): {wall:.1f} s wall (target < 10 s for 600 s)")
-    out.update({"median_ms_n40": ours, "ratio_vs_cvxpy": ratio_cvx, "ratio_vs_python_control": ratio_pc,
-                f"closed_loop_{T:.0f}s_wall_s": wall})
+    walls = {}
+    for suffix, shortcut in modes.items():
+        a = _autopilot(v, sc, 40, shortcut)
+        t0 = time.perf_counter()
+        cl.run(v, sc, a, duration=T)
+        walls[suffix] = time.perf_counter() - t0
+        print(f"closed loop {T:.0f} s at 10 Hz (cruise depth + heading), "
+              f"{'OSQP every step' if suffix else 'default'}: {walls[suffix]:.1f} s wall (target < 10 s for 600 s)")
+    out.update({"median_ms_n40": out["n40"]["median_ms"], "ratio_vs_cvxpy": ratios[""],
+                "ratio_vs_python_control": ratio_pc,
+                "median_ms_n40_osqp_only": out["n40_osqp_only"]["median_ms"],
+                "ratio_vs_cvxpy_osqp_only": ratios["_osqp_only"],
+                "ratio_vs_python_control_osqp_only": ratio_pc_osqp,
+                f"closed_loop_{T:.0f}s_wall_s": walls[""], f"closed_loop_{T:.0f}s_wall_s_osqp_only": walls["_osqp_only"]})
     print(json.dumps(out))
     return out
 

@@ -33,21 +33,24 @@ def _clarabel(P, q, A, l, u):
     return np.array(sol.x)
 
 
-def test_unconstrained_first_input_is_the_lqr_law(r1):
-    """No constraint active: the MPC's first input equals the finite-horizon LQR's."""
+@pytest.mark.parametrize("shortcut", [False, True], ids=["osqp", "unconstrained-optimum"])
+def test_unconstrained_first_input_is_the_lqr_law(r1, shortcut):
+    """No constraint active: the MPC's first input equals the finite-horizon LQR's, both
+    as OSQP solves the QP and as the unconstrained-optimum path computes it."""
     sc = load_scenario("cruise_depth_step")
     w = mpc.MPCWeights(horizon=20)
     model = mpc.mpc_autopilot(r1, sc, w).mpcs["cruise"].model
     strict = dict(mpc.OSQP_SETTINGS, eps_abs=1e-10, eps_rel=1e-10, max_iter=200000)
-    q = mpc.LinearMPC(model, w, strict)
+    q = mpc.LinearMPC(model, w, strict, shortcut=shortcut)
     rng = np.random.default_rng(3)
     for _ in range(3):
         x0 = 0.05 * rng.standard_normal(q.nx)  # small: no bound is reached
         u_prev = 0.01 * rng.standard_normal(q.nu)
-        status, plan, _ = q.solve(x0, u_prev, np.zeros(q.nd), np.zeros(3))
+        status, plan, info = q.solve(x0, u_prev, np.zeros(q.nd), np.zeros(3))
         assert status is mpc.SolveStatus.SOLVED
+        assert info["path"] == ("unconstrained" if shortcut else "osqp")
         u_lqr = mpc.lqr_first_input(model, w, x0, u_prev)
-        np.testing.assert_allclose(plan[0], u_lqr, atol=1e-6)
+        np.testing.assert_allclose(plan[0], u_lqr, atol=1e-6 if not shortcut else 1e-9)
 
 
 def test_constrained_steps_match_a_second_solver(r1):
@@ -66,7 +69,8 @@ def test_constrained_steps_match_a_second_solver(r1):
     M.solve = record
     cl.run(r1, load_scenario("cruise_depth_heading"), a, duration=90.0)
     checked = active = 0
-    for x0, up, d, r, (status, plan, _) in seen[::6]:
+    paths = {"osqp": 0, "unconstrained": 0}
+    for x0, up, d, r, (status, plan, info) in seen[::6]:
         if plan is None:
             continue
         z = _clarabel(*M.qp_matrices(x0, up, d, r))
@@ -74,9 +78,12 @@ def test_constrained_steps_match_a_second_solver(r1):
         at_bound = np.any(np.abs(np.abs(u0 - up) - M.model.du_max) < 1e-6) or \
             np.any(np.abs(u0 - M.model.u_hi) < 1e-6) or np.any(np.abs(u0 - M.model.u_lo) < 1e-6)
         active += int(at_bound)
-        assert np.max(np.abs(plan[0] - u0)) / 2 < 1e-3
+        paths[info["path"]] += 1
+        # the unconstrained-optimum path is exact; OSQP's within its documented tolerance
+        assert np.max(np.abs(plan[0] - u0)) / 2 < (1e-7 if info["path"] == "unconstrained" else 1e-3)
         checked += 1
     assert checked > 100 and active > 10  # constrained steps were among them
+    assert paths["osqp"] > 20 and paths["unconstrained"] > 20
 
 
 def test_closed_loop_respects_input_and_rate_limits(r1, cruise_mpc):
@@ -124,6 +131,7 @@ def test_a_failing_solver_falls_back_to_the_end(r1):
     a = mpc.mpc_autopilot(r1, sc)
     M = a.mpcs["cruise"]
     M.settings.update(max_iter=2, polishing=False, check_termination=1)
+    M.shortcut = False  # OSQP every step (the unconstrained optimum would need no OSQP)
     M.__post_init__()
     a.__post_init__()
     res = cl.run(r1, sc, a, duration=30.0)

@@ -20,7 +20,10 @@ z = [x_0..x_N, u_0..u_{N-1}, s_1..s_N] is
 with P the solution of the discrete Riccati equation of the augmented system
 xi = [x; u_prev], input du: the unconstrained MPC is the LQR of that system.  The QP is
 built once (fixed sparsity); each step updates q, l and u and warm-starts from the shifted
-previous solution.  The linear penalty rho per unit of slack is exact (the soft constraints
+previous solution.  Before OSQP, each step evaluates the QP's optimum without its
+inequalities (affine in the step's data, from one KKT factorisation made at build time);
+when that point meets every bound it is the QP's exact optimum, and OSQP is not called
+(in steady cruise, most steps).  The linear penalty rho per unit of slack is exact (the soft constraints
 hold whenever they can) as long as rho exceeds their multipliers, and keeps the QP always
 feasible.
 
@@ -281,6 +284,9 @@ class LinearMPC:
     #: output bounds as hard constraints (slacks fixed at 0): a diagnostic, the QP can then
     #: be infeasible
     hard_bounds: bool = False
+    #: try the QP's unconstrained optimum first (see :meth:`_unconstrained`); False: OSQP
+    #: every step
+    shortcut: bool = True
 
     def __post_init__(self) -> None:
         m, w = self.model, self.weights
@@ -373,6 +379,7 @@ class LinearMPC:
         self.prob = osqp.OSQP()
         self.prob.setup(self.H, self._q0, self.Acon, l0, u0, **self.settings)
         self.last_z: np.ndarray | None = None
+        self._build_unconstrained(nx, nu, nd)
         self._u_all = slice((N + 1) * nx, (N + 1) * nx + N * nu)
         # warm start: each block of the previous solution (states, inputs, slacks) one step
         # on, its last step repeated; one gather per step
@@ -419,22 +426,70 @@ class LinearMPC:
     def solve(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray) -> tuple[SolveStatus, np.ndarray | None, dict]:
         """Update the vectors, warm-start, solve.  Returns (status, plan of inputs (N, nu)
         or None, info with iterations and solve time [s])."""
-        q, l, u = self._vectors(x0, u_prev, d, r)
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(x0)) and np.all(np.isfinite(u_prev))):
+        if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(u_prev)) and np.all(np.isfinite(d))
+                and np.all(np.isfinite(r))):
             return SolveStatus.NON_FINITE_DATA, None, {"iter": 0, "solve_time_s": 0.0}
+        t0 = time.perf_counter()
+        x_s, u_s = self.target(d, r)
+        p_q, p_b = np.concatenate((x_s, u_s, u_prev)), np.concatenate((x0, u_prev, d))
+        if self.shortcut:
+            z = self._unconstrained(p_q, p_b)
+            if z is not None:
+                self.last_z = z
+                return SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), {
+                    "iter": 0, "solve_time_s": time.perf_counter() - t0, "osqp_status": "", "path": "unconstrained"}
+        q = self._q0 + self._Mq @ p_q
+        l, u = self._l0 + self._Ml @ p_b, self._u0 + self._Mu @ p_b
         self.prob.update(q=q, l=l, u=u)
         if self.last_z is not None:
             self.prob.warm_start(x=self._shifted(self.last_z))
-        t0 = time.perf_counter()
         res = self.prob.solve(raise_error=False)
         dt = time.perf_counter() - t0
         status = _STATUS_MAP.get(res.info.status, SolveStatus.OTHER)
-        info = {"iter": int(res.info.iter), "solve_time_s": dt, "osqp_status": res.info.status}
+        info = {"iter": int(res.info.iter), "solve_time_s": dt, "osqp_status": res.info.status, "path": "osqp"}
         if status is not SolveStatus.SOLVED or res.x is None or not np.all(np.isfinite(res.x)):
             return (status if status is not SolveStatus.SOLVED else SolveStatus.OTHER), None, info
         self.last_z = np.array(res.x)
         plan = self.last_z[self._u_all].reshape(self.N, self.nu)
         return status, plan, info
+
+    def _build_unconstrained(self, nx: int, nu: int, nd: int) -> None:
+        """Affine maps from (x_s, u_s, u_prev) and (x0, u_prev, d) to the optimum of the QP
+        with its inequalities dropped and the slacks at zero (the dynamics alone: one KKT
+        system, solved once), and to that optimum's inequality rows."""
+        n0, n_eq = (self.N + 1) * nx + self.N * nu, self._n_eq
+        H = self.H[:n0, :n0].toarray()
+        Aeq = self.Acon[:n_eq, :n0].toarray()
+        K = np.block([[H, Aeq.T], [Aeq, np.zeros((n_eq, n_eq))]])
+        # right-hand sides: -q (x and u parts) and the equalities' b, both affine
+        rhs_q = np.vstack([-np.column_stack([self._q0[:n0], self._Mq[:n0]]), np.zeros((n_eq, 1 + self._Mq.shape[1]))])
+        rhs_b = np.vstack([np.zeros((n0, 1 + self._Ml.shape[1])), np.column_stack([self._l0[:n_eq], self._Ml[:n_eq]])])
+        sol = scipy.linalg.solve(K, np.hstack([rhs_q, rhs_b]), assume_a="sym")[:n0]
+        kq = 1 + self._Mq.shape[1]
+        self._z0 = sol[:, 0] + sol[:, kq]
+        self._Zq, self._Zb = sol[:, 1:kq], sol[:, kq + 1:]
+        A_in = self.Acon[n_eq:, :n0]
+        self._c0, self._Cq, self._Cb = A_in @ self._z0, A_in @ self._Zq, A_in @ self._Zb
+        self._n0 = n0
+
+    def _unconstrained(self, p_q: np.ndarray, p_b: np.ndarray) -> np.ndarray | None:
+        """The QP's exact optimum when no inequality is active, else None.
+
+        With the slacks at zero the QP without its inequalities is the dynamics-constrained
+        LQR problem, whose optimum is affine in the step's data.  If that point meets every
+        input, rate and output bound it is the QP's optimum (KKT: the inequality multipliers
+        are zero, those of s >= 0 equal rho_slack > 0) to round-off, and OSQP is not needed;
+        most steps of steady cruise are such.  The check is strict (no tolerance).
+        """
+        n_eq = self._n_eq
+        c = self._c0 + self._Cq @ p_q + self._Cb @ p_b
+        lo = self._l0[n_eq:] + self._Ml[n_eq:] @ p_b
+        hi = self._u0[n_eq:] + self._Mu[n_eq:] @ p_b
+        if not (np.all(c >= lo) and np.all(c <= hi)):
+            return None
+        z = np.zeros(self.nz)
+        z[: self._n0] = self._z0 + self._Zq @ p_q + self._Zb @ p_b
+        return z
 
     def _shifted(self, z: np.ndarray) -> np.ndarray:
         """The previous solution one step on (each block's last step repeated)."""
@@ -487,8 +542,8 @@ class MPCAutopilot:
 
     def __post_init__(self) -> None:
         self._filters = {k: _kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
-        self.counts = {"steps": 0, "solved": 0, "not_solved": 0, "fallback_shifted": 0, "fallback_hold": 0,
-                       "reference_clipped": 0}
+        self.counts = {"steps": 0, "solved": 0, "solved_unconstrained": 0, "not_solved": 0,
+                       "fallback_shifted": 0, "fallback_hold": 0, "reference_clipped": 0}
         self.switches: list[dict[str, float]] = []
         self.max_clip = 0.0
 
@@ -608,10 +663,11 @@ class MPCAutopilot:
         x_hat, d_hat = self.xa[:nx], self.xa[nx:]
         status, plan, info = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m))
         self.counts["steps"] += 1
-        self.iters.append(info["iter"])
+        self.iters.append(info["iter"])  # 0 where the unconstrained optimum needed no OSQP
         self.solve_times.append(info["solve_time_s"])
         if status is SolveStatus.SOLVED and plan is not None:
             self.counts["solved"] += 1
+            self.counts["solved_unconstrained"] += info.get("path") == "unconstrained"
             self.plan, self.plan_age = plan, 0
             du = plan[0]
         else:
@@ -648,9 +704,10 @@ class MPCAutopilot:
     @property
     def events(self) -> dict[str, object]:
         st = np.array(self.solve_times) * 1e3
+        osqp_it = [i for i in self.iters if i > 0]
         return {**self.counts, "median_solve_ms": float(np.median(st)) if len(st) else None,
                 "max_solve_ms": float(np.max(st)) if len(st) else None,
-                "median_iterations": float(np.median(self.iters)) if self.iters else None,
+                "median_osqp_iterations": float(np.median(osqp_it)) if osqp_it else None,
                 "max_clip_of_range": self.max_clip,
                 "non_solved_log": self.log[:50], "switches": self.switches}
 

@@ -153,7 +153,8 @@ def main(argv: list[str] | None = None) -> dict:
     n_cmp = 20 if args.quick else len(seen40)
     t_ours = {}
     for suffix, shortcut in modes.items():
-        fresh = mpc.LinearMPC(M40.model, M40.weights, shortcut=shortcut)
+        fresh = mpc.LinearMPC(M40.model, M40.weights, dict(M40.settings), shortcut=shortcut,
+                              slack_unit=M40.slack_unit)
         tt = []
         for s_ in seen40[:n_cmp]:
             t0 = time.perf_counter()

@@ -261,8 +261,21 @@ def test_offset_free_under_a_vertical_current(r1):
     assert 0.02 < d_z < 0.08
     M = a.mpcs["cruise"]
     ablated = dataclasses.replace(M.model, E=M.model.E[:, :-1])
-    b = mpc.MPCAutopilot({"cruise": mpc.LinearMPC(ablated, M.weights)}, a.noise_meas, "cruise")
+    b = mpc.MPCAutopilot({"cruise": mpc.LinearMPC(ablated, M.weights, dict(M.settings), slack_unit=M.slack_unit)},
+                         a.noise_meas, "cruise")
     assert _tail_depth_error(r1, sc, b) > 0.3
+
+
+def test_glide_mpc_flies_the_sawtooth(r1):
+    """Glide mode (lp, gamma_r, m0): dive and climb models switched at the yo band, the
+    glide angle held on the steady legs, heading held, within the limits."""
+    sc = dataclasses.replace(load_scenario("glide_sawtooth"), duration=1200.0)
+    res = cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+    m, e = res.metrics, res.events
+    assert [s["to"] for s in e["switches"]][:2] == ["climb", "dive"] and m["yos_completed"] >= 1
+    assert m["depth_overshoot_bottom_m"] < 3.0 and m["glide_angle_error_deg"] < 1.0
+    assert m["heading_final_error_deg"] < 1.0 and m["max_limit_violation"] == 0.0
+    assert e["not_solved"] <= 5 and e["solved_unconstrained"] > 0
 
 
 def test_bad_weights_are_rejected():

@@ -57,7 +57,7 @@ from ..trim import TrimPoint, trim_cruise, trim_glide
 from .autopilot import wrap_angle
 
 __all__ = ["SolveStatus", "MPCWeights", "MPCModel", "LinearMPC", "MPCAutopilot", "mpc_model",
-           "mpc_autopilot", "lqr_first_input", "unconstrained_poles", "OSQP_SETTINGS"]
+           "mpc_autopilot", "lqr_first_input", "unconstrained_poles", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE"]
 
 
 class SolveStatus(enum.Enum):
@@ -96,6 +96,12 @@ _STATUS_MAP = {
 # Polishing cost ~0.7 ms a solve and bought no accuracy that the target needs.
 OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
                  "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True}
+#: The glide MPC's: OSQP's default Ruiz scaling, polished, unit slacks.  Measured on the
+#: glide sawtooth: with the cruise settings (one pass, slack unit 0.2) 52 of 2401 QPs in
+#: 1200 s went unsolved, 31 steps on the hold, 4.1 m past the yo band's bottom; with these,
+#: 1 of 4801 in 2400 s, 2.0 m (unpolished: 10, 2.3 m).  At its 0.5 s sample the polish is
+#: cheap.
+OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "scaling": 10, "polishing": True}
 
 
 # The QP carries the slacks as s = _SLACK_UNIT s' (a column scaling: each row keeps its
@@ -107,7 +113,7 @@ OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling"
 #   unit 0.05: quiet cruise 44, depth step 90, 2.2 s; recovery 1361, 15 unsolved
 # Small units speed the usual case (slacks at zero) and slow the rare one (a bound
 # already violated); 0.2 takes most of the first and little of the second.
-_SLACK_UNIT = 0.2
+_SLACK_UNIT = 0.2  # the cruise MPC's (the glide MPC's is 1: see OSQP_SETTINGS_GLIDE)
 #: how far inside its own bounds the MPC puts a clipped target [m for depth]
 _TARGET_MARGIN = {"z": 0.5}
 
@@ -287,6 +293,8 @@ class LinearMPC:
     #: try the QP's unconstrained optimum first (see :meth:`_unconstrained`); False: OSQP
     #: every step
     shortcut: bool = True
+    #: the QP's slack variables are s / slack_unit (see _SLACK_UNIT)
+    slack_unit: float = _SLACK_UNIT
 
     def __post_init__(self) -> None:
         m, w = self.model, self.weights
@@ -322,7 +330,7 @@ class LinearMPC:
         H[ix(N), iu(N - 1)] = P[:nx, nx:]
         H[iu(N - 1), ix(N)] = P[nx:, :nx]
         for k in range(1, N + 1):
-            H[isl(k), isl(k)] = _SLACK_UNIT**2 * np.eye(nc)
+            H[isl(k), isl(k)] = self.slack_unit**2 * np.eye(nc)
         self.H = sp.csc_matrix(2 * H)
         # constraints: dynamics (equalities), input bounds, rate bounds, soft outputs, slacks >= 0
         rows = []
@@ -347,10 +355,10 @@ class LinearMPC:
         for k in range(1, N + 1):
             r = slice((k - 1) * nc, k * nc)
             Alo[r, ix(k)] = m.C_c
-            Alo[r, isl(k)] = _SLACK_UNIT * np.eye(nc)
+            Alo[r, isl(k)] = self.slack_unit * np.eye(nc)
             Ahi[r, ix(k)] = m.C_c
-            Ahi[r, isl(k)] = -_SLACK_UNIT * np.eye(nc)
-            Asl[r, isl(k)] = _SLACK_UNIT * np.eye(nc)
+            Ahi[r, isl(k)] = -self.slack_unit * np.eye(nc)
+            Asl[r, isl(k)] = self.slack_unit * np.eye(nc)
         rows += [Alo, Ahi, Asl]
         self.Acon = sp.csc_matrix(sp.vstack(rows))
         self._n_eq = (N + 1) * nx
@@ -403,7 +411,7 @@ class LinearMPC:
         q[self._ix(N)] += t[: self.nx]
         q[self._iu(N - 1)] += t[self.nx:]
         for k in range(1, N + 1):
-            q[self._is(k)] = self.weights.rho_slack * _SLACK_UNIT
+            q[self._is(k)] = self.weights.rho_slack * self.slack_unit
         return q
 
     def _bounds(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -756,7 +764,7 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = N
         tp = trim_glide(vehicle, sign * d2r(g.path_angle_deg), m0=g.m0, depth=sc.initial_depth)
         model = mpc_model(tp, sc.dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"),
                           {"theta": (-pitch, pitch), "z": (o.depth_min, o.depth_max)})
-        mpcs[ph] = LinearMPC(model, w, hard_bounds=o.hard_bounds)
+        mpcs[ph] = LinearMPC(model, w, dict(OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds, slack_unit=1.0)
     nm = _noise_vector(noise, mpcs["dive"].model)
     return MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))
 

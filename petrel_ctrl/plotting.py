@@ -403,14 +403,19 @@ def mpc_tradeoff(rows: list[dict], title: str) -> Figure:
             a1.annotate(f"x{r['effort_scale']:g}", (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
     a1.set_xlabel("rudder travel [rad] (effort)")
     a1.set_ylabel("depth-step settling time [s] (tracking)")
+    # from zero, so that differences read in proportion (a bound-limited step barely moves)
+    settled = [r["depth_settling_s"] for r in rows if r["depth_settling_s"] is not None
+               and np.isfinite(r["depth_settling_s"])]
+    a1.set_ylim(0.0, 1.15 * max(settled) if settled and max(settled) > 0 else 1.0)
     a1.set_title("effort weight scale (labels) against tracking", fontsize=9)
     a1.legend(fontsize=8)
     med = [np.median([r["median_solve_ms"] for r in rows if r["horizon"] == N]) for N in horizons]
     p95 = [np.median([r["p95_solve_ms"] for r in rows if r["horizon"] == N]) for N in horizons]
-    a2.plot(horizons, med, "o-", label="median")
-    a2.plot(horizons, p95, "s--", label="95th percentile")
+    a2.plot(horizons, med, "o-", label="median (most steps: the unconstrained optimum, no OSQP)")
+    a2.plot(horizons, p95, "s--", label="95th percentile (OSQP, bounds active)")
     a2.set_xlabel("horizon [samples]")
-    a2.set_ylabel("QP solve time [ms]")
+    a2.set_ylabel("QP solve time per step [ms]")
+    a2.set_yscale("log")  # the median step skips OSQP (unconstrained optimum); p95 is OSQP's
     a2.set_title("solver cost of the horizon", fontsize=9)
     a2.legend(fontsize=8)
     for a in (a1, a2):

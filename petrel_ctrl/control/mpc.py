@@ -438,16 +438,14 @@ class LinearMPC:
                 and np.all(np.isfinite(r))):
             return SolveStatus.NON_FINITE_DATA, None, {"iter": 0, "solve_time_s": 0.0}
         t0 = time.perf_counter()
-        x_s, u_s = self.target(d, r)
-        p_q, p_b = np.concatenate((x_s, u_s, u_prev)), np.concatenate((x0, u_prev, d))
+        p_q, p_b = self._data(x0, u_prev, d, r)
+        q, l, u = self._vectors(p_q, p_b)
         if self.shortcut:
-            z = self._unconstrained(p_q, p_b)
+            z = self._unconstrained(p_q, p_b, l, u)
             if z is not None:
                 self.last_z = z
                 return SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), {
                     "iter": 0, "solve_time_s": time.perf_counter() - t0, "osqp_status": "", "path": "unconstrained"}
-        q = self._q0 + self._Mq @ p_q
-        l, u = self._l0 + self._Ml @ p_b, self._u0 + self._Mu @ p_b
         self.prob.update(q=q, l=l, u=u)
         if self.last_z is not None:
             self.prob.warm_start(x=self._shifted(self.last_z))
@@ -480,7 +478,7 @@ class LinearMPC:
         self._c0, self._Cq, self._Cb = A_in @ self._z0, A_in @ self._Zq, A_in @ self._Zb
         self._n0 = n0
 
-    def _unconstrained(self, p_q: np.ndarray, p_b: np.ndarray) -> np.ndarray | None:
+    def _unconstrained(self, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray) -> np.ndarray | None:
         """The QP's exact optimum when no inequality is active, else None.
 
         With the slacks at zero the QP without its inequalities is the dynamics-constrained
@@ -491,9 +489,7 @@ class LinearMPC:
         """
         n_eq = self._n_eq
         c = self._c0 + self._Cq @ p_q + self._Cb @ p_b
-        lo = self._l0[n_eq:] + self._Ml[n_eq:] @ p_b
-        hi = self._u0[n_eq:] + self._Mu[n_eq:] @ p_b
-        if not (np.all(c >= lo) and np.all(c <= hi)):
+        if not (np.all(c >= l[n_eq:]) and np.all(c <= u[n_eq:])):
             return None
         z = np.zeros(self.nz)
         z[: self._n0] = self._z0 + self._Zq @ p_q + self._Zb @ p_b
@@ -503,17 +499,20 @@ class LinearMPC:
         """The previous solution one step on (each block's last step repeated)."""
         return z[self._shift_perm]
 
-    def _vectors(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray,
-                 r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, l, u) of the step's QP, from the precomputed affine maps."""
+    def _data(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray,
+              r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The step's data as the QP uses it: (x_s, u_s, u_prev) for the cost, (x0, u_prev, d)
+        for the bounds."""
         x_s, u_s = self.target(d, r)
-        q = self._q0 + self._Mq @ np.concatenate((x_s, u_s, u_prev))
-        v = np.concatenate((x0, u_prev, d))
-        return q, self._l0 + self._Ml @ v, self._u0 + self._Mu @ v
+        return np.concatenate((x_s, u_s, u_prev)), np.concatenate((x0, u_prev, d))
+
+    def _vectors(self, p_q: np.ndarray, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, l, u) of the step's QP, from the precomputed affine maps."""
+        return self._q0 + self._Mq @ p_q, self._l0 + self._Ml @ p_b, self._u0 + self._Mu @ p_b
 
     def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
         """(P, q, A, l, u) of the QP :meth:`solve` gives OSQP (for checking with another solver)."""
-        q, l, u = self._vectors(x0, u_prev, d, r)
+        q, l, u = self._vectors(*self._data(x0, u_prev, d, r))
         return self.H, q, self.Acon, l, u
 
 

@@ -439,14 +439,14 @@ class LinearMPC:
             return SolveStatus.NON_FINITE_DATA, None, {"iter": 0, "solve_time_s": 0.0}
         t0 = time.perf_counter()
         p_q, p_b = self._data(x0, u_prev, d, r)
-        q, l, u = self._vectors(p_q, p_b)
+        l, u = self._bound_vectors(p_b)
         if self.shortcut:
             z = self._unconstrained(p_q, p_b, l, u)
             if z is not None:
                 self.last_z = z
                 return SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), {
                     "iter": 0, "solve_time_s": time.perf_counter() - t0, "osqp_status": "", "path": "unconstrained"}
-        self.prob.update(q=q, l=l, u=u)
+        self.prob.update(q=self._q0 + self._Mq @ p_q, l=l, u=u)
         if self.last_z is not None:
             self.prob.warm_start(x=self._shifted(self.last_z))
         res = self.prob.solve(raise_error=False)
@@ -506,9 +506,13 @@ class LinearMPC:
         x_s, u_s = self.target(d, r)
         return np.concatenate((x_s, u_s, u_prev)), np.concatenate((x0, u_prev, d))
 
+    def _bound_vectors(self, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(l, u) of the step's QP, from the precomputed affine maps."""
+        return self._l0 + self._Ml @ p_b, self._u0 + self._Mu @ p_b
+
     def _vectors(self, p_q: np.ndarray, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, l, u) of the step's QP, from the precomputed affine maps."""
-        return self._q0 + self._Mq @ p_q, self._l0 + self._Ml @ p_b, self._u0 + self._Mu @ p_b
+        return (self._q0 + self._Mq @ p_q, *self._bound_vectors(p_b))
 
     def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
         """(P, q, A, l, u) of the QP :meth:`solve` gives OSQP (for checking with another solver)."""

@@ -102,6 +102,7 @@ OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling"
 #: 1 of 4801 in 2400 s, 2.0 m (unpolished: 10, 2.3 m).  At its 0.5 s sample the polish is
 #: cheap.
 OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "scaling": 10, "polishing": True}
+_SLACK_UNIT_GLIDE = 1.0
 
 
 # The QP carries the slacks as s = _SLACK_UNIT s' (a column scaling: each row keeps its
@@ -113,7 +114,7 @@ OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "scaling": 10, "polishing": True}
 #   unit 0.05: quiet cruise 44, depth step 90, 2.2 s; recovery 1361, 15 unsolved
 # Small units speed the usual case (slacks at zero) and slow the rare one (a bound
 # already violated); 0.2 takes most of the first and little of the second.
-_SLACK_UNIT = 0.2  # the cruise MPC's (the glide MPC's is 1: see OSQP_SETTINGS_GLIDE)
+_SLACK_UNIT = 0.2  # the cruise MPC's (the glide MPC's: _SLACK_UNIT_GLIDE)
 #: how far inside its own bounds the MPC puts a clipped target [m for depth]
 _TARGET_MARGIN = {"z": 0.5}
 
@@ -387,7 +388,7 @@ class LinearMPC:
         self.prob = osqp.OSQP()
         self.prob.setup(self.H, self._q0, self.Acon, l0, u0, **self.settings)
         self.last_z: np.ndarray | None = None
-        self._build_unconstrained(nx, nu, nd)
+        self._build_unconstrained()
         self._u_all = slice((N + 1) * nx, (N + 1) * nx + N * nu)
         # warm start: each block of the previous solution (states, inputs, slacks) one step
         # on, its last step repeated; one gather per step
@@ -459,11 +460,11 @@ class LinearMPC:
         plan = self.last_z[self._u_all].reshape(self.N, self.nu)
         return status, plan, info
 
-    def _build_unconstrained(self, nx: int, nu: int, nd: int) -> None:
+    def _build_unconstrained(self) -> None:
         """Affine maps from (x_s, u_s, u_prev) and (x0, u_prev, d) to the optimum of the QP
         with its inequalities dropped and the slacks at zero (the dynamics alone: one KKT
         system, solved once), and to that optimum's inequality rows."""
-        n0, n_eq = (self.N + 1) * nx + self.N * nu, self._n_eq
+        n0, n_eq = (self.N + 1) * self.nx + self.N * self.nu, self._n_eq
         H = self.H[:n0, :n0].toarray()
         Aeq = self.Acon[:n_eq, :n0].toarray()
         K = np.block([[H, Aeq.T], [Aeq, np.zeros((n_eq, n_eq))]])
@@ -564,14 +565,10 @@ class MPCAutopilot:
 
     def _meas_vector(self, meas: dict[str, float], m: MPCModel) -> np.ndarray:
         """Measured outputs less their trim values, in the order of ``m.measured``."""
-        tp = m.trim
         y = np.empty(len(m.measured))
         for i, n in enumerate(m.measured):
-            if n.endswith("_actual"):
-                k = CONTROL_NAMES.index(n[: -len("_actual")])
-                y[i] = meas["act"][k] - tp.u[k]
-            else:
-                y[i] = meas[n] - tp.x[STATE_NAMES.index(n)]
+            raw = meas["act"][CONTROL_NAMES.index(n[: -len("_actual")])] if n.endswith("_actual") else meas[n]
+            y[i] = raw - _trim_value(m.trim, n)
         return y
 
     def _init_estimate(self, meas: dict[str, float]) -> None:
@@ -723,10 +720,16 @@ class MPCAutopilot:
                 "non_solved_log": self.log[:50], "switches": self.switches}
 
 
+def _trim_value(tp: TrimPoint, name: str) -> float:
+    """Physical trim value of a vehicle state or of an actuator position (``<control>_actual``)."""
+    if name.endswith("_actual"):
+        return float(tp.u[CONTROL_NAMES.index(name[: -len("_actual")])])
+    return float(tp.x[STATE_NAMES.index(name)])
+
+
 def _trim_values(m: MPCModel) -> np.ndarray:
     """Physical trim values of the MPC model's states (vehicle states and actuator positions)."""
-    return np.array([m.trim.u[CONTROL_NAMES.index(n[: -len("_actual")])] if n.endswith("_actual")
-                     else m.trim.x[STATE_NAMES.index(n)] for n in m.states])
+    return np.array([_trim_value(m.trim, n) for n in m.states])
 
 
 def _noise_vector(noise, m: MPCModel) -> np.ndarray:
@@ -743,15 +746,17 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = N
     noise = sc.noise
     d2r = math.radians
     o = sc.mpc
+    def bounds(pitch_default_deg: float) -> dict[str, tuple[float, float]]:
+        pitch = d2r(pitch_default_deg if o.pitch_max_deg is None else o.pitch_max_deg)
+        return {"theta": (-pitch, pitch), "z": (o.depth_min, o.depth_max)}
+
     if sc.mode == "cruise":
-        pitch = d2r(30.0 if o.pitch_max_deg is None else o.pitch_max_deg)
-        bounds = {"theta": (-pitch, pitch), "z": (o.depth_min, o.depth_max)}
         w = weights or MPCWeights()
         speeds = o.schedule_speeds if o.schedule else (sc.initial_speed,)
         mpcs = {}
         for v in speeds:
             tp = trim_cruise(vehicle, v, depth=sc.initial_depth)
-            model = mpc_model(tp, sc.dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"), bounds)
+            model = mpc_model(tp, sc.dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"), bounds(30.0))
             mpcs[f"cruise@{v:g}" if o.schedule else "cruise"] = LinearMPC(model, w, hard_bounds=o.hard_bounds)
         first = next(iter(mpcs.values())).model
         schedule = tuple(zip(speeds, mpcs)) if o.schedule else ()
@@ -761,13 +766,12 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = N
     assert g is not None
     w = weights or MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 10.0),
                               r_u=(10.0, 1.0, 0.1))
-    pitch = d2r(50.0 if o.pitch_max_deg is None else o.pitch_max_deg)
     mpcs = {}
     for ph, sign in (("dive", -1.0), ("climb", 1.0)):
         tp = trim_glide(vehicle, sign * d2r(g.path_angle_deg), m0=g.m0, depth=sc.initial_depth)
-        model = mpc_model(tp, sc.dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"),
-                          {"theta": (-pitch, pitch), "z": (o.depth_min, o.depth_max)})
-        mpcs[ph] = LinearMPC(model, w, dict(OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds, slack_unit=1.0)
+        model = mpc_model(tp, sc.dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"), bounds(50.0))
+        mpcs[ph] = LinearMPC(model, w, dict(OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,
+                             slack_unit=_SLACK_UNIT_GLIDE)
     nm = _noise_vector(noise, mpcs["dive"].model)
     return MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))
 

@@ -195,19 +195,15 @@ def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str,
     z, psi = res["z"], res["psi"]
     if sc.mode == "cruise":
         m["depth_rmse_m"] = float(np.sqrt(np.mean((z - res.refs["depth"]) ** 2)))
-        # steps the run reaches (a shortened run may end before a step)
-        for (t0, v0), (t1, v1) in zip(sc.depth_ref, sc.depth_ref[1:]):
-            if t1 < t[-1]:
-                m["depth_step"] = step_metrics(t, z, t1, v0, v1, sc.spec.settle_band)
-        for (t0, v0), (t1, v1) in zip(sc.heading_ref_deg, sc.heading_ref_deg[1:]):
-            if t1 >= t[-1]:
-                continue
-            hs = step_metrics(t, np.degrees(psi), t1, v0, v1, sc.spec.settle_band)
-            hs["steady_state_error_deg"] = hs.pop("steady_state_error")
-            m["heading_step"] = hs
-        for (t0, v0), (t1, v1) in zip(sc.speed_ref, sc.speed_ref[1:]):
-            if t1 < t[-1]:
-                m["speed_step"] = step_metrics(t, res["u"], t1, v0, v1, sc.spec.settle_band)
+        # the last step of each reference that the run reaches (a shortened run may end
+        # before a step)
+        for key, table, y in (("depth_step", sc.depth_ref, z), ("heading_step", sc.heading_ref_deg, np.degrees(psi)),
+                              ("speed_step", sc.speed_ref, res["u"])):
+            for (_, v0), (t1, v1) in zip(table, table[1:]):
+                if t1 < t[-1]:
+                    m[key] = step_metrics(t, y, t1, v0, v1, sc.spec.settle_band)
+        if "heading_step" in m:
+            m["heading_step"]["steady_state_error_deg"] = m["heading_step"].pop("steady_state_error")
         if len(sc.depth_ref) == 1:
             m["depth_max_deviation_m"] = float(np.max(np.abs(z - res.refs["depth"])))
     else:

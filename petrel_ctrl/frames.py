@@ -2,7 +2,7 @@
 
 Each function takes floats/ndarrays (returns an ndarray) or CasADi symbols (returns a
 CasADi expression), so the model's equations are written once and serve both numeric
-evaluation and differentiation.  Conventions: paper sec. 3.1 and MODEL.md sec. 2, 7.
+evaluation and differentiation.  Conventions: paper sec. 3.1 and docs/model.md sec. 2, 7.
 """
 
 from __future__ import annotations
@@ -83,7 +83,7 @@ def R_nb(phi: Any, theta: Any, psi: Any) -> Any:
 
 
 def _cos_theta_guarded(theta: Any) -> Any:
-    # Euler angles are singular at theta = +-90 deg (MODEL.md sec. 2).  Bound |cos theta|
+    # Euler angles are singular at theta = +-90 deg (docs/model.md sec. 2).  Bound |cos theta|
     # away from zero so the model returns large but finite rates there instead of inf/NaN;
     # the simulator stops with a clear error well before (its pitch_limit_deg).
     c = ca.cos(theta)
@@ -112,7 +112,7 @@ def T_euler_inv(phi: Any, theta: Any) -> Any:
 
 
 def R_bw(alpha: Any, beta: Any) -> Any:
-    """Wind-to-body rotation R_bw = Ry(-alpha) Rz(beta) (paper eq. 12-14, MODEL.md sec. 7).
+    """Wind-to-body rotation R_bw = Ry(-alpha) Rz(beta) (paper eq. 12-14, docs/model.md sec. 7).
 
     ``nu_b = R_bw @ [V, 0, 0]`` for attack angle ``alpha`` and sideslip ``beta`` [rad].
     """

@@ -2,7 +2,7 @@
 
 All functions build CasADi expressions (they also evaluate on floats) and return body-frame
 components about the centre of buoyancy: forces [N], moments [N m].  Equation numbers are
-the paper's; readings are those of MODEL.md (sec. 5-8) selected in ``vehicle.model``.
+the paper's; readings are those of docs/model.md (sec. 5-8) selected in ``vehicle.model``.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ __all__ = [
     "restoring_loads",
 ]
 
-#: Speed regularisation [m/s].  alpha and beta are undefined at zero speed (MODEL.md
+#: Speed regularisation [m/s].  alpha and beta are undefined at zero speed (docs/model.md
 #: sec. 15); with this offset they are 0 there, every load stays finite and smooth, and the
 #: relative change of alpha at the paper's 0.01 m/s initial speed is below 1e-8.
 V_EPS = 1e-6
@@ -93,7 +93,7 @@ def flow_angles(nu_b: Any) -> tuple[Any, Any, Any]:
 def viscous_loads(
     vehicle: Vehicle, nu_b: Any, omega_b: Any, delta_h: Any, delta_v: Any
 ) -> tuple[Any, Any]:
-    """Viscous force and moment, body frame (eq. 17-19; MODEL.md sec. 8).
+    """Viscous force and moment, body frame (eq. 17-19; docs/model.md sec. 8).
 
     X = qA X0, Y = y_sign qA (Y_b beta + Y_dv dv + Y_p p' + Y_r r'),
     Z = z_sign qA (Z_a alpha + Z_dh dh + Z_q q'), K, M, N = qA L (...), with qA = rho V^2 A / 2,
@@ -136,7 +136,7 @@ def propeller_loads(vehicle: Vehicle, n_rps: Any) -> tuple[Any, Any]:
 
 
 def restoring_loads(vehicle: Vehicle, m_0: Any, m_v: Any, r_G_b: Any, g_dir_b: Any) -> tuple[Any, Any]:
-    """Gravity plus buoyancy, body frame (eq. 10, 33-34; MODEL.md sec. 4).
+    """Gravity plus buoyancy, body frame (eq. 10, 33-34; docs/model.md sec. 4).
 
     Buoyancy acts at the origin (the CB), so only gravity has a moment:
     F = m_0 g g_b, M = m_v g r_G x g_b, with g_b = R_bn i3 and m_0 = m_v - m the net mass.

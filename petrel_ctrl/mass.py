@@ -1,4 +1,4 @@
-"""Rigid-body mass distribution of PETREL (paper eq. 9, 37-39; MODEL.md sec. 3).
+"""Rigid-body mass distribution of PETREL (paper eq. 9, 37-39; docs/model.md sec. 3).
 
 Quasi-static internal masses (paper sec. 4, A19): the pitch battery, roll mass and ballast
 sit where the controls put them, so the vehicle mass m_v, the centre of gravity r_G_b and
@@ -77,7 +77,7 @@ def J_cb_b(vehicle: Vehicle, m_b: Any, l_p: Any, gamma_r: Any) -> Any:
 
 
 def M_RB(m_v: Any, r_G: Any, J_B: Any) -> Any:
-    """Rigid-body mass matrix about the CB (Fossen eq. 3.44 with r_bg = r_G; MODEL.md sec. 4).
+    """Rigid-body mass matrix about the CB (Fossen eq. 3.44 with r_bg = r_G; docs/model.md sec. 4).
 
     M_RB = [[m_v I, -m_v S(r_G)], [m_v S(r_G), J_B]], shape (6, 6).
     """

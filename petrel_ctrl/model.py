@@ -1,6 +1,6 @@
 """The nonlinear 6-DOF model of PETREL as named CasADi functions.
 
-One symbolic definition (MODEL.md sec. 2-8, paper eq. 1-39 with quasi-static internal
+One symbolic definition (docs/model.md sec. 2-8, paper eq. 1-39 with quasi-static internal
 masses) serves numeric evaluation, simulation, trim and exact linearisation.
 
     (M_RB + M_A) nu6_dot = [ P x Omega + F_g+b + F_prop + F_visc + F_A       ]

@@ -1,6 +1,6 @@
 """The paper's section-4 motion simulations, their metrics and the validation table.
 
-Schedules follow the paper (sec. 4.1-4.4) in this model's control signs (MODEL.md sec. 1,
+Schedules follow the paper (sec. 4.1-4.4) in this model's control signs (docs/model.md sec. 1,
 12: the paper's "dive with delta_h = 0.139" is delta_h = -0.139 here).  Metrics are taken
 from the simulated trajectory as the paper reports them: steady turning diameters from a
 least-squares circle through the horizontal track of the steady part, speeds and angles
@@ -95,7 +95,7 @@ CASES: dict[str, Case] = {
     "4.4": Case("Spiral motion in glide operation", _schedule_44, 0.5),
 }
 
-#: Published results (paper sec. 4; shared/paper/README.md): (case, quantity, unit, value).
+#: Published results (paper sec. 4; docs/model.md sec. 14): (case, quantity, unit, value).
 PUBLISHED: tuple[tuple[str, str, str, float], ...] = (
     ("4.1 surge", "max forward speed", "m/s", 1.92),
     ("4.1 swerve", "turning diameter", "m", 18.65),
@@ -116,20 +116,20 @@ PUBLISHED: tuple[tuple[str, str, str, float], ...] = (
     ("4.4 spiral", "pitch", "deg", 20.35),
 )
 
-# Why a result may differ by more than 10 % (MODEL.md sec. 11, 14): the paper's own
+# Why a result may differ by more than 10 % (docs/model.md sec. 11, 14): the paper's own
 # inconsistencies, not tuning gaps.  Keyed "<case>/<quantity>".
 _RIGHTING = (
     "pitch needs a righting arm sum(m z) of 2.84 kg m in thrust mode (z_w = 0.150) but 2.35 kg m "
-    "in glide (z_w = 0.123): one z_w cannot meet both (MODEL.md sec. 11)"
+    "in glide (z_w = 0.123): one z_w cannot meet both (docs/model.md sec. 11)"
 )
 _ALPHA = (
     "the published attack angles need Z_alpha ~ 8 (glide 8.3/7.8, spiral 7.2/8.0); Table 2's "
-    "Z_alpha = 10 gives smaller angles under every reading (MODEL.md sec. 11)"
+    "Z_alpha = 10 gives smaller angles under every reading (docs/model.md sec. 11)"
 )
 _TURN = (
     "eq. 20 literal (no Kirchhoff added-mass terms, A5) with the printed N_dv = 0.21 (A17: rudder "
     "centre of pressure 3.19 m aft) turns tighter; closed form 9.66 m; reading B's (m + l22) v r "
-    "surge term and N_dv = 0.126 reproduce the turn (MODEL.md sec. 11)"
+    "surge term and N_dv = 0.126 reproduce the turn (docs/model.md sec. 11)"
 )
 REASONS: dict[str, str] = {
     "4.1 swerve/turning diameter": _TURN,
@@ -144,7 +144,7 @@ REASONS: dict[str, str] = {
     "4.4 spiral/attack angle": _ALPHA,
     "4.4 spiral/turning diameter": (
         "with only the 3-kg roll mass on l_rr (A14 'r') the spiral banks ~1.1 deg, D ~ 950 m; with "
-        "the pitch battery swinging too ('p+r', 12 kg) ~4.5 deg, D ~ 237 m (MODEL.md sec. 11)"
+        "the pitch battery swinging too ('p+r', 12 kg) ~4.5 deg, D ~ 237 m (docs/model.md sec. 11)"
     ),
     "4.4 spiral/vertical speed": "follows the glide pitch and path: " + _RIGHTING,
     "4.4 spiral/pitch": "glide " + _RIGHTING,
@@ -208,7 +208,7 @@ def case_metrics(case: str, res: SimResult) -> dict[tuple[str, str], float]:
         m[("4.2 helix", "depth at 250 s")] = float(down["z"][-1])
     elif case == "4.3":
         # 150-200 s of the first dive: 2.5 periods of the 20 s pitch-surge oscillation,
-        # whose amplitude has decayed to a few per cent (MODEL.md sec. 13).
+        # whose amplitude has decayed to a few per cent (docs/model.md sec. 13).
         d1 = res.segment("dive 1")
         st = _steady(d1, 0.25)
         m[("4.3 zigzag", "pitch")] = abs(_mean_deg(st["theta"]))
@@ -257,7 +257,7 @@ def validation_table(vehicle: Vehicle, results: dict[str, CaseResult]) -> list[V
 
     A quantity the parameter set was fitted or chosen to match (its
     :meth:`Vehicle.calibration_targets`) is a 'calibration target', the rest predictions.
-    Errors above 10 % carry the reason (MODEL.md sec. 11).
+    Errors above 10 % carry the reason (docs/model.md sec. 11).
     """
     metrics: dict[tuple[str, str], float] = {}
     for case, res in results.items():
@@ -294,7 +294,7 @@ def validation_markdown(vehicle: Vehicle, rows: list[ValidationRow]) -> str:
     lines += [
         "",
         "Published values are magnitudes. No reading of the paper's tables meets every "
-        "published number (MODEL.md sec. 11); the reasons above are those inconsistencies.",
+        "published number (docs/model.md sec. 11); the reasons above are those inconsistencies.",
         "",
     ]
     return "\n".join(lines)

@@ -1,6 +1,6 @@
 """Vehicle parameter sets: frozen dataclasses loaded from TOML and validated.
 
-A parameter file holds the paper's Tables 1-3 and the model readings of MODEL.md
+A parameter file holds the paper's Tables 1-3 and the model readings of docs/model.md
 (sec. 10) as ``{value, unit, source}`` entries.  :func:`load` rejects unknown and missing
 keys, wrong units, non-finite numbers, non-positive masses, inertias, lengths and areas,
 limits with ``min > max`` and unknown model readings, naming the key, its value and what
@@ -70,7 +70,7 @@ def _validate_fields(obj: Any, section: str) -> None:
 
 @dataclass(frozen=True, kw_only=True)
 class Environment:
-    """Water density and gravity (MODEL.md sec. 9); g = 0 is allowed (zero-gravity checks)."""
+    """Water density and gravity (docs/model.md sec. 9); g = 0 is allowed (zero-gravity checks)."""
 
     rho: float = _spec("kg/m^3", "positive")
     g: float = _spec("m/s^2", "nonnegative")
@@ -116,7 +116,7 @@ class MassProperties:
 
     @property
     def x_w(self) -> float:
-        """x of the bottom-heavy mass [m]: puts r_G on k3 at neutral controls (MODEL.md sec. 3)."""
+        """x of the bottom-heavy mass [m]: puts r_G on k3 at neutral controls (docs/model.md sec. 3)."""
         return -(self.m_p * self.lp0 + self.m_r * self.l_rx) / self.m_w
 
 
@@ -134,7 +134,7 @@ class Geometry:
 
 @dataclass(frozen=True, kw_only=True)
 class AddedMass:
-    """Added-mass entries of Table 2 (positive-definite convention, MODEL.md sec. 5)."""
+    """Added-mass entries of Table 2 (positive-definite convention, docs/model.md sec. 5)."""
 
     l11: float = _spec("kg", "positive")
     l22: float = _spec("kg", "positive")
@@ -205,7 +205,7 @@ _READING_CHOICES: dict[str, tuple[Any, ...]] = {
 
 @dataclass(frozen=True, kw_only=True)
 class ModelReadings:
-    """Readings of the garbled equations (MODEL.md sec. 10), selectable per parameter set.
+    """Readings of the garbled equations (docs/model.md sec. 10), selectable per parameter set.
 
     Attributes
     ----------

@@ -1,6 +1,6 @@
 """Names, units and order of the model's states, controls and outputs.
 
-The state is the paper's eq. (4) order (MODEL.md sec. 1): body-frame velocities of the
+The state is the paper's eq. (4) order (docs/model.md sec. 1): body-frame velocities of the
 centre of buoyancy ``nu = [u v w]`` [m/s] and ``Omega = [p q r]`` [rad/s], z-y-x Euler
 angles ``Theta = [phi theta psi]`` [rad] and the NED position of the CB ``[x y z]`` [m]
 (z is depth, positive down).
@@ -26,7 +26,7 @@ STATE_UNITS: tuple[str, ...] = (
     "m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s", "rad", "rad", "rad", "m", "m", "m",
 )
 
-#: Table 3 controls in the model's sign convention (MODEL.md sec. 1).
+#: Table 3 controls in the model's sign convention (docs/model.md sec. 1).
 CONTROL_NAMES: tuple[str, ...] = ("m0", "lp", "gamma_r", "n", "delta_h", "delta_v")
 CONTROL_UNITS: tuple[str, ...] = ("kg", "m", "rad", "rev/s", "rad", "rad")
 

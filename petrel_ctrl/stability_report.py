@@ -180,7 +180,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
         "title": f"Stability report: {vehicle.name}, reading {vehicle.reading}",
         "vehicle": {"name": vehicle.name, "reading": vehicle.reading,
                     "description": vehicle.description,
-                    "source": "Wang et al. (2011), China Ocean Eng. 25(1) 97-112; shared/MODEL.md"},
+                    "source": "Wang et al. (2011), China Ocean Eng. 25(1) 97-112; docs/model.md"},
         "quick": quick, "sensors": list(SENSORS), "figures": {},
         "reachability_scales": ", ".join(f"{v:g} {u}" for u, v in analysis.STATE_SCALES.items()),
         "validity_threshold_pct": 100 * VALIDITY_THRESHOLD,
@@ -282,7 +282,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                 half = (hi - lo) / 2
                 k = CONTROL_NAMES.index(inp)
                 if inp == "n":
-                    lo = 0.0  # reverse thrust leaves the forward-flight model (MODEL.md sec. 8)
+                    lo = 0.0  # reverse thrust leaves the forward-flight model (docs/model.md sec. 8)
                 # steps toward the larger room inside Table 3, up to 70 % of that room
                 up, down = hi - tp.u[k], tp.u[k] - lo
                 amps = fracs * up if up >= down else -fracs * down

@@ -326,7 +326,7 @@ def _check_control(vehicle: Vehicle, name: str, value: float, kind: str) -> floa
 
 
 def _cruise_speed_of(vehicle: Vehicle, n_rps: float) -> float:
-    """Straight-cruise speed for propeller speed n: thrust = drag (MODEL.md sec. 11)."""
+    """Straight-cruise speed for propeller speed n: thrust = drag (docs/model.md sec. 11)."""
     D, A = vehicle.geometry.D, vehicle.geometry.A
     return abs(n_rps) * D**2 * math.sqrt(vehicle.propeller.C_F / (0.5 * A * abs(vehicle.viscous.X0)))
 
@@ -446,7 +446,7 @@ def equilibrium(
         g = {"u": V if u["n"] > 0 else -V}
         if u["n"] < 0:
             raise TrimError(f"equilibrium: n = {u['n']:.6g} rev/s: reverse thrust is outside the "
-                            "model's forward-flight domain (body-axis drag, MODEL.md sec. 8)")
+                            "model's forward-flight domain (body-axis drag, docs/model.md sec. 8)")
     elif u["m0"] != 0.0:
         s = -1.0 if u["m0"] > 0 else 1.0
         g = _glide_guess(vehicle, s * math.radians(30), 0.45 * math.sqrt(abs(u["m0"]) / 0.5))

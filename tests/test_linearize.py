@@ -1,4 +1,4 @@
-"""Exact linearisation (issue 3): against finite differences, MODEL.md sec. 13, splits."""
+"""Exact linearisation (issue 3): against finite differences, docs/model.md sec. 13, splits."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Mass distribution (eq. 9, 37-39) against MODEL.md sec. 3 and physical invariants."""
+"""Mass distribution (eq. 9, 37-39) against docs/model.md sec. 3 and physical invariants."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from petrel_ctrl import mass
 def test_neutral_mass_properties_match_model_md(r1):
     m_v, r_G, J = mass.mass_properties(r1, 0.0, 0.0, 0.0)
     assert m_v == pytest.approx(130.0)
-    # MODEL.md sec. 3: r_G = [0, 0, 0.0181] m; J_B ~ [[1.49, 0, 0.70], [0, 93.36, 0], [0.70, 0, 92.42]]
+    # docs/model.md sec. 3: r_G = [0, 0, 0.0181] m; J_B ~ [[1.49, 0, 0.70], [0, 93.36, 0], [0.70, 0, 92.42]]
     np.testing.assert_allclose(r_G, [0.0, 0.0, 0.0181], atol=5e-5)
     np.testing.assert_allclose(J, [[1.49, 0, 0.70], [0, 93.36, 0], [0.70, 0, 92.42]], atol=6e-3)
 

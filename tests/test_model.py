@@ -109,7 +109,7 @@ def test_kinetic_energy_is_conserved_without_loads(r1, am):
 
 
 def test_no_munk_reading_does_not_conserve_energy(r1):
-    # MODEL.md sec. 5: the force-side Kirchhoff terms do work the missing Munk moment would
+    # docs/model.md sec. 5: the force-side Kirchhoff terms do work the missing Munk moment would
     # cancel.  The same check must see that, or it could not see anything.
     v = _free_vehicle(r1, "no_munk")
     x, u = _random_state(), np.zeros(6)

@@ -24,7 +24,7 @@ def test_agrees_with_the_independent_reconstruction(reading, rows_r1, rows_b, re
     rows = rows_r1 if reading == "R1" else rows_b
     assert set(ref) == set(rows)
     for key, value in ref.items():
-        # MODEL.md sec. 14: "to about 1 %"; the reference is rounded to 3-4 digits.
+        # docs/model.md sec. 14: "to about 1 %"; the reference is rounded to 3-4 digits.
         assert rows[key].model == pytest.approx(value, rel=0.011), key
 
 

@@ -66,7 +66,7 @@ def test_cruise_trim_matches_the_simulated_steady_speed(r1):
     tp = trim.trim_cruise(r1, n=13.3)
     res = simulate(r1, [Segment(duration=300.0, controls={"n": 13.3})], dt=1.0)
     assert res["speed"][-1] == pytest.approx(tp.outputs["speed"], rel=1e-6)
-    # and the closed form of MODEL.md sec. 11: V = n D^2 sqrt(C_F / (A |X0| / 2))
+    # and the closed form of docs/model.md sec. 11: V = n D^2 sqrt(C_F / (A |X0| / 2))
     assert tp.outputs["speed"] == pytest.approx(1.955, abs=5e-4)
 
 
@@ -86,7 +86,7 @@ def test_a_trimmed_point_stays_put(r1, kind, spec):
 def test_spiral_and_helix_match_the_paper_runs(r1):
     """The forward trim reproduces the steady values measured on the paper runs."""
     sp = trim.trim_spiral(r1, m0=0.5, lp=0.01, gamma_r=0.35)
-    assert 2 * sp.outputs["radius"] == pytest.approx(949.0, rel=0.002)  # MODEL.md sec. 14
+    assert 2 * sp.outputs["radius"] == pytest.approx(949.0, rel=0.002)  # docs/model.md sec. 14
     hx = trim.equilibrium(r1, {"n": 13.3, "delta_h": -0.09, "delta_v": 0.35})
     assert 2 * hx.outputs["radius"] == pytest.approx(21.4, rel=0.002)
 
@@ -113,7 +113,7 @@ def test_families_stop_at_the_envelope_edge(r1):
     assert len(fam.points) == 20 and "n=max" in fam.stop_reason
     speeds = [p.outputs["speed"] for p in fam.points]
     np.testing.assert_allclose(speeds, fam.values, atol=1e-9)
-    # thrust = drag: n grows linearly with speed (MODEL.md sec. 11)
+    # thrust = drag: n grows linearly with speed (docs/model.md sec. 11)
     n = np.array([p.u_named["n"] for p in fam.points])
     np.testing.assert_allclose(n / fam.values, n[0] / fam.values[0], rtol=1e-6)
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from petrel_ctrl import params, report, trim
+from petrel_ctrl import envelope, params, report
 
 
 def main(argv: list[str] | None = None) -> list[Path]:
@@ -19,8 +19,10 @@ def main(argv: list[str] | None = None) -> list[Path]:
     ap.add_argument("--quick", action="store_true", help="a few points per family")
     args = ap.parse_args(argv)
     vehicle = params.load(args.params)
-    families = trim.default_families(vehicle, quick=args.quick)
-    written = report.write_trim_report(vehicle, families, args.out)
+    env = envelope.trim_envelope(vehicle, quick=args.quick)
+    for name, f in env.failed.items():
+        print(f"family {name!r} has no trim point: {f.reason}")
+    written = report.write_trim_report(vehicle, env.families, args.out)
     for p in written:
         print(p)
     return written

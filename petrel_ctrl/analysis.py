@@ -15,7 +15,7 @@ import control
 import numpy as np
 import scipy.linalg
 
-from .errors import SimulationError
+from .errors import InputError, SimulationError
 from .linearize import linearize
 from .signals import CONTROL_NAMES, STATE_NAMES, STATE_UNITS
 from .simulate import Segment, simulate
@@ -58,10 +58,14 @@ _ZERO = 1e-8  # |lambda| below this [1/s] is a pure integrator (heading, depth, 
 class Mode:
     """One eigenvalue of a linear model (a conjugate pair is reported once, im > 0).
 
+    For a discrete-time model (sample time ``dt`` > 0) the z-plane eigenvalue is ``z`` and
+    ``eigenvalue`` is its continuous-time equivalent ln(z) / dt, from which the frequency,
+    damping and time constant are taken; stability is judged in the z-plane, |z| < 1.
+
     Attributes
     ----------
     eigenvalue : complex
-        [1/s].
+        [1/s] (continuous equivalent for a discrete model; -inf for z = 0).
     wn : float
         Natural frequency |lambda| [rad/s].
     zeta : float
@@ -83,18 +87,27 @@ class Mode:
     period: float | None
     label: str
     participation: dict[str, float]
+    z: complex | None = None
+    dt: float = 0.0
 
     @property
     def stable(self) -> bool:
+        """Asymptotically stable: re < 0 [1/s], or |z| < 1 for a discrete model."""
+        if self.z is not None:
+            return abs(self.z) < 1.0
         return self.eigenvalue.real < 0.0
 
     @property
     def integrator(self) -> bool:
+        """A pure integrator (|lambda| < 1e-8 1/s; for a discrete model |ln z| / dt < 1e-8)."""
         return abs(self.eigenvalue) < _ZERO
 
 
-def _label(lam: complex, group: Mapping[str, float]) -> str:
-    """Name a mode by what its eigenvector moves (participation per state group)."""
+def _label(lam: complex, group: Mapping[str, float], unstable: bool | None = None) -> str:
+    """Name a mode by what its eigenvector moves (participation per state group).
+
+    ``unstable`` overrides the sign test on ``lam`` (a discrete mode is judged by |z|).
+    """
     g = dict(group)
     if abs(lam) < _ZERO:
         top = max(("heading", "depth"), key=lambda k: g.get(k, 0.0))
@@ -130,24 +143,38 @@ def _label(lam: complex, group: Mapping[str, float]) -> str:
                 name = "sway-yaw"
     if lon > 0.25 and lat > 0.25:
         name += ", coupled"
-    return ("UNSTABLE " + name) if lam.real > 0 else name
+    if unstable is None:
+        unstable = lam.real > 0
+    return ("UNSTABLE " + name) if unstable else name
+
+
+def _continuous_equivalent(z: complex, dt: float) -> complex:
+    """ln(z) / dt [1/s]; z = 0 (a deadbeat mode) maps to -inf."""
+    if z == 0:
+        return complex(-math.inf, 0.0)
+    return complex(np.log(complex(z)) / dt)
 
 
 def modes(sys: control.StateSpace) -> list[Mode]:
-    """Modes of a continuous-time linear model, slowest first.
+    """Modes of a linear model, slowest first.
 
-    Participation factors p_ki = |v_ki w_ik| / sum_k |v_ki w_ik| (right eigenvector v,
+    Continuous models (``sys.dt`` 0) are judged in the s-plane; discrete ones
+    (``sys.dt`` > 0) in the z-plane: each z-plane eigenvalue z is reported with its
+    continuous-time equivalent ln(z) / dt, from which the frequency, damping and time
+    constant come, and is stable when |z| < 1.  Participation factors p_ki = |v_ki w_ik| / sum_k |v_ki w_ik| (right eigenvector v,
     left eigenvector w, normalised so w_i' v_i = 1) say how much state k takes part in
     mode i; labels come from their sums over :data:`MODE_GROUPS`.  Only the state names
     present in ``sys`` count.
     """
     A = np.asarray(sys.A)
     names = list(sys.state_labels)
-    lam, W, V = scipy.linalg.eig(A, left=True, right=True)
+    dt = _sample_time(sys)
+    ev, W, V = scipy.linalg.eig(A, left=True, right=True)
     out = []
-    for i, l in enumerate(lam):
-        if l.imag < -1e-12:
+    for i, e in enumerate(ev):
+        if e.imag < -1e-12:
             continue  # each conjugate pair once
+        l = _continuous_equivalent(complex(e), dt) if dt else complex(e)
         v, w = V[:, i], W[:, i]
         wv = np.vdot(w, v)
         p = np.abs(v * np.conj(w) / (wv if abs(wv) > 1e-300 else 1.0))
@@ -155,11 +182,29 @@ def modes(sys: control.StateSpace) -> list[Mode]:
         part = {n: float(x) for n, x in zip(names, p)}
         group = {g: sum(part.get(s, 0.0) for s in states) for g, states in MODE_GROUPS.items()}
         wn = float(abs(l))
-        zeta = float(-l.real / wn) if wn > 0 else 0.0
+        zeta = 1.0 if math.isinf(wn) else (float(-l.real / wn) if wn > 0 else 0.0)
         tc = float(1 / abs(l.real)) if abs(l.real) > 1e-14 else math.inf
         period = float(2 * math.pi / l.imag) if l.imag > 1e-9 else None
-        out.append(Mode(complex(l), wn, zeta, tc, period, _label(complex(l), group), part))
+        stable = abs(e) < 1.0 if dt else l.real < 0.0
+        out.append(Mode(complex(l), wn, zeta, tc, period,
+                        _label(complex(l), group, unstable=not stable and abs(l) >= _ZERO), part,
+                        complex(e) if dt else None, dt))
     return sorted(out, key=lambda m: (abs(m.eigenvalue.real), m.wn))
+
+
+def _sample_time(sys: control.LTI) -> float:
+    """0.0 for a continuous model, the sample time [s] for a discrete one.
+
+    python-control's ``dt = True`` (discrete, unspecified period) has no time scale, so
+    frequencies and damping cannot be given: it is rejected.
+    """
+    dt = sys.dt
+    if dt is None or dt is False or dt == 0:
+        return 0.0
+    if dt is True:
+        raise InputError("the model is discrete with an unspecified sample time (dt=True); "
+                         "give its sample time [s]")
+    return float(dt)
 
 
 @dataclass(frozen=True)
@@ -216,12 +261,32 @@ def _finite_gramian(A: np.ndarray, BBt: np.ndarray, T: float, doublings: int = 1
     return 0.5 * (W + W.T)
 
 
-def _reach(A: np.ndarray, B: np.ndarray, names: Sequence[str], tol: float, horizon: float) -> Reachability:
+def _finite_gramian_discrete(A: np.ndarray, BBt: np.ndarray, steps: int) -> np.ndarray:
+    """W_k = sum_{j<k} A^j B B' A'^j over ``steps`` samples, by doubling (k -> 2k)."""
+    n = A.shape[0]
+    W, Phi = np.zeros((n, n)), np.eye(n)
+    Wb, Pb = BBt.copy(), A.copy()  # a block of length 1, and A^(its length)
+    while steps:
+        if steps & 1:  # append the current block: W += Phi Wb Phi'
+            W = W + Phi @ Wb @ Phi.T
+            Phi = Phi @ Pb
+        steps >>= 1
+        if steps:
+            Wb = Wb + Pb @ Wb @ Pb.T
+            Pb = Pb @ Pb
+    return 0.5 * (W + W.T)
+
+
+def _reach(A: np.ndarray, B: np.ndarray, names: Sequence[str], tol: float, horizon: float,
+           dt: float = 0.0) -> Reachability:
     n = A.shape[0]
     K = control.ctrb(A, B)
     s = np.linalg.svd(K, compute_uv=False)
     rank = int(np.sum(s > tol * s[0])) if s[0] > 0 else 0
-    W = _finite_gramian(A, B @ B.T, horizon)
+    if dt:
+        W = _finite_gramian_discrete(A, B @ B.T, max(1, int(round(horizon / dt)))) / dt
+    else:
+        W = _finite_gramian(A, B @ B.T, horizon)
     ev, vec = np.linalg.eigh(W)
     weakest = vec[:, 0] / np.max(np.abs(vec[:, 0]))
     return Reachability(rank, n, tol, float(max(ev[0], 0.0)), float(ev[-1]),
@@ -247,22 +312,28 @@ def controllability(sys: control.StateSpace, tp: TrimPoint, *, tol: float = 1e-9
 
     States are scaled by 1 m/s, 0.1 rad/s, 0.1 rad and 10 m, inputs by half their
     Table 3 range, so the Gramian compares a full-range input's reach across states.
-    ``tol`` is relative to the largest singular value of the Kalman matrix.
+    ``tol`` is relative to the largest singular value of the Kalman matrix.  A discrete
+    model (``sys.dt`` > 0) gets the discrete Gramian sum_k A^k B B' A'^k / dt over
+    ``horizon`` / dt samples (B ~ B_c dt for a zero-order hold: the continuous Gramian's units).
     """
     sx, si = _scales(sys, tp)
     A = np.diag(1 / sx) @ np.asarray(sys.A) @ np.diag(sx)
     B = np.diag(1 / sx) @ np.asarray(sys.B) @ np.diag(si)
-    return _reach(A, B, list(sys.state_labels), tol, horizon)
+    return _reach(A, B, list(sys.state_labels), tol, horizon, _sample_time(sys))
 
 
 def observability(sys: control.StateSpace, tp: TrimPoint, outputs: Sequence[str], *,
                   tol: float = 1e-9, horizon: float = 60.0) -> Reachability:
     """Observability of ``sys`` from the named outputs (duality: controllability of A', C')."""
+    unknown = [o for o in outputs if o not in sys.output_labels]
+    if unknown:
+        raise InputError(f"observability: outputs {unknown} are not outputs of the model "
+                         f"(it has {list(sys.output_labels)})")
     rows = [list(sys.output_labels).index(o) for o in outputs]
     sx, _ = _scales(sys, tp)
     A = np.diag(1 / sx) @ np.asarray(sys.A) @ np.diag(sx)
     C = np.asarray(sys.C)[rows] @ np.diag(sx)
-    return _reach(A.T, C.T, list(sys.state_labels), tol, horizon)
+    return _reach(A.T, C.T, list(sys.state_labels), tol, horizon, _sample_time(sys))
 
 
 #: Design channels (input, output) per operating mode (issue 4).
@@ -325,8 +396,15 @@ def siso(sys: control.StateSpace, inp: str, out: str) -> control.TransferFunctio
 
     Decoupling zeros of uncontrollable or unobservable modes coincide with their poles to
     round-off (both come from the same matrices) and cancel; this avoids both ss2tf's
-    ill-conditioned polynomials and a slycot-only state-space minreal.
+    ill-conditioned polynomials and a slycot-only state-space minreal.  Continuous models
+    only (the poles and zeros are s-plane values); a discrete model is an :class:`InputError`.
     """
+    if _sample_time(sys):
+        raise InputError(f"siso: the model is discrete (dt = {sys.dt} s); design channels are "
+                         "built from the continuous linearisation (linearize(tp) without dt)")
+    for what, name, have in (("input", inp, sys.input_labels), ("output", out, sys.output_labels)):
+        if name not in have:
+            raise InputError(f"siso: {what} {name!r} is not in the model; expected one of {list(have)}")
     i = list(sys.input_labels).index(inp)
     o = list(sys.output_labels).index(out)
     A, b = np.asarray(sys.A), np.asarray(sys.B)[:, [i]]
@@ -363,7 +441,7 @@ def channels(tp: TrimPoint, mode: str | None = None) -> list[Channel]:
     if mode is None:
         mode = "cruise" if tp.u[3] != 0.0 else "glide"
     if mode not in CHANNELS:
-        raise ValueError(f"mode = {mode!r}; expected one of {sorted(CHANNELS)}")
+        raise InputError(f"mode = {mode!r}; expected one of {sorted(CHANNELS)}")
     sys = linearize(tp, drop=("x", "y"))
     out = []
     for inp, o in CHANNELS[mode]:
@@ -376,8 +454,19 @@ def channels(tp: TrimPoint, mode: str | None = None) -> list[Channel]:
 
 
 def frequency_response(sys: control.LTI, omega: np.ndarray) -> np.ndarray:
-    """Complex response of a SISO system at omega [rad/s], shape (len(omega),)."""
-    return np.asarray(sys(1j * np.asarray(omega))).reshape(-1)
+    """Complex response of a SISO system at omega [rad/s], shape (len(omega),).
+
+    G(j omega) for a continuous system, G(exp(j omega dt)) for a discrete one (whose
+    response is defined up to the Nyquist frequency pi / dt; beyond it is an error).
+    """
+    w = np.asarray(omega, dtype=float)
+    dt = _sample_time(sys)
+    if dt:
+        if np.any(w > math.pi / dt * (1 + 1e-12)):
+            raise InputError(f"frequency_response: omega up to {w.max():.4g} rad/s is past the Nyquist "
+                             f"frequency pi/dt = {math.pi / dt:.4g} rad/s of the discrete model")
+        return np.asarray(sys(np.exp(1j * w * dt))).reshape(-1)
+    return np.asarray(sys(1j * w)).reshape(-1)
 
 
 @dataclass(frozen=True)
@@ -403,12 +492,14 @@ class Margins:
 
 
 def margins(loop: control.LTI) -> Margins:
-    """Gain, phase, delay and disk margins of a SISO loop transfer function L(s)."""
+    """Gain, phase, delay and disk margins of a SISO loop transfer function L (continuous, or
+    discrete with its sample time: then judged on the unit circle, up to pi / dt)."""
     gm, pm, _, wpc, wgc, _ = control.stability_margins(loop)
     wgc = float(wgc) if np.isfinite(wgc) else math.nan
     pm = float(pm)
     delay = math.radians(pm) / wgc if np.isfinite(wgc) and wgc > 0 and pm > 0 else math.inf
-    omega = np.geomspace(1e-4, 1e3, 4000)
+    dt = _sample_time(loop)
+    omega = np.geomspace(1e-4, math.pi / dt if dt else 1e3, 4000)
     dm, _, _ = control.disk_margins(loop, omega)
     dm = float(np.min(dm))
     lo, hi = (1 - dm / 2) / (1 + dm / 2), (1 + dm / 2) / (1 - dm / 2) if dm < 2 else math.inf

@@ -12,6 +12,10 @@ __all__ = [
     "ControlLimitError",
     "SimulationError",
     "TrimError",
+    "InputError",
+    "ScenarioError",
+    "TuningError",
+    "GainsError",
 ]
 
 
@@ -33,3 +37,19 @@ class SimulationError(PetrelError, RuntimeError):
 
 class TrimError(PetrelError, RuntimeError):
     """No equilibrium was found for a trim specification (gives the spec, residual, limits)."""
+
+
+class InputError(PetrelError, ValueError):
+    """An argument of a public function is invalid (names it, its value and the valid range)."""
+
+
+class ScenarioError(PetrelError, ValueError):
+    """A scenario file or scenario value is invalid (names the file, key, value, expectation)."""
+
+
+class TuningError(PetrelError, ValueError):
+    """No controller of the requested structure meets the target on this plant."""
+
+
+class GainsError(PetrelError, ValueError):
+    """A gains file is unreadable or incomplete (names the file, the key and what is expected)."""

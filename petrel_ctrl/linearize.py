@@ -21,6 +21,7 @@ import casadi as ca
 import control
 import numpy as np
 
+from .errors import InputError
 from .model import N_CONTROLS, dynamics, dynamics_with_actuators
 from .signals import CONTROL_NAMES, STATE_NAMES
 from .trim import TrimPoint
@@ -35,7 +36,12 @@ __all__ = [
     "linearize",
     "Split",
     "split",
+    "DT_RANGE",
 ]
+
+#: Sample times accepted for a discrete model [s]: from a fast servo loop to a slow glide
+#: supervisor; beyond them the zero-order hold is meaningless or overflows.
+DT_RANGE = (1e-3, 100.0)
 
 LONGITUDINAL_STATES = ("u", "w", "q", "theta", "z")
 LONGITUDINAL_INPUTS = ("m0", "lp", "n", "delta_h")
@@ -109,22 +115,22 @@ def linearize(
     all_states = list(STATE_NAMES) + ([f"{n}_actual" for n in CONTROL_NAMES] if actuators else [])
     for n in drop:
         if n not in STATE_NAMES:
-            raise ValueError(f"drop: unknown state {n!r}; expected among {STATE_NAMES}")
+            raise InputError(f"drop: unknown state {n!r}; expected among {STATE_NAMES}")
         i = STATE_NAMES.index(n)
         others = [j for j in range(len(all_states)) if all_states[j] not in drop]
         if np.any(np.abs(A[others, i]) > 1e-12):
-            raise ValueError(f"drop: state {n!r} feeds back into the dynamics at this trim; keep it")
+            raise InputError(f"drop: state {n!r} feeds back into the dynamics at this trim; keep it")
     keep = [s for s in all_states if s not in drop]
     if states is not None:
         unknown = sorted(set(states) - set(keep))
         if unknown:
-            raise ValueError(f"states: {unknown} are not among the kept states {keep}")
+            raise InputError(f"states: {unknown} are not among the kept states {keep}")
         keep = [s for s in keep if s in states]
     ix = [all_states.index(s) for s in keep]
     in_names = list(CONTROL_NAMES) if inputs is None else list(inputs)
     unknown = sorted(set(in_names) - set(CONTROL_NAMES))
     if unknown:
-        raise ValueError(f"inputs: unknown {unknown}; expected among {CONTROL_NAMES}")
+        raise InputError(f"inputs: unknown {unknown}; expected among {CONTROL_NAMES}")
     iu = [CONTROL_NAMES.index(n) for n in in_names]
     out_names = keep + list(EXTRA_OUTPUTS) if outputs is None else list(outputs)
     C_rows, D_rows = [], []
@@ -138,17 +144,22 @@ def linearize(
             C_rows.append(Cy[EXTRA_OUTPUTS.index(o)])
             D_rows.append(Dy[EXTRA_OUTPUTS.index(o)])
         else:
-            raise ValueError(f"outputs: {o!r} is neither a kept state {keep} nor one of {EXTRA_OUTPUTS}")
+            raise InputError(f"outputs: {o!r} is neither a kept state {keep} nor one of {EXTRA_OUTPUTS}")
     C = np.array(C_rows)[:, ix]
     D = np.array(D_rows)[:, iu]
     sys = control.ss(A[np.ix_(ix, ix)], B[np.ix_(ix, iu)], C, D, states=keep, inputs=in_names,
                      outputs=out_names, name=name or f"petrel_{tp.kind}")
     if dt is not None:
-        if not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt = {dt!r} s: expected a sample time > 0")
+        lo, hi = DT_RANGE
+        if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (lo <= dt <= hi):
+            raise InputError(f"dt = {dt!r} s: expected a sample time in [{lo:g}, {hi:g}] s")
         # python-control names may not contain '.': the sample time goes in as milliseconds
-        sys = sys.sample(dt, method="zoh",
+        sys = sys.sample(float(dt), method="zoh",
                          name=(name or f"petrel_{tp.kind}") + f"_zoh{round(dt * 1e3)}ms")
+    bad = [k for k in ("A", "B", "C", "D") if not np.all(np.isfinite(getattr(sys, k)))]
+    if bad:  # e.g. an actuator time constant so small that 1/tau overflows
+        raise InputError(f"the linear model at this {tp.kind} trim has non-finite entries in {bad} "
+                         f"(actuators={actuators}, dt={dt}); check the parameter set's time constants")
     return sys
 
 

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from . import closed_loop
+from .errors import InputError
 from .control import mpc
 from .params import Vehicle
 from .scenario import Scenario
@@ -28,13 +29,13 @@ def sweep(vehicle: Vehicle, sc: Scenario, horizons: Sequence[int], effort_scales
           duration: float | None = None) -> list[dict[str, Any]]:
     """One closed-loop run per (horizon, effort scale); a row of metrics each (SI units)."""
     if sc.mode != "cruise":
-        raise ValueError(f"tune mpc sweeps cruise scenarios; {sc.name!r} is a {sc.mode} scenario")
+        raise InputError(f"tune mpc sweeps cruise scenarios; {sc.name!r} is a {sc.mode} scenario")
     base = mpc.MPCWeights()
     rows = []
     for N in horizons:
         for k in effort_scales:
             if not k > 0:
-                raise ValueError(f"effort scale {k!r}: expected > 0")
+                raise InputError(f"effort scale {k!r}: expected > 0")
             w = dataclasses.replace(base, horizon=int(N), r_du=tuple(k * x for x in base.r_du))
             ctrl = mpc.mpc_autopilot(vehicle, sc, w)
             res = closed_loop.run(vehicle, sc, ctrl, duration=duration)

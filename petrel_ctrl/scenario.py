@@ -32,7 +32,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .errors import PetrelError
+from .errors import ScenarioError
 
 __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS"]
@@ -40,10 +40,6 @@ __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MP
 BUNDLED_SCENARIOS = ("cruise_depth_step", "cruise_heading_step", "cruise_depth_heading",
                      "cruise_speed_step", "cruise_infeasible_bounds",
                      "glide_sawtooth", "glide_sawtooth_current")
-
-
-class ScenarioError(PetrelError, ValueError):
-    """A scenario file is invalid (names the key, value and valid range)."""
 
 
 @dataclass(frozen=True, kw_only=True)

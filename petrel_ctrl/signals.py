@@ -8,6 +8,8 @@ angles ``Theta = [phi theta psi]`` [rad] and the NED position of the CB ``[x y z
 
 from __future__ import annotations
 
+from .errors import InputError
+
 __all__ = [
     "STATE_NAMES",
     "STATE_UNITS",
@@ -40,7 +42,7 @@ def state_index(name: str) -> int:
     try:
         return STATE_NAMES.index(name)
     except ValueError:
-        raise ValueError(f"unknown state {name!r}; expected one of {STATE_NAMES}") from None
+        raise InputError(f"unknown state {name!r}; expected one of {STATE_NAMES}") from None
 
 
 def control_index(name: str) -> int:
@@ -48,4 +50,4 @@ def control_index(name: str) -> int:
     try:
         return CONTROL_NAMES.index(name)
     except ValueError:
-        raise ValueError(f"unknown control {name!r}; expected one of {CONTROL_NAMES}") from None
+        raise InputError(f"unknown control {name!r}; expected one of {CONTROL_NAMES}") from None

@@ -31,18 +31,17 @@ import jinja2
 import numpy as np
 from tqdm import tqdm
 
-from . import analysis, paper, plotting, report, trim
+from . import analysis, envelope, paper, plotting, report, trim
 from .linearize import linearize
 from .params import Vehicle
 from .signals import CONTROL_NAMES, CONTROL_UNITS
 
-__all__ = ["ReportResult", "build", "SENSORS", "format_number"]
+__all__ = ["ReportResult", "build", "verdict", "SENSORS", "format_number"]
 
 #: Outputs assumed measured for the observability section: depth and the attitude (AHRS).
 SENSORS = ("z", "phi", "theta", "psi")
 _MODE_INPUTS = {"cruise": ("n", "delta_h", "delta_v"), "glide": ("m0", "lp", "gamma_r")}
-_FAMILY_MODE = {"cruise": "cruise", "cruise heavy": "cruise", "turn": "cruise",
-                "glide down": "glide", "glide up": "glide", "spiral": "glide"}
+_FAMILY_MODE = {spec.name: spec.mode for spec in envelope.ENVELOPE}
 _SWEEP_LABEL = {"speed": "speed [m/s]", "path_angle": "glide path angle [deg]",
                 "radius": "turning radius [m]"}
 _EIG_GROUPS = {
@@ -180,16 +179,19 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
         "title": f"Stability report: {vehicle.name}, reading {vehicle.reading}",
         "vehicle": {"name": vehicle.name, "reading": vehicle.reading,
                     "description": vehicle.description,
-                    "source": "Wang et al. (2011), China Ocean Eng. 25(1) 97-112; docs/model.md"},
+                    "source": "Wang et al. (2011), China Ocean Eng. 25(1) 97-112, as reconstructed in docs/model.md"},
         "quick": quick, "sensors": list(SENSORS), "figures": {},
         "reachability_scales": ", ".join(f"{v:g} {u}" for u, v in analysis.STATE_SCALES.items()),
         "validity_threshold_pct": 100 * VALIDITY_THRESHOLD,
     }
     families: dict[str, trim.Family] = {}
     points_modes: dict[str, list[list[analysis.Mode]]] = {}
+    unanalysed: dict[str, str] = {}  # family -> why it has no modes (failed trim or analysis)
 
     with run.section("trim families"):
-        fams = trim.default_families(vehicle, quick=quick)
+        env = envelope.trim_envelope(vehicle, quick=quick)
+        families = env.families
+        unanalysed.update({name: f"no trim point: {f.reason}" for name, f in env.failed.items()})
         S["families"] = {
             name: {
                 "sweep": fam.sweep, "sweep_label": _SWEEP_LABEL[fam.sweep],
@@ -199,27 +201,33 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                 "skipped": [{"value": _sweep_display(fam.sweep, v), "reason": r} for v, r in fam.skipped],
                 "rows": [_trim_row(p) for p in fam.points],
             }
-            for name, fam in fams.items()
+            for name, fam in families.items()
         }
-        families = fams
+        S["families_failed"] = [{"family": name, "description": f.spec.description,
+                                 "reason": _short_reason(f.reason), "details": f.reason}
+                                for name, f in env.failed.items()]
         for path in report.write_trim_report(vehicle, families, out_dir):
             run.written.append(path)
             if path.suffix == ".png":
                 S["figures"][path.stem] = path.name
 
     with run.section("modes and verdict"):
-        found = {name: [analysis.modes(linearize(p, drop=("x", "y", "z", "psi"))) for p in fam.points]
-                 for name, fam in families.items()}
-        for name, ms in found.items():
-            S["families"][name]["modes"] = [[_mode_row(m) for m in mm] for mm in ms]
-        points_modes = found
-        S["verdict"] = _verdict(families, points_modes)
+        for name, fam in families.items():
+            try:
+                points_modes[name] = [analysis.modes(linearize(p, drop=("x", "y", "z", "psi")))
+                                      for p in fam.points]
+            except Exception as exc:  # noqa: BLE001  the family is reported unanalysed, the rest go on
+                unanalysed[name] = f"analysis failed: {type(exc).__name__}: {exc}"
+                continue
+            S["families"][name]["modes"] = [[_mode_row(m) for m in mm] for mm in points_modes[name]]
+    # The verdict is computed from what was analysed, whatever failed above.
+    S["verdict"] = verdict(families, points_modes, unanalysed)
 
     with run.section("eigenvalue maps"):
         for key, (title, names) in _EIG_GROUPS.items():
             sweeps = {}
             for n in names:
-                if n in families and families[n].points:
+                if n in families and n in points_modes and families[n].points:
                     fam = families[n]
                     vals = np.array([_sweep_display(fam.sweep, v) for v in fam.values])
                     eigs = [np.array([m.eigenvalue for m in mm] + [np.conj(m.eigenvalue) for m in mm
@@ -297,11 +305,15 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                                         ("left model domain" if np.isinf(e) else None) for e in val.errors],
                              "limit_10pct": None if val.limit is None else val.limit * scale,
                              "limit_fraction_of_range": None if val.limit is None else val.limit / half})
+                if all(r is None for r in val.responses):
+                    continue  # every step left Table 3 or the model's domain: nothing to plot
                 j = int(np.nanargmin(np.abs(np.nan_to_num(val.errors, nan=np.inf) - 0.1)))
                 resp = val.responses[j] or next(r for r in val.responses if r is not None)
                 items.append((inp, list(outs), val.t, resp[0], resp[1], amps[j] * scale, np.abs(amps) * scale,
                               val.errors, None if val.limit is None else val.limit * scale, unit))
             validity_out[name] = {"point": _spec_text(name, tp), "rows": rows}
+            if not items:
+                continue
             fig = plotting.validity_steps(f"Linear vs nonlinear steps at {_spec_text(name, tp)}", items)
             S["figures"][f"validity_{name.replace(' ', '_')}"] = run.save(
                 fig, f"fig_validity_{name.replace(' ', '_')}.png")
@@ -377,14 +389,31 @@ def _channel_row(c: analysis.Channel) -> dict[str, Any]:
             "rhp_zeros": int(np.sum(c.zeros.real > 1e-9))}
 
 
-def _verdict(families: dict[str, trim.Family], modes: dict[str, list[list[analysis.Mode]]]) -> dict[str, Any]:
+def verdict(families: dict[str, trim.Family], modes: dict[str, list[list[analysis.Mode]]],
+            unanalysed: dict[str, str] | None = None) -> dict[str, Any]:
+    """The stability verdict over what was analysed.
+
+    ``modes[name][i]`` are the modes of ``families[name].points[i]``; ``unanalysed`` maps a
+    family of the envelope that has no modes (its trim or its analysis failed) to why.
+
+    ``status`` is 'unstable' when any analysed point has an eigenvalue with re > 0 (an
+    integrator, |lambda| < 1e-8, is neither), else 'incomplete' when a family of the
+    envelope was not analysed or no point was, else 'stable'.  ``stable_everywhere`` is true
+    only for 'stable': an empty or partial analysis never reads as stable.
+    """
+    unanalysed = dict(unanalysed or {})
+    for name in families:
+        if name not in modes and name not in unanalysed:
+            unanalysed[name] = "not analysed"
     per_family, unstable = {}, []
     least: tuple[float, str, analysis.Mode] | None = None
     n_points = 0
     for name, fam in families.items():
+        if name not in modes:
+            continue
         fam_least = None
         n_unstable = 0
-        for tp, mm in zip(fam.points, modes.get(name, [])):
+        for tp, mm in zip(fam.points, modes[name]):
             n_points += 1
             for m in mm:
                 if m.integrator:
@@ -396,21 +425,36 @@ def _verdict(families: dict[str, trim.Family], modes: dict[str, list[list[analys
                 osc = m.eigenvalue.imag > 1e-9
                 if osc and (fam_least is None or m.zeta < fam_least[0]):
                     fam_least = (m.zeta, _spec_text(name, tp), m)
-        if fam_least:
-            per_family[name] = {"stable": n_unstable == 0, "points": len(fam.points),
-                                "least_damped_zeta": fam_least[0], "least_damped_label": fam_least[2].label,
-                                "least_damped_at": fam_least[1],
-                                "least_damped_period_s": fam_least[2].period}
-            if least is None or fam_least[0] < least[0]:
-                least = fam_least
-    stable = not unstable
-    text = (f"Open-loop stable at every one of the {n_points} trim points of the envelope."
-            if stable else f"Open-loop unstable at {len({u['point'] for u in unstable})} of the "
-                           f"{n_points} trim points (listed below).")
+        per_family[name] = {"stable": n_unstable == 0, "points": len(fam.points),
+                            "least_damped_zeta": fam_least[0] if fam_least else None,
+                            "least_damped_label": fam_least[2].label if fam_least else None,
+                            "least_damped_at": fam_least[1] if fam_least else None,
+                            "least_damped_period_s": fam_least[2].period if fam_least else None}
+        if fam_least and (least is None or fam_least[0] < least[0]):
+            least = fam_least
+    n_unstable_points = len({u["point"] for u in unstable})
+    missing = ", ".join(f"{name} ({why.split(':')[0]})" for name, why in unanalysed.items())
+    if unstable:
+        status = "unstable"
+        text = (f"UNSTABLE: open-loop unstable at {n_unstable_points} of the {n_points} analysed "
+                "trim points (listed below).")
+    elif unanalysed or n_points == 0:
+        status = "incomplete"
+        text = ("INCOMPLETE: no trim point could be analysed, so there is no stability verdict."
+                if n_points == 0 else
+                f"INCOMPLETE: open-loop stable at the {n_points} trim points analysed, but part of "
+                "the envelope was not analysed, so there is no verdict for the envelope.")
+    else:
+        status = "stable"
+        text = f"Open-loop stable at every one of the {n_points} trim points of the envelope."
+    if unanalysed:
+        text += f" Not analysed: {missing}."
     if least:
         text += (f" Least damped: the {least[2].label} mode, zeta = {least[0]:.3g} "
                  f"(period {least[2].period:.3g} s) at {least[1]}.")
-    return {"stable_everywhere": stable, "points": n_points, "unstable": unstable,
+    return {"status": status, "stable_everywhere": status == "stable", "points": n_points,
+            "unstable_points": n_unstable_points, "unstable": unstable,
+            "not_analysed": [{"family": k, "reason": v} for k, v in unanalysed.items()],
             "least_damped_zeta": least[0] if least else None,
             "least_damped_label": least[2].label if least else None,
             "least_damped_at": least[1] if least else None, "per_family": per_family, "text": text}

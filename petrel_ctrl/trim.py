@@ -53,14 +53,12 @@ __all__ = [
     "family",
     "solve",
     "KINDS",
-    "default_families",
 ]
 
 TRIM_VARIABLES: tuple[str, ...] = ("u", "v", "w", "phi", "theta", "psi_dot", *CONTROL_NAMES)
 RESIDUAL_TOL = 1e-9
 
 _IDX = {n: i for i, n in enumerate(TRIM_VARIABLES)}
-_CONDITIONS = ("speed", "path_angle", "radius", "horizontal_speed")
 # Bounds of the motion variables for the solver: forward flight, attitude and turn rate
 # well inside the Euler-angle range.
 _MOTION_BOUNDS = {
@@ -149,11 +147,6 @@ class Family:
     points: tuple[TrimPoint, ...]
     skipped: tuple[tuple[float, str], ...]
     stop_reason: str | None
-
-    @property
-    def complete(self) -> bool:
-        """True when every requested value was trimmed."""
-        return self.stop_reason is None and not self.skipped
 
 
 # --- the solver ----------------------------------------------------------------------------
@@ -673,28 +666,3 @@ def solve(vehicle: Vehicle, kind: str, **spec: Any) -> TrimPoint:
         depth = spec.pop("depth", 0.0)
         return equilibrium(vehicle, spec, depth=depth)
     raise TrimError(f"trim kind {kind!r}: expected one of {list(KINDS)}")
-
-
-def default_families(vehicle: Vehicle, quick: bool = False) -> dict[str, Family]:
-    """The envelope swept by the reports (fewer points with ``quick``).
-
-    * ``cruise``: level cruise, speed 0.5-2.0 m/s, neutral ballast;
-    * ``cruise heavy``: the same 0.3 kg heavy (a ballast error the rudders must carry);
-    * ``glide down`` / ``glide up``: straight glides at the paper's |m0| = 0.5 kg, path
-      angle 10-60 deg (the shallow end has no equilibrium in this model: reported as
-      skipped);
-    * ``turn``: level turns at n = 13.3 rev/s, radius 100 m down to 5 m;
-    * ``spiral``: glide spirals at the paper's m0 = 0.5 kg, l_p = 0.01 m, radius 2 km down.
-    """
-    k = 5 if quick else 31
-    kg = 6 if quick else 26
-    return {
-        "cruise": family(vehicle, "cruise", "speed", np.linspace(0.5, 2.0, k)),
-        "cruise heavy": family(vehicle, "cruise", "speed", np.linspace(0.5, 2.0, k), m0=0.3),
-        "glide down": family(vehicle, "glide", "path_angle",
-                             -np.radians(np.linspace(10, 60, kg)), m0=0.5),
-        "glide up": family(vehicle, "glide", "path_angle",
-                           np.radians(np.linspace(10, 60, kg)), m0=0.5),
-        "turn": family(vehicle, "turn", "radius", np.geomspace(100, 5, k), n=13.3),
-        "spiral": family(vehicle, "spiral", "radius", np.geomspace(2000, 100, k), m0=0.5, lp=0.01),
-    }

@@ -168,3 +168,72 @@ def test_linear_validity_error_grows_with_the_step(cruise):
     assert e[0] < 1e-3 and np.all(np.diff(e) > 0)
     assert v.limit is not None and 0.05 < v.limit < 0.6
     assert v.responses[0][0].shape == (2, len(v.t))
+
+
+# --- discrete models: judged in the z-plane (issue 10) ---------------------------------------
+
+
+def test_discrete_modes_are_judged_in_the_z_plane(r1):
+    """The glide at 30 deg, sampled at 0.5 s: every mode as the continuous model's, none unstable.
+
+    The z-plane eigenvalues are exp(lambda dt) of the continuous ones (a ZOH keeps A's
+    eigenvectors), so frequencies, damping and labels must agree, and |z| < 1 exactly where
+    re(lambda) < 0.  Before, modes() read z as s and called the roll pendulum unstable.
+    """
+    tp = trim.trim_glide(r1, -math.pi / 6, m0=0.5)
+    cont = an.modes(lin.linearize(tp, drop=("x", "y", "z", "psi")))
+    disc = an.modes(lin.linearize(tp, drop=("x", "y", "z", "psi"), dt=0.5))
+    assert len(disc) == len(cont)
+    for mc, md in zip(cont, disc):
+        assert md.eigenvalue == pytest.approx(mc.eigenvalue, abs=1e-9)
+        assert md.zeta == pytest.approx(mc.zeta, abs=1e-9)
+        assert md.label == mc.label
+        assert md.z == pytest.approx(np.exp(mc.eigenvalue * 0.5), abs=1e-9)
+        assert md.dt == 0.5 and mc.z is None
+        assert md.stable == mc.stable == (not md.integrator)
+    assert not any(m.label.startswith("UNSTABLE") for m in disc)
+
+
+@pytest.mark.parametrize("z, stable", [(0.999, True), (1.001, False), (-0.999, True), (-1.001, False),
+                                       (0.0, True)])
+def test_discrete_stability_is_abs_z_below_one(z, stable):
+    sys = control.ss([[z]], [[1.0]], [[1.0]], [[0.0]], dt=0.1, states=["u"])
+    (m,) = an.modes(sys)
+    assert m.stable is stable
+    assert m.label.startswith("UNSTABLE") is (not stable)
+    if z == 0.0:
+        assert m.eigenvalue.real == -math.inf and m.zeta == 1.0
+
+
+@pytest.mark.parametrize("lam", [1e-4, 1e-6])
+def test_a_barely_unstable_continuous_mode_is_labelled_unstable(lam):
+    sys = control.ss([[lam]], [[1.0]], [[1.0]], [[0.0]], states=["u"])
+    (m,) = an.modes(sys)
+    assert not m.stable and m.label.startswith("UNSTABLE")
+
+
+def test_discrete_gramian_matches_the_continuous_one(r1):
+    """The ZOH model's Gramian sum_k A^k B B' A'^k / dt tends to the continuous integral."""
+    tp = trim.trim_glide(r1, -math.pi / 6, m0=0.5)
+    c = an.controllability(lin.linearize(tp), tp)
+    d = an.controllability(lin.linearize(tp, dt=0.05), tp)
+    assert d.rank == c.rank
+    assert d.gramian_max == pytest.approx(c.gramian_max, rel=1e-3)
+    assert d.weakness == pytest.approx(c.weakness, rel=1e-2)
+
+
+def test_discrete_frequency_response_is_on_the_unit_circle():
+    """First-order hold-equivalent of 1/(s+1): G(e^{jw dt}) against the closed form."""
+    dt = 0.1
+    a = math.exp(-dt)
+    sysd = control.ss([[a]], [[1 - a]], [[1.0]], [[0.0]], dt=dt)
+    w = np.array([0.01, 1.0, 10.0, math.pi / dt])
+    zz = np.exp(1j * w * dt)
+    assert np.allclose(an.frequency_response(sysd, w), (1 - a) / (zz - a), rtol=1e-12)
+    with pytest.raises(an.InputError, match="Nyquist"):
+        an.frequency_response(sysd, np.array([100.0]))
+
+
+def test_siso_refuses_a_discrete_model(cruise):
+    with pytest.raises(an.InputError, match="discrete"):
+        an.siso(lin.linearize(cruise, dt=0.1), "delta_h", "theta")

@@ -97,6 +97,7 @@ def test_every_number_in_the_html_comes_from_summary_json(built):
 def test_summary_content(built):
     s = json.loads((built.out_dir / "summary.json").read_text())
     assert s["verdict"]["stable_everywhere"] is True  # docs/model.md sec. 13: all R1 trims stable
+    assert s["verdict"]["status"] == "stable" and not s["verdict"]["not_analysed"]
     assert s["verdict"]["points"] == sum(len(f["rows"]) for f in s["families"].values())
     # the least-damped mode of the glide is the ~20 s pitch oscillation (docs/model.md sec. 13)
     g = s["verdict"]["per_family"]["glide down"]

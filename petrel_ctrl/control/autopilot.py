@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..analysis import siso
+from ..errors import GainsError, InputError
 from ..linearize import linearize
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES
@@ -85,23 +86,67 @@ def save_gains(g: AutopilotGains, path: str) -> None:
         fh.write("\n")
 
 
+_GAIN_KEYS = ("kp", "ki", "kd", "t_f", "b")
+_LOOPS = {"cruise": ("pitch", "depth", "heading", "speed"),
+          "glide": ("pitch dive", "pitch climb", "heading dive", "heading climb")}
+_TRIMS = {"cruise": ("cruise",), "glide": ("dive", "climb")}
+
+
 def load_gains(path: str) -> AutopilotGains:
-    """Read a gains file written by :func:`save_gains` (ValueError naming what is wrong)."""
+    """Read a gains file written by :func:`save_gains`.
+
+    Raises
+    ------
+    GainsError
+        The file cannot be read or is not JSON, or a key is missing, unknown or of the wrong
+        type; the message names the file, the key and what is expected.
+    """
     import json
 
+    where = f"gains file {path!r}"
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding="utf-8-sig") as fh:
             d = json.load(fh)
-        gains = {k: PIDGains(**v) for k, v in d["gains"].items()}
-        g = AutopilotGains(str(d["mode"]), float(d["h"]), d["trims"], gains, d["settings"])
-    except (OSError, KeyError, TypeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"gains file {path!r}: {exc}") from None
-    need = {"cruise": {"pitch", "depth", "heading", "speed"},
-            "glide": {"pitch dive", "pitch climb", "heading dive", "heading climb"}}.get(g.mode)
-    if need is None or not need <= set(g.gains):
-        raise ValueError(f"gains file {path!r}: mode {g.mode!r} needs loops {sorted(need or [])}, "
-                         f"has {sorted(g.gains)}")
-    return g
+    except OSError as exc:
+        raise GainsError(f"{where} cannot be read: {exc.strerror or exc}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise GainsError(f"{where} is not JSON: {exc}") from None
+
+    def need(obj: object, key: str, kind: type | tuple[type, ...], what: str, at: str) -> object:
+        if not isinstance(obj, dict):
+            raise GainsError(f"{where}: {at or 'the top level'} must be an object, got {type(obj).__name__}")
+        if key not in obj:
+            raise GainsError(f"{where}: missing key {(at + '.' if at else '') + key!r} ({what})")
+        v = obj[key]
+        if isinstance(v, bool) or not isinstance(v, kind):
+            raise GainsError(f"{where}: {(at + '.' if at else '') + key} = {v!r}: expected {what}")
+        return v
+
+    mode = need(d, "mode", str, "'cruise' or 'glide'", "")
+    if mode not in _LOOPS:
+        raise GainsError(f"{where}: mode = {mode!r}: expected 'cruise' or 'glide'")
+    h = float(need(d, "h", (int, float), "the sample time [s], a number > 0", ""))
+    if not (math.isfinite(h) and h > 0):
+        raise GainsError(f"{where}: h = {h!r}: expected the sample time [s], a number > 0")
+    trims_in = need(d, "trims", dict, "an object of trim specs", "")
+    trims = {k: dict(need(trims_in, k, dict, "a trim spec object", "trims")) for k in _TRIMS[mode]}
+    settings = dict(need(d, "settings", dict, "an object", ""))
+    loops = need(d, "gains", dict, "an object of loop gains", "")
+    unknown = sorted(set(loops) - set(_LOOPS[mode]))
+    if unknown:
+        raise GainsError(f"{where}: gains has unknown loop(s) {unknown}; a {mode} file has {list(_LOOPS[mode])}")
+    gains = {}
+    for loop in _LOOPS[mode]:
+        g = need(loops, loop, dict, f"the {loop} loop's gains {list(_GAIN_KEYS)}", "gains")
+        extra = sorted(set(g) - set(_GAIN_KEYS))
+        if extra:
+            raise GainsError(f"{where}: gains.{loop} has unknown key(s) {extra}; expected {list(_GAIN_KEYS)}")
+        vals = {k: float(need(g, k, (int, float), "a number", f"gains.{loop}")) for k in _GAIN_KEYS}
+        try:
+            gains[loop] = PIDGains(**vals)
+        except InputError as exc:
+            raise GainsError(f"{where}: gains.{loop}: {exc}") from None
+    return AutopilotGains(mode, h, trims, gains, settings)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -177,7 +222,7 @@ def schedule_cruise(vehicle: Vehicle, speeds: np.ndarray, h: float,
     """Cruise designs across speeds [m/s] (increasing) for gain scheduling."""
     speeds = np.asarray(speeds, dtype=float)
     if speeds.ndim != 1 or len(speeds) < 2 or np.any(np.diff(speeds) <= 0):
-        raise ValueError(f"speeds = {speeds!r}: expected at least two increasing values")
+        raise InputError(f"speeds = {speeds!r}: expected at least two increasing values")
     return GainSchedule(speeds, tuple(design_cruise(vehicle, float(v), h, targets) for v in speeds))
 
 
@@ -380,7 +425,7 @@ def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: AutopilotGains | None =
     ``schedule`` (cruise) gain-schedules over speeds 0.8-2.0 m/s on the measured speed.
     """
     if gains is not None and gains.mode != sc.mode:
-        raise ValueError(f"gains are for mode {gains.mode!r}, the scenario {sc.name!r} is {sc.mode!r}")
+        raise GainsError(f"gains are for mode {gains.mode!r}, the scenario {sc.name!r} is {sc.mode!r}")
     if sc.mode == "cruise":
         if gains is None:
             design = design_cruise(vehicle, sc.initial_speed, sc.dt)

@@ -49,6 +49,7 @@ import osqp
 import scipy.linalg
 import scipy.sparse as sp
 
+from ..errors import InputError
 from ..linearize import linearize
 from ..params import Vehicle
 from ..scenario import Scenario
@@ -143,10 +144,10 @@ class MPCWeights:
 
     def __post_init__(self) -> None:
         if not 2 <= self.horizon <= 400:
-            raise ValueError(f"MPC horizon = {self.horizon}: expected 2..400 steps")
+            raise InputError(f"MPC horizon = {self.horizon}: expected 2..400 steps")
         for name in ("q_y", "r_du", "r_u"):
             if any(not (math.isfinite(v) and v >= 0) for v in getattr(self, name)):
-                raise ValueError(f"MPC weights {name} = {getattr(self, name)}: expected finite values >= 0")
+                raise InputError(f"MPC weights {name} = {getattr(self, name)}: expected finite values >= 0")
 
 
 @dataclass(frozen=True)
@@ -303,7 +304,7 @@ class LinearMPC:
         nx, nu = m.B.shape
         nc = m.C_c.shape[0]
         if len(w.q_y) != m.C_y.shape[0] or len(w.r_du) != nu or len(w.r_u) != nu:
-            raise ValueError(f"MPC weights: q_y needs {m.C_y.shape[0]} values, r_du and r_u {nu}")
+            raise InputError(f"MPC weights: q_y needs {m.C_y.shape[0]} values, r_du and r_u {nu}")
         self.N, self.nx, self.nu, self.nc = N, nx, nu, nc
         self.nd = m.E.shape[1]
         self.nz = (N + 1) * nx + N * nu + N * nc

@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from ..errors import InputError
+
 __all__ = ["PIDGains", "PIDLimits", "PID", "ANTI_WINDUP"]
 
 ANTI_WINDUP = ("back_calculation", "conditional", "none")
@@ -43,11 +45,11 @@ class PIDGains:
         for name in ("kp", "ki", "kd", "t_f", "b"):
             v = getattr(self, name)
             if not math.isfinite(v):
-                raise ValueError(f"PID gain {name} = {v!r}: expected a finite number")
+                raise InputError(f"PID gain {name} = {v!r}: expected a finite number")
         if self.t_f < 0:
-            raise ValueError(f"PID t_f = {self.t_f!r} s: expected >= 0")
+            raise InputError(f"PID t_f = {self.t_f!r} s: expected >= 0")
         if not 0.0 <= self.b <= 1.0:
-            raise ValueError(f"PID set-point weight b = {self.b!r}: expected in [0, 1]")
+            raise InputError(f"PID set-point weight b = {self.b!r}: expected in [0, 1]")
 
     def scaled(self, k: float) -> PIDGains:
         """All gains times k (t_f and b unchanged)."""
@@ -66,11 +68,11 @@ class PIDLimits:
 
     def __post_init__(self) -> None:
         if not self.u_min < self.u_max:
-            raise ValueError(f"PID limits: u_min = {self.u_min} must be < u_max = {self.u_max}")
+            raise InputError(f"PID limits: u_min = {self.u_min} must be < u_max = {self.u_max}")
         if not self.rate_max > 0:
-            raise ValueError(f"PID rate_max = {self.rate_max!r}: expected > 0")
+            raise InputError(f"PID rate_max = {self.rate_max!r}: expected > 0")
         if self.anti_windup not in ANTI_WINDUP:
-            raise ValueError(f"PID anti_windup = {self.anti_windup!r}: expected one of {ANTI_WINDUP}")
+            raise InputError(f"PID anti_windup = {self.anti_windup!r}: expected one of {ANTI_WINDUP}")
 
 
 @dataclass
@@ -99,7 +101,7 @@ class PID:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.h) and self.h > 0):
-            raise ValueError(f"PID sample time h = {self.h!r} s: expected > 0")
+            raise InputError(f"PID sample time h = {self.h!r} s: expected > 0")
 
     @property
     def t_t(self) -> float:

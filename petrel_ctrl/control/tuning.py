@@ -28,14 +28,10 @@ import numpy as np
 import scipy.optimize
 
 from ..analysis import Margins, frequency_response, margins
-from ..errors import PetrelError
+from ..errors import InputError, TuningError
 from .pid import PIDGains
 
 __all__ = ["LoopTarget", "TunedLoop", "pid_tf", "tune_pid", "close_loop_on", "TuningError"]
-
-
-class TuningError(PetrelError, ValueError):
-    """No controller of the requested structure meets the target on this plant."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -69,13 +65,13 @@ class LoopTarget:
 
     def __post_init__(self) -> None:
         if self.structure not in ("PID", "PI", "PD", "P"):
-            raise ValueError(f"structure = {self.structure!r}: expected PID, PI, PD or P")
+            raise InputError(f"structure = {self.structure!r}: expected PID, PI, PD or P")
         if not 10.0 <= self.phase_margin_deg <= 89.0:
-            raise ValueError(f"phase_margin_deg = {self.phase_margin_deg}: expected in [10, 89]")
+            raise InputError(f"phase_margin_deg = {self.phase_margin_deg}: expected in [10, 89]")
         if self.crossover is not None and not self.crossover > 0:
-            raise ValueError(f"crossover = {self.crossover}: expected > 0 rad/s")
+            raise InputError(f"crossover = {self.crossover}: expected > 0 rad/s")
         if not self.gain_margin_db >= 0:
-            raise ValueError(f"gain_margin_db = {self.gain_margin_db}: expected >= 0")
+            raise InputError(f"gain_margin_db = {self.gain_margin_db}: expected >= 0")
 
 
 @dataclass(frozen=True)
@@ -302,7 +298,7 @@ def close_loop_on(sys: control.StateSpace, inp: str, meas: str, C: control.Trans
     Cs = control.ss(C)
     A, B, Cm, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
     if np.any(np.abs(D[o]) > 0):
-        raise ValueError(f"close_loop_on: output {meas!r} has direct feedthrough; not supported")
+        raise InputError(f"close_loop_on: output {meas!r} has direct feedthrough; not supported")
     Ac, Bc, Cc, Dc = (np.asarray(m) for m in (Cs.A, Cs.B, Cs.C, Cs.D))
     bi = B[:, [i]]
     nc = Ac.shape[0]

@@ -1,0 +1,103 @@
+"""The stability verdict is computed from what was analysed (issue 10).
+
+An unstable analysed point makes it UNSTABLE, a family of the envelope that could not be
+trimmed or analysed makes it INCOMPLETE (never green), and the families that did trim are
+still reported.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import control
+import numpy as np
+import pytest
+
+from petrel_ctrl import analysis, envelope, stability_report, trim
+from petrel_ctrl.linearize import linearize
+
+_DROP = ("x", "y", "z", "psi")
+
+
+@pytest.fixture(scope="module")
+def cruise_family(r1):
+    return trim.family(r1, "cruise", "speed", np.linspace(1.0, 2.0, 3))
+
+
+def _modes(fam):
+    return [analysis.modes(linearize(p, drop=_DROP)) for p in fam.points]
+
+
+def _with_pole(mm, lam):
+    """The modes of a point plus one extra real mode at lam [1/s]."""
+    sys = control.ss([[lam]], [[1.0]], [[1.0]], [[0.0]], states=["u"])
+    return list(mm) + analysis.modes(sys)
+
+
+def test_a_complete_stable_envelope_is_stable(cruise_family):
+    v = stability_report.verdict({"cruise": cruise_family}, {"cruise": _modes(cruise_family)})
+    assert v["status"] == "stable" and v["stable_everywhere"] is True
+    assert v["points"] == 3 and not v["unstable"] and not v["not_analysed"]
+
+
+@pytest.mark.parametrize("lam", [1e-4, 0.05])
+@pytest.mark.parametrize("where", [0, 2])
+def test_one_unstable_point_makes_it_unstable(cruise_family, lam, where):
+    mm = _modes(cruise_family)
+    mm[where] = _with_pole(mm[where], lam)
+    v = stability_report.verdict({"cruise": cruise_family}, {"cruise": mm})
+    assert v["status"] == "unstable" and v["stable_everywhere"] is False
+    assert v["unstable_points"] == 1 and v["text"].startswith("UNSTABLE")
+    assert v["unstable"][0]["re"] == pytest.approx(lam)
+
+
+def test_a_failed_family_makes_it_incomplete_not_stable(cruise_family):
+    v = stability_report.verdict({"cruise": cruise_family}, {"cruise": _modes(cruise_family)},
+                                 {"spiral": "no trim point: no equilibrium"})
+    assert v["status"] == "incomplete" and v["stable_everywhere"] is False
+    assert v["points"] == 3 and "spiral" in v["text"] and v["text"].startswith("INCOMPLETE")
+
+
+def test_unstable_wins_over_incomplete(cruise_family):
+    mm = _modes(cruise_family)
+    mm[1] = _with_pole(mm[1], 0.07)
+    v = stability_report.verdict({"cruise": cruise_family}, {"cruise": mm}, {"spiral": "no trim point"})
+    assert v["status"] == "unstable" and "spiral" in v["text"]
+
+
+def test_nothing_analysed_is_incomplete(cruise_family):
+    assert stability_report.verdict({}, {})["status"] == "incomplete"
+    # a family whose modes are missing (its analysis failed) is not counted as stable
+    v = stability_report.verdict({"cruise": cruise_family}, {})
+    assert v["status"] == "incomplete" and v["points"] == 0
+
+
+def test_ballast_above_the_cb_is_unstable_and_the_other_families_are_kept(r1):
+    """z_w = -0.02 m (bottom-heavy mass above the CB): the cruise pitch diverges.
+
+    The spiral family cannot be trimmed at all; before, that one failure discarded every
+    family and the report said 'stable at every one of the 0 trim points' in green.
+    """
+    v = dataclasses.replace(r1, mass=dataclasses.replace(r1.mass, z_w=-0.02))
+    env = envelope.trim_envelope(v, quick=True)
+    assert "spiral" in env.failed and not env.complete
+    assert {"cruise", "glide down", "turn"} <= set(env.families)
+    modes = {n: _modes(f) for n, f in env.families.items()}
+    cruise_real = [m.eigenvalue.real for mm in modes["cruise"] for m in mm]
+    assert max(cruise_real) > 0.01  # the right-half-plane pitch mode itself
+    verdict = stability_report.verdict(env.families, modes,
+                                       {n: f"no trim point: {f.reason}" for n, f in env.failed.items()})
+    assert verdict["status"] == "unstable"
+    assert verdict["points"] == env.n_points > 0
+    assert [f["family"] for f in verdict["not_analysed"]] == ["spiral"]
+
+
+def test_the_envelope_definition_is_the_report_families():
+    names = [s.name for s in envelope.ENVELOPE]
+    assert names == ["cruise", "cruise heavy", "glide down", "glide up", "turn", "spiral"]
+    for s in envelope.ENVELOPE:
+        full, quick = s.values(False), s.values(True)
+        assert len(quick) < len(full) and np.all(np.isfinite(full))
+    glide = next(s for s in envelope.ENVELOPE if s.name == "glide down")
+    assert math.degrees(glide.values(False)[0]) == pytest.approx(-10.0)

@@ -1,7 +1,8 @@
 """Benchmark: MPC solve time per step for horizons 20/40/60, in the same run as (a) the
 identical QP through CVXPY (parametrised, OSQP, same tolerances) and (b) python-control's
-``control.optimal`` MPC for a few steps; and the wall time of a 600 s closed-loop cruise
-at 10 Hz.  Each twice: as the controller runs by default (the QP's exact unconstrained
+``control.optimal`` MPC for a few steps; the wall time of a 600 s closed-loop cruise
+at 10 Hz; and the MPC build time with the sparse KKT factorisation against the dense solve
+it replaced, quiet and with two BLAS-busy processes loading the cores.  Each twice: as the controller runs by default (the QP's exact unconstrained
 optimum when it meets every bound, OSQP otherwise) and with OSQP on every step.  Its last
 line is one JSON object with median_ms_n40, ratio_vs_cvxpy and ratio_vs_python_control
 (default), the same with ``_osqp_only``, and the closed-loop wall times (ratios > 1:
@@ -100,6 +101,57 @@ def _cvxpy_times(M, seen, n):
     return best
 
 
+def _dense_kkt(K, rhs):
+    """The KKT solve as it was before the sparse factorisation: dense, symmetric, BLAS."""
+    import scipy.linalg
+
+    return scipy.linalg.solve(K.toarray(), rhs, assume_a="sym")
+
+
+def _burners(n: int) -> list:
+    """n background processes keeping the cores busy with BLAS work (a loaded machine)."""
+    import subprocess
+    import sys
+
+    code = "import numpy as np\na = np.random.rand(600, 600)\nwhile True: a = a @ a / 600.0"
+    return [subprocess.Popen([sys.executable, "-c", code]) for _ in range(n)]
+
+
+def _build_times(v, sc, repeats: int) -> dict:
+    """MPC build time [s] at horizon 40, sparse (now) and dense (before) KKT solve, each
+    quiet and with two BLAS-busy processes on the machine, median of ``repeats``."""
+    out = {}
+    original = mpc._solve_kkt
+
+    def timed(solver) -> float:
+        mpc._solve_kkt = solver
+        try:
+            ts = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                mpc.mpc_autopilot(v, sc, mpc.MPCWeights(horizon=40))
+                ts.append(time.perf_counter() - t0)
+            return float(np.median(ts))
+        finally:
+            mpc._solve_kkt = original
+
+    mpc.mpc_autopilot(v, sc)  # warm the trim and linearisation caches
+    for load in ("quiet", "loaded"):
+        procs = _burners(2) if load == "loaded" else []
+        try:
+            time.sleep(0.5 if procs else 0.0)
+            for label, solver in (("sparse", original), ("dense", _dense_kkt)):
+                out[f"build_s_{label}_{load}"] = timed(solver)
+        finally:
+            for p in procs:
+                p.kill()
+                p.wait()
+        print(f"  MPC build, horizon 40, {load}: sparse KKT {out[f'build_s_sparse_{load}']:.3f} s, "
+              f"dense KKT (before) {out[f'build_s_dense_{load}']:.3f} s: "
+              f"{out[f'build_s_dense_{load}'] / out[f'build_s_sparse_{load}']:.1f}x")
+    return out
+
+
 def _python_control_times(M, steps, horizon):
     import control
     import control.optimal as opt
@@ -129,6 +181,8 @@ def main(argv: list[str] | None = None) -> dict:
     sc = load_scenario("cruise_depth_heading")
     duration = 30.0 if args.quick else 120.0
     out: dict = {}
+    print("MPC build (target < 0.3 s with the cores loaded)")
+    out.update(_build_times(v, sc, 2 if args.quick else 5))
     modes = {"": True, "_osqp_only": False}  # with the unconstrained-optimum path; OSQP every step
     M40, seen40 = None, None
     for suffix, shortcut in modes.items():

@@ -43,7 +43,7 @@ from .signals import CONTROL_NAMES, STATE_NAMES
 from .simulate import zoh_step
 from .trim import TrimPoint, trim_cruise, trim_glide
 
-__all__ = ["Controller", "ClosedLoopResult", "initial_trim", "run", "step_metrics"]
+__all__ = ["Controller", "ClosedLoopResult", "initial_trim", "run", "step_metrics", "heading_step_metrics"]
 
 _RK4_MAX_STEP = 0.025  # s: well below the 0.1 s rudder actuator time constant
 
@@ -189,6 +189,28 @@ def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: flo
     return {"rise_time_s": rise, "overshoot": overshoot, "settling_time_s": settle, "steady_state_error": sse}
 
 
+def _wrap_deg(a: float) -> float:
+    """Angle in [-180, 180) deg."""
+    return (a + 180.0) % 360.0 - 180.0
+
+
+def heading_step_metrics(t: np.ndarray, psi_deg: np.ndarray, t_step: float, v0_deg: float, v1_deg: float,
+                         band: float, t_end: float | None = None) -> dict[str, float]:
+    """:func:`step_metrics` of a heading step [deg], with headings as angles.
+
+    ``psi_deg`` is the heading as integrated (not wrapped).  The step starts from the
+    equivalent of ``v0_deg`` nearest the heading at ``t_step`` and ends on the equivalent
+    of ``v1_deg`` nearest the final heading: a 180 deg step taken the other way round ends
+    360 deg from ``v1_deg`` and is still a 180 deg step, with no 360 deg error.
+    """
+    k0 = min(int(np.searchsorted(t, t_step)), len(t) - 1)
+    v0 = psi_deg[k0] + _wrap_deg(v0_deg - psi_deg[k0])
+    v1 = psi_deg[-1] + _wrap_deg(v1_deg - psi_deg[-1])
+    if v1 == v0:
+        v1 = v0 + _wrap_deg(v1_deg - v0_deg)  # no net turn: measure against the shorter way
+    return step_metrics(t, psi_deg, t_step, v0, v1, band, t_end)
+
+
 def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str, Any]:
     t, m = res.t, {}
     h = sc.dt
@@ -201,7 +223,10 @@ def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str,
                               ("speed_step", sc.speed_ref, res["u"])):
             for (_, v0), (t1, v1) in zip(table, table[1:]):
                 if t1 < t[-1]:
-                    m[key] = step_metrics(t, y, t1, v0, v1, sc.spec.settle_band)
+                    if key == "heading_step":
+                        m[key] = heading_step_metrics(t, y, t1, v0, v1, sc.spec.settle_band)
+                    else:
+                        m[key] = step_metrics(t, y, t1, v0, v1, sc.spec.settle_band)
         if "heading_step" in m:
             m["heading_step"]["steady_state_error_deg"] = m["heading_step"].pop("steady_state_error")
         if len(sc.depth_ref) == 1:

@@ -106,7 +106,9 @@ class MPCOptions:
     50 in glide) bound the predicted outputs, softly unless ``hard_bounds`` (a diagnostic:
     the QP can then be infeasible, and the controller runs on its fallback).  ``schedule``
     (cruise): one model per trim speed of ``schedule_speeds`` [m/s], the one nearest the
-    measured speed in use.
+    measured speed in use.  ``depth_leash`` [m] (cruise): the reference governor's largest
+    distance between the depth target and the estimated depth (see
+    :class:`petrel_ctrl.control.mpc.MPCAutopilot`).
     """
 
     depth_min: float = 0.5
@@ -115,6 +117,9 @@ class MPCOptions:
     hard_bounds: bool = False
     schedule: bool = False
     schedule_speeds: tuple[float, ...] = (1.0, 1.25, 1.5, 1.75, 2.0, 2.25)
+    #: reference governor (cruise): the depth target is kept within this distance [m] of the
+    #: estimated depth, so the linear model is asked only for what it can predict
+    depth_leash: float = 8.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -161,7 +166,8 @@ _RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
     "noise": {"depth": (0.0, 5.0), "heading_deg": (0.0, 20.0), "pitch_deg": (0.0, 10.0),
               "roll_deg": (0.0, 10.0), "speed": (0.0, 0.5), "rate_degps": (0.0, 10.0)},
     "spec": {"settle_band": (0.001, 0.5), "max_overshoot": (0.0, 1.0), "heading_tol_deg": (0.1, 45.0)},
-    "mpc": {"depth_min": (0.0, 500.0), "depth_max": (1.0, 1000.0), "pitch_max_deg": (5.0, 80.0)},
+    "mpc": {"depth_min": (0.0, 500.0), "depth_max": (1.0, 1000.0), "pitch_max_deg": (5.0, 80.0),
+            "depth_leash": (1.0, 100.0)},
 }
 _MPC_FLAGS = ("hard_bounds", "schedule")
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import json
 import numpy as np
 import pytest
@@ -178,3 +179,53 @@ def test_cli_tune_mpc_sweep(tmp_path):
     assert (tmp_path / "mpc_tradeoff.png").stat().st_size > 10_000
     r = CliRunner().invoke(main, ["tune", "mpc", "--scenario", "glide_sawtooth", "--duration", "10", "--out", str(tmp_path)])
     assert r.exit_code != 0 and "sweeps cruise scenarios" in r.output
+
+
+# --- step metrics against responses whose answer is known ------------------------------------
+
+
+def _first_order(t, t_step, y0, y1, tau):
+    return np.where(t < t_step, y0, y1 + (y0 - y1) * np.exp(-(t - t_step) / tau))
+
+
+def test_step_metrics_of_a_first_order_response():
+    """y = y1 + (y0 - y1) exp(-t / tau): rise 10-90 % = tau ln 9, no overshoot, settling
+    into 2 % at tau ln 50, on the sample grid."""
+    t = np.arange(0.0, 200.0, 0.01)
+    y = _first_order(t, 10.0, 10.0, 30.0, 5.0)
+    m = cl.step_metrics(t, y, 10.0, 10.0, 30.0, 0.02)
+    assert m["rise_time_s"] == pytest.approx(5.0 * math.log(9.0), abs=0.02)
+    assert m["overshoot"] == 0.0
+    assert m["settling_time_s"] == pytest.approx(5.0 * math.log(50.0), abs=0.02)
+    assert m["steady_state_error"] < 1e-9
+
+
+def test_step_metrics_of_an_underdamped_response():
+    """Second order, zeta = 0.3: overshoot exp(-pi zeta / sqrt(1 - zeta^2)) of the step."""
+    zeta, wn = 0.3, 0.5
+    t = np.arange(0.0, 300.0, 0.01)
+    wd = wn * math.sqrt(1 - zeta**2)
+    s = 1 - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t))
+    m = cl.step_metrics(t, 5.0 - 2.0 * s, 0.0, 5.0, 3.0, 0.02)  # a downward step of 2
+    assert m["overshoot"] == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-4)
+
+
+@pytest.mark.parametrize("direction", [+1.0, -1.0])
+def test_a_180_deg_heading_step_either_way_round_has_no_360_deg_error(direction):
+    """0 -> 180 deg: turning to port ends at -180 deg, the same heading.  Before, the metrics
+    called that a 360 deg steady-state error."""
+    t = np.arange(0.0, 300.0, 0.1)
+    psi = _first_order(t, 20.0, 0.0, direction * 180.0, 10.0)
+    m = cl.heading_step_metrics(t, psi, 20.0, 0.0, 180.0, 0.02)
+    assert m["steady_state_error"] < 1e-6
+    assert m["rise_time_s"] == pytest.approx(10.0 * math.log(9.0), abs=0.11)
+    assert m["overshoot"] == 0.0
+
+
+def test_a_heading_step_across_north_is_the_short_step():
+    """350 -> 10 deg is a 20 deg step to starboard, whether the heading reads 370 or 10."""
+    t = np.arange(0.0, 200.0, 0.1)
+    psi = _first_order(t, 10.0, 350.0, 370.0, 5.0)
+    m = cl.heading_step_metrics(t, psi, 10.0, 350.0, 10.0, 0.02)
+    assert m["steady_state_error"] < 1e-6
+    assert m["rise_time_s"] == pytest.approx(5.0 * math.log(9.0), abs=0.11)

@@ -48,6 +48,8 @@ import numpy as np
 import osqp
 import scipy.linalg
 import scipy.sparse as sp
+import scipy.sparse.linalg
+from threadpoolctl import threadpool_limits
 
 from ..errors import InputError
 from ..linearize import linearize
@@ -466,19 +468,29 @@ class LinearMPC:
         with its inequalities dropped and the slacks at zero (the dynamics alone: one KKT
         system, solved once), and to that optimum's inequality rows."""
         n0, n_eq = (self.N + 1) * self.nx + self.N * self.nu, self._n_eq
-        H = self.H[:n0, :n0].toarray()
-        Aeq = self.Acon[:n_eq, :n0].toarray()
-        K = np.block([[H, Aeq.T], [Aeq, np.zeros((n_eq, n_eq))]])
+        K = self.kkt_matrix()
         # right-hand sides: -q (x and u parts) and the equalities' b, both affine
         rhs_q = np.vstack([-np.column_stack([self._q0[:n0], self._Mq[:n0]]), np.zeros((n_eq, 1 + self._Mq.shape[1]))])
         rhs_b = np.vstack([np.zeros((n0, 1 + self._Ml.shape[1])), np.column_stack([self._l0[:n_eq], self._Ml[:n_eq]])])
-        sol = scipy.linalg.solve(K, np.hstack([rhs_q, rhs_b]), assume_a="sym")[:n0]
+        # K is ~1 % dense (1022 x 1022 at horizon 40): a sparse LU takes ~10 ms on one core,
+        # where the dense symmetric solve took 0.1-0.2 s quiet and 6-15 s when its
+        # multithreaded BLAS competed for the two cores with other processes.
+        sol = _solve_kkt(K, np.hstack([rhs_q, rhs_b]))[:n0]
         kq = 1 + self._Mq.shape[1]
         self._z0 = sol[:, 0] + sol[:, kq]
         self._Zq, self._Zb = sol[:, 1:kq], sol[:, kq + 1:]
         A_in = self.Acon[n_eq:, :n0]
         self._c0, self._Cq, self._Cb = A_in @ self._z0, A_in @ self._Zq, A_in @ self._Zb
         self._n0 = n0
+
+    def kkt_matrix(self) -> sp.csc_matrix:
+        """KKT matrix [[H, A_eq'], [A_eq, 0]] of the QP with its inequalities dropped and the
+        slacks at zero (sparse), over z = [x_0..x_N, u_0..u_{N-1}] and the equalities'
+        multipliers."""
+        n0, n_eq = (self.N + 1) * self.nx + self.N * self.nu, self._n_eq
+        H = self.H[:n0, :n0]
+        Aeq = self.Acon[:n_eq, :n0]
+        return sp.csc_matrix(sp.bmat([[H, Aeq.T], [Aeq, None]]))
 
     def _unconstrained(self, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray) -> np.ndarray | None:
         """The QP's exact optimum when no inequality is active, else None.
@@ -522,6 +534,11 @@ class LinearMPC:
         return self.H, q, self.Acon, l, u
 
 
+def _solve_kkt(K: sp.csc_matrix, rhs: np.ndarray) -> np.ndarray:
+    """Solve K X = rhs for the sparse symmetric indefinite KKT matrix (sparse LU)."""
+    return scipy.sparse.linalg.splu(sp.csc_matrix(K)).solve(rhs)
+
+
 def _kalman(m: MPCModel, noise_meas: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Steady-state Kalman gain of the disturbance-augmented model (A_a, C_a, L)."""
     nx, nd = m.E.shape
@@ -548,6 +565,8 @@ class MPCAutopilot:
     phase: str = "cruise"
     #: cruise gain scheduling: (trim speed [m/s], key in ``mpcs``), increasing speeds
     schedule: tuple[tuple[float, str], ...] = ()
+    #: reference governor: largest distance of the depth target from the estimated depth [m]
+    depth_leash: float = math.inf
     log: list[dict] = field(default_factory=list)
     counts: dict[str, int] = field(default_factory=dict)
     solve_times: list[float] = field(default_factory=list)
@@ -556,7 +575,8 @@ class MPCAutopilot:
     def __post_init__(self) -> None:
         self._filters = {k: _kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
         self.counts = {"steps": 0, "solved": 0, "solved_unconstrained": 0, "not_solved": 0,
-                       "fallback_shifted": 0, "fallback_hold": 0, "reference_clipped": 0}
+                       "fallback_shifted": 0, "fallback_hold": 0, "reference_clipped": 0,
+                       "reference_governed": 0}
         self.switches: list[dict[str, float]] = []
         self.max_clip = 0.0
 
@@ -572,7 +592,10 @@ class MPCAutopilot:
             y[i] = raw - _trim_value(m.trim, n)
         return y
 
-    def _init_estimate(self, meas: dict[str, float]) -> None:
+    def _init_estimate(self, meas: dict[str, float], u_last: np.ndarray | None = None) -> None:
+        """Estimate from the measurements (least squares); ``u_last``: the last applied
+        command (physical, (6,)), from which the new QP's rate bounds start (default: the
+        actuators' measured positions, at engagement)."""
         mpc, m, (A_a, C_a, L) = self._ctx()
         nx, nd = m.E.shape
         xa = np.zeros(nx + nd)
@@ -581,7 +604,8 @@ class MPCAutopilot:
         xa[:nx] = np.linalg.lstsq(m.C_m, y, rcond=None)[0]
         self.xa = xa
         k = [CONTROL_NAMES.index(n) for n in m.inputs]
-        self.u_prev = (np.array(meas["act"])[k] - m.trim.u[k]) / m.s_u
+        u0 = np.array(meas["act"] if u_last is None else u_last)[k]
+        self.u_prev = (u0 - m.trim.u[k]) / m.s_u
         self.plan: np.ndarray | None = None
         self.plan_age = 0
         mpc.last_z = None
@@ -619,7 +643,8 @@ class MPCAutopilot:
         self.plan, self.plan_age = None, 0
         self.mpcs[new].last_z = None
 
-    def _refs(self, meas: dict[str, float], refs: dict[str, float], m: MPCModel) -> np.ndarray:
+    def _refs(self, meas: dict[str, float], refs: dict[str, float], m: MPCModel,
+              x_hat: np.ndarray) -> np.ndarray:
         tp = m.trim
         r = []
         for n in m.tracked:
@@ -648,6 +673,17 @@ class MPCAutopilot:
                 if c != r[i]:
                     self.counts["reference_clipped"] += 1
                     r[i] = c
+        if "z" in m.tracked:
+            # Reference governor: the target stays within depth_leash of the estimated depth,
+            # so a large step is flown as a moving target the linear model can predict.
+            # Without it a 60 m step at 1.5 m/s asked for 75-109 deg of pitch and lost the
+            # vehicle: the soft pitch bound's exact penalty (rho_slack above the multipliers)
+            # fails when the depth error is that large.
+            i, j = m.tracked.index("z"), m.states.index("z")
+            z_hat = float(x_hat[j] * m.s_x[j])
+            if abs(r[i] - z_hat) > self.depth_leash:
+                self.counts["reference_governed"] += 1
+                r[i] = z_hat + math.copysign(self.depth_leash, r[i] - z_hat)
         return r
 
     def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
@@ -656,9 +692,13 @@ class MPCAutopilot:
             new = "climb" if (self.phase == "dive" and z >= self.depth_band[1]) else \
                 "dive" if (self.phase == "climb" and z <= self.depth_band[0]) else self.phase
             if new != self.phase:
+                # The last applied command carries into the new QP, so its rate bounds hold
+                # across the switch (from the actuators' positions instead, the first command
+                # of the new phase jumped by up to 6x a rate-limited sample).
+                u_last = self._physical(self.u_prev)
                 self.phase = new
                 self.switches.append({"t": t, "depth": z, "to": new})
-                self._init_estimate(meas)
+                self._init_estimate(meas, u_last)
         elif self.schedule:
             new = self._scheduled(meas["u"])
             if new != self.phase:
@@ -670,7 +710,7 @@ class MPCAutopilot:
         y = self._meas_vector(meas, m)
         self.xa = self.xa + L @ (y - C_a @ self.xa)
         x_hat, d_hat = self.xa[:nx], self.xa[nx:]
-        status, plan, info = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m))
+        status, plan, info = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m, x_hat))
         self.counts["steps"] += 1
         self.iters.append(info["iter"])  # 0 where the unconstrained optimum needed no OSQP
         self.solve_times.append(info["solve_time_s"])
@@ -703,10 +743,15 @@ class MPCAutopilot:
         # predict to the next sample
         self.xa = A_a @ self.xa
         self.xa[:nx] += m.B @ du
+        return self._physical(du)
+
+    def _physical(self, u_dev: np.ndarray) -> np.ndarray:
+        """Commands (6,) [Table 3 units] of the current model's scaled deviation input, held
+        to Table 3's limits themselves (float round-off)."""
+        m = self.mpcs[self.phase].model
         u = m.trim.u.copy()
         for i, n in enumerate(m.inputs):
-            u[CONTROL_NAMES.index(n)] += m.s_u[i] * du[i]
-        # and in physical units, against Table 3's limits themselves (float round-off)
+            u[CONTROL_NAMES.index(n)] += m.s_u[i] * u_dev[i]
         lim = m.trim.vehicle.limits
         return np.minimum(np.maximum(u, lim.lower), lim.upper)
 
@@ -743,7 +788,17 @@ def _noise_vector(noise, m: MPCModel) -> np.ndarray:
 
 def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = None) -> MPCAutopilot:
     """The MPC autopilot for a scenario, built at its trim(s), with its ``[mpc]`` options
-    (output bounds, hard bounds, cruise speed scheduling)."""
+    (output bounds, hard bounds, cruise speed scheduling, depth leash).
+
+    Built with one BLAS thread: its dense algebra is small (Riccati equations of ~50
+    states), and with the two cores loaded by other work a multithreaded BLAS made the
+    build 25 % slower (0.17 against 0.13 s at horizon 40, analyses/bench_mpc.py).
+    """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _mpc_autopilot(vehicle, sc, weights)
+
+
+def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None) -> MPCAutopilot:
     noise = sc.noise
     d2r = math.radians
     o = sc.mpc
@@ -762,7 +817,7 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None = N
         first = next(iter(mpcs.values())).model
         schedule = tuple(zip(speeds, mpcs)) if o.schedule else ()
         return MPCAutopilot(mpcs, _noise_vector(noise, first), "cruise", schedule=schedule,
-                            phase=next(iter(mpcs)))
+                            phase=next(iter(mpcs)), depth_leash=o.depth_leash)
     g = sc.glide
     assert g is not None
     w = weights or MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 10.0),

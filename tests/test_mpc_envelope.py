@@ -1,0 +1,96 @@
+"""The cruise MPC beyond its comfortable case (issue 10): large depth steps at several
+speeds, on the design model and on plants that are not the design model.
+
+Before the reference governor (the depth target kept within ``[mpc] depth_leash`` of the
+estimated depth) a 60 m step at 1.5 m/s pitched the vehicle past 85 deg at t = 28.8 s.
+Every run here must complete with the pitch within its 30 deg soft bound plus 0.5 deg,
+every command inside Table 3 and its rate limit, nothing non-finite, every QP solved, and
+the depth moving towards the target.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from petrel_ctrl import closed_loop as cl
+from petrel_ctrl import params
+from petrel_ctrl.control import mpc
+from petrel_ctrl.errors import SimulationError
+from petrel_ctrl.scenario import load_scenario
+
+PITCH_BOUND_DEG = 30.0
+PITCH_TOL_DEG = 0.5  # the soft bound's measured excess is <= 0.15 deg on these runs
+T_STEP, DURATION = 20.0, 150.0
+
+pytestmark = pytest.mark.slow
+
+
+def _scenario(speed: float, step: float):
+    z0 = 10.0 if step > 0 else 10.0 - step
+    sc = load_scenario("cruise_depth_step")
+    return dataclasses.replace(sc, initial_speed=speed, speed_ref=((0.0, speed),), initial_depth=z0,
+                               depth_ref=((0.0, z0), (T_STEP, z0 + step)), duration=DURATION)
+
+
+def _scaled(v: params.Vehicle, section: str, key: str, factor: float) -> params.Vehicle:
+    part = getattr(v, section)
+    return dataclasses.replace(v, **{section: dataclasses.replace(part, **{key: factor * getattr(part, key)})})
+
+
+def _check_run(plant: params.Vehicle, design: params.Vehicle, speed: float, step: float) -> None:
+    sc = _scenario(speed, step)
+    a = mpc.mpc_autopilot(design, sc)
+    res = cl.run(plant, sc, a)
+    assert np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.u))
+    pitch = np.degrees(np.max(np.abs(res["theta"])))
+    assert pitch <= PITCH_BOUND_DEG + PITCH_TOL_DEG, f"pitch {pitch:.2f} deg"
+    lo, hi = np.array(plant.limits.lower), np.array(plant.limits.upper)
+    assert np.all(res.u >= lo) and np.all(res.u <= hi)
+    rate = np.array(plant.actuators.rate) * sc.dt
+    assert np.all(np.abs(np.diff(res.u, axis=0)) <= rate * (1 + 1e-6) + 1e-9)
+    assert res.metrics["max_limit_violation"] == 0.0
+    assert res.events["not_solved"] == 0 and res.events["reference_governed"] > 0
+    target = sc.depth_ref[-1][1]
+    # at least 0.2 m/s towards the target after the step, or arrived
+    assert abs(res["z"][-1] - target) < max(1.0, abs(step) - 0.2 * (DURATION - T_STEP))
+
+
+@pytest.mark.parametrize("speed", [1.0, 1.5, 2.0])
+@pytest.mark.parametrize("step", [60.0, 100.0, -60.0])
+def test_large_depth_steps_on_the_design_model(r1, speed, step):
+    _check_run(r1, r1, speed, step)
+
+
+@pytest.mark.parametrize("plant_name", ["B", "Z_alpha -30 %", "z_w -30 %", "X0, M_alpha +30 %"])
+@pytest.mark.parametrize("speed, step", [(1.5, 100.0), (2.0, 60.0)])
+def test_large_depth_steps_on_plants_that_are_not_the_design_model(r1, reading_b, plant_name, speed, step):
+    plants = {
+        "B": reading_b,
+        "Z_alpha -30 %": _scaled(r1, "viscous", "Z_alpha", 0.7),
+        "z_w -30 %": _scaled(r1, "mass", "z_w", 0.7),
+        "X0, M_alpha +30 %": _scaled(_scaled(r1, "viscous", "X0", 1.3), "viscous", "M_alpha", 1.3),
+    }
+    _check_run(plants[plant_name], r1, speed, step)
+
+
+def test_without_the_governor_a_large_step_loses_the_vehicle(r1):
+    """The ablation: the same 60 m step at 1.5 m/s with the leash removed pitches past the
+    model's 85 deg domain (or far past the bound), so the governor is what holds it."""
+    sc = _scenario(1.5, 60.0)
+    sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, depth_leash=math.inf))
+    with pytest.raises(SimulationError, match="left the model's domain"):
+        cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+
+
+def test_the_dive_climb_switch_keeps_the_rate_limits(r1):
+    """Glide MPC: the last applied command carries into the new phase's QP, so the commands
+    change by at most one rate-limited sample across each dive/climb switch."""
+    sc = dataclasses.replace(load_scenario("glide_sawtooth"), duration=700.0)
+    res = cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+    assert res.events["switches"], "no switch in the run: the test would prove nothing"
+    rate = np.array(r1.actuators.rate) * sc.dt
+    assert np.all(np.abs(np.diff(res.u, axis=0)) <= rate * (1 + 1e-6) + 1e-9)

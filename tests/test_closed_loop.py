@@ -87,6 +87,35 @@ def test_glide_sawtooth_flies_the_yo_band_and_holds_heading(glide_runs):
     assert m["max_limit_violation"] == 0.0
 
 
+def test_glide_pid_damps_the_pitch_pendulum_and_spares_the_roll_mass(glide_runs):
+    """Issue 10: after the damping floor and the noise-gain limit the glide PID flies the
+    sawtooth with the roll mass moving 13 rad (the MPC: 12; before: 115) and the glide angle
+    within 0.2 deg RMS (before: 0.23), and turns towards its 45 deg heading in the first
+    dive, the roll mass at its 60 deg limit (before, the engagement folded the heading error
+    into the integral and the heading stayed within 2 deg of its start until the climb)."""
+    sc, res = glide_runs["glide_sawtooth"]
+    m = res.metrics
+    assert m["actuator_travel"]["gamma_r"] < 30.0
+    assert m["glide_angle_error_deg"] < 0.2
+    first_dive = res.t < res.events["switches"][0]["t"]
+    psi = np.degrees(res["psi"][first_dive])
+    assert psi[-1] - sc.initial_heading_deg > 25.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("change_deg", [10.0, 25.0, -20.0])
+def test_glide_heading_changes_settle_on_reading_b(reading_b, change_deg):
+    """Reading B (12-kg roll unit, four times R1's roll moment), the PID designed on B:
+    heading changes under 30 deg end within 2 deg.  Before, 9 of 10 such runs ended more
+    than 2 deg off, swinging +-8 deg with the roll mass between its +-60 deg limits."""
+    sc0 = load_scenario("glide_sawtooth")
+    sc = dataclasses.replace(sc0, duration=1200.0, glide=dataclasses.replace(
+        sc0.glide, heading_deg=sc0.initial_heading_deg + change_deg))
+    res = cl.run(reading_b, sc, ap.pid_autopilot(reading_b, sc))
+    tail = res.t > 900.0
+    assert np.max(np.abs(np.degrees(res["psi"][tail]) - sc.glide.heading_deg)) < 2.0
+
+
 def test_the_current_drifts_the_track_by_its_integral(glide_runs):
     sc, still = glide_runs["glide_sawtooth"]
     _, drift = glide_runs["glide_sawtooth_current"]

@@ -76,6 +76,8 @@ def _independent_loop(tp, inp, out, gains, h, closed=None, drop=("x", "y", "z", 
     G = control.ss2tf(control.ss(sys.A, sys.B[:, [i]], sys.C[[o]], sys.D[[o]][:, [i]]))
     s = control.tf("s")
     C = gains.kp + gains.ki / s + (gains.kd * s / (gains.t_f * s + 1) if gains.kd else 0)
+    if gains.t_y:
+        C = C / (gains.t_y * s + 1)  # the measurement low-pass is in the loop
     return G * C * control.tf(*control.pade(h / 2, 3))
 
 
@@ -120,6 +122,13 @@ def test_glide_loops_meet_their_targets_independently(r1):
             L = _independent_loop(tp, inp, out, d.loops[f"{loop} {ph}"].gains, 0.5, drop=drop)
             gm, pm, *_ = control.stability_margins(L)
             assert pm >= 59.0 and 20 * math.log10(gm) >= 6.0 - 1e-6, (loop, ph, pm, gm)
+            if loop == "pitch":
+                # the closed loop's modes below the pi/h Nyquist frequency are damped to 0.3:
+                # the pitch pendulum rang at zeta 0.05 under the integral-only loop
+                poles = control.feedback(L, 1).poles()
+                osc = [p for p in poles if p.imag > 1e-6 and abs(p) < math.pi / 0.5]
+                zeta = min(-p.real / abs(p) for p in osc)
+                assert zeta >= 0.3 - 1e-3, (loop, ph, zeta)
 
 
 def test_a_given_crossover_is_met_and_an_impossible_target_is_explained():
@@ -129,5 +138,57 @@ def test_a_given_crossover_is_met_and_an_impossible_target_is_explained():
     L = t.loop
     assert abs(np.abs(L(0.5j)) - 1) < 1e-6 and t.margins.phase_margin == pytest.approx(60.0, abs=0.5)
     # a triple integrator has -270 deg everywhere: 60 deg of margin needs +150 deg of lead
-    with pytest.raises(TuningError, match=r"triple: no PID controller meets PM >= 60 deg.*tried crossovers"):
+    with pytest.raises(TuningError, match=r"triple: no PID controller meets PM >= 60 deg.*damping >= 0.25.*tried crossovers"):
         tune_pid(1 / s**3, LoopTarget(), name="triple")
+
+
+def test_a_lightly_damped_plant_gets_its_derivative_for_damping():
+    """A pendulum (zeta 0.05 at 1 rad/s) behind an actuator lag (tau 0.2 s): a PID designed
+    at the crossover alone cannot damp it below the resonance, so the tuner chooses the
+    derivative first.  The closed loop, written out independently, has every mode damped
+    to the floor; an integral-only design (what margins alone accepted) is not."""
+    s = control.tf("s")
+    G = 1.0 / ((s**2 + 0.1 * s + 1.0) * (0.2 * s + 1.0))
+    t = tune_pid(G, LoopTarget(max_crossover=0.3, min_damping=0.3, derivative_filter=10.0), name="pendulum")
+    g = t.gains
+    assert g.kd > 0 and "derivative chosen first for damping" in t.explanation
+    C = g.kp + g.ki / s + g.kd * s / (g.t_f * s + 1)
+    poles = control.feedback(C * G, 1).poles()
+    assert np.all(poles.real < 0)
+    assert min(-p.real / abs(p) for p in poles if p.imag > 1e-9) >= 0.3 - 1e-3
+    i_only = control.feedback(0.02 / s * G, 1).poles()
+    assert min(-p.real / abs(p) for p in i_only if p.imag > 1e-9) < 0.1
+
+
+def test_the_noise_gain_is_the_discrete_pid_s_noise_amplification():
+    """sigma_u / sigma_y of the PID class driven by white measurement noise (no integral:
+    it would random-walk), against noise_gain from the impulse response; and the closed
+    forms of a P and of a first-order low-pass (backward Euler, a = t_y / (t_y + h))."""
+    from petrel_ctrl.control.tuning import noise_gain
+
+    rng = np.random.default_rng(7)
+    y = rng.standard_normal(100_000)
+    h = 0.5
+    for g in (PIDGains(kp=3.0), PIDGains(kp=3.0, t_y=5.0), PIDGains(kp=1.0, kd=4.0, t_f=1.0)):
+        p = PID(g, PIDLimits(anti_windup="none"), h)
+        u = np.array([p.step(0.0, yk) for yk in y])
+        measured = np.std(u[1000:]) / np.std(y)
+        assert noise_gain(g, 0.01, h) == pytest.approx(measured, rel=0.02), g
+    assert noise_gain(PIDGains(kp=3.0), 0.01, h) == pytest.approx(3.0, rel=1e-12)
+    a = 5.0 / 5.5  # y_f = a y_f + (1 - a) y: gain (1 - a) / sqrt(1 - a^2)
+    assert noise_gain(PIDGains(kp=3.0, t_y=5.0), 0.01, h) == pytest.approx(3.0 * (1 - a) / math.sqrt(1 - a * a), rel=1e-6)
+    # the integral is left out: it does not change the figure
+    assert noise_gain(PIDGains(kp=3.0, ki=0.1, t_y=5.0), 0.01, h) == noise_gain(PIDGains(kp=3.0, t_y=5.0), 0.01, h)
+
+
+def test_the_glide_heading_loop_keeps_heading_noise_off_the_roll_mass(r1):
+    """The glide heading loops meet their 2 rad/rad noise-gain limit (the PID with its
+    derivative had 36), measured on the PID class with the scenario's 0.5 deg noise."""
+    d = ap.design_glide(r1, 30.0, 0.5, 0.5)
+    rng = np.random.default_rng(3)
+    noise = math.radians(0.5) * rng.standard_normal(50_000)
+    for ph in ("dive", "climb"):
+        g = d.loops[f"heading {ph}"].gains
+        p = PID(g, PIDLimits(anti_windup="none"), 0.5)
+        u = np.array([p.step(0.0, e) for e in noise])
+        assert np.std(u[500:]) / np.std(noise) <= 2.0 * 1.1, (ph, g)

@@ -20,13 +20,14 @@ outside them (the schedule records its range).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..analysis import siso
-from ..errors import GainsError, InputError
+from ..errors import GainsError, InputError, TuningError
 from ..linearize import linearize
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES
@@ -267,12 +268,20 @@ class CruiseAutopilot:
         self.saturated_steps = {k: 0 for k in self.pids}
 
     def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None:
-        """Bumpless engagement: the first outputs equal the actuators' current commands."""
+        """Bumpless engagement: each command starts from the actuator's current command.
+
+        The depth and pitch loops start with their outputs equal to the current ones (the
+        integral takes up the difference).  The heading and speed loops start with an empty
+        integral and leave their current command at the rate limit: a heading reference
+        that differs at engagement is a step to fly, and absorbing it into the integral (as
+        the first output = current command would) left the glide heading loop, with its
+        2-hour integral time, ignoring a 45 deg heading change for the whole first dive.
+        """
         p = self.pids
         p["depth"].reset(float(meas["theta"]), refs["depth"], meas["z"])
         p["pitch"].reset(float(u0[4]), meas["theta"], meas["theta"])
-        p["heading"].reset(float(u0[5]), meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]), meas["psi"])
-        p["speed"].reset(float(u0[3]), refs["speed"], meas["u"])
+        p["heading"].reset(None, y=meas["psi"], u_prev=float(u0[5]))
+        p["speed"].reset(None, y=meas["u"], u_prev=float(u0[3]))
 
     def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
         """Commands (6,) from measurements and references (SI, radians)."""
@@ -307,9 +316,14 @@ class CruiseAutopilot:
 class GlideTargets:
     """Loop targets of the glide autopilot."""
 
-    pitch: LoopTarget = LoopTarget(max_crossover=0.15, derivative_filter=5.0)
-    # gamma_r -> yaw rate has a right-half-plane zero near 0.04-0.12 1/s: stay below it
-    heading: LoopTarget = LoopTarget(max_crossover=0.02, derivative_filter=5.0)
+    # The pitch pendulum (zeta ~ 0.09 open loop) must be damped, not just left stable: an
+    # integral-only loop with 85 deg of phase margin rang at zeta = 0.05 after every inflection.
+    pitch: LoopTarget = LoopTarget(max_crossover=0.15, derivative_filter=10.0, min_damping=0.3)
+    # gamma_r -> yaw rate has a right-half-plane zero near 0.04-0.12 1/s: stay below it.
+    # RMS noise gain <= 2 rad of roll-mass angle per rad of heading (0.4 deg of command noise
+    # for the 0.2 deg of heading noise): the PID with its derivative had 36 and moved the roll
+    # mass 115 rad in the 2400 s sawtooth.
+    heading: LoopTarget = LoopTarget(max_crossover=0.02, derivative_filter=5.0, max_noise_gain=2.0)
     anti_windup: str = "back_calculation"
     gamma_r_max_deg: float = 60.0
 
@@ -343,11 +357,36 @@ def design_glide(vehicle: Vehicle, path_angle_deg: float, m0: float, h: float,
     loops = {}
     for name, tp in (("dive", dive), ("climb", climb)):
         sys = linearize(tp, drop=("x", "y"), actuators=True)
-        loops[f"pitch {name}"] = tune_pid(siso(sys, "lp", "theta"), targets.pitch, h=h,
-                                          name=f"pitch, {name} (lp <- theta)")
+        loops[f"pitch {name}"] = _tune_with_floor(siso(sys, "lp", "theta"), targets.pitch, h,
+                                                  f"pitch, {name} (lp <- theta)")
         loops[f"heading {name}"] = tune_pid(siso(sys, "gamma_r", "psi"), targets.heading, h=h,
                                             name=f"heading, {name} (gamma_r <- psi)")
     return GlideDesign(dive, climb, h, loops, targets, path_angle_deg, m0)
+
+
+def _tune_with_floor(G, target: LoopTarget, h: float, name: str) -> TunedLoop:
+    """:func:`tune_pid`, relaxing the target one step at a time when no design meets it:
+    first the phase margin (by 5 deg, to 45), then the damping floor (by 0.05, to 0.1), and
+    saying so in the explanation.  On reading B the glide pitch pendulum (zeta 0.08 open
+    loop) is damped to 0.33 only with a 56 deg phase margin by the slow pitch battery."""
+    pms = [target.phase_margin_deg - 5.0 * k for k in range(4)]
+    floors = [round(target.min_damping - 0.05 * k, 2) for k in range(5) if target.min_damping - 0.05 * k >= 0.1 - 1e-9]
+    last: TuningError | None = None
+    for floor in floors:
+        for pm in pms:
+            try:
+                loop = tune_pid(G, dataclasses.replace(target, min_damping=floor, phase_margin_deg=pm), h=h, name=name)
+            except TuningError as exc:
+                last = exc
+                continue
+            if (floor, pm) != (target.min_damping, target.phase_margin_deg):
+                loop = dataclasses.replace(loop, explanation=(
+                    f"{loop.explanation}; target relaxed to PM >= {pm:g} deg and damping >= {floor:g} "
+                    f"(asked: {target.phase_margin_deg:g} deg, {target.min_damping:g}): no design of this "
+                    "structure met it on this plant"))
+            return loop
+    assert last is not None
+    raise last
 
 
 @dataclass
@@ -387,8 +426,9 @@ class GlideAutopilot:
         self.phase = "dive" if meas["z"] < self.depth_bottom else "climb"
         tp = self._trim()
         self.pids[f"pitch {self.phase}"].reset(float(u0[1]), float(tp.x[7]), meas["theta"])
-        self.pids[f"heading {self.phase}"].reset(
-            float(u0[2]), meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]), meas["psi"])
+        # a heading reference that differs at engagement is flown, not absorbed (see
+        # CruiseAutopilot.start): empty integral, the command leaves u0 at the rate limit
+        self.pids[f"heading {self.phase}"].reset(None, y=meas["psi"], u_prev=float(u0[2]))
 
     def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
         z = meas["z"]

@@ -28,11 +28,12 @@ ANTI_WINDUP = ("back_calculation", "conditional", "none")
 
 @dataclass(frozen=True, kw_only=True)
 class PIDGains:
-    """Gains in the loop's SI units: kp [u/y], ki [u/(y s)], kd [u s/y], t_f [s].
+    """Gains in the loop's SI units: kp [u/y], ki [u/(y s)], kd [u s/y], t_f, t_y [s].
 
     ``b`` weights the set point in the proportional term (1: error feedback; < 1 softens
-    steps).  The loop transfer function of the error-feedback form is
-    C(s) = kp + ki / s + kd s / (t_f s + 1).
+    steps).  ``t_y`` is a first-order low-pass on the measurement (0: none), which keeps
+    sensor noise off the actuator.  The loop transfer function from the measurement is
+    C(s) = (kp + ki / s + kd s / (t_f s + 1)) / (t_y s + 1).
     """
 
     kp: float
@@ -40,20 +41,22 @@ class PIDGains:
     kd: float = 0.0
     t_f: float = 0.0
     b: float = 1.0
+    t_y: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("kp", "ki", "kd", "t_f", "b"):
+        for name in ("kp", "ki", "kd", "t_f", "b", "t_y"):
             v = getattr(self, name)
-            if not math.isfinite(v):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise InputError(f"PID gain {name} = {v!r}: expected a finite number")
-        if self.t_f < 0:
-            raise InputError(f"PID t_f = {self.t_f!r} s: expected >= 0")
+        for name in ("t_f", "t_y"):
+            if getattr(self, name) < 0:
+                raise InputError(f"PID {name} = {getattr(self, name)!r} s: expected >= 0")
         if not 0.0 <= self.b <= 1.0:
             raise InputError(f"PID set-point weight b = {self.b!r}: expected in [0, 1]")
 
     def scaled(self, k: float) -> PIDGains:
-        """All gains times k (t_f and b unchanged)."""
-        return PIDGains(kp=k * self.kp, ki=k * self.ki, kd=k * self.kd, t_f=self.t_f, b=self.b)
+        """All gains times k (t_f, b and t_y unchanged)."""
+        return PIDGains(kp=k * self.kp, ki=k * self.ki, kd=k * self.kd, t_f=self.t_f, b=self.b, t_y=self.t_y)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -95,6 +98,7 @@ class PID:
     u_ff: float = 0.0
     integral: float = field(default=0.0, init=False)
     d_state: float = field(default=0.0, init=False)
+    y_filt: float | None = field(default=None, init=False)
     y_prev: float | None = field(default=None, init=False)
     u_prev: float | None = field(default=None, init=False)
     saturated: bool = field(default=False, init=False)
@@ -131,6 +135,7 @@ class PID:
         """
         self.d_state = 0.0
         self.y_prev = y
+        self.y_filt = y
         self.saturated = False
         if u0 is None:
             self.integral = 0.0
@@ -146,6 +151,9 @@ class PID:
         differencing y, which amplifies the angle sensors' noise by 1/h.
         """
         g, lim, h = self.gains, self.limits, self.h
+        if g.t_y > 0:  # measurement low-pass, backward Euler
+            self.y_filt = y if self.y_filt is None else (g.t_y * self.y_filt + h * y) / (g.t_y + h)
+            y = self.y_filt
         if self.y_prev is None:
             self.y_prev = y
         e = r - y

@@ -76,21 +76,25 @@ class AutopilotGains:
     settings: dict[str, object]
 
 
+_GAIN_KEYS = ("kp", "ki", "kd", "t_f", "b", "t_y")
+#: keys a gains file may leave out (files written before the measurement low-pass existed)
+_GAIN_DEFAULTS = {"t_y": 0.0}
+_LOOPS = {"cruise": ("pitch", "depth", "heading", "speed"),
+          "glide": ("pitch dive", "pitch climb", "heading dive", "heading climb")}
+_TRIMS = {"cruise": ("cruise",), "glide": ("dive", "climb")}
+#: the trim-function keywords each trim spec of a gains file gives (SI, radians)
+_TRIM_KEYS = {"cruise": ("speed",), "glide": ("path_angle", "m0")}
+
+
 def save_gains(g: AutopilotGains, path: str) -> None:
     """Write gains as JSON (the file ``petrel-ctrl sim --gains`` reads)."""
     import json
 
     data = {"mode": g.mode, "h": g.h, "trims": g.trims, "settings": g.settings,
-            "gains": {k: {"kp": v.kp, "ki": v.ki, "kd": v.kd, "t_f": v.t_f, "b": v.b} for k, v in g.gains.items()}}
+            "gains": {k: {n: getattr(v, n) for n in _GAIN_KEYS} for k, v in g.gains.items()}}
     with open(path, "w", encoding="utf-8") as fh:
         json.dump(data, fh, indent=2, default=float)
         fh.write("\n")
-
-
-_GAIN_KEYS = ("kp", "ki", "kd", "t_f", "b")
-_LOOPS = {"cruise": ("pitch", "depth", "heading", "speed"),
-          "glide": ("pitch dive", "pitch climb", "heading dive", "heading climb")}
-_TRIMS = {"cruise": ("cruise",), "glide": ("dive", "climb")}
 
 
 def load_gains(path: str) -> AutopilotGains:
@@ -130,7 +134,14 @@ def load_gains(path: str) -> AutopilotGains:
     if not (math.isfinite(h) and h > 0):
         raise GainsError(f"{where}: h = {h!r}: expected the sample time [s], a number > 0")
     trims_in = need(d, "trims", dict, "an object of trim specs", "")
-    trims = {k: dict(need(trims_in, k, dict, "a trim spec object", "trims")) for k in _TRIMS[mode]}
+    trims = {}
+    for k in _TRIMS[mode]:
+        spec = need(trims_in, k, dict, "a trim spec object", "trims")
+        extra = sorted(set(spec) - set(_TRIM_KEYS[mode]))
+        if extra:
+            raise GainsError(f"{where}: trims.{k} has unknown key(s) {extra}; expected {list(_TRIM_KEYS[mode])}")
+        trims[k] = {n: float(need(spec, n, (int, float), "a number (SI, radians)", f"trims.{k}"))
+                    for n in _TRIM_KEYS[mode]}
     settings = dict(need(d, "settings", dict, "an object", ""))
     loops = need(d, "gains", dict, "an object of loop gains", "")
     unknown = sorted(set(loops) - set(_LOOPS[mode]))
@@ -142,6 +153,7 @@ def load_gains(path: str) -> AutopilotGains:
         extra = sorted(set(g) - set(_GAIN_KEYS))
         if extra:
             raise GainsError(f"{where}: gains.{loop} has unknown key(s) {extra}; expected {list(_GAIN_KEYS)}")
+        g = {**_GAIN_DEFAULTS, **g}
         vals = {k: float(need(g, k, (int, float), "a number", f"gains.{loop}")) for k in _GAIN_KEYS}
         try:
             gains[loop] = PIDGains(**vals)

@@ -17,7 +17,7 @@ import time
 import control
 import numpy as np
 
-from petrel_ctrl import linearize as lin
+from petrel_ctrl import linearization as lin
 from petrel_ctrl import params, trim
 from petrel_ctrl.model import dynamics
 

@@ -2,12 +2,26 @@
 
 The public API gathers the main entry points; the modules hold the rest
 (:mod:`petrel_ctrl.analysis`, :mod:`petrel_ctrl.paper`, :mod:`petrel_ctrl.stability_report`, ...).
-Units are SI and radians throughout (the propeller speed in rev/s, as in Table 3).
-The modules ``petrel_ctrl.simulate`` and ``petrel_ctrl.linearize`` keep their names (their
-main functions are ``simulate.simulate`` and ``linearize.linearize``).
+Units are SI and radians throughout (the propeller speed in rev/s, as in Table 3); depth
+is the state ``z`` [m, positive down] everywhere (``depth`` is the same value as a named
+model output).  ``petrel_ctrl.linearize`` is the function (its module is
+:mod:`petrel_ctrl.linearization`); the module ``petrel_ctrl.simulate`` keeps its name (its
+main function is ``simulate.simulate``).
 """
 
-from .errors import ControlLimitError, ParameterError, PetrelError, SimulationError, TrimError
+from .analysis import modes
+from .errors import (
+    ControlLimitError,
+    GainsError,
+    InputError,
+    ParameterError,
+    PetrelError,
+    ScenarioError,
+    SimulationError,
+    TrimError,
+    TuningError,
+)
+from .linearization import linearize
 from .model import dynamics, dynamics_with_actuators
 from .params import Vehicle, load
 from .signals import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES
@@ -29,19 +43,25 @@ __all__ = [
     "OUTPUT_NAMES",
     "STATE_NAMES",
     "ControlLimitError",
+    "GainsError",
+    "InputError",
     "ParameterError",
     "PetrelError",
     "Segment",
     "SimResult",
+    "ScenarioError",
     "SimulationError",
     "TrimError",
+    "TuningError",
     "TrimPoint",
     "Vehicle",
     "dynamics",
     "dynamics_with_actuators",
     "equilibrium",
     "family",
+    "linearize",
     "load",
+    "modes",
     "trim_cruise",
     "trim_glide",
     "trim_spiral",

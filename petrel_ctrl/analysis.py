@@ -16,7 +16,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import InputError, SimulationError
-from .linearize import linearize
+from .linearization import linearize
 from .signals import CONTROL_NAMES, STATE_NAMES, STATE_UNITS
 from .simulate import Segment, simulate
 from .trim import TrimPoint
@@ -155,8 +155,11 @@ def _continuous_equivalent(z: complex, dt: float) -> complex:
     return complex(np.log(complex(z)) / dt)
 
 
-def modes(sys: control.StateSpace) -> list[Mode]:
-    """Modes of a linear model, slowest first.
+def modes(sys: control.StateSpace | TrimPoint) -> list[Mode]:
+    """Modes of a linear model, or of the linearisation at a trim point, slowest first.
+
+    A :class:`TrimPoint` is linearised with the ignorable states x, y, z and psi dropped
+    (pure integrators that do not feed back).
 
     Continuous models (``sys.dt`` 0) are judged in the s-plane; discrete ones
     (``sys.dt`` > 0) in the z-plane: each z-plane eigenvalue z is reported with its
@@ -166,6 +169,8 @@ def modes(sys: control.StateSpace) -> list[Mode]:
     mode i; labels come from their sums over :data:`MODE_GROUPS`.  Only the state names
     present in ``sys`` count.
     """
+    if isinstance(sys, TrimPoint):
+        sys = linearize(sys, drop=("x", "y", "z", "psi"))
     A = np.asarray(sys.A)
     names = list(sys.state_labels)
     dt = _sample_time(sys)

@@ -12,10 +12,11 @@ from typing import Any
 import click
 import numpy as np
 
-from . import paper, params, report, stability_report
-from . import linearize as lin
+from . import envelope, paper, params, report, stability_report
+from .analysis import modes
+from . import linearization as lin
 from . import trim as trim_mod
-from .errors import PetrelError
+from .errors import PetrelError, TrimError
 from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
 
 __all__ = ["main"]
@@ -28,20 +29,32 @@ def _load(params_file: Path | None) -> params.Vehicle:
 
 
 class _Group(click.Group):
-    """Turn petrel-ctrl's own errors into a one-line message and exit status 2."""
+    """Turn petrel-ctrl's own errors into a one-line message and exit status 2 (with
+    ``--verbose``, the solver's account too)."""
 
     def invoke(self, ctx: click.Context) -> object:
         try:
             return super().invoke(ctx)
         except PetrelError as exc:
             click.echo(f"petrel-ctrl: error: {exc}", err=True)
+            details = getattr(exc, "details", None)
+            if details:
+                if ctx.params.get("verbose"):
+                    click.echo(f"petrel-ctrl: solver: {details}", err=True)
+                else:
+                    click.echo("petrel-ctrl: (run with --verbose for what the solver tried)", err=True)
             sys.exit(2)
 
 
 @click.group(cls=_Group)
 @click.version_option(package_name="petrel-ctrl")
-def main() -> None:
-    """Control-design and linear-analysis workbench for the PETREL underwater glider."""
+@click.option("--verbose", is_flag=True, help="On a failure, also print what the solvers tried.")
+def main(verbose: bool) -> None:
+    """Control-design and linear-analysis workbench for the PETREL underwater glider.
+
+    Units on the command line: SI, with every angle in degrees (options ending -deg);
+    JSON output is SI with angles in radians, as the Python API.
+    """
 
 
 @main.command("paper")
@@ -184,12 +197,16 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
         click.echo(json.dumps(report.jsonable(rows), indent=2))
     else:
         for r in rows:
-            click.echo(f"{r['loop']:14s} kp {r['kp']:+.4g}  ki {r['ki']:+.4g}  kd {r['kd']:+.4g}  t_f {r['t_f_s']:.3g} s | "
-                       f"wc {r['crossover_radps']:.3g} rad/s  PM {r['phase_margin_deg']:.1f} deg  "
-                       f"GM {r['gain_margin_db']:.1f} dB  DM {r['disk_margin']:.2f}  "
-                       f"BW {r['bandwidth_radps']:.3g} rad/s  rise {r['rise_time_s']:.3g} s  "
-                       f"overshoot {r['overshoot_pct']:.1f} %")
-            click.echo(f"{'':14s} {r['explanation']}")
+            gains = "  ".join(f"{k} {_g(r[k], 4)}" for k in ("kp", "ki", "kd"))
+            click.echo(f"{r['loop']}")
+            click.echo(f"  gains     {gains}  t_f {_g(r['t_f_s'], 3)} s  t_y {_g(r['t_y_s'], 3)} s")
+            click.echo(f"  achieves  crossover {_g(r['crossover_radps'], 3)} rad/s, PM {r['phase_margin_deg']:.1f} deg, "
+                       f"GM {r['gain_margin_db']:.1f} dB, disk margin {r['disk_margin']:.2f}, "
+                       f"Ms {r['sensitivity_peak']:.2f}, least damping {_g(r['least_damping'] or 1.0, 3)}, "
+                       f"noise gain {_g(r['noise_gain'], 3)}")
+            click.echo(f"  step      bandwidth {_g(r['bandwidth_radps'], 3)} rad/s, rise {_g(r['rise_time_s'], 3)} s, "
+                       f"overshoot {r['overshoot_pct']:.1f} %, settling {_g(r['settling_time_s'], 3)} s")
+            click.echo(f"  why       {r['explanation']}")
     if out:
         click.echo(f"wrote gains to {out}", err=True)
 
@@ -242,8 +259,10 @@ def tune_mpc_cmd(scenario: str, horizons: str, effort: str, duration: float, par
 # --- trim and linearize ------------------------------------------------------------------
 
 _F = click.FLOAT
-# kind -> list of (option, keyword, type, help); angles on the command line are in the
-# unit their name says (deg) or radians like the controls of Table 3.
+_ANGLE_KEYS = ("path_angle", "gamma_r", "delta_h", "delta_v")
+_REQUIRED = {"cruise": (), "glide": ("path_angle",), "turn": ("n",), "spiral": ("m0", "lp"), "equilibrium": ()}
+# kind -> list of (option, keyword, type, help); every angle on the command line is in
+# degrees, with -deg in its name (the Python API is in radians).
 _TRIM_OPTIONS: dict[str, list[tuple[str, str, Any, str]]] = {
     "cruise": [
         ("--speed", "speed", _F, "Cruise speed [m/s]."),
@@ -257,16 +276,17 @@ _TRIM_OPTIONS: dict[str, list[tuple[str, str, Any, str]]] = {
     ],
     "turn": [
         ("--n", "n", _F, "Propeller speed [rev/s]. Required."),
-        ("--delta-v", "delta_v", _F, "Vertical rudder [rad]."),
-        ("--radius", "radius", _F, "Signed turning radius [m], + starboard (instead of --delta-v)."),
+        ("--delta-v-deg", "delta_v_deg", _F, "Vertical rudder [deg]."),
+        ("--radius", "radius", _F, "Signed turning radius [m], + starboard (instead of --delta-v-deg)."),
     ],
     "spiral": [
         ("--m0", "m0", _F, "Net ballast [kg]. Required."),
         ("--lp", "lp", _F, "Pitch-battery shift [m]. Required."),
-        ("--gamma-r", "gamma_r", _F, "Roll-mass angle [rad]."),
-        ("--radius", "radius", _F, "Signed turning radius [m] (instead of --gamma-r)."),
+        ("--gamma-r-deg", "gamma_r_deg", _F, "Roll-mass angle [deg]."),
+        ("--radius", "radius", _F, "Signed turning radius [m] (instead of --gamma-r-deg)."),
     ],
     "equilibrium": [
+        (f"--{n.replace('_', '-')}-deg", f"{n}_deg", _F, f"{n} [deg] (default 0).") if u == "rad" else
         (f"--{n.replace('_', '-')}", n, _F, f"{n} [{u}] (default 0).")
         for n, u in zip(CONTROL_NAMES, CONTROL_UNITS)
     ],
@@ -281,22 +301,47 @@ _HELP = {
 
 
 def _solve_from_cli(vehicle: params.Vehicle, kind: str, opts: dict[str, Any]) -> trim_mod.TrimPoint:
-    spec = {k: v for k, v in opts.items() if v is not None}
-    if "path_angle_deg" in spec:
-        spec["path_angle"] = math.radians(spec.pop("path_angle_deg"))
-    return trim_mod.solve(vehicle, kind, **spec)
+    spec = {}
+    for k, v in opts.items():
+        if v is None:
+            continue
+        if not math.isfinite(v):
+            raise click.BadParameter(f"{v!r}: expected a finite number", param_hint=f"--{k.replace('_', '-')}")
+        if k.endswith("_deg"):
+            spec[k[: -len("_deg")]] = math.radians(v)
+        else:
+            spec[k] = v
+    for need in _REQUIRED[kind]:
+        if need not in spec:
+            raise click.UsageError(f"trim {kind} needs --{need.replace('_', '-')}"
+                                   f"{'-deg' if need in _ANGLE_KEYS else ''}")
+    try:
+        return trim_mod.solve(vehicle, kind, **spec)
+    except TrimError as exc:
+        why = envelope.explain_trim_failure(vehicle, kind, spec)
+        if why is None:
+            raise
+        raise TrimError(f"{kind} trim: no equilibrium: {why}", details=str(exc)) from None
 
 
 _EIG_DROP = ("x", "y", "z", "psi")
 
 
 def _trim_json(tp: trim_mod.TrimPoint) -> dict[str, Any]:
-    ev = np.linalg.eigvals(lin.linearize(tp, drop=_EIG_DROP).A)
-    ev = ev[np.lexsort((ev.imag, ev.real))]
     d = report.trim_point_dict(tp)
     d["iterations"] = tp.iterations
-    d["eigenvalues"] = [[float(e.real), float(e.imag)] for e in ev]
+    d["modes"] = [{"label": m.label, "re": m.eigenvalue.real, "im": m.eigenvalue.imag, "wn_radps": m.wn,
+                   "zeta": m.zeta} for m in modes(tp)]
+    d["eigenvalues"] = [[float(e.real), float(e.imag)] for e in tp.eigenvalues]
     return d
+
+
+def _g(v: float, digits: int = 5) -> str:
+    """A number to the model's precision: |v| below 1e-9 (round-off of a symmetric trim,
+    far below any tolerance of the model) is 0, with no '-0'."""
+    if abs(v) < 1e-9:
+        return "0"
+    return f"{v:.{digits}g}"
 
 
 def _trim_table(d: dict[str, Any]) -> str:
@@ -305,10 +350,10 @@ def _trim_table(d: dict[str, Any]) -> str:
     def show(v: float | None, unit: str) -> str:
         if v is None:
             return f"{'inf':>12s} {unit}"
-        v = 0.0 if abs(v) < 1e-12 else v  # round-off of a symmetric trim
-        return f"{math.degrees(v):12.5g} {deg[unit]}" if unit in deg else f"{v:12.6g} {unit}"
+        return f"{_g(math.degrees(v)):>12s} {deg[unit]}" if unit in deg else f"{_g(v, 6):>12s} {unit}"
 
-    spec = ", ".join(f"{k}={v:.6g}" for k, v in d["spec"].items())
+    spec = ", ".join(f"{k} = {_g(math.degrees(v), 4)} deg" if k in _ANGLE_KEYS else f"{k} = {_g(v, 6)}"
+                     for k, v in d["spec"].items())
     lines = [f"{d['kind']} trim ({spec}): residual {d['residual']:.1e}, "
              f"{d['iterations']} iterations, active limits: {', '.join(d['active_limits']) or 'none'}",
              "", "state"]
@@ -316,20 +361,17 @@ def _trim_table(d: dict[str, Any]) -> str:
     lines += ["controls"] + [f"  {n:8s}{show(d['u'][n], u)}" for n, u in zip(CONTROL_NAMES, CONTROL_UNITS)]
     o = d["outputs"]
     lines += ["motion",
-              f"  speed   {o['speed']:12.6g} m/s",
+              f"  speed   {_g(o['speed'], 6):>12s} m/s",
               f"  alpha   {show(o['alpha'], 'rad')}",
               f"  beta    {show(o['beta'], 'rad')}",
               f"  path    {show(o['path_angle'], 'rad')}  (+ climb)",
               f"  turn    {show(d['psi_dot'], 'rad/s')}",
               f"  radius  {show(o['radius'], 'm')}",
-              "eigenvalues of the linearisation (x, y, z, psi dropped) [1/s]"]
-    for re, im in d["eigenvalues"]:
-        if im < 0:
-            continue
-        wn = math.hypot(re, im)
-        zeta = -re / wn if wn > 0 else float("nan")
-        osc = f"  wn {wn:.4g} rad/s, zeta {zeta:.3f}" if im > 0 else ""
-        lines.append(f"  {re:10.4g} {'+-' if im > 0 else '  '}{abs(im):8.4g}j{osc}")
+              "modes of the linearisation (x, y, z, psi dropped)",
+              f"  {'eigenvalue [1/s]':>24s}  {'wn [rad/s]':>10s}  {'zeta':>6s}  mode"]
+    for m in d["modes"]:
+        ev = f"{_g(m['re'], 4)} +- {_g(m['im'], 4)}j" if m["im"] > 0 else _g(m["re"], 4)
+        lines.append(f"  {ev:>24s}  {_g(m['wn_radps'], 4):>10s}  {m['zeta']:6.3f}  {m['label']}")
     return "\n".join(lines)
 
 
@@ -341,7 +383,7 @@ def _add_options(func: Callable, kind: str) -> Callable:
 
 @main.group("trim")
 def trim_group() -> None:
-    """Solve for a steady motion (SI units; angles in rad unless the option says deg)."""
+    """Solve for a steady motion (SI units, angles in degrees; --json: SI and radians)."""
 
 
 @main.group("linearize")

@@ -9,7 +9,7 @@ they reach the plant (a controller that asks for more is a bug, and says so).
 
 Metrics (per scenario, SI with names saying otherwise):
 
-* depth and heading steps: rise time (10-90 %), overshoot (fraction of the step), settling
+* depth and heading steps: rise time (10-90 %), overshoot [% of the step], settling
   time (into ``spec.settle_band`` of the step for good), steady-state error (mean over the
   last 10 % of the run);
 * ``depth_rmse_m``, ``heading_rmse_deg``: RMS tracking errors over the run (in glide the
@@ -170,7 +170,7 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
 
 def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: float,
                  band: float, t_end: float | None = None) -> dict[str, float]:
-    """Rise time (10-90 %), overshoot (fraction), settling time and steady-state error of a
+    """Rise time (10-90 %), overshoot [% of the step], settling time and steady-state error of a
     response y(t) to a step from y0 to y1 at t_step, up to t_end (default the end)."""
     t_end = t[-1] if t_end is None else t_end
     k = (t >= t_step) & (t <= t_end)
@@ -180,13 +180,13 @@ def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: flo
     i10 = np.argmax(s >= 0.1) if np.any(s >= 0.1) else None
     i90 = np.argmax(s >= 0.9) if np.any(s >= 0.9) else None
     rise = float(tt[i90] - tt[i10]) if i10 is not None and i90 is not None else math.nan
-    overshoot = float(max(0.0, np.max(s) - 1.0))
+    overshoot = 100.0 * float(max(0.0, np.max(s) - 1.0))
     out = np.nonzero(np.abs(s - 1.0) > band)[0]
     settle = float(tt[out[-1] + 1] - t_step) if len(out) and out[-1] + 1 < len(tt) else (
         0.0 if not len(out) else math.nan)
     tail = tt >= tt[-1] - 0.1 * (tt[-1] - t_step)
     sse = float(np.mean(np.abs(yy[tail] - y1)))
-    return {"rise_time_s": rise, "overshoot": overshoot, "settling_time_s": settle, "steady_state_error": sse}
+    return {"rise_time_s": rise, "overshoot_pct": overshoot, "settling_time_s": settle, "steady_state_error": sse}
 
 
 def _wrap_deg(a: float) -> float:

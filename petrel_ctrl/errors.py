@@ -36,7 +36,15 @@ class SimulationError(PetrelError, RuntimeError):
 
 
 class TrimError(PetrelError, RuntimeError):
-    """No equilibrium was found for a trim specification (gives the spec, residual, limits)."""
+    """No equilibrium was found for a trim specification (gives the spec, residual, limits).
+
+    ``details``: the solver's account (what was tried, the best point), when the message
+    itself says it in physical words.
+    """
+
+    def __init__(self, message: str, details: str | None = None) -> None:
+        super().__init__(message)
+        self.details = details
 
 
 class InputError(PetrelError, ValueError):

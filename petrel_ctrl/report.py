@@ -33,7 +33,11 @@ def jsonable(obj: Any) -> Any:
         v = float(obj)
         # JSON has no inf/NaN: an infinite margin, a straight radius or a metric that was
         # not reached (a rise time never reached) is written as null
-        return v if np.isfinite(v) else None
+        if not np.isfinite(v):
+            return None
+        # 12 significant digits, far below any tolerance of the model: 0.85, not
+        # 0.8500000000000001; and no negated zero
+        return float(f"{v:.12g}") + 0.0
     if isinstance(obj, np.integer):
         return int(obj)
     if isinstance(obj, np.bool_):
@@ -73,12 +77,21 @@ def write_paper_report(
 
 
 def trim_point_dict(tp: TrimPoint) -> dict[str, Any]:
-    """A trim point as plain data (SI units, radians; radius None when straight)."""
+    """A trim point as plain data (SI units, radians; radius None when straight).
+
+    States, controls and outputs below 1e-12 of their unit are written as 0: the round-off
+    of a symmetric trim (v = -3.6e-28 m/s), far below the trim's 1e-9 residual.
+    """
     out = tp.outputs
+
+    def clean(d: dict[str, float]) -> dict[str, float]:
+        return {k: 0.0 if abs(v) < 1e-12 else v for k, v in d.items()}
+
     return {
-        "kind": tp.kind, "spec": tp.spec, "x": tp.x_named, "u": tp.u_named,
-        "psi_dot": tp.psi_dot, "residual": tp.residual, "active_limits": list(tp.active_limits),
-        "outputs": {k: (None if np.isinf(v) else v) for k, v in out.items()},
+        "kind": tp.kind, "spec": tp.spec, "x": clean(tp.x_named), "u": clean(tp.u_named),
+        "psi_dot": 0.0 if abs(tp.psi_dot) < 1e-12 else tp.psi_dot, "residual": tp.residual,
+        "active_limits": list(tp.active_limits),
+        "outputs": {k: (None if np.isinf(v) else v) for k, v in clean(out).items()},
     }
 
 

@@ -18,7 +18,7 @@ Layout::
                  down [m/s] (NED, direction the water flows toward, clockwise from north;
                  down: a uniform vertical current, positive down)
     [noise]      depth [m], heading_deg, pitch_deg, roll_deg, speed [m/s], rate_degps (1-sigma)
-    [spec]       settle_band (fraction of the step), max_overshoot (fraction), heading_tol_deg
+    [spec]       settle_band (fraction of the step), max_overshoot_pct [% of the step], heading_tol_deg
     [mpc]        depth_min, depth_max [m], pitch_max_deg, hard_bounds, schedule, schedule_speeds
                  (MPC only: see :class:`MPCOptions`)
 """
@@ -94,7 +94,7 @@ class Spec:
     """Tracking specification the scenario is judged against."""
 
     settle_band: float = 0.02
-    max_overshoot: float = 0.10
+    max_overshoot_pct: float = 10.0
     heading_tol_deg: float = 2.0
 
 
@@ -165,7 +165,7 @@ _RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
                 "depth_deep": (1.0, 1000.0), "down": (-0.5, 0.5)},
     "noise": {"depth": (0.0, 5.0), "heading_deg": (0.0, 20.0), "pitch_deg": (0.0, 10.0),
               "roll_deg": (0.0, 10.0), "speed": (0.0, 0.5), "rate_degps": (0.0, 10.0)},
-    "spec": {"settle_band": (0.001, 0.5), "max_overshoot": (0.0, 1.0), "heading_tol_deg": (0.1, 45.0)},
+    "spec": {"settle_band": (0.001, 0.5), "max_overshoot_pct": (0.0, 100.0), "heading_tol_deg": (0.1, 45.0)},
     "mpc": {"depth_min": (0.0, 500.0), "depth_max": (1.0, 1000.0), "pitch_max_deg": (5.0, 80.0),
             "depth_leash": (1.0, 100.0)},
 }

@@ -17,6 +17,7 @@ the cruise scenarios); the paper validation table.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import sys
 import time
@@ -32,7 +33,7 @@ import numpy as np
 from tqdm import tqdm
 
 from . import analysis, envelope, paper, plotting, report, trim
-from .linearize import linearize
+from .linearization import linearize
 from .params import Vehicle
 from .signals import CONTROL_NAMES, CONTROL_UNITS
 
@@ -348,8 +349,11 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                           "poles": [{"re": float(x.real), "im": float(x.imag)} for x in lam]})
         comparison = []
         # the speed step with both scheduled by speed (its scenario schedules the MPC)
+        # Like for like: the MPC's soft pitch bound is the PID's pitch-command limit.
+        pitch_bound = autopilot.CruiseTargets().theta_max_deg
         for name in ("cruise_depth_step", "cruise_heading_step", "cruise_speed_step"):
             sc = load_scenario(name)
+            sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, pitch_max_deg=pitch_bound))
             dur = 120.0 if quick else None
             pid = autopilot.pid_autopilot(vehicle, sc, schedule=sc.mpc.schedule)
             for label, ctrl in (("pid", pid), ("mpc", mpc.mpc_autopilot(vehicle, sc))):
@@ -358,14 +362,16 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                 step = mt.get("depth_step") or mt.get("heading_step") or mt.get("speed_step") or {}
                 comparison.append({
                     "scenario": name, "controller": label, "rise_time_s": step.get("rise_time_s"),
-                    "overshoot_pct": 100 * step["overshoot"] if "overshoot" in step else None,
+                    "overshoot_pct": step.get("overshoot_pct"),
                     "settling_time_s": step.get("settling_time_s"), "depth_rmse_m": mt["depth_rmse_m"],
                     "heading_rmse_deg": mt["heading_rmse_deg"],
+                    "max_pitch_deg": float(np.degrees(np.max(np.abs(res["theta"])))),
                     "rudder_travel_rad": mt["actuator_travel"]["delta_h"] + mt["actuator_travel"]["delta_v"],
                     "energy_propeller_J": mt["energy_propeller_J"], "wall_time_s": mt["wall_time_s"],
                     "sim_time_s": mt["sim_time_s"],
                     "not_solved": res.events.get("not_solved"), "median_solve_ms": res.events.get("median_solve_ms")})
-        S["mpc"] = {"horizon": mpc.MPCWeights().horizon, "h_s": 0.1, "poles": poles, "comparison": comparison}
+        S["mpc"] = {"horizon": mpc.MPCWeights().horizon, "h_s": 0.1, "poles": poles, "comparison": comparison,
+                    "pitch_bound_deg": pitch_bound, "depth_leash_m": sc.mpc.depth_leash}
 
     with run.section("paper validation"):
         rows = paper.validation_table(vehicle, paper.run_all(vehicle))

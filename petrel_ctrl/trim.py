@@ -121,6 +121,16 @@ class TrimPoint:
         return {n: float(v) for n, v in zip(CONTROL_NAMES, self.u)}
 
     @property
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues [1/s] of the exact linearisation at this trim with the ignorable
+        states x, y, z and psi dropped, sorted by real part (their modes, labelled:
+        :func:`petrel_ctrl.analysis.modes` of this point)."""
+        keep = [i for i, n in enumerate(STATE_NAMES) if n not in ("x", "y", "z", "psi")]
+        A = np.array(_state_jacobian(self.vehicle)(self.x, self.u))[np.ix_(keep, keep)]
+        ev = np.linalg.eigvals(A)
+        return ev[np.lexsort((ev.imag, ev.real))]
+
+    @property
     def outputs(self) -> dict[str, float]:
         """speed [m/s], alpha, beta, path_angle [rad], depth [m] and turn radius [m] (inf if straight)."""
         f = dynamics(self.vehicle)
@@ -150,6 +160,14 @@ class Family:
 
 
 # --- the solver ----------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=32)
+def _state_jacobian(vehicle: Vehicle) -> ca.Function:
+    """d xdot / d x of the model, exact (for :attr:`TrimPoint.eigenvalues`)."""
+    f = dynamics(vehicle)
+    x, u = ca.SX.sym("x", f.size1_in(0)), ca.SX.sym("u", f.size1_in(1))
+    return ca.Function("A", [x, u], [ca.jacobian(f(x, u)[0], x)])
 
 
 def _state_from_z(z: Any, depth: Any) -> Any:

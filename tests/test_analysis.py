@@ -10,7 +10,7 @@ import pytest
 import scipy.linalg
 
 from petrel_ctrl import analysis as an
-from petrel_ctrl import linearize as lin
+from petrel_ctrl import linearization as lin
 from petrel_ctrl import trim
 
 

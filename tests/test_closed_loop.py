@@ -28,7 +28,7 @@ def depth_step(r1, cruise_design):
 
 def test_depth_step_meets_its_spec(depth_step):
     m = depth_step.metrics["depth_step"]
-    assert m["overshoot"] <= 0.10  # scenario spec: no more than 10 %
+    assert m["overshoot_pct"] <= 10.0  # scenario spec: no more than 10 %
     assert m["settling_time_s"] < 200.0  # settles into 2 % of the step (0.4 m) and stays
     assert m["steady_state_error"] < 0.02 * 20.0
     assert depth_step.metrics["heading_rmse_deg"] < 2.0
@@ -42,17 +42,17 @@ def test_heading_change_within_two_degrees(r1, cruise_design, name):
     res = cl.run(r1, load_scenario(name), ap.CruiseAutopilot.from_design(cruise_design))
     hs = res.metrics["heading_step"]
     assert hs["steady_state_error_deg"] < 2.0 and res.metrics["heading_final_error_deg"] < 2.0
-    assert hs["overshoot"] <= 0.10
+    assert hs["overshoot_pct"] <= 10.0
     if "depth_step" in res.metrics:
-        assert res.metrics["depth_step"]["overshoot"] <= 0.10
+        assert res.metrics["depth_step"]["overshoot_pct"] <= 10.0
 
 
 def test_anti_windup_limits_overshoot_under_saturation(r1, cruise_design, depth_step):
     no_aw = dataclasses.replace(cruise_design, targets=dataclasses.replace(cruise_design.targets, anti_windup="none"))
     res = cl.run(r1, load_scenario("cruise_depth_step"), ap.CruiseAutopilot.from_design(no_aw))
     assert depth_step.metrics["saturation_time_s"]["depth"] > 10.0  # the pitch command did saturate
-    ovs_aw = depth_step.metrics["depth_step"]["overshoot"]
-    ovs_none = res.metrics["depth_step"]["overshoot"]
+    ovs_aw = depth_step.metrics["depth_step"]["overshoot_pct"]
+    ovs_none = res.metrics["depth_step"]["overshoot_pct"]
     assert ovs_none > 0.3 and ovs_none > 10 * ovs_aw
 
 
@@ -136,7 +136,7 @@ def test_a_gain_scheduled_cruise_meets_the_speed_step_spec(r1):
     sc = load_scenario("cruise_speed_step")
     res = cl.run(r1, sc, ap.pid_autopilot(r1, sc, schedule=True))
     st = res.metrics["speed_step"]
-    assert st["overshoot"] <= sc.spec.max_overshoot and st["settling_time_s"] < 15.0
+    assert st["overshoot_pct"] <= sc.spec.max_overshoot_pct and st["settling_time_s"] < 15.0
     assert abs(res["u"][-1] - 2.0) < 0.02 and res.metrics["depth_max_deviation_m"] < 0.2
 
 
@@ -224,7 +224,7 @@ def test_step_metrics_of_a_first_order_response():
     y = _first_order(t, 10.0, 10.0, 30.0, 5.0)
     m = cl.step_metrics(t, y, 10.0, 10.0, 30.0, 0.02)
     assert m["rise_time_s"] == pytest.approx(5.0 * math.log(9.0), abs=0.02)
-    assert m["overshoot"] == 0.0
+    assert m["overshoot_pct"] == 0.0
     assert m["settling_time_s"] == pytest.approx(5.0 * math.log(50.0), abs=0.02)
     assert m["steady_state_error"] < 1e-9
 
@@ -236,7 +236,7 @@ def test_step_metrics_of_an_underdamped_response():
     wd = wn * math.sqrt(1 - zeta**2)
     s = 1 - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t))
     m = cl.step_metrics(t, 5.0 - 2.0 * s, 0.0, 5.0, 3.0, 0.02)  # a downward step of 2
-    assert m["overshoot"] == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-4)
+    assert m["overshoot_pct"] == pytest.approx(100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-4)
 
 
 @pytest.mark.parametrize("direction", [+1.0, -1.0])
@@ -248,7 +248,7 @@ def test_a_180_deg_heading_step_either_way_round_has_no_360_deg_error(direction)
     m = cl.heading_step_metrics(t, psi, 20.0, 0.0, 180.0, 0.02)
     assert m["steady_state_error"] < 1e-6
     assert m["rise_time_s"] == pytest.approx(10.0 * math.log(9.0), abs=0.11)
-    assert m["overshoot"] == 0.0
+    assert m["overshoot_pct"] == 0.0
 
 
 def test_a_heading_step_across_north_is_the_short_step():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from petrel_ctrl import linearize as lin
+from petrel_ctrl import linearization as lin
 from petrel_ctrl import trim
 from petrel_ctrl.model import dynamics
 

@@ -95,7 +95,7 @@ def test_closed_loop_respects_input_and_rate_limits(r1, cruise_mpc):
     # the QP met them to its tolerance: what the controller clipped is solver round-off
     assert 0.0 <= res.events["max_clip_of_range"] < 1e-4
     m = res.metrics["depth_step"]
-    assert m["overshoot"] <= 0.10 and m["steady_state_error"] < 0.4
+    assert m["overshoot_pct"] <= 10.0 and m["steady_state_error"] < 0.4
     assert res.events["fallback_hold"] == 0
 
 

@@ -8,7 +8,7 @@ import control
 import numpy as np
 import pytest
 
-from petrel_ctrl import linearize as lin
+from petrel_ctrl import linearization as lin
 from petrel_ctrl.control import autopilot as ap
 from petrel_ctrl.control.pid import PID, PIDGains, PIDLimits
 from petrel_ctrl.control.tuning import LoopTarget, TuningError, tune_pid

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from petrel_ctrl import linearize as lin
+from petrel_ctrl import linearization as lin
 from petrel_ctrl import trim
 from petrel_ctrl.errors import TrimError
 from petrel_ctrl.simulate import Segment, simulate

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from petrel_ctrl import analysis, envelope, stability_report, trim
-from petrel_ctrl.linearize import linearize
+from petrel_ctrl.linearization import linearize
 
 _DROP = ("x", "y", "z", "psi")
 

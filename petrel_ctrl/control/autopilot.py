@@ -28,7 +28,7 @@ import numpy as np
 
 from ..analysis import siso
 from ..errors import GainsError, InputError, TuningError
-from ..linearize import linearize
+from ..linearization import linearize
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES
 from ..scenario import Scenario

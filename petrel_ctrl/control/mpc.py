@@ -52,7 +52,7 @@ import scipy.sparse.linalg
 from threadpoolctl import threadpool_limits
 
 from ..errors import InputError
-from ..linearize import linearize
+from ..linearization import linearize
 from ..params import Vehicle
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES, STATE_NAMES

@@ -56,7 +56,9 @@ class PIDGains:
 
     def scaled(self, k: float) -> PIDGains:
         """All gains times k (t_f, b and t_y unchanged)."""
-        return PIDGains(kp=k * self.kp, ki=k * self.ki, kd=k * self.kd, t_f=self.t_f, b=self.b, t_y=self.t_y)
+        # + 0.0: a zero gain stays 0, not -0 (printed as "kp -0")
+        return PIDGains(kp=k * self.kp + 0.0, ki=k * self.ki + 0.0, kd=k * self.kd + 0.0, t_f=self.t_f, b=self.b,
+                        t_y=self.t_y)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -154,7 +154,7 @@ class TunedLoop:
         osc = [p for p in poles if p.imag > 1e-9 and abs(p) > 0]
         return {
             "loop": self.name, "kp": self.gains.kp, "ki": self.gains.ki, "kd": self.gains.kd,
-            "t_f_s": self.gains.t_f, "crossover_radps": self.crossover,
+            "t_f_s": self.gains.t_f, "t_y_s": self.gains.t_y, "crossover_radps": self.crossover,
             "phase_margin_deg": m.phase_margin, "gain_margin_db": m.gain_margin_db,
             "delay_margin_s": m.delay_margin, "disk_margin": m.disk_margin,
             "bandwidth_radps": self.bandwidth, **self.step,

@@ -14,6 +14,7 @@ import matplotlib
 matplotlib.use("Agg")  # files only; no display is assumed anywhere
 
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib import colors  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter  # noqa: E402
@@ -205,66 +206,121 @@ def trim_map(title: str, families: dict[str, Family], x: str, panels: list[str],
     return fig
 
 
-def eigen_map(title: str, sweeps: dict[str, tuple[str, np.ndarray, list[np.ndarray]]]) -> Figure:
+#: sequential colour maps of clearly different hue, one per family on a shared figure
+_FAMILY_CMAPS = ("Blues", "Oranges", "Greens", "Purples")
+
+
+def _sweep_norm(values: np.ndarray) -> colors.Normalize:
+    """Log colour scale for a sweep that spans a decade or more of positive values (radius),
+    linear otherwise (speed, path angle)."""
+    v = np.asarray(values, dtype=float)
+    if np.all(v > 0) and v.max() / v.min() >= 10:
+        return colors.LogNorm(v.min(), v.max())
+    lo, hi = float(np.min(v)), float(np.max(v))
+    return colors.Normalize(lo, hi if hi > lo else lo + 1.0)
+
+
+def eigen_map(title: str, sweeps: dict[str, tuple[str, np.ndarray, list[list[tuple[complex, str]]]]]) -> Figure:
     """Eigenvalues across trim families: a root locus in the operating point.
 
-    ``sweeps[label] = (colour-bar label, sweep values (n,), [eigenvalues of point i])``.
-    Left: every mode; right: the slow ones (|Re| < 0.2 1/s).  Integrators (lambda = 0) are
-    not shown.  Each family gets its own marker and colour bar.
+    ``sweeps[family] = (sweep label with unit, sweep values (n,), modes of point i as
+    [(eigenvalue [1/s], mode name)])``.  Left: every mode; right: the slow ones
+    (|Re| < 0.2 1/s), its imaginary axis fitted to them.  Integrators (lambda = 0) are not
+    shown.  Each family has its own hue (darker = larger sweep value; log scale for a sweep
+    spanning decades) and marker; the modes are named at the family's last point.
     """
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), layout="constrained")
-    markers = ["o", "s", "^", "D", "v", "P"]
-    cmaps = ["viridis", "plasma", "cividis", "magma"]
-    for k, (label, (cbar_label, values, eigs)) in enumerate(sweeps.items()):
-        pts = [(v, e) for v, ev in zip(values, eigs) for e in ev if abs(e) > 1e-8]
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.6), layout="constrained")
+    markers = ["o", "s", "^", "D"]
+    slow_im = [0.05]
+    named: list[tuple[complex, str]] = []  # modes to name: each family's last point
+    for k, (fam, (cbar_label, values, mode_lists)) in enumerate(sweeps.items()):
+        pts = [(v, e, lab) for v, mm in zip(values, mode_lists) for e, lab in mm if abs(e) > 1e-8]
         if not pts:
             continue
         c = np.array([p[0] for p in pts])
         z = np.array([p[1] for p in pts])
+        z = np.concatenate([z, np.conj(z[z.imag > 0])])
+        c = np.concatenate([c, c[np.array([p[1].imag > 0 for p in pts])]])
+        cmap = plt.get_cmap(_FAMILY_CMAPS[k % len(_FAMILY_CMAPS)])
+        norm = _sweep_norm(values)
         for ax in axes:
-            sc = ax.scatter(z.real, z.imag, c=c, cmap=cmaps[k % len(cmaps)], marker=markers[k % 6],
-                            s=18, label=label, edgecolors="none")
-        cb = fig.colorbar(sc, ax=axes, shrink=0.85, pad=0.01, aspect=30)
-        cb.set_label(f"{label}: {cbar_label}", fontsize=8)
+            sc = ax.scatter(z.real, z.imag, c=c, cmap=colors.ListedColormap(cmap(np.linspace(0.35, 1.0, 256))),
+                            norm=norm, marker=markers[k % len(markers)], s=22, label=fam,
+                            edgecolors="0.3", linewidths=0.3)
+        slow_im += [abs(x.imag) for x in z if abs(x.real) < 0.2]
+        cb = fig.colorbar(sc, ax=axes, shrink=0.8, pad=0.01, aspect=30)
+        cb.set_label(f"{fam}: {cbar_label}", fontsize=8)
+        named += [(e, lab) for e, lab in mode_lists[-1] if abs(e) >= 1e-8 and e.imag >= 0]
     for ax in axes:
         ax.axvline(0, color="k", lw=0.8)
         ax.axhline(0, color="0.7", lw=0.5)
         ax.set_xlabel("Re(lambda) [1/s]")
         ax.set_ylabel("Im(lambda) [rad/s]")
         ax.grid(True, alpha=0.3)
+    ylim = 1.2 * max(slow_im)
     axes[1].set_xlim(-0.2, 0.02)
-    axes[1].set_title("slow modes (|Re| < 0.2 1/s)", fontsize=9)
+    axes[1].set_ylim(-ylim, ylim)
+    axes[1].set_title("slow modes (|Re| < 0.2 1/s); dotted: constant damping", fontsize=9)
     axes[0].set_title("all modes", fontsize=9)
-    axes[0].legend(fontsize=8, loc="upper left")
-    # lines of constant damping on the zoom: where a reader reads zeta off
     for zeta in (0.1, 0.3, 0.7):
-        wn = np.linspace(0, 2, 50)
+        wn = np.linspace(0, 4 * ylim, 50)
         for sgn in (1, -1):
-            axes[1].plot(-zeta * wn, sgn * wn * np.sqrt(1 - zeta**2), ":", color="0.5", lw=0.7)
-        axes[1].text(-zeta * 0.2 / max(zeta, 0.2) * 0.9, 0.2 / max(zeta, 0.2) * 0.9 * np.sqrt(1 - zeta**2),
-                     f"zeta={zeta}", fontsize=7, color="0.4")
-    ylim = max(0.5, float(np.max(np.abs(axes[1].get_ylim()))))
-    axes[1].set_ylim(-min(ylim, 1.5), min(ylim, 1.5))
+            axes[1].plot(-zeta * wn, sgn * wn * np.sqrt(1 - zeta**2), ":", color="0.6", lw=0.7)
+        # label each line where it leaves the plot (top edge or left edge)
+        t = min(ylim * 0.92 / np.sqrt(1 - zeta**2), 0.19 / zeta)
+        axes[1].text(-zeta * t, t * np.sqrt(1 - zeta**2), f"zeta {zeta}", fontsize=7, color="0.45",
+                     ha="left", va="bottom")
+    # name the modes, skipping a name that would sit on one already placed (5 % of the axes)
+    for ax in axes:
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        placed: list[tuple[float, float]] = []
+        for e, lab in named:
+            if not (x0 <= e.real <= x1 and y0 <= e.imag <= y1):
+                continue
+            u, v = (e.real - x0) / (x1 - x0), (e.imag - y0) / (y1 - y0)
+            if any(abs(u - a) < 0.12 and abs(v - b) < 0.05 for a, b in placed):
+                continue
+            placed.append((u, v))
+            ax.annotate(lab, (e.real, e.imag), xytext=(4, 4), textcoords="offset points", fontsize=7, color="0.2")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=len(sweeps), fontsize=8)
     fig.suptitle(title, fontsize=11)
     return fig
 
 
-def bode_channels(title: str, curves: dict[str, list[tuple[str, np.ndarray, np.ndarray]]]) -> Figure:
-    """Bode plots: one row per channel, ``curves[channel] = [(label, omega [rad/s], G(j omega))]``."""
+def bode_channels(title: str, curves: dict[str, list[tuple[str, np.ndarray, np.ndarray]]],
+                  units: dict[str, str] | None = None) -> Figure:
+    """Bode plots: one row per channel, ``curves[channel] = [(label, omega [rad/s], G(j omega))]``.
+
+    A channel is named ``"input -> output"``; ``units`` maps signal names to units, so each
+    row says what its gain is per what (e.g. theta / lp [rad/m]).  Phases are unwrapped
+    along each curve and shifted by whole turns so that every curve starts within
+    180 deg of the first one's low-frequency phase: the same channel at another trim is not
+    drawn a full turn away.
+    """
+    units = units or {}
     n = len(curves)
     fig, axes = plt.subplots(n, 2, figsize=(12, 2.4 * n + 0.8), layout="constrained", squeeze=False)
     for row, (name, lines) in enumerate(curves.items()):
+        ref = None
         for k, (label, w, G) in enumerate(lines):
+            ph = np.degrees(np.unwrap(np.angle(G)))
+            if ref is None:
+                ph -= 360.0 * np.round((ph[0] - (-90.0)) / 360.0) if ph[0] > 180 or ph[0] <= -360 else 0.0
+                ref = ph[0]
+            else:
+                ph -= 360.0 * np.round((ph[0] - ref) / 360.0)
             axes[row, 0].semilogx(w, 20 * np.log10(np.abs(G)), color=f"C{k}", label=label)
-            axes[row, 1].semilogx(w, np.degrees(np.unwrap(np.angle(G))), color=f"C{k}", label=label)
-        axes[row, 0].set_ylabel(f"{name}\n|G| [dB]", fontsize=9)
-        axes[row, 1].set_ylabel("phase [deg]", fontsize=9)
+            axes[row, 1].semilogx(w, ph, color=f"C{k}", label=label)
+        inp, _, out = name.partition(" -> ")
+        per = f" re 1 {units.get(out, '?')}/{units.get(inp, '?')}" if units else ""
+        axes[row, 0].set_ylabel(f"{out} / {inp}\n|G| [dB{per}]", fontsize=9)
+        axes[row, 1].set_ylabel(f"{out} / {inp}\nphase [deg]", fontsize=9)
         for ax in axes[row]:
             ax.grid(True, which="both", alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("frequency omega [rad/s]")
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle(title + "  (gain in SI units: rad, m, m/s per kg, m, rad, rev/s)", fontsize=10)
+    fig.suptitle(title, fontsize=10)
     return fig
 
 

@@ -35,7 +35,7 @@ from tqdm import tqdm
 from . import analysis, envelope, paper, plotting, report, trim
 from .linearization import linearize
 from .params import Vehicle
-from .signals import CONTROL_NAMES, CONTROL_UNITS
+from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
 
 __all__ = ["ReportResult", "build", "verdict", "SENSORS", "format_number"]
 
@@ -55,6 +55,9 @@ _VALIDITY_FAMILIES = ("cruise", "glide down")
 _VALIDITY_OUTPUTS = {"n": ("u", "theta"), "delta_h": ("theta", "z"), "delta_v": ("r", "psi"),
                      "m0": ("path_angle", "u"), "lp": ("theta", "path_angle"), "gamma_r": ("phi", "r")}
 _DEG = 180.0 / math.pi
+#: units of the signals of the design channels (SI, radians; n in rev/s)
+_SIGNAL_UNITS = {**dict(zip(STATE_NAMES, STATE_UNITS)), **dict(zip(CONTROL_NAMES, CONTROL_UNITS)),
+                 "path_angle": "rad", "depth_rate": "m/s", "speed": "m/s"}
 #: Relative error of the linear prediction that bounds the linearisation's validity.
 VALIDITY_THRESHOLD = 0.10
 
@@ -231,9 +234,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                 if n in families and n in points_modes and families[n].points:
                     fam = families[n]
                     vals = np.array([_sweep_display(fam.sweep, v) for v in fam.values])
-                    eigs = [np.array([m.eigenvalue for m in mm] + [np.conj(m.eigenvalue) for m in mm
-                                                                    if m.eigenvalue.imag > 0])
-                            for mm in points_modes[n]]
+                    eigs = [[(m.eigenvalue, m.label) for m in mm] for mm in points_modes[n]]
                     sweeps[n] = (_SWEEP_LABEL[fam.sweep], vals, eigs)
             if sweeps:
                 fig = plotting.eigen_map(f"Open-loop eigenvalues — {title}", sweeps)
@@ -256,7 +257,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                 for c in chans:
                     curves.setdefault(c.name, []).append((label, w, analysis.frequency_response(c.tf, w)))
             channels_out[name] = entries
-            fig = plotting.bode_channels(f"Design channels — {name}", curves)
+            fig = plotting.bode_channels(f"Design channels — {name}", curves, _SIGNAL_UNITS)
             S["figures"][f"bode_{name.replace(' ', '_')}"] = run.save(fig, f"fig_bode_{name.replace(' ', '_')}.png")
         S["channels"] = channels_out
 

@@ -69,7 +69,7 @@ def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
     rows = paper.validation_table(vehicle, results)
     written = report.write_paper_report(vehicle, results, rows, out_dir)
     if as_json:
-        click.echo(json.dumps([r.to_dict() for r in rows], indent=2))
+        click.echo(json.dumps(report.jsonable([r.to_dict() for r in rows]), indent=2))
         return
     click.echo(paper.validation_markdown(vehicle, rows))
     click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
@@ -96,50 +96,84 @@ def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress
 
 # --- closed loop ----------------------------------------------------------------------------
 
+#: exit status of ``sim`` when the MPC run was carried by its fallbacks (see sim's help)
+EXIT_FALLBACK = 3
+
+
+def _flat(d: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    out: list[tuple[str, Any]] = []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out += _flat(v, f"{prefix}{k}.")
+        elif not isinstance(v, list):
+            out.append((f"{prefix}{k}", v))
+    return out
+
+
+def _metrics_table(summary: dict[str, Any]) -> str:
+    rows = _flat(summary["metrics"])
+    ev = summary.get("events", {})
+    rows += [(f"events.{k}", v) for k, v in ev.items() if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    width = max(len(k) for k, _ in rows)
+    fmt = lambda v: "—" if v is None else (_g(v, 4) if isinstance(v, float) else str(v))  # noqa: E731
+    return "\n".join(f"  {k:<{width}s}  {fmt(v)}" for k, v in rows)
+
+
 @main.command("sim")
 @click.argument("scenario")
 @click.option("--controller", type=click.Choice(["pid", "mpc"]), default="pid", show_default=True)
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--plant-params", "plant_file", type=click.Path(path_type=Path),
+              help="Fly a different plant: the controller is designed on --params, the run simulates this file.")
 @click.option("--gains", "gains_file", type=click.Path(path_type=Path),
               help="PID gains written by 'petrel-ctrl tune pid --out' (default: tune now).")
 @click.option("--schedule", is_flag=True,
-              help="Cruise: schedule the PID gains, or the MPC's model, on the measured speed.")
+              help="Cruise only: schedule the PID gains, or the MPC's model, on the measured speed.")
 @click.option("--out", "out_root", type=click.Path(path_type=Path), default=Path("reports/closed_loop"),
-              show_default=True, help="Root folder; the run goes into <root>/<scenario>-<controller>/.")
-@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Override the scenario's duration [s] (a short look).")
+              show_default=True, help="Root folder; the run goes into <root>/<scenario>-<controller>[-<T>s]/.")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True, max=86400.0), default=None,
+              help="Override the scenario's duration [s] (a short look; its own folder, -<T>s).")
 @click.option("--json", "as_json", is_flag=True, help="Print {scenario, controller, metrics, events}.")
-def sim_cmd(scenario: str, controller: str, params_file: Path | None, gains_file: Path | None,
-            schedule: bool, out_root: Path, duration: float | None, as_json: bool) -> None:
+def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file: Path | None,
+            gains_file: Path | None, schedule: bool, out_root: Path, duration: float | None, as_json: bool) -> None:
     """Run a closed-loop scenario (a bundled NAME or a scenario FILE) on the nonlinear model.
 
     Bundled: cruise_depth_step, cruise_heading_step, cruise_depth_heading, cruise_speed_step,
     cruise_infeasible_bounds (an MPC diagnostic), glide_sawtooth, glide_sawtooth_current.
+    Writes closed_loop.png, metrics.json and timeseries.csv (every channel, "name [unit]").
+    Exit status 3 when an MPC run was carried by its fallbacks (some step had no plan to
+    apply and held its input, or a tenth of the QPs or more were not solved).
     """
     from . import closed_loop
     from .control import autopilot
     from .scenario import load_scenario
 
     vehicle = _load(params_file)
+    plant = _load(plant_file) if plant_file else vehicle
     sc = load_scenario(scenario)
+    if schedule and sc.mode != "cruise":
+        raise click.BadParameter(f"scenario {sc.name} is a {sc.mode} scenario: --schedule is for cruise "
+                                 "(the glide autopilots switch their dive and climb designs)",
+                                 param_hint="--schedule")
+    if duration is not None and not math.isfinite(duration):
+        raise click.BadParameter(f"{duration!r}: expected a finite number of seconds", param_hint="--duration")
     if controller == "pid":
-        try:
-            gains = autopilot.load_gains(str(gains_file)) if gains_file else None
-            ctrl = autopilot.pid_autopilot(vehicle, sc, gains, schedule=schedule)
-        except ValueError as exc:
-            raise click.BadParameter(str(exc)) from None
+        gains = autopilot.load_gains(str(gains_file)) if gains_file else None
+        ctrl = autopilot.pid_autopilot(vehicle, sc, gains, schedule=schedule)
     else:
         import dataclasses
 
         from .control import mpc
 
         if schedule:
-            if sc.mode != "cruise":
-                raise click.BadParameter(f"scenario {sc.name} is a {sc.mode}: --schedule with the MPC is "
-                                         "for cruise scenarios (the glide MPC switches dive and climb models)",
-                                         param_hint="--schedule")
             sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=True))
         ctrl = mpc.mpc_autopilot(vehicle, sc)
+    if duration is not None:
+        last_step = max((t for table in (sc.depth_ref, sc.heading_ref_deg, sc.speed_ref) for t, _ in table[1:]),
+                        default=0.0)
+        if duration <= last_step:
+            click.echo(f"petrel-ctrl: note: --duration {duration:g} s ends before the scenario's last reference "
+                       f"step at t = {last_step:g} s: that step has no metrics", err=True)
     from tqdm import tqdm
 
     with tqdm(desc=f"{sc.name} ({controller})", unit="sample", file=sys.stderr, leave=False) as bar:
@@ -147,22 +181,30 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, gains_file
             bar.total = n
             bar.update(k - bar.n)
 
-        res = closed_loop.run(vehicle, sc, ctrl, duration=duration, progress=progress)
-    out = out_root / f"{sc.name}-{controller}"
+        res = closed_loop.run(plant, sc, ctrl, duration=duration, progress=progress)
+    out = out_root / (f"{sc.name}-{controller}" + (f"-{duration:g}s" if duration is not None else ""))
     band = (sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None
     report.write_closed_loop_report(vehicle, res, sc.description, out, band)
+    res.save(out / "timeseries.csv")
     summary = report.closed_loop_summary(res)
     ev = res.events
+    carried = False
     if ev.get("not_solved"):
         statuses = sorted({e["status"] for e in ev.get("non_solved_log", [])})
         click.echo(f"petrel-ctrl: warning: the MPC did not solve {ev['not_solved']} of {ev['steps']} steps "
                    f"({', '.join(statuses)}): {ev['fallback_shifted']} ran on the shifted previous plan, "
                    f"{ev['fallback_hold']} held the last input (see events)", err=True)
+        carried = ev.get("fallback_hold", 0) > 0 or ev["not_solved"] >= 0.1 * ev["steps"]
     if as_json:
         click.echo(json.dumps(summary, indent=2))
-        return
-    click.echo(f"{sc.name} with {controller}: {json.dumps(summary['metrics'], indent=1)}")
-    click.echo(f"wrote {out}/closed_loop.png and metrics.json", err=True)
+    else:
+        click.echo(f"{sc.name} with {controller}{' on ' + str(plant_file) if plant_file else ''} "
+                   f"(SI units, angles in deg where named):")
+        click.echo(_metrics_table(summary))
+    click.echo(f"wrote {out}/closed_loop.png, metrics.json and timeseries.csv", err=True)
+    if carried:
+        click.echo("petrel-ctrl: error: the run was carried by the MPC's fallbacks (exit status 3)", err=True)
+        sys.exit(EXIT_FALLBACK)
 
 
 @main.group("tune")

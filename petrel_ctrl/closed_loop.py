@@ -14,8 +14,9 @@ Metrics (per scenario, SI with names saying otherwise):
   last 10 % of the run);
 * ``depth_rmse_m``, ``heading_rmse_deg``: RMS tracking errors over the run (in glide the
   depth error is the distance outside the yo band);
-* actuator travel (sum of |change| of the actual actuator) and saturation time (time the
-  controller output sat at a limit);
+* actuator travel (sum of |change| of the actual actuator, keyed ``<control>_<unit>``:
+  ``m0_kg``, ``lp_m``, ``gamma_r_rad``, ``n_revps``, ``delta_h_rad``, ``delta_v_rad``) and
+  saturation time (time the controller output sat at a limit);
 * ``max_limit_violation``: largest excess of any actual actuator over its Table 3 range
   (as a fraction of the range) or over its rate limit (as a fraction of the rate), 0 when
   none (excesses below 1e-9, the round-off of the rate estimate |da|/h, count as none);
@@ -27,25 +28,31 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Protocol
 
+import control
 import numpy as np
 
 from .actuators import check_controls
-from .errors import SimulationError
+from .errors import InputError, SimulationError
 from .model import N_STATES
 from .model import outputs as model_outputs
 from .params import Vehicle
 from .scenario import Scenario
-from .signals import CONTROL_NAMES, STATE_NAMES
+from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
 from .simulate import zoh_step
 from .trim import TrimPoint, trim_cruise, trim_glide
 
 __all__ = ["Controller", "ClosedLoopResult", "initial_trim", "run", "step_metrics", "heading_step_metrics"]
 
 _RK4_MAX_STEP = 0.025  # s: well below the 0.1 s rudder actuator time constant
+_REF_UNITS = {"depth": "m", "heading": "rad", "speed": "m/s"}
+_UNIT_TAG = {"kg": "kg", "m": "m", "rad": "rad", "rev/s": "revps"}
+#: the longest run :func:`run` accepts [s] (a day: far beyond any scenario of this vehicle)
+MAX_DURATION = 86400.0
 
 
 class Controller(Protocol):
@@ -82,9 +89,48 @@ class ClosedLoopResult:
             return self.x[:, STATE_NAMES.index(name)]
         if name in CONTROL_NAMES:
             return self.u[:, CONTROL_NAMES.index(name)]
-        if name.endswith("_actual"):
+        if name.endswith("_actual") and name[: -len("_actual")] in CONTROL_NAMES:
             return self.x[:, N_STATES + CONTROL_NAMES.index(name[: -len("_actual")])]
-        raise KeyError(f"unknown channel {name!r}")
+        if name.endswith("_ref") and name[: -len("_ref")] in self.refs:
+            return self.refs[name[: -len("_ref")]]
+        raise KeyError(f"unknown channel {name!r}; expected one of {list(self.channels)}")
+
+    @property
+    def channels(self) -> dict[str, str]:
+        """Every named channel and its unit: the 12 states, the 6 actual actuator positions
+        (``<control>_actual``), the 6 commands and the 3 references (``<name>_ref``)."""
+        ch = dict(zip(STATE_NAMES, STATE_UNITS))
+        ch.update({f"{n}_actual": u for n, u in zip(CONTROL_NAMES, CONTROL_UNITS)})
+        ch.update(dict(zip(CONTROL_NAMES, CONTROL_UNITS)))
+        ch.update({f"{k}_ref": _REF_UNITS[k] for k in self.refs})
+        return ch
+
+    def to_response(self) -> control.TimeResponseData:
+        """The run as python-control's ``TimeResponseData``: states (vehicle and actuators),
+        inputs (the commands) and outputs (the states followed by the references), named."""
+        refs = np.array([self.refs[k] for k in self.refs])
+        return control.TimeResponseData(
+            self.t, np.vstack([self.x.T, refs]), self.x.T, self.u.T,
+            output_labels=[*STATE_NAMES, *(f"{n}_actual" for n in CONTROL_NAMES), *(f"{k}_ref" for k in self.refs)],
+            state_labels=[*STATE_NAMES, *(f"{n}_actual" for n in CONTROL_NAMES)],
+            input_labels=list(CONTROL_NAMES), title=f"{self.scenario} ({self.controller})")
+
+    def save(self, path: str | Path) -> Path:
+        """Write the time series to ``.csv`` (a header row "name [unit]") or ``.npz`` (arrays
+        ``t``, one per channel, and ``names``, ``units``); metrics go to metrics.json."""
+        path = Path(path)
+        names = ["t", *self.channels]
+        units = ["s", *self.channels.values()]
+        data = np.column_stack([self.t] + [self[n] for n in names[1:]])
+        if path.suffix == ".csv":
+            header = ",".join(f"{n} [{u}]" for n, u in zip(names, units))
+            np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.10g")
+        elif path.suffix == ".npz":
+            np.savez(path, names=np.array(names), units=np.array(units),
+                     **{n: data[:, i] for i, n in enumerate(names)})
+        else:
+            raise InputError(f"time series file {str(path)!r}: expected a .csv or .npz name")
+        return path
 
 
 def initial_trim(vehicle: Vehicle, sc: Scenario) -> TrimPoint:
@@ -125,6 +171,8 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     t0_wall = time.perf_counter()
     h = sc.dt
     T = sc.duration if duration is None else duration
+    if isinstance(T, bool) or not isinstance(T, (int, float)) or not (h <= T <= MAX_DURATION):
+        raise InputError(f"duration = {T!r} s: expected a number in [{h:g} (one sample), {MAX_DURATION:g}] s")
     n_steps = int(round(T / h))
     tp = start or initial_trim(vehicle, sc)
     x = np.r_[tp.x, tp.u]
@@ -155,10 +203,12 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
             break
         x = np.array(F(x, u, c) if current else F(x, u)).ravel()
         if not np.all(np.isfinite(x)) or abs(x[7]) > theta_max:
+            state = ", ".join(f"{n}={v:.4g}" for n, v in zip(STATE_NAMES, x[:N_STATES]))
+            cmd = ", ".join(f"{n}={v:.4g}" for n, v in zip(CONTROL_NAMES, u))
             raise SimulationError(
-                f"closed loop left the model's domain at t = {ts[k + 1]:.2f} s in {sc.name} "
-                f"({controller.name}): state {dict(zip(STATE_NAMES, np.round(x[:12], 4)))}, "
-                f"input {dict(zip(CONTROL_NAMES, np.round(u, 4)))}")
+                f"closed loop left the model's domain (non-finite state or |pitch| > 85 deg) at "
+                f"t = {ts[k + 1]:.2f} s in {sc.name} ({controller.name}): state {state} "
+                f"[SI, rad]; commands {cmd}")
         X[k + 1] = x
     wall = time.perf_counter() - t0_wall
     res = ClosedLoopResult(sc.name, controller.name, ts, X, U, R, {}, dict(controller.events))
@@ -259,7 +309,9 @@ def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str,
     excess_rate = np.max((np.abs(np.diff(A, axis=0)) / h - rate) / rate) if len(A) > 1 else -1.0
     worst = float(max(0.0, excess_range, excess_rate))
     m["max_limit_violation"] = worst if worst > 1e-9 else 0.0  # below 1e-9: round-off of |da|/h
-    m["actuator_travel"] = {n: float(np.sum(np.abs(np.diff(A[:, i])))) for i, n in enumerate(CONTROL_NAMES)}
+    # travel in each actuator's unit, named with it (n in rev/s of change)
+    m["actuator_travel"] = {f"{n}_{_UNIT_TAG[u]}": float(np.sum(np.abs(np.diff(A[:, i]))))
+                            for i, (n, u) in enumerate(zip(CONTROL_NAMES, CONTROL_UNITS))}
     m["saturation_time_s"] = res.events.get("saturated_s", {})
     n_rps = A[:, 3]
     v = vehicle

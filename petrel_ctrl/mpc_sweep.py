@@ -46,7 +46,7 @@ def sweep(vehicle: Vehicle, sc: Scenario, horizons: Sequence[int], effort_scales
                 "depth_rmse_m": m["depth_rmse_m"], "heading_rmse_deg": m["heading_rmse_deg"],
                 "depth_settling_s": m.get("depth_step", {}).get("settling_time_s"),
                 "heading_settling_s": m.get("heading_step", {}).get("settling_time_s"),
-                "rudder_travel_rad": tr["delta_h"] + tr["delta_v"], "thrust_travel_rps": tr["n"],
+                "rudder_travel_rad": tr["delta_h_rad"] + tr["delta_v_rad"], "thrust_travel_rps": tr["n_revps"],
                 "median_solve_ms": float(np.median(st)), "p95_solve_ms": float(np.percentile(st, 95)),
                 "not_solved": ctrl.counts["not_solved"], "wall_time_s": m["wall_time_s"],
             })

@@ -418,7 +418,7 @@ def closed_loop_figure(vehicle: Vehicle, res, title: str,
         a = res[f"{name}_actual"]
         if np.ptp(a) > 0 or np.any(res.u[:, i] != 0):
             s = max(abs(lo[i]), abs(hi[i]))
-            ax.plot(t, a / s, color=f"C{i}", label=f"{name} actual [{CONTROL_UNITS[i]}]")
+            ax.plot(t, a / s, color=f"C{i}", label=f"{name} (limit {s:.3g} {CONTROL_UNITS[i]})")
             ax.step(t, res.u[:, i] / s, ":", color=f"C{i}", where="post", lw=0.8)
     ax.set_ylabel("actuator / limit [-]  (dotted: command)")
     ax.set_ylim(-1.05, 1.05)

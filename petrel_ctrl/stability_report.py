@@ -367,7 +367,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
                     "settling_time_s": step.get("settling_time_s"), "depth_rmse_m": mt["depth_rmse_m"],
                     "heading_rmse_deg": mt["heading_rmse_deg"],
                     "max_pitch_deg": float(np.degrees(np.max(np.abs(res["theta"])))),
-                    "rudder_travel_rad": mt["actuator_travel"]["delta_h"] + mt["actuator_travel"]["delta_v"],
+                    "rudder_travel_rad": mt["actuator_travel"]["delta_h_rad"] + mt["actuator_travel"]["delta_v_rad"],
                     "energy_propeller_J": mt["energy_propeller_J"], "wall_time_s": mt["wall_time_s"],
                     "sim_time_s": mt["sim_time_s"],
                     "not_solved": res.events.get("not_solved"), "median_solve_ms": res.events.get("median_solve_ms")})

@@ -43,6 +43,7 @@ from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES
 __all__ = [
     "TRIM_VARIABLES",
     "RESIDUAL_TOL",
+    "FLOW_ANGLE_MAX",
     "TrimPoint",
     "Family",
     "trim_cruise",
@@ -57,6 +58,9 @@ __all__ = [
 
 TRIM_VARIABLES: tuple[str, ...] = ("u", "v", "w", "phi", "theta", "psi_dot", *CONTROL_NAMES)
 RESIDUAL_TOL = 1e-9
+#: largest attack or sideslip angle of an accepted trim [rad]: Table 2's derivatives are
+#: linear (no stall, docs/model.md sec. 15); the envelope's trims stay below ~12 deg
+FLOW_ANGLE_MAX = math.radians(30.0)
 
 _IDX = {n: i for i, n in enumerate(TRIM_VARIABLES)}
 # Bounds of the motion variables for the solver: forward flight, attitude and turn rate
@@ -314,6 +318,14 @@ def _solve(
             f"with {dict(fixed)} fixed; best point: {best}"
         )
     x = np.array(_state_from_z(ca.DM(z), depth)).ravel()
+    alpha, beta = math.atan2(x[2], x[0]), math.atan2(x[1], math.hypot(x[0], x[2]))
+    if max(abs(alpha), abs(beta)) > FLOW_ANGLE_MAX:
+        # e.g. a 60 deg dive at |m0| = 0.5 kg has a root at alpha = 58 deg, pitch -2 deg:
+        # an equilibrium of the equations, far outside the linear derivatives' domain
+        raise TrimError(
+            f"the equilibrium found for {_fmt_spec(kind, spec)} has alpha = {math.degrees(alpha):.3g} deg, "
+            f"beta = {math.degrees(beta):.3g} deg: outside the linear hydrodynamic model's domain "
+            f"(|alpha|, |beta| <= {math.degrees(FLOW_ANGLE_MAX):g} deg; docs/model.md sec. 15)")
     return TrimPoint(kind=kind, spec=dict(spec), x=x, u=u, psi_dot=float(z[5]), residual=r_all,
                      free=free, fixed=tuple(fixed), active_limits=tuple(active),
                      iterations=iters, vehicle=vehicle)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
-import json
 
+import json
+import math
+
+import pytest
 from click.testing import CliRunner
 
 from petrel_ctrl.cli import main
@@ -49,9 +52,63 @@ def test_trim_table_and_equilibrium():
 
 
 def test_trim_outside_the_envelope_is_one_line():
+    """The envelope's edge in physical words; the solver's account behind --verbose."""
     res = CliRunner().invoke(main, ["trim", "cruise", "--speed", "2.6"])
+    assert res.exit_code == 2 and "Traceback" not in res.stderr
+    assert "fastest level cruise of this model is about 2.5 m/s" in res.stderr and "n = 17 rev/s" in res.stderr
+    assert "IPOPT" not in res.stderr and "--verbose" in res.stderr
+    res = CliRunner().invoke(main, ["--verbose", "trim", "cruise", "--speed", "2.6"])
     assert res.exit_code == 2 and "no equilibrium found" in res.stderr and "n=max" in res.stderr
-    assert "Traceback" not in res.stderr
+
+
+@pytest.mark.parametrize("args, words", [
+    (["trim", "glide", "--path-angle-deg", "-20", "--m0", "0.5"],
+     "shallowest steady dive of this model at |m0| = 0.5 kg has a path angle of about -21"),
+    (["trim", "glide", "--path-angle-deg", "-60", "--m0", "0.5"], "steepest steady dive"),
+    (["trim", "spiral", "--m0", "0.5", "--lp", "0.01", "--radius", "100"],
+     "tightest steady spiral of this model at m0 = 0.5, lp = 0.01 has a radius of about 16"),
+])
+def test_envelope_edges_in_physical_words(args, words):
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 2 and words in res.stderr, res.stderr
+    assert "Nearest feasible" in res.stderr and len(res.stderr.splitlines()[0]) < 400
+
+
+def test_every_cli_angle_is_in_degrees():
+    """One convention: each angle option ends in -deg and takes degrees (30 deg of rudder is
+    in range; as radians it was rejected)."""
+    res = CliRunner().invoke(main, ["trim", "turn", "--n", "10", "--delta-v-deg", "30", "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["u"]["delta_v"] == pytest.approx(math.radians(30.0))
+    for kind in ("cruise", "glide", "turn", "spiral", "equilibrium"):
+        h = CliRunner().invoke(main, ["trim", kind, "--help"]).stdout
+        for opt in ("--delta-v ", "--delta-h ", "--gamma-r ", "--path-angle "):
+            assert opt not in h, (kind, opt)
+    res = CliRunner().invoke(main, ["trim", "equilibrium", "--m0", "0.5", "--lp", "0.01", "--gamma-r-deg", "20"])
+    assert res.exit_code == 0 and "gamma_r" in res.stdout and "20 deg" in res.stdout
+
+
+def test_trim_tables_print_no_round_off_and_name_the_modes():
+    res = CliRunner().invoke(main, ["trim", "glide", "--path-angle-deg", "-30", "--m0", "0.5"])
+    assert res.exit_code == 0
+    assert "e-2" not in res.stdout and " -0 " not in res.stdout
+    assert "pitch pendulum" in res.stdout and "roll pendulum" in res.stdout
+    d = json.loads(CliRunner().invoke(main, ["trim", "glide", "--path-angle-deg", "-30", "--m0", "0.5",
+                                             "--json"]).stdout)
+    assert d["x"]["v"] == 0.0 and d["x"]["phi"] == 0.0  # the symmetric glide's round-off is not data
+
+
+def test_a_missing_required_option_is_a_usage_error():
+    res = CliRunner().invoke(main, ["trim", "turn", "--radius", "10"])
+    assert res.exit_code == 2 and "needs --n" in res.output and "Traceback" not in res.output
+
+
+def test_python_m_runs_the_cli():
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "petrel_ctrl", "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and "petrel-ctrl" in r.stdout and "trim" in r.stdout
 
 
 def test_linearize_writes_named_matrices(tmp_path):

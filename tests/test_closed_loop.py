@@ -95,7 +95,7 @@ def test_glide_pid_damps_the_pitch_pendulum_and_spares_the_roll_mass(glide_runs)
     into the integral and the heading stayed within 2 deg of its start until the climb)."""
     sc, res = glide_runs["glide_sawtooth"]
     m = res.metrics
-    assert m["actuator_travel"]["gamma_r"] < 30.0
+    assert m["actuator_travel"]["gamma_r_rad"] < 30.0
     assert m["glide_angle_error_deg"] < 0.2
     first_dive = res.t < res.events["switches"][0]["t"]
     psi = np.degrees(res["psi"][first_dive])
@@ -189,8 +189,11 @@ def test_cli_tune_then_sim_with_the_gains(tmp_path):
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert set(d) == {"scenario", "controller", "metrics", "events"} and d["controller"] == "pid"
-    assert (tmp_path / "cruise_depth_step-pid" / "closed_loop.png").stat().st_size > 10_000
-    assert json.loads((tmp_path / "cruise_depth_step-pid" / "metrics.json").read_text()) == d
+    run = tmp_path / "cruise_depth_step-pid-60s"  # a shortened run has its own folder
+    assert run.joinpath("closed_loop.png").stat().st_size > 10_000
+    assert json.loads(run.joinpath("metrics.json").read_text()) == d
+    header = run.joinpath("timeseries.csv").read_text().splitlines()[0].split(",")
+    assert header[:2] == ["t [s]", "u [m/s]"] and "depth_ref [m]" in header and "delta_h_actual [rad]" in header
     r = CliRunner().invoke(main, ["sim", "no_such_scenario"])
     assert r.exit_code == 2 and "not a bundled scenario" in r.stderr
 

@@ -123,3 +123,13 @@ def test_families_stop_at_the_envelope_edge(r1):
     assert all(p.residual < trim.RESIDUAL_TOL for p in glide.points)
     with pytest.raises(TrimError, match="no glide equilibrium for any path_angle"):
         trim.family(r1, "glide", "path_angle", np.radians([-5.0, -8.0]), speed=0.4)
+
+
+def test_a_trim_outside_the_linear_hydrodynamics_is_refused(r1):
+    """A 60 deg dive at |m0| = 0.5 kg has a root of the equations at alpha = 58 deg (pitch
+    -2 deg): the linear Table 2 derivatives mean nothing there, so it is not an equilibrium
+    of this model; the steepest real dive ends near 49 deg with lp at its limit."""
+    with pytest.raises(TrimError, match=r"alpha = .* outside the linear hydrodynamic model's domain"):
+        trim.trim_glide(r1, -math.radians(60.0), m0=0.5)
+    tp = trim.trim_glide(r1, -math.radians(48.0), m0=0.5)
+    assert abs(tp.outputs["alpha"]) < trim.FLOW_ANGLE_MAX

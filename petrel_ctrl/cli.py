@@ -16,7 +16,7 @@ from . import envelope, paper, params, report, stability_report
 from .analysis import modes
 from . import linearization as lin
 from . import trim as trim_mod
-from .errors import PetrelError, TrimError
+from .errors import InputError, PetrelError, TrimError
 from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
 
 __all__ = ["main"]
@@ -64,6 +64,7 @@ def main(verbose: bool) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the validation list as JSON on stdout.")
 def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
     """Reproduce the paper's section-4 simulations and write the validation table."""
+    _out_dir(out_dir)
     vehicle = _load(params_file)
     results = paper.run_all(vehicle)
     rows = paper.validation_table(vehicle, results)
@@ -83,6 +84,7 @@ def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress: bool) -> None:
     """Trim across the envelope, linearise, analyse and write the stability report."""
+    _out_dir(out_dir)
     vehicle = _load(params_file)
     res = stability_report.build(vehicle, out_dir, quick=quick, progress=not no_progress)
     click.echo(res.summary.get("verdict", {}).get("text", "no verdict (see failures)"))
@@ -131,7 +133,7 @@ def _metrics_table(summary: dict[str, Any]) -> str:
               help="Cruise only: schedule the PID gains, or the MPC's model, on the measured speed.")
 @click.option("--out", "out_root", type=click.Path(path_type=Path), default=Path("reports/closed_loop"),
               show_default=True, help="Root folder; the run goes into <root>/<scenario>-<controller>[-<T>s]/.")
-@click.option("--duration", type=click.FloatRange(min=0, min_open=True, max=86400.0), default=None,
+@click.option("--duration", type=click.FloatRange(min=0.01, max=86400.0), default=None,
               help="Override the scenario's duration [s] (a short look; its own folder, -<T>s).")
 @click.option("--json", "as_json", is_flag=True, help="Print {scenario, controller, metrics, events}.")
 def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file: Path | None,
@@ -148,6 +150,7 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     from .control import autopilot
     from .scenario import load_scenario
 
+    _out_dir(out_root)
     vehicle = _load(params_file)
     plant = _load(plant_file) if plant_file else vehicle
     sc = load_scenario(scenario)
@@ -217,16 +220,22 @@ def tune_group() -> None:
 @click.option("--speed", type=float, default=1.5, show_default=True, help="Cruise speed [m/s].")
 @click.option("--path-angle-deg", type=float, default=30.0, show_default=True, help="Glide angle magnitude [deg].")
 @click.option("--m0", type=float, default=0.5, show_default=True, help="Glide |net buoyancy| [kg].")
-@click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Controller sample time [s] (default 0.1 cruise, 0.5 glide).")
+@click.option("--dt", type=click.FloatRange(min=0.01, max=5.0), default=None,
+              help="Controller sample time [s], 0.01-5 (default 0.1 cruise, 0.5 glide).")
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
 @click.option("--out", type=click.Path(path_type=Path), help="Write the gains (JSON) for 'sim --gains'.")
 @click.option("--json", "as_json", is_flag=True)
 def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: float | None,
                  params_file: Path | None, out: Path | None, as_json: bool) -> None:
-    """Tune the PID loops (inner first) to PM >= 60 deg, GM >= 6 dB and print what they achieve."""
+    """Tune the PID loops (inner first) to PM >= 60 deg, GM >= 6 dB, a closed-loop damping
+    floor (and, glide heading, a noise-gain limit) and print what they achieve."""
     from .control import autopilot
 
+    for name, v in (("--speed", speed), ("--path-angle-deg", path_angle_deg), ("--m0", m0), ("--dt", dt)):
+        if v is not None and not math.isfinite(v):
+            raise click.BadParameter(f"{v!r}: expected a finite number", param_hint=name)
+    if out is not None:
+        _out_file(out, (".json",))
     vehicle = _load(params_file)
     if mode == "cruise":
         design = autopilot.design_cruise(vehicle, speed, dt or 0.1)
@@ -256,10 +265,10 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
 @tune_group.command("mpc")
 @click.option("--scenario", default="cruise_depth_heading", show_default=True,
               help="A cruise scenario (bundled name or file).")
-@click.option("--horizons", default="20,40,60", show_default=True, help="Comma-separated horizons [samples].")
+@click.option("--horizons", default="20,40,60", show_default=True, help="Comma-separated horizons [samples, 2-400].")
 @click.option("--effort", default="0.3,1,3", show_default=True,
-              help="Comma-separated scales of the input-change weights.")
-@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=150.0, show_default=True,
+              help="Comma-separated scales (> 0) of the input-change weights.")
+@click.option("--duration", type=click.FloatRange(min=1.0, max=86400.0), default=150.0, show_default=True,
               help="Simulated time per run [s].")
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
 @click.option("--out", "out_dir", type=click.Path(path_type=Path), default=Path("reports/tune_mpc"),
@@ -267,35 +276,54 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
 @click.option("--json", "as_json", is_flag=True)
 def tune_mpc_cmd(scenario: str, horizons: str, effort: str, duration: float, params_file: Path | None,
                  out_dir: Path, as_json: bool) -> None:
-    """Sweep MPC horizon and effort weight: tracking against effort, and solve time per horizon."""
+    """Sweep MPC horizon and effort weight: tracking against effort, solve time per horizon,
+    and a recommendation."""
+    from tqdm import tqdm
+
     from . import mpc_sweep, plotting
     from .scenario import load_scenario
 
-    try:
-        hs = [int(x) for x in horizons.split(",") if x]
-        ks = [float(x) for x in effort.split(",") if x]
-    except ValueError:
-        raise click.BadParameter(f"--horizons {horizons!r} / --effort {effort!r}: expected comma-separated numbers") from None
+    hs = _number_list(horizons, "--horizons", int, lambda x: 2 <= x <= 400)
+    ks = _number_list(effort, "--effort", float, lambda x: 0 < x < 1e6)
+    if not math.isfinite(duration):
+        raise click.BadParameter(f"{duration!r}: expected a finite number of seconds", param_hint="--duration")
+    _out_dir(out_dir)
     vehicle = _load(params_file)
     sc = load_scenario(scenario)
-    try:
-        rows = mpc_sweep.sweep(vehicle, sc, hs, ks, duration)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc)) from None
-    out_dir.mkdir(parents=True, exist_ok=True)
-    fig = plotting.mpc_tradeoff(rows, f"MPC tuning on {sc.name} ({duration:g} s each)")
+    with tqdm(total=len(hs) * len(ks), desc="tune mpc", unit="run", file=sys.stderr, leave=False) as bar:
+        rows = mpc_sweep.sweep(vehicle, sc, hs, ks, duration, progress=lambda k, n: bar.update(k - bar.n))
+    best = mpc_sweep.recommend(rows, sc.dt)
+    fig = plotting.mpc_tradeoff(rows, f"MPC tuning on {sc.name} ({duration:g} s each)", best)
     fig.savefig(out_dir / "mpc_tradeoff.png", dpi=100)
     plotting.close(fig)
-    report.write_json(out_dir / "mpc_sweep.json", rows)
+    report.write_json(out_dir / "mpc_sweep.json", {"runs": rows, "recommended": best})
     if as_json:
-        click.echo(json.dumps(report.jsonable(rows), indent=2))
+        click.echo(json.dumps(report.jsonable({"runs": rows, "recommended": best}), indent=2))
     else:
+        click.echo(f"{'N':>4s} {'effort':>7s} {'depth settling [s]':>19s} {'heading settling [s]':>21s} "
+                   f"{'rudder travel [rad]':>20s} {'depth RMSE [m]':>15s} {'solve median/p95 [ms]':>22s} {'unsolved':>8s}")
         for r in rows:
-            click.echo(f"N {r['horizon']:3d}  effort x{r['effort_scale']:<4g} depth RMSE {r['depth_rmse_m']:.3f} m  "
-                       f"heading RMSE {r['heading_rmse_deg']:.2f} deg  rudder travel {r['rudder_travel_rad']:.2f} rad  "
-                       f"solve median {r['median_solve_ms']:.2f} ms p95 {r['p95_solve_ms']:.1f} ms  "
-                       f"not solved {r['not_solved']}")
+            mark = "  <- recommended" if best is not None and r is not best and all(
+                r[k] == best[k] for k in ("horizon", "effort_scale")) else ""
+            click.echo(f"{r['horizon']:4d} {'x%g' % r['effort_scale']:>7s} {_g(r['depth_settling_s'] or math.nan, 3):>19s} "
+                       f"{_g(r['heading_settling_s'] or math.nan, 3):>21s} {r['rudder_travel_rad']:20.3g} "
+                       f"{r['depth_rmse_m']:15.3g} {r['median_solve_ms']:10.2g} / {r['p95_solve_ms']:<9.2g} "
+                       f"{r['not_solved']:8d}{mark}")
+        click.echo(f"recommended: horizon {best['horizon']}, effort x{best['effort_scale']:g}: {best['why']}"
+                   if best else "recommended: none (no run solved every QP within a tenth of the sample time)")
     click.echo(f"wrote {out_dir}/mpc_tradeoff.png and mpc_sweep.json", err=True)
+
+
+def _number_list(text: str, option: str, kind: type, ok: Callable[[Any], bool]) -> list[Any]:
+    """A comma-separated list of numbers, each checked, or a usage error naming the option."""
+    try:
+        vals = [kind(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"{text!r}: expected comma-separated numbers", param_hint=option) from None
+    bad = [v for v in vals if not (math.isfinite(v) and ok(v))]
+    if not vals or bad:
+        raise click.BadParameter(f"{text!r}: " + ("no value" if not vals else f"{bad} out of range"), param_hint=option)
+    return vals
 
 
 # --- trim and linearize ------------------------------------------------------------------
@@ -444,30 +472,55 @@ def _make_trim_command(kind: str) -> None:
     trim_group.command(kind, help=_HELP[kind])(_add_options(cmd, kind))
 
 
+def _out_file(path: Path, suffixes: tuple[str, ...]) -> Path:
+    """Check an output file name before any work: its suffix, and a folder it can go in."""
+    if path.suffix not in suffixes:
+        raise click.BadParameter(f"{path}: expected a file name ending {' or '.join(suffixes)}", param_hint="--out")
+    if path.is_dir():
+        raise click.BadParameter(f"{path} is a folder; give a file name", param_hint="--out")
+    _out_dir(path.parent)
+    return path
+
+
+def _out_dir(path: Path) -> Path:
+    """Check (and make) an output folder before any work: not a file, nor under one."""
+    for p in (path, *path.parents):
+        if p.exists() and not p.is_dir():
+            raise click.BadParameter(f"{path}: {p} is a file, not a folder", param_hint="--out")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise click.BadParameter(f"{path}: cannot create the folder: {exc.strerror}", param_hint="--out") from None
+    return path
+
+
 def _make_linearize_command(kind: str) -> None:
     def cmd(params_file: Path | None, out: Path, dt: float | None, actuators: bool,
             drop: str, **opts: Any) -> None:
+        _out_file(out, (".npz", ".mat"))
         tp = _solve_from_cli(_load(params_file), kind, opts)
         names = tuple(s for s in drop.split(",") if s)
         try:
             sys_ = lin.linearize(tp, drop=names, actuators=actuators, dt=dt)
-        except ValueError as exc:
+        except InputError as exc:
             raise click.BadParameter(str(exc)) from None
+        states, inputs = list(sys_.state_labels), list(sys_.input_labels)
+        trim_of = {**tp.x_named, **{f"{n}_actual": v for n, v in tp.u_named.items()}}
+        # names as cell arrays of strings in MATLAB (object arrays), unpadded
+        text = (lambda xs: np.array(list(xs), dtype=object)) if out.suffix == ".mat" else np.array
         data = {
             "A": sys_.A, "B": sys_.B, "C": sys_.C, "D": sys_.D,
-            "state_names": np.array(sys_.state_labels), "input_names": np.array(sys_.input_labels),
-            "output_names": np.array(sys_.output_labels),
-            "x_trim": tp.x, "u_trim": tp.u, "dt": 0.0 if dt is None else dt,
+            "state_names": text(states), "input_names": text(inputs), "output_names": text(sys_.output_labels),
+            # the operating point of the kept states and inputs (deviation variables are about it)
+            "x_trim": np.array([trim_of[n] for n in states]), "u_trim": np.array([tp.u_named[n] for n in inputs]),
+            "dt": 0.0 if dt is None else dt,
         }
-        out.parent.mkdir(parents=True, exist_ok=True)
         if out.suffix == ".mat":
             import scipy.io
 
             scipy.io.savemat(out, data)
-        elif out.suffix == ".npz":
-            np.savez(out, **data)
         else:
-            raise click.BadParameter(f"--out {out}: expected a .npz or .mat file name")
+            np.savez(out, **data)
         click.echo(f"wrote {sys_.nstates}-state, {sys_.ninputs}-input, {sys_.noutputs}-output "
                    f"{'discrete (dt=%g s)' % dt if dt else 'continuous'} model to {out}")
 

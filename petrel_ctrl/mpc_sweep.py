@@ -5,31 +5,42 @@ MPC flies a closed-loop scenario on the nonlinear model; each run gives its trac
 (depth and heading RMSE, settling time), its effort (rudder and thrust travel) and its
 solver cost (median and 95th-percentile solve time).  The trade-off is what a designer
 reads to pick the weights: more effort weight, smoother and slower; a longer horizon,
-costlier solves.
+costlier solves.  :func:`recommend` picks one: within 5 % of the fastest depth settling,
+the least rudder travel, with the 95th-percentile solve under a tenth of the sample time.
+
+On a depth step the settling time barely moves with the effort weight: the step is flown
+at the MPC's pitch bound with its depth target on the reference governor's leash, so the
+effort weight buys smoothness (rudder travel, 3.4 against 9.0 rad over x10 .. x0.1 on
+100 s of cruise_depth_heading) rather than speed.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from . import closed_loop
-from .errors import InputError
 from .control import mpc
+from .errors import InputError
 from .params import Vehicle
 from .scenario import Scenario
 
-__all__ = ["sweep"]
+__all__ = ["sweep", "recommend"]
 
 
 def sweep(vehicle: Vehicle, sc: Scenario, horizons: Sequence[int], effort_scales: Sequence[float],
-          duration: float | None = None) -> list[dict[str, Any]]:
-    """One closed-loop run per (horizon, effort scale); a row of metrics each (SI units)."""
+          duration: float | None = None,
+          progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
+    """One closed-loop run per (horizon, effort scale); a row of metrics each (SI units).
+    ``progress(done, total)`` after each run."""
     if sc.mode != "cruise":
         raise InputError(f"tune mpc sweeps cruise scenarios; {sc.name!r} is a {sc.mode} scenario")
+    if not horizons or not effort_scales:
+        raise InputError(f"horizons = {list(horizons)}, effort scales = {list(effort_scales)}: expected at least "
+                         "one of each")
     base = mpc.MPCWeights()
     rows = []
     for N in horizons:
@@ -50,4 +61,23 @@ def sweep(vehicle: Vehicle, sc: Scenario, horizons: Sequence[int], effort_scales
                 "median_solve_ms": float(np.median(st)), "p95_solve_ms": float(np.percentile(st, 95)),
                 "not_solved": ctrl.counts["not_solved"], "wall_time_s": m["wall_time_s"],
             })
+            if progress is not None:
+                progress(len(rows), len(horizons) * len(effort_scales))
     return rows
+
+
+def recommend(rows: Sequence[dict[str, Any]], h: float) -> dict[str, Any] | None:
+    """The sweep's recommended row: among runs with every QP solved and a 95th-percentile
+    solve under a tenth of the sample time ``h`` [s], and a depth settling within 5 % of the
+    fastest of them, the least rudder travel (then the shorter horizon); None if no run
+    qualifies.  ``why`` says so."""
+    ok = [r for r in rows if r["not_solved"] == 0 and r["p95_solve_ms"] < 100.0 * h
+          and r["depth_settling_s"] is not None and np.isfinite(r["depth_settling_s"])]
+    if not ok:
+        return None
+    fastest = min(r["depth_settling_s"] for r in ok)
+    near = [r for r in ok if r["depth_settling_s"] <= 1.05 * fastest]
+    best = min(near, key=lambda r: (r["rudder_travel_rad"], r["horizon"]))
+    return {**best, "why": (f"depth settling {best['depth_settling_s']:.3g} s, within 5 % of the fastest "
+                            f"({fastest:.3g} s), with the least rudder travel ({best['rudder_travel_rad']:.3g} rad); "
+                            f"95th-percentile solve {best['p95_solve_ms']:.3g} ms < {100 * h:.3g} ms, every QP solved")}

@@ -446,8 +446,9 @@ def closed_loop_figure(vehicle: Vehicle, res, title: str,
     return fig
 
 
-def mpc_tradeoff(rows: list[dict], title: str) -> Figure:
-    """Tracking against effort for each horizon (left) and solve time against horizon (right)."""
+def mpc_tradeoff(rows: list[dict], title: str, best: dict | None = None) -> Figure:
+    """Tracking against effort for each horizon (left) and solve time against horizon
+    (right); ``best`` (:func:`petrel_ctrl.mpc_sweep.recommend`) ringed and named."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6), layout="constrained")
     horizons = sorted({r["horizon"] for r in rows})
     for i, N in enumerate(horizons):
@@ -463,8 +464,11 @@ def mpc_tradeoff(rows: list[dict], title: str) -> Figure:
     settled = [r["depth_settling_s"] for r in rows if r["depth_settling_s"] is not None
                and np.isfinite(r["depth_settling_s"])]
     a1.set_ylim(0.0, 1.15 * max(settled) if settled and max(settled) > 0 else 1.0)
+    if best is not None:
+        a1.plot(best["rudder_travel_rad"], best["depth_settling_s"], "o", ms=14, mfc="none", mec="k",
+                label=f"recommended: N {best['horizon']}, x{best['effort_scale']:g}")
     a1.set_title("effort weight scale (labels) against tracking", fontsize=9)
-    a1.legend(fontsize=8)
+    a1.legend(fontsize=8, loc="lower left")
     med = [np.median([r["median_solve_ms"] for r in rows if r["horizon"] == N]) for N in horizons]
     p95 = [np.median([r["p95_solve_ms"] for r in rows if r["horizon"] == N]) for N in horizons]
     a2.plot(horizons, med, "o-", label="median (most steps: the unconstrained optimum, no OSQP)")

@@ -67,17 +67,22 @@ def sweep(vehicle: Vehicle, sc: Scenario, horizons: Sequence[int], effort_scales
 
 
 def recommend(rows: Sequence[dict[str, Any]], h: float) -> dict[str, Any] | None:
-    """The sweep's recommended row: among runs with every QP solved and a 95th-percentile
-    solve under a tenth of the sample time ``h`` [s], and a depth settling within 5 % of the
-    fastest of them, the least rudder travel (then the shorter horizon); None if no run
-    qualifies.  ``why`` says so."""
-    ok = [r for r in rows if r["not_solved"] == 0 and r["p95_solve_ms"] < 100.0 * h
-          and r["depth_settling_s"] is not None and np.isfinite(r["depth_settling_s"])]
+    """The sweep's recommended row.
+
+    Among runs with every QP solved and a 95th-percentile solve under a tenth of the sample
+    time ``h`` [s], those whose tracking is within 5 % of the best, and of them the least
+    rudder travel (then the shorter horizon).  Tracking is the depth step's settling time
+    when every such run settled, else the depth RMSE (a run too short to settle).  None if
+    no run qualifies; ``why`` says what decided.
+    """
+    ok = [r for r in rows if r["not_solved"] == 0 and r["p95_solve_ms"] < 100.0 * h]
     if not ok:
         return None
-    fastest = min(r["depth_settling_s"] for r in ok)
-    near = [r for r in ok if r["depth_settling_s"] <= 1.05 * fastest]
+    settled = all(r["depth_settling_s"] is not None and np.isfinite(r["depth_settling_s"]) for r in ok)
+    key, what = ("depth_settling_s", "depth settling") if settled else ("depth_rmse_m", "depth RMSE")
+    best_track = min(r[key] for r in ok)
+    near = [r for r in ok if r[key] <= 1.05 * best_track]
     best = min(near, key=lambda r: (r["rudder_travel_rad"], r["horizon"]))
-    return {**best, "why": (f"depth settling {best['depth_settling_s']:.3g} s, within 5 % of the fastest "
-                            f"({fastest:.3g} s), with the least rudder travel ({best['rudder_travel_rad']:.3g} rad); "
-                            f"95th-percentile solve {best['p95_solve_ms']:.3g} ms < {100 * h:.3g} ms, every QP solved")}
+    return {**best, "why": (f"{what} {best[key]:.3g}, within 5 % of the best ({best_track:.3g}), with the least "
+                            f"rudder travel ({best['rudder_travel_rad']:.3g} rad); 95th-percentile solve "
+                            f"{best['p95_solve_ms']:.3g} ms < {100 * h:.3g} ms, every QP solved")}

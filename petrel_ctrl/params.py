@@ -38,42 +38,76 @@ __all__ = [
     "load",
     "bundled",
     "BUNDLED_SETS",
+    "read_toml_text",
+    "parse_toml",
 ]
 
 #: Parameter sets shipped in ``petrel_ctrl/data`` (name -> file).
 BUNDLED_SETS = {"petrel": "petrel.toml", "petrel_turn_calibrated": "petrel_turn_calibrated.toml"}
 
 
-def _spec(unit: str, check: str = "finite") -> Any:
-    """Field carrying the TOML unit string and the check applied to its value."""
-    return field(metadata={"unit": unit, "check": check})
+_INF = math.inf
 
 
-def _validate_fields(obj: Any, section: str) -> None:
+def _spec(unit: str, lo: float = -_INF, hi: float = _INF, *, lo_open: bool = False,
+          hi_open: bool = False) -> Any:
+    """Field carrying its TOML unit string and its physical plausibility range.
+
+    The ranges are those of a vehicle of PETREL's class (a 1-10 m underwater glider or
+    AUV of up to a few tonnes) and of the model's sign conventions, wide enough for any
+    design study and narrow enough to catch a typo of six orders of magnitude.  The
+    cross-parameter conditions (inertia triangle inequalities, positions inside the hull,
+    mass against displacement, a positive-definite added mass) are in
+    :meth:`Vehicle.__post_init__`.
+    """
+    return field(metadata={"unit": unit, "range": (lo, hi, lo_open, hi_open)})
+
+
+def _interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
+    if hi == _INF:
+        return f"a value {'>' if lo_open else '>='} {lo:g}"
+    if lo == -_INF:
+        return f"a value {'<' if hi_open else '<='} {hi:g}"
+    return f"a value in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+
+
+def _check_number(key: str, v: Any, unit: str, rng: tuple[float, float, bool, bool]) -> None:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ParameterError(f"{key} = {v!r}: expected a number")
+    if not math.isfinite(v):
+        raise ParameterError(f"{key} = {v!r}: expected a finite number")
+    lo, hi, lo_open, hi_open = rng
+    if v < lo or v > hi or (lo_open and v == lo) or (hi_open and v == hi):
+        u = "" if unit == "1" else f" {unit}"
+        raise ParameterError(f"{key} = {v!r}{u}: expected {_interval(lo, hi, lo_open, hi_open)}{u}")
+
+
+def _validate_fields(obj: Any, section: str, sections: dict[str, str] | None = None) -> None:
+    """Check every ranged field; ``sections`` names the TOML table of fields kept elsewhere."""
     for f in dataclasses.fields(obj):
-        check = f.metadata.get("check")
-        if check is None:
+        rng = f.metadata.get("range")
+        if rng is None:
             continue
         value = getattr(obj, f.name)
-        values = value if isinstance(value, tuple) else (value,)
-        key = f"{section}.{f.name}"
-        for v in values:
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ParameterError(f"{key} = {value!r}: expected a number")
-            if not math.isfinite(v):
-                raise ParameterError(f"{key} = {value!r}: expected a finite number")
-            if check == "positive" and not v > 0.0:
-                raise ParameterError(f"{key} = {value!r}: expected a value > 0")
-            if check == "nonnegative" and not v >= 0.0:
-                raise ParameterError(f"{key} = {value!r}: expected a value >= 0")
+        key = f"{(sections or {}).get(f.name, section)}.{f.name}"
+        if isinstance(value, tuple):
+            for v in value:
+                try:
+                    _check_number(key, v, f.metadata["unit"], rng)
+                except ParameterError:
+                    lo, hi, lo_open, hi_open = rng
+                    raise ParameterError(f"{key} = {value!r} {f.metadata['unit']}: expected each "
+                                         f"{_interval(lo, hi, lo_open, hi_open)[2:]} {f.metadata['unit']}") from None
+        else:
+            _check_number(key, value, f.metadata["unit"], rng)
 
 
 @dataclass(frozen=True, kw_only=True)
 class Environment:
     """Water density and gravity (docs/model.md sec. 9); g = 0 is allowed (zero-gravity checks)."""
 
-    rho: float = _spec("kg/m^3", "positive")
-    g: float = _spec("m/s^2", "nonnegative")
+    rho: float = _spec("kg/m^3", 900.0, 1100.0)   # fresh water to brine
+    g: float = _spec("m/s^2", 0.0, 20.0)           # 0: the zero-gravity checks of the model
 
     def __post_init__(self) -> None:
         _validate_fields(self, "environment")
@@ -86,23 +120,23 @@ class MassProperties:
     ``J_*`` are principal moments about each body's own centre of mass in body axes.
     """
 
-    m_h: float = _spec("kg", "positive")
-    m_w: float = _spec("kg", "positive")
-    m_p: float = _spec("kg", "positive")
-    m_r: float = _spec("kg", "positive")
-    m_displaced: float = _spec("kg", "positive")
-    l_b: float = _spec("m")
-    lp0: float = _spec("m")
-    l_rx: float = _spec("m")
-    l_rr: float = _spec("m", "positive")
-    z_w: float = _spec("m")
-    J_h: tuple[float, float, float] = _spec("kg m^2", "positive")
-    J_w: tuple[float, float, float] = _spec("kg m^2", "positive")
-    J_p: tuple[float, float, float] = _spec("kg m^2", "positive")
-    J_r: tuple[float, float, float] = _spec("kg m^2", "positive")
+    m_h: float = _spec("kg", 0.0, 5000.0, lo_open=True)
+    m_w: float = _spec("kg", 0.0, 2000.0, lo_open=True)
+    m_p: float = _spec("kg", 0.0, 2000.0, lo_open=True)
+    m_r: float = _spec("kg", 0.0, 2000.0, lo_open=True)
+    m_displaced: float = _spec("kg", 0.0, 10000.0, lo_open=True)
+    l_b: float = _spec("m", -10.0, 10.0)    # and inside the hull: |x| <= l / 2 (Vehicle)
+    lp0: float = _spec("m", -10.0, 10.0)
+    l_rx: float = _spec("m", -10.0, 10.0)
+    l_rr: float = _spec("m", 0.0, 2.0, lo_open=True)
+    z_w: float = _spec("m", -2.0, 2.0)
+    J_h: tuple[float, float, float] = _spec("kg m^2", 0.0, 1e5, lo_open=True)
+    J_w: tuple[float, float, float] = _spec("kg m^2", 0.0, 1e5, lo_open=True)
+    J_p: tuple[float, float, float] = _spec("kg m^2", 0.0, 1e5, lo_open=True)
+    J_r: tuple[float, float, float] = _spec("kg m^2", 0.0, 1e5, lo_open=True)
 
     def __post_init__(self) -> None:
-        _validate_fields(self, "mass")
+        _validate_fields(self, "mass", {n: "inertia" for n in ("J_h", "J_w", "J_p", "J_r")})
         for name in ("J_h", "J_w", "J_p", "J_r"):
             if len(getattr(self, name)) != 3:
                 raise ParameterError(
@@ -124,9 +158,9 @@ class MassProperties:
 class Geometry:
     """Characteristic length and area of the hull, propeller diameter (Table 1)."""
 
-    l: float = _spec("m", "positive")
-    A: float = _spec("m^2", "positive")
-    D: float = _spec("m", "positive")
+    l: float = _spec("m", 0.1, 50.0)
+    A: float = _spec("m^2", 1e-4, 100.0)
+    D: float = _spec("m", 0.01, 5.0)
 
     def __post_init__(self) -> None:
         _validate_fields(self, "geometry")
@@ -136,14 +170,14 @@ class Geometry:
 class AddedMass:
     """Added-mass entries of Table 2 (positive-definite convention, docs/model.md sec. 5)."""
 
-    l11: float = _spec("kg", "positive")
-    l22: float = _spec("kg", "positive")
-    l33: float = _spec("kg", "positive")
-    l44: float = _spec("kg m^2", "positive")
-    l55: float = _spec("kg m^2", "positive")
-    l66: float = _spec("kg m^2", "positive")
-    l26: float = _spec("kg m")
-    l35: float = _spec("kg m")
+    l11: float = _spec("kg", 0.0, 1e5, lo_open=True)
+    l22: float = _spec("kg", 0.0, 1e5, lo_open=True)
+    l33: float = _spec("kg", 0.0, 1e5, lo_open=True)
+    l44: float = _spec("kg m^2", 0.0, 1e6, lo_open=True)
+    l55: float = _spec("kg m^2", 0.0, 1e6, lo_open=True)
+    l66: float = _spec("kg m^2", 0.0, 1e6, lo_open=True)
+    l26: float = _spec("kg m", -1e5, 1e5)
+    l35: float = _spec("kg m", -1e5, 1e5)
 
     def __post_init__(self) -> None:
         _validate_fields(self, "added_mass")
@@ -153,8 +187,8 @@ class AddedMass:
 class Propeller:
     """Thrust and torque coefficients of eq. (11)."""
 
-    C_F: float = _spec("1", "positive")
-    C_T: float = _spec("1")
+    C_F: float = _spec("1", 0.0, 5.0, lo_open=True)
+    C_T: float = _spec("1", -5.0, 5.0)
 
     def __post_init__(self) -> None:
         _validate_fields(self, "propeller")
@@ -164,25 +198,25 @@ class Propeller:
 class Viscous:
     """Linear viscous derivatives of Table 2 (eq. 19; per rad, rates nondimensional)."""
 
-    X0: float = _spec("1")
-    Y_beta: float = _spec("1/rad")
-    Y_dv: float = _spec("1/rad")
-    Y_p: float = _spec("1")
-    Y_r: float = _spec("1")
-    Z_alpha: float = _spec("1/rad")
-    Z_dh: float = _spec("1/rad")
-    Z_q: float = _spec("1")
-    K_beta: float = _spec("1/rad")
-    K_dv: float = _spec("1/rad")
-    K_p: float = _spec("1")
-    K_r: float = _spec("1")
-    M_alpha: float = _spec("1/rad")
-    M_dh: float = _spec("1/rad")
-    M_q: float = _spec("1")
-    N_beta: float = _spec("1/rad")
-    N_dv: float = _spec("1/rad")
-    N_p: float = _spec("1")
-    N_r: float = _spec("1")
+    X0: float = _spec("1", -10.0, 0.0, hi_open=True)  # drag opposes the motion: X0 < 0
+    Y_beta: float = _spec("1/rad", -100.0, 100.0)
+    Y_dv: float = _spec("1/rad", -100.0, 100.0)
+    Y_p: float = _spec("1", -100.0, 100.0)
+    Y_r: float = _spec("1", -100.0, 100.0)
+    Z_alpha: float = _spec("1/rad", -100.0, 100.0)
+    Z_dh: float = _spec("1/rad", -100.0, 100.0)
+    Z_q: float = _spec("1", -100.0, 100.0)
+    K_beta: float = _spec("1/rad", -100.0, 100.0)
+    K_dv: float = _spec("1/rad", -100.0, 100.0)
+    K_p: float = _spec("1", -100.0, 100.0)
+    K_r: float = _spec("1", -100.0, 100.0)
+    M_alpha: float = _spec("1/rad", -100.0, 100.0)
+    M_dh: float = _spec("1/rad", -100.0, 100.0)
+    M_q: float = _spec("1", -100.0, 100.0)
+    N_beta: float = _spec("1/rad", -100.0, 100.0)
+    N_dv: float = _spec("1/rad", -100.0, 100.0)
+    N_p: float = _spec("1", -100.0, 100.0)
+    N_r: float = _spec("1", -100.0, 100.0)
 
     def __post_init__(self) -> None:
         _validate_fields(self, "viscous")
@@ -250,10 +284,14 @@ class ModelReadings:
     def __post_init__(self) -> None:
         for key, choices in _READING_CHOICES.items():
             value = getattr(self, key)
-            # bool is an int in Python: keep True from passing as the sign 1.
+            # bool is an int in Python: keep True from passing as the sign 1; a sign written
+            # as a float (y_sign = -1.0) is the same reading
             ok = any(type(value) is type(c) and value == c for c in choices) or (
                 isinstance(choices[0], float) and type(value) is int and value in choices
-            )
+            ) or (isinstance(choices[0], int) and not isinstance(choices[0], bool) and type(value) is float
+                  and value in choices)
+            if ok and isinstance(choices[0], int) and not isinstance(choices[0], bool) and type(value) is float:
+                object.__setattr__(self, key, int(value))
             if not ok:
                 raise ParameterError(
                     f"model.{key} = {value!r}: unknown model reading; expected one of {list(choices)}"
@@ -265,6 +303,15 @@ class ModelReadings:
             )
 
 
+#: largest |limit| of each control (its unit), and why: beyond them a limit is a typo
+_LIMIT_MAX = {"m0": 2000.0, "lp": 10.0, "gamma_r": math.pi, "n": 200.0, "delta_h": math.pi / 2,
+              "delta_v": math.pi / 2}
+_LIMIT_WHY = {"m0": "and at most a fifth of the displacement, checked with the vehicle",
+              "lp": "and inside the hull, checked with the vehicle", "gamma_r": "half a turn either way",
+              "n": "a propeller of this class", "delta_h": "a rudder at right angles",
+              "delta_v": "a rudder at right angles"}
+
+
 @dataclass(frozen=True, kw_only=True)
 class ControlLimits:
     """Table 3 ranges of the six controls, in :data:`CONTROL_NAMES` order."""
@@ -273,7 +320,7 @@ class ControlLimits:
     upper: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        for i, name in enumerate(CONTROL_NAMES):
+        for i, (name, unit) in enumerate(zip(CONTROL_NAMES, CONTROL_UNITS)):
             lo, hi = self.lower[i], self.upper[i]
             if not (math.isfinite(lo) and math.isfinite(hi)):
                 raise ParameterError(f"limits.{name} = [{lo}, {hi}]: expected finite limits")
@@ -281,6 +328,10 @@ class ControlLimits:
                 raise ParameterError(
                     f"limits.{name}: min = {lo} > max = {hi}; expected min <= max"
                 )
+            bound = _LIMIT_MAX[name]
+            if max(abs(lo), abs(hi)) > bound:
+                raise ParameterError(f"limits.{name} = [{lo:g}, {hi:g}] {unit}: expected within "
+                                     f"[{-bound:g}, {bound:g}] {unit} ({_LIMIT_WHY[name]})")
 
     def bounds(self, name: str) -> tuple[float, float]:
         """(min, max) of control ``name`` in its unit."""
@@ -296,10 +347,11 @@ class ActuatorDynamics:
     rate: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        for i, name in enumerate(CONTROL_NAMES):
-            for what, v in (("tau", self.tau[i]), ("rate", self.rate[i])):
-                if not (math.isfinite(v) and v > 0.0):
-                    raise ParameterError(f"actuators.{name}.{what} = {v!r}: expected a value > 0")
+        for i, (name, unit) in enumerate(zip(CONTROL_NAMES, CONTROL_UNITS)):
+            # 1 ms .. 3 h: a faster lag than the integrator's step, or 1 / tau overflowing,
+            # is a typo, not an actuator
+            _check_number(f"actuators.{name}.tau", self.tau[i], "s", (1e-3, 1e4, False, False))
+            _check_number(f"actuators.{name}.rate", self.rate[i], f"{unit}/s", (0.0, 1e4, True, False))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -335,6 +387,62 @@ class Vehicle:
     actuators: ActuatorDynamics
     reading_targets: tuple[str, ...] = ()
     sources: tuple[ParameterSource, ...] = ()
+
+    def __post_init__(self) -> None:
+        """The cross-parameter conditions of a physical vehicle (the ranges of the single
+        values are checked by each part)."""
+        m, g, rho = self.mass, self.geometry, self.environment.rho
+        half = g.l / 2
+        for key in ("l_b", "lp0", "l_rx"):
+            v = getattr(m, key)
+            if abs(v) > half:
+                raise ParameterError(f"mass.{key} = {v:g} m: expected inside the hull, |x| <= l / 2 = {half:g} m")
+        for key in ("l_rr", "z_w"):
+            v = getattr(m, key)
+            if abs(v) > g.l / 4:
+                raise ParameterError(f"mass.{key} = {v:g} m: expected |{key}| <= l / 4 = {g.l / 4:g} m (inside the hull)")
+        lp_lo, lp_hi = self.limits.bounds("lp")
+        if max(abs(m.lp0 + lp_lo), abs(m.lp0 + lp_hi)) > half:
+            raise ParameterError(f"limits.lp = [{lp_lo:g}, {lp_hi:g}] m: the battery at lp0 + lp leaves the hull "
+                                 f"(|lp0 + lp| <= l / 2 = {half:g} m, lp0 = {m.lp0:g} m)")
+        ratio = m.m_displaced / (rho * g.l * g.A)
+        if not 0.01 <= ratio <= 10.0:
+            raise ParameterError(
+                f"mass.m_displaced = {m.m_displaced:g} kg: {ratio:.3g} times rho l A = {rho * g.l * g.A:.4g} kg; "
+                "expected 0.01 to 10 times (a displacement that fits the hull's length and area)")
+        if abs(m.m_fixed - m.m_displaced) > 0.1 * m.m_displaced:
+            raise ParameterError(
+                f"mass: m_h + m_w + m_p + m_r = {m.m_fixed:g} kg against m_displaced = {m.m_displaced:g} kg; "
+                "expected within 10 % (a near-neutral vehicle: the ballast trims the rest)")
+        m0_lo, m0_hi = self.limits.bounds("m0")
+        if max(abs(m0_lo), abs(m0_hi)) > 0.2 * m.m_displaced:
+            raise ParameterError(f"limits.m0 = [{m0_lo:g}, {m0_hi:g}] kg: expected within +-0.2 m_displaced = "
+                                 f"+-{0.2 * m.m_displaced:g} kg")
+        for name, masses in (("J_h", m.m_h), ("J_w", m.m_w), ("J_p", m.m_p), ("J_r", m.m_r)):
+            J = getattr(m, name)
+            for i in range(3):
+                if J[i] > J[(i + 1) % 3] + J[(i + 2) % 3] + 1e-9 * max(J):
+                    raise ParameterError(f"inertia.{name} = {list(J)} kg m^2: principal moments must satisfy the "
+                                         f"triangle inequality (J{i + 1} = {J[i]:g} > the sum of the other two)")
+            if max(J) > masses * g.l**2:
+                raise ParameterError(f"inertia.{name} = {list(J)} kg m^2: larger than its mass times l^2 = "
+                                     f"{masses * g.l**2:.4g} kg m^2 (the body would not fit in the hull)")
+        if g.A > g.l**2 or g.D > g.l:
+            raise ParameterError(f"geometry: A = {g.A:g} m^2 and D = {g.D:g} m against l = {g.l:g} m; "
+                                 "expected A <= l^2 and D <= l")
+        a = self.added_mass
+        for key in ("l11", "l22", "l33"):
+            if getattr(a, key) > 10 * m.m_displaced:
+                raise ParameterError(f"added_mass.{key} = {getattr(a, key):g} kg: expected <= 10 m_displaced "
+                                     f"= {10 * m.m_displaced:g} kg")
+        for key in ("l44", "l55", "l66"):
+            if getattr(a, key) > 10 * m.m_displaced * g.l**2:
+                raise ParameterError(f"added_mass.{key} = {getattr(a, key):g} kg m^2: expected <= 10 m_displaced l^2 "
+                                     f"= {10 * m.m_displaced * g.l**2:.4g} kg m^2")
+        for (i, j, k) in (("l22", "l66", "l26"), ("l33", "l55", "l35")):
+            if getattr(a, k) ** 2 >= getattr(a, i) * getattr(a, j):
+                raise ParameterError(f"added_mass.{k} = {getattr(a, k):g} kg m: expected {k}^2 < {i} {j} "
+                                     f"= {getattr(a, i) * getattr(a, j):.4g} (a positive-definite added mass)")
 
     def calibration_targets(self) -> frozenset[str]:
         """Published results ("<case>/<quantity>") this set was fitted or chosen to match."""
@@ -375,6 +483,35 @@ def _section_keys(section: str) -> dict[str, str]:
     return keys
 
 
+def read_toml_text(path: Path, what: str, error: type[Exception]) -> str:
+    """The text of a TOML file (UTF-8, a leading byte-order mark allowed, as some editors
+    save), or ``error`` naming the file and what is wrong with it."""
+    try:
+        raw = path.read_bytes()
+    except IsADirectoryError:
+        raise error(f"{what} {str(path)!r} is a folder, not a file") from None
+    except OSError as exc:
+        raise error(f"{what} {str(path)!r} cannot be read: {exc.strerror}") from None
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise error(f"{what} {str(path)!r} is not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
+                    "save it as UTF-8") from None
+
+
+def parse_toml(text: str, origin: str, error: type[Exception]) -> dict[str, Any]:
+    """TOML text as a table, or ``error`` naming the origin (bad syntax, or nesting deeper
+    than the parser's recursion limit)."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{origin}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise error(f"{origin}: not valid TOML: nested too deeply") from None
+
+
 def _expect_keys(where: str, table: Any, required: set[str], optional: set[str] = set()) -> None:
     if not isinstance(table, dict):
         raise ParameterError(f"{where} = {table!r}: expected a table")
@@ -391,9 +528,13 @@ def _expect_keys(where: str, table: Any, required: set[str], optional: set[str] 
 def _number(where: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"{where} = {value!r}: expected a number")
-    if not math.isfinite(value):
+    try:
+        v = float(value)
+    except OverflowError:  # an integer too large for a float
+        raise ParameterError(f"{where} = {str(value)[:20]}...: expected a finite number") from None
+    if not math.isfinite(v):
         raise ParameterError(f"{where} = {value!r}: expected a finite number")
-    return float(value)
+    return v
 
 
 def _source(where: str, entry: dict[str, Any], unit: str) -> ParameterSource:
@@ -495,19 +636,12 @@ def load(path: str | Path | None = None) -> Vehicle:
     if path is None:
         return bundled("petrel")
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"parameter file {str(p)!r} cannot be read: {exc.strerror}") from None
-    return loads(text, origin=str(p))
+    return loads(read_toml_text(p, "parameter file", ParameterError), origin=str(p))
 
 
 def loads(text: str, origin: str = "<string>") -> Vehicle:
     """Parse and validate parameter-file text (see :func:`load`)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{origin}: not valid TOML: {exc}") from None
+    data = parse_toml(text, origin, ParameterError)
     try:
         return _build(data, origin)
     except ParameterError as exc:

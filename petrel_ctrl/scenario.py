@@ -26,13 +26,13 @@ Layout::
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
+from .params import parse_toml, read_toml_text
 
 __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS"]
@@ -205,7 +205,11 @@ _REF_RANGES = {"depth": (0.0, 500.0), "heading_deg": (-720.0, 720.0), "speed": (
 def _num(origin: str, key: str, v: Any, rng: tuple[float | None, float | None], integer: bool = False) -> Any:
     if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
         raise ScenarioError(f"{origin}: {key} = {v!r}: expected {'an integer' if integer else 'a number'}")
-    if not math.isfinite(v):
+    try:
+        finite = math.isfinite(v)
+    except OverflowError:  # an integer too large for a float
+        finite = False
+    if not finite:
         raise ScenarioError(f"{origin}: {key} = {v!r}: expected a finite number")
     lo, hi = rng
     if (lo is not None and v < lo) or (hi is not None and v > hi):
@@ -216,6 +220,8 @@ def _num(origin: str, key: str, v: Any, rng: tuple[float | None, float | None], 
 def _table(origin: str, section: str, data: dict[str, Any], required: set[str]) -> dict[str, Any]:
     allowed = _RANGES[section]
     where = section or "top level"
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{origin}: [{where}] = {data!r}: expected a table")
     unknown = sorted(set(data) - set(allowed))
     if unknown:
         raise ScenarioError(f"{origin}: [{where}] unknown key(s) {unknown}; expected among {sorted(allowed)}")
@@ -244,11 +250,11 @@ def _ref(origin: str, key: str, v: Any) -> tuple[tuple[float, float], ...]:
 
 def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
     """Parse and validate scenario text (see :func:`load_scenario`)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{origin}: not valid TOML: {exc}") from None
+    data = parse_toml(text, origin, ScenarioError)
     sections = {"initial", "reference", "glide", "current", "noise", "spec", "mpc"}
+    for sec in sections & set(data):
+        if not isinstance(data[sec], dict):
+            raise ScenarioError(f"{origin}: [{sec}] = {data[sec]!r}: expected a table")
     top = {k: v for k, v in data.items() if k not in sections}
     for k in ("name", "description", "mode"):
         if not isinstance(top.pop(k, None), str):
@@ -311,11 +317,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     if not p.suffix and not p.exists():
         raise ScenarioError(f"scenario {s!r}: not a bundled scenario {list(BUNDLED_SCENARIOS)} "
                             "and no such file")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScenarioError(f"scenario file {s!r} cannot be read: {exc.strerror}") from None
-    return loads_scenario(text, origin=s)
+    return loads_scenario(read_toml_text(p, "scenario file", ScenarioError), origin=s)
 
 
 def bundled_scenario_text(name: str) -> str:

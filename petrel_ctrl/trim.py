@@ -20,8 +20,8 @@ Table 3 bounds (globalised, so a spec outside the envelope ends at a best point 
 active limits), then a Newton polish to machine precision.  Solvers are built once per problem shape and cached; the
 spec enters as parameters, so a family of trims re-uses them.
 
-Residual: the largest of |u_dot, v_dot, w_dot| / g and |p_dot, q_dot, r_dot| l / g
-(dimensionless accelerations); a trim is accepted below 1e-9.
+Residual: the largest of |u_dot, v_dot, w_dot| / g0 and |p_dot, q_dot, r_dot| l / g0
+(dimensionless accelerations, g0 = 9.81 m/s^2); a trim is accepted below 1e-9.
 """
 
 from __future__ import annotations
@@ -63,6 +63,7 @@ RESIDUAL_TOL = 1e-9
 FLOW_ANGLE_MAX = math.radians(30.0)
 
 _IDX = {n: i for i, n in enumerate(TRIM_VARIABLES)}
+_G_REF = 9.81  # m/s^2, the residual's scale
 # Bounds of the motion variables for the solver: forward flight, attitude and turn rate
 # well inside the Euler-angle range.
 _MOTION_BOUNDS = {
@@ -187,8 +188,10 @@ def _equations(vehicle: Vehicle, z: Any, conditions: Sequence[str], targets: Any
     x = _state_from_z(z, depth)
     out = f(x, z[6:])
     xdot = out[0]
-    g, l = vehicle.environment.g, vehicle.geometry.l
-    eqs = [xdot[0:3] / g, xdot[3:6] * l / g]
+    # scaled by a fixed 9.81 m/s^2, not the vehicle's g: a zero-gravity set (allowed, for
+    # the model's energy checks) must not divide by zero
+    l = vehicle.geometry.l
+    eqs = [xdot[0:3] / _G_REF, xdot[3:6] * l / _G_REF]
     speed, path = out[1], out[4]
     v_h = speed * ca.cos(path)
     for k, c in enumerate(conditions):
@@ -361,6 +364,12 @@ def _guess_from(tp: TrimPoint) -> dict[str, float]:
     return g
 
 
+def _needs_gravity(vehicle: Vehicle, kind: str) -> None:
+    if vehicle.environment.g <= 0.0:
+        raise TrimError(f"{kind} trim: environment.g = {vehicle.environment.g:g} m/s^2: a buoyancy-driven "
+                        "glide needs gravity; there is no equilibrium")
+
+
 def _glide_guess(vehicle: Vehicle, path_angle: float, speed: float) -> dict[str, float]:
     s = -1.0 if path_angle < 0 else 1.0          # dive: heavy, nose down, alpha > 0
     alpha = -s * math.radians(4.0)
@@ -425,6 +434,7 @@ def trim_glide(
         )
     if (speed is None) == (m0 is None):
         raise TrimError("glide trim: give exactly one of speed [m/s] or m0 [kg]")
+    _needs_gravity(vehicle, "glide")
     fixed: dict[str, float] = {"psi_dot": 0.0, "n": 0.0, "delta_h": 0.0, "delta_v": 0.0}
     conditions = {"path_angle": path_angle}
     if speed is not None:
@@ -471,6 +481,7 @@ def equilibrium(
             raise TrimError(f"equilibrium: n = {u['n']:.6g} rev/s: reverse thrust is outside the "
                             "model's forward-flight domain (body-axis drag, docs/model.md sec. 8)")
     elif u["m0"] != 0.0:
+        _needs_gravity(vehicle, "equilibrium")
         s = -1.0 if u["m0"] > 0 else 1.0
         g = _glide_guess(vehicle, s * math.radians(30), 0.45 * math.sqrt(abs(u["m0"]) / 0.5))
     else:

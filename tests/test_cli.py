@@ -122,7 +122,14 @@ def test_linearize_writes_named_matrices(tmp_path):
         assert res.exit_code == 0, res.output
         d = dict(np.load(out)) if suffix == ".npz" else scipy.io.loadmat(out)
         assert d["A"].shape == (8, 8) and d["B"].shape == (8, 6)
-        names = [str(s).strip() for s in d["state_names"]]
+        if suffix == ".mat":  # a cell array of unpadded strings, as MATLAB users expect
+            assert d["state_names"].dtype == object
+            names = [str(c[0]) for c in d["state_names"].ravel()]
+        else:
+            names = [str(s) for s in d["state_names"]]
         assert names == ["u", "v", "w", "p", "q", "r", "phi", "theta"]
+        # the operating point of exactly those states
+        x = np.ravel(d["x_trim"])
+        assert len(x) == 8 and x[0] == pytest.approx(1.9544, rel=1e-3) and abs(x[1]) < 1e-12
     res = CliRunner().invoke(main, ["linearize", "cruise", "--n", "13.3", "--out", str(tmp_path / "x.txt")])
-    assert res.exit_code != 0 and "expected a .npz or .mat" in res.output
+    assert res.exit_code != 0 and "ending .npz or .mat" in res.output

@@ -202,8 +202,14 @@ def test_cli_tune_mpc_sweep(tmp_path):
     r = CliRunner().invoke(main, ["tune", "mpc", "--horizons", "10,20", "--effort", "1,3", "--duration", "30",
                                   "--out", str(tmp_path), "--json"])
     assert r.exit_code == 0, r.output
-    rows = json.loads(r.stdout)
+    out = json.loads(r.stdout)
+    rows, best = out["runs"], out["recommended"]
     assert {(x["horizon"], x["effort_scale"]) for x in rows} == {(10, 1.0), (10, 3.0), (20, 1.0), (20, 3.0)}
+    # the recommendation is one of the runs, and meets its own rule
+    assert best is not None and (best["horizon"], best["effort_scale"]) in {(x["horizon"], x["effort_scale"]) for x in rows}
+    # 30 s is too short to settle: the rule ranks by the depth RMSE instead
+    assert best["depth_rmse_m"] <= 1.05 * min(x["depth_rmse_m"] for x in rows) and best["not_solved"] == 0
+    assert "depth RMSE" in best["why"]
     # a heavier effort weight moves the rudders less, at either horizon
     for N in (10, 20):
         lo, hi = (next(x for x in rows if x["horizon"] == N and x["effort_scale"] == k) for k in (1.0, 3.0))

@@ -65,8 +65,11 @@ def test_casadi_jacobian_equals_central_differences(r1, reading_b, reading):
 
 
 def _free_vehicle(v: params.Vehicle, am: str) -> params.Vehicle:
-    """No viscous loads, no gravity (thrust is off with n = 0)."""
-    zero = {f.name: 0.0 for f in dataclasses.fields(params.Viscous)}
+    """No viscous loads, no gravity (thrust is off with n = 0).
+
+    X0 = -1e-12: a parameter set must have drag (X0 < 0); 1e-12 of it dissipates ~1e-14 J
+    over these runs, far below the 1e-5 tolerance on the energy drift."""
+    zero = {f.name: 0.0 for f in dataclasses.fields(params.Viscous)} | {"X0": -1e-12}
     return dataclasses.replace(
         v,
         viscous=params.Viscous(**zero),

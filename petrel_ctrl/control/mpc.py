@@ -461,6 +461,9 @@ class LinearMPC:
             return (status if status is not SolveStatus.SOLVED else SolveStatus.OTHER), None, info
         self.last_z = np.array(res.x)
         plan = self.last_z[self._u_all].reshape(self.N, self.nu)
+        # the largest planned soft-bound violation [rad of pitch, m of depth]
+        # (0 when the bounds hold; > 0 when they cannot, or when the exact penalty is not)
+        info["max_slack"] = float(max(0.0, np.max(self.last_z[self._u_all.stop:], initial=0.0)) * self.slack_unit)
         return status, plan, info
 
     def _build_unconstrained(self) -> None:
@@ -576,7 +579,7 @@ class MPCAutopilot:
         self._filters = {k: _kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
         self.counts = {"steps": 0, "solved": 0, "solved_unconstrained": 0, "not_solved": 0,
                        "fallback_shifted": 0, "fallback_hold": 0, "reference_clipped": 0,
-                       "reference_governed": 0}
+                       "reference_governed": 0, "soft_bound_planned_past": 0}
         self.switches: list[dict[str, float]] = []
         self.max_clip = 0.0
 
@@ -713,6 +716,8 @@ class MPCAutopilot:
         status, plan, info = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m, x_hat))
         self.counts["steps"] += 1
         self.iters.append(info["iter"])  # 0 where the unconstrained optimum needed no OSQP
+        if info.get("max_slack", 0.0) > 1e-3:  # a plan that gives up a soft bound
+            self.counts["soft_bound_planned_past"] += 1
         self.solve_times.append(info["solve_time_s"])
         if status is SolveStatus.SOLVED and plan is not None:
             self.counts["solved"] += 1

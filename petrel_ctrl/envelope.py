@@ -20,7 +20,7 @@ from .signals import CONTROL_NAMES, CONTROL_UNITS
 from .trim import Family, TrimPoint, family, solve
 
 __all__ = ["FamilySpec", "FamilyFailure", "Envelope", "ENVELOPE", "trim_envelope", "Edge", "find_edge",
-           "explain_trim_failure"]
+           "explain_trim_failure", "limits_text"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -164,7 +164,7 @@ def find_edge(vehicle: Vehicle, kind: str, spec: Mapping[str, Any], key: str, go
     return Edge(key, lo, ok)
 
 
-def _limits_text(tp: TrimPoint) -> str:
+def limits_text(tp: TrimPoint) -> str:
     """Which controls the edge point has at (within 5 % of the range of) a Table 3 limit."""
     near = []
     for name, unit, val, lo, hi in zip(CONTROL_NAMES, CONTROL_UNITS, tp.u, tp.vehicle.limits.lower,
@@ -196,7 +196,7 @@ def explain_trim_failure(vehicle: Vehicle, kind: str, spec: Mapping[str, Any]) -
         what = f"|m0| = {abs(spec['m0']):g} kg" if "m0" in spec else f"speed {spec.get('speed', 0):g} m/s"
         why = ("its lift-to-drag limit: no steady glide is shallower than about "
                f"2 sqrt(|X0| / Z_alpha) = {deg(2 * math.sqrt(abs(vehicle.viscous.X0) / vehicle.viscous.Z_alpha)):.3g} deg"
-               if side == "shallowest" else _limits_text(e.point))
+               if side == "shallowest" else limits_text(e.point))
         return (f"the {side} steady {'dive' if req < 0 else 'climb'} of this model at {what} has a path angle "
                 f"of about {deg(e.value):.3g} deg ({why}); {deg(req):.3g} deg is beyond it. Nearest feasible: "
                 f"path angle {deg(e.value):.3g} deg, speed {e.point.outputs['speed']:.3g} m/s, "
@@ -208,7 +208,7 @@ def explain_trim_failure(vehicle: Vehicle, kind: str, spec: Mapping[str, Any]) -
             return None
         side = "fastest" if req > 1.5 else "slowest"
         return (f"the {side} level cruise of this model{' with m0 = %g kg' % spec['m0'] if spec.get('m0') else ''} "
-                f"is about {e.value:.3g} m/s ({_limits_text(e.point)}); {req:.3g} m/s is beyond it. "
+                f"is about {e.value:.3g} m/s ({limits_text(e.point)}); {req:.3g} m/s is beyond it. "
                 f"Nearest feasible: speed {e.value:.3g} m/s at n = {e.point.u[3]:.3g} rev/s")
     if kind in ("spiral", "turn") and "radius" in spec:
         req = spec["radius"]
@@ -222,6 +222,6 @@ def explain_trim_failure(vehicle: Vehicle, kind: str, spec: Mapping[str, Any]) -
         k = ("m0", "lp", "gamma_r", "n", "delta_h", "delta_v").index(ctrl)
         given = ", ".join(f"{n} = {v:g}" for n, v in spec.items() if n != "radius")
         return (f"the tightest steady {kind} of this model at {given} has a radius of about {abs(e.value):.4g} m "
-                f"({_limits_text(e.point)}); {abs(req):.4g} m is tighter. Nearest feasible: radius "
+                f"({limits_text(e.point)}); {abs(req):.4g} m is tighter. Nearest feasible: radius "
                 f"{abs(e.value):.4g} m with {ctrl} = {deg(e.point.u[k]):.3g} deg")
     return None

@@ -141,6 +141,15 @@ def _spec_text(fam_name: str, tp: trim.TrimPoint) -> str:
     return f"{fam_name}, R = {o['radius']:.4g} m"
 
 
+def _raised_at(exc: BaseException) -> str:
+    """Where an exception was raised: 'module.py:line in function'."""
+    tb = traceback.extract_tb(exc.__traceback__)
+    if not tb:
+        return "?"
+    f = tb[-1]
+    return f"{Path(f.filename).name}:{f.lineno} in {f.name}"
+
+
 class _Run:
     """Bookkeeping of one build: guarded sections, progress, written files."""
 
@@ -158,7 +167,7 @@ class _Run:
             yield
         except Exception as exc:  # noqa: BLE001  a failed section is reported, the rest go on
             self.failures.append({"section": name, "error": f"{type(exc).__name__}: {exc}",
-                                  "where": traceback.format_exc(limit=-2).strip().splitlines()[-1]})
+                                  "where": _raised_at(exc)})
         finally:
             self.bar.update(1)
 
@@ -184,7 +193,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
         "vehicle": {"name": vehicle.name, "reading": vehicle.reading,
                     "description": vehicle.description,
                     "source": "Wang et al. (2011), China Ocean Eng. 25(1) 97-112, as reconstructed in docs/model.md"},
-        "quick": quick, "sensors": list(SENSORS), "figures": {},
+        "quick": quick, "sensors": list(SENSORS), "figures": {}, "families_failed": [],
         "reachability_scales": ", ".join(f"{v:g} {u}" for u, v in analysis.STATE_SCALES.items()),
         "validity_threshold_pct": 100 * VALIDITY_THRESHOLD,
     }
@@ -195,18 +204,22 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
     with run.section("trim families"):
         env = envelope.trim_envelope(vehicle, quick=quick)
         families = env.families
-        unanalysed.update({name: f"no trim point: {f.reason}" for name, f in env.failed.items()})
         S["families"] = {
             name: {
                 "sweep": fam.sweep, "sweep_label": _SWEEP_LABEL[fam.sweep],
                 "values": [_sweep_display(fam.sweep, v) for v in fam.values],
                 "stop_reason": fam.stop_reason,
-                "stop_short": _short_reason(fam.stop_reason),
+                "stop_short": _short_reason(fam.stop_reason)
+                + (f"; the last point trimmed has {envelope.limits_text(fam.points[-1])}"
+                   if fam.stop_reason and fam.points else ""),
                 "skipped": [{"value": _sweep_display(fam.sweep, v), "reason": r} for v, r in fam.skipped],
                 "rows": [_trim_row(p) for p in fam.points],
             }
             for name, fam in families.items()
         }
+        unanalysed.update({name: "no trim point for any value of its sweep" + (
+            f" (at the solver's best point: {f.reason.split('limits active at the best point:')[1].split(';')[0].strip()})"
+            if "limits active at the best point:" in f.reason else "") for name, f in env.failed.items()})
         S["families_failed"] = [{"family": name, "description": f.spec.description,
                                  "reason": _short_reason(f.reason), "details": f.reason}
                                 for name, f in env.failed.items()]
@@ -440,7 +453,7 @@ def verdict(families: dict[str, trim.Family], modes: dict[str, list[list[analysi
         if fam_least and (least is None or fam_least[0] < least[0]):
             least = fam_least
     n_unstable_points = len({u["point"] for u in unstable})
-    missing = ", ".join(f"{name} ({why.split(':')[0]})" for name, why in unanalysed.items())
+    missing = ", ".join(f"{name} ({why.split(' (')[0].split(':')[0]})" for name, why in unanalysed.items())
     if unstable:
         status = "unstable"
         text = (f"UNSTABLE: open-loop unstable at {n_unstable_points} of the {n_points} analysed "

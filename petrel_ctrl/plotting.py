@@ -293,9 +293,9 @@ def bode_channels(title: str, curves: dict[str, list[tuple[str, np.ndarray, np.n
 
     A channel is named ``"input -> output"``; ``units`` maps signal names to units, so each
     row says what its gain is per what (e.g. theta / lp [rad/m]).  Phases are unwrapped
-    along each curve and shifted by whole turns so that every curve starts within
-    180 deg of the first one's low-frequency phase: the same channel at another trim is not
-    drawn a full turn away.
+    along each curve and shifted by whole turns: the first curve starts in (-270, 90] deg
+    and every other within 180 deg of it, so the same channel at another trim is not drawn
+    a full turn away.
     """
     units = units or {}
     n = len(curves)
@@ -305,7 +305,9 @@ def bode_channels(title: str, curves: dict[str, list[tuple[str, np.ndarray, np.n
         for k, (label, w, G) in enumerate(lines):
             ph = np.degrees(np.unwrap(np.angle(G)))
             if ref is None:
-                ph -= 360.0 * np.round((ph[0] - (-90.0)) / 360.0) if ph[0] > 180 or ph[0] <= -360 else 0.0
+                # the first curve starts in (-270, 90] deg: a negative DC gain reads -180 deg,
+                # an integrator -90, in every figure
+                ph -= 360.0 * np.ceil((ph[0] - 90.0) / 360.0)
                 ref = ph[0]
             else:
                 ph -= 360.0 * np.round((ph[0] - ref) / 360.0)

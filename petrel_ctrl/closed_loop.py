@@ -38,6 +38,7 @@ import numpy as np
 
 from .actuators import check_controls
 from .errors import InputError, SimulationError
+from .frames import wrap_angle
 from .model import N_STATES
 from .model import outputs as model_outputs
 from .params import Vehicle
@@ -56,6 +57,16 @@ MAX_DURATION = 86400.0
 
 
 class Controller(Protocol):
+    """What :func:`run` flies: a discrete controller called once per sample.
+
+    ``start(meas, refs, u0)`` engages it (``u0``: the actuators' current commands, (6,));
+    ``step(t, meas, refs)`` returns the six commands [Table 3 units] for the sample at
+    ``t`` [s]; ``events`` is what it reports (saturation, solver statuses, switches).
+    ``meas`` holds the measured z [m], phi, theta, psi [rad], u [m/s], q, r [rad/s] and the
+    actuator positions ``act`` (6,); ``refs`` the depth [m], heading [rad] and speed [m/s]
+    references (NaN where the mode has none).
+    """
+
     name: str
 
     def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None: ...
@@ -239,11 +250,6 @@ def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: flo
     return {"rise_time_s": rise, "overshoot_pct": overshoot, "settling_time_s": settle, "steady_state_error": sse}
 
 
-def _wrap_deg(a: float) -> float:
-    """Angle in [-180, 180) deg."""
-    return (a + 180.0) % 360.0 - 180.0
-
-
 def heading_step_metrics(t: np.ndarray, psi_deg: np.ndarray, t_step: float, v0_deg: float, v1_deg: float,
                          band: float, t_end: float | None = None) -> dict[str, float]:
     """:func:`step_metrics` of a heading step [deg], with headings as angles.
@@ -254,10 +260,10 @@ def heading_step_metrics(t: np.ndarray, psi_deg: np.ndarray, t_step: float, v0_d
     360 deg from ``v1_deg`` and is still a 180 deg step, with no 360 deg error.
     """
     k0 = min(int(np.searchsorted(t, t_step)), len(t) - 1)
-    v0 = psi_deg[k0] + _wrap_deg(v0_deg - psi_deg[k0])
-    v1 = psi_deg[-1] + _wrap_deg(v1_deg - psi_deg[-1])
+    v0 = psi_deg[k0] + wrap_angle(v0_deg - psi_deg[k0], 360.0)
+    v1 = psi_deg[-1] + wrap_angle(v1_deg - psi_deg[-1], 360.0)
     if v1 == v0:
-        v1 = v0 + _wrap_deg(v1_deg - v0_deg)  # no net turn: measure against the shorter way
+        v1 = v0 + wrap_angle(v1_deg - v0_deg, 360.0)  # no net turn: measure against the shorter way
     return step_metrics(t, psi_deg, t_step, v0, v1, band, t_end)
 
 
@@ -297,7 +303,7 @@ def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str,
         steady = np.array([not np.any((ti - t_sw >= 0) & (ti - t_sw < 150.0)) for ti in t]) & (t > 150.0)
         if np.any(steady):
             m["glide_angle_error_deg"] = float(np.sqrt(np.mean((np.abs(path[steady]) - g.path_angle_deg) ** 2)))
-    psi_err = np.degrees(np.array([math.remainder(a - b, 2 * math.pi) for a, b in zip(psi, res.refs["heading"])]))
+    psi_err = np.degrees(wrap_angle(psi - res.refs["heading"]))
     m["heading_rmse_deg"] = float(np.sqrt(np.mean(psi_err**2)))
     m["heading_final_error_deg"] = float(np.mean(np.abs(psi_err[t >= t[-1] - 0.1 * t[-1]])))
     # actuators: travel, saturation, limit violations

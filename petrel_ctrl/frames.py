@@ -7,12 +7,15 @@ evaluation and differentiation.  Conventions: paper sec. 3.1 and docs/model.md s
 
 from __future__ import annotations
 
+import math
+
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-__all__ = ["Smtrx", "Rx", "Ry", "Rz", "R_nb", "T_euler", "T_euler_inv", "R_bw", "gravity_dir_b"]
+__all__ = ["Smtrx", "Rx", "Ry", "Rz", "R_nb", "T_euler", "T_euler_inv", "R_bw", "gravity_dir_b", "wrap_angle",
+           "heading_setpoint"]
 
 
 def _is_symbolic(*args: Any) -> bool:
@@ -126,3 +129,15 @@ def gravity_dir_b(phi: Any, theta: Any) -> Any:
     sym = _is_symbolic(phi, theta)
     g = ca.vertcat(-ca.sin(theta), ca.sin(phi) * ca.cos(theta), ca.cos(phi) * ca.cos(theta))
     return g if sym else np.array(ca.DM(g), dtype=float).ravel()
+
+
+def wrap_angle(a: Any, period: float = 2 * math.pi) -> Any:
+    """Angle in [-period/2, period/2): radians by default, ``period=360.0`` for degrees
+    (floats or numpy arrays)."""
+    return (a + period / 2) % period - period / 2
+
+
+def heading_setpoint(psi: float, psi_ref: float) -> float:
+    """The equivalent of the heading reference ``psi_ref`` nearest the heading ``psi``
+    [rad]: a controller turns the short way, and psi itself is never wrapped."""
+    return psi + wrap_angle(psi_ref - psi)

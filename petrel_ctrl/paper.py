@@ -29,8 +29,7 @@ __all__ = [
     "run_case",
     "run_all",
     "validation_table",
-    "validation_markdown",
-]
+    "validation_markdown", "case_metrics"]
 
 _N = 13.3  # propeller speed of the thrust-mode cases [rev/s] (A12)
 

@@ -40,6 +40,8 @@ __all__ = [
     "BUNDLED_SETS",
     "read_toml_text",
     "parse_toml",
+    "loads",
+    "bundled_text",
 ]
 
 #: Parameter sets shipped in ``petrel_ctrl/data`` (name -> file).

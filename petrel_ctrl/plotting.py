@@ -24,7 +24,8 @@ from .signals import CONTROL_NAMES, CONTROL_UNITS  # noqa: E402
 from .simulate import SimResult  # noqa: E402
 from .trim import Family, TrimPoint  # noqa: E402
 
-__all__ = ["sim_time_histories", "trim_map", "TRIM_QUANTITIES", "close"]
+__all__ = ["TRIM_QUANTITIES", "close", "sim_time_histories", "trim_map", "eigen_map", "bode_channels",
+           "validity_steps", "closed_loop_figure", "mpc_tradeoff"]
 
 _DEG = 180.0 / np.pi
 

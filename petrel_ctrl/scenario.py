@@ -35,7 +35,8 @@ from .errors import ScenarioError
 from .params import parse_toml, read_toml_text
 
 __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
-           "BUNDLED_SCENARIOS"]
+           "BUNDLED_SCENARIOS",
+           "loads_scenario", "bundled_scenario_text"]
 
 BUNDLED_SCENARIOS = ("cruise_depth_step", "cruise_heading_step", "cruise_depth_heading",
                      "cruise_speed_step", "cruise_infeasible_bounds",

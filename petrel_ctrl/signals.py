@@ -8,7 +8,6 @@ angles ``Theta = [phi theta psi]`` [rad] and the NED position of the CB ``[x y z
 
 from __future__ import annotations
 
-from .errors import InputError
 
 __all__ = [
     "STATE_NAMES",
@@ -17,8 +16,6 @@ __all__ = [
     "CONTROL_UNITS",
     "OUTPUT_NAMES",
     "OUTPUT_UNITS",
-    "state_index",
-    "control_index",
 ]
 
 STATE_NAMES: tuple[str, ...] = (
@@ -35,19 +32,3 @@ CONTROL_UNITS: tuple[str, ...] = ("kg", "m", "rad", "rev/s", "rad", "rad")
 #: Named outputs of the model function besides ``xdot``.
 OUTPUT_NAMES: tuple[str, ...] = ("speed", "alpha", "beta", "path_angle", "depth")
 OUTPUT_UNITS: tuple[str, ...] = ("m/s", "rad", "rad", "rad", "m")
-
-
-def state_index(name: str) -> int:
-    """Position of state ``name`` in the state vector (raises ValueError naming the choices)."""
-    try:
-        return STATE_NAMES.index(name)
-    except ValueError:
-        raise InputError(f"unknown state {name!r}; expected one of {STATE_NAMES}") from None
-
-
-def control_index(name: str) -> int:
-    """Position of control ``name`` in the control vector."""
-    try:
-        return CONTROL_NAMES.index(name)
-    except ValueError:
-        raise InputError(f"unknown control {name!r}; expected one of {CONTROL_NAMES}") from None

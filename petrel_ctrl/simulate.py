@@ -27,7 +27,7 @@ from .model import outputs as model_outputs
 from .params import Vehicle
 from .signals import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES
 
-__all__ = ["Segment", "SimResult", "simulate", "initial_state", "zoh_step", "DEFAULT_X0"]
+__all__ = ["Segment", "SimResult", "simulate", "zoh_step", "DEFAULT_X0"]
 
 #: The paper's initial state (sec. 4): u = 0.01 m/s, everything else zero.
 DEFAULT_X0 = np.r_[0.01, np.zeros(N_STATES - 1)]
@@ -119,14 +119,6 @@ class SimResult:
         k = (self.t >= t0 - 1e-9) & (self.t <= t1 + 1e-9)
         return SimResult(self.t[k], self.x[k], self.u[k], {n: o[k] for n, o in self.outputs.items()},
                          tuple(s for s in self.segments if s[1] < t1 and s[2] > t0))
-
-
-def initial_state(**values: float) -> np.ndarray:
-    """A state vector (12,) from named entries, starting from :data:`DEFAULT_X0`."""
-    x0 = DEFAULT_X0.copy()
-    for name, val in values.items():
-        x0[STATE_NAMES.index(name)] = val
-    return x0
 
 
 @functools.lru_cache(maxsize=64)

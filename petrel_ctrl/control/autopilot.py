@@ -28,6 +28,7 @@ import numpy as np
 
 from ..analysis import siso
 from ..errors import GainsError, InputError, TuningError
+from ..frames import heading_setpoint
 from ..linearization import linearize
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES
@@ -51,13 +52,7 @@ __all__ = [
     "GlideDesign",
     "design_glide",
     "GlideAutopilot",
-    "wrap_angle",
 ]
-
-
-def wrap_angle(a: float) -> float:
-    """Angle in (-pi, pi] [rad]."""
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 @dataclass(frozen=True)
@@ -310,7 +305,7 @@ class CruiseAutopilot:
         theta_cmd = p["depth"].step(refs["depth"], meas["z"])
         # derivative terms from the rate gyros: theta_dot ~ q, psi_dot ~ r at small roll
         delta_h = p["pitch"].step(theta_cmd, meas["theta"], meas["q"])
-        delta_v = p["heading"].step(meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]), meas["psi"],
+        delta_v = p["heading"].step(heading_setpoint(meas["psi"], refs["heading"]), meas["psi"],
                                     meas["r"])
         n = p["speed"].step(refs["speed"], meas["u"])
         for k, pid in p.items():
@@ -456,7 +451,7 @@ class GlideAutopilot:
             self.switches.append({"t": t, "depth": z, "to": new})
         tp = self._trim()
         lp = self.pids[f"pitch {self.phase}"].step(float(tp.x[7]), meas["theta"], meas["q"])
-        gr = self.pids[f"heading {self.phase}"].step(meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]),
+        gr = self.pids[f"heading {self.phase}"].step(heading_setpoint(meas["psi"], refs["heading"]),
                                                      meas["psi"], meas["r"])
         for k in (f"pitch {self.phase}", f"heading {self.phase}"):
             self.saturated_steps[k] += int(self.pids[k].saturated)

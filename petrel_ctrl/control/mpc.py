@@ -52,12 +52,12 @@ import scipy.sparse.linalg
 from threadpoolctl import threadpool_limits
 
 from ..errors import InputError
+from ..frames import heading_setpoint
 from ..linearization import linearize
 from ..params import Vehicle
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES, STATE_NAMES
 from ..trim import TrimPoint, trim_cruise, trim_glide
-from .autopilot import wrap_angle
 
 __all__ = ["SolveStatus", "MPCWeights", "MPCModel", "LinearMPC", "MPCAutopilot", "mpc_model",
            "mpc_autopilot", "lqr_first_input", "unconstrained_poles", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE"]
@@ -654,7 +654,7 @@ class MPCAutopilot:
             if n == "z":
                 r.append(refs["depth"] - tp.x[11])
             elif n == "psi":
-                r.append(meas["psi"] + wrap_angle(refs["heading"] - meas["psi"]) - tp.x[8])
+                r.append(heading_setpoint(meas["psi"], refs["heading"]) - tp.x[8])
             elif n == "u":
                 r.append(refs["speed"] - tp.x[0])
             elif n == "path_angle":

@@ -1,0 +1,94 @@
+"""The package's layering holds: each module imports only from layers below it (an ast
+walk of every import, including those inside functions), and every public name is
+documented and exported."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import inspect
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).resolve().parents[1] / "petrel_ctrl"
+
+#: bottom to top; a module may import from any earlier layer, never from its own or a later
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("errors", "frames"),
+    ("signals",),
+    ("params",),
+    ("mass", "hydrodynamics", "actuators"),
+    ("model",),
+    ("simulate", "trim"),
+    ("linearization", "envelope", "paper", "scenario"),
+    ("analysis",),
+    ("control.pid",),
+    ("control.tuning",),
+    ("control.autopilot",),
+    ("control.mpc",),
+    ("closed_loop",),
+    ("mpc_sweep", "plotting"),
+    ("report",),
+    ("stability_report",),
+    ("cli",),
+    ("__main__",),
+)
+_RANK = {m: i for i, layer in enumerate(LAYERS) for m in layer}
+
+
+def _module(path: Path) -> str:
+    return ".".join(path.relative_to(PKG).with_suffix("").parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """The petrel_ctrl modules a file imports (relative imports resolved)."""
+    mod = _module(path).split(".")
+    pkg = mod[:-1] if path.name != "__init__.py" else mod[:-1]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text("utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.level > 0:
+            base = pkg[: len(pkg) - (node.level - 1)]
+            if node.module:
+                out.add(".".join(base + node.module.split(".")))
+            else:
+                out |= {".".join(base + [a.name]) for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("petrel_ctrl"):
+            out.add(node.module.removeprefix("petrel_ctrl").lstrip(".") or "__init__")
+        elif isinstance(node, ast.Import):
+            out |= {a.name.removeprefix("petrel_ctrl.") for a in node.names if a.name.startswith("petrel_ctrl")}
+    return {m for m in out if m not in ("control", "control.__init__")}
+
+
+MODULES = sorted(p for p in PKG.rglob("*.py") if p.name != "__init__.py")
+
+
+def test_every_module_has_a_layer():
+    assert {_module(p) for p in MODULES} == set(_RANK)
+
+
+@pytest.mark.parametrize("path", MODULES, ids=_module)
+def test_imports_point_down(path):
+    me = _module(path)
+    for dep in _imports(path):
+        assert dep in _RANK, f"{me} imports {dep}, which has no layer"
+        assert _RANK[dep] < _RANK[me], f"{me} (layer {_RANK[me]}) imports {dep} (layer {_RANK[dep]})"
+
+
+@pytest.mark.parametrize("path", MODULES, ids=_module)
+def test_public_names_are_exported_and_documented(path):
+    name = "petrel_ctrl." + _module(path)
+    if name.endswith("__main__"):
+        return  # importing it runs the command line
+    mod = importlib.import_module(name)
+    assert mod.__doc__ and mod.__doc__.strip(), f"{name} has no module docstring"
+    public = {n for n, obj in vars(mod).items() if not n.startswith("_") and (inspect.isfunction(obj)
+              or inspect.isclass(obj)) and getattr(obj, "__module__", "") == name}
+    if name.endswith(".cli"):
+        return  # its public name is main(), its commands are click's
+    exported = set(getattr(mod, "__all__", ()))
+    assert public <= exported, f"{name}: public but not in __all__: {sorted(public - exported)}"
+    for n in exported:
+        obj = getattr(mod, n)
+        if inspect.isfunction(obj) or inspect.isclass(obj):
+            assert obj.__doc__ and obj.__doc__.strip(), f"{name}.{n} has no docstring"

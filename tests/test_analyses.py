@@ -22,14 +22,17 @@ RUNS = {
     "bench_mpc.py": (["--quick"], []),
     "stability_report.py": (["--quick", "--out", "out", "--no-progress"], ["out/index.html", "out/summary.json"]),
     "design_channels.py": (["glide", "--speed", "0.4"], []),
+    "behaviour_snapshot.py": (["--duration", "20", "--out", "snap.json"], ["snap.json"]),
 }
+#: scripts that take more than a few seconds even on their short horizon
+SLOW = {"paper_scenarios.py", "bench_report.py", "bench_mpc.py", "stability_report.py", "behaviour_snapshot.py"}
 
 
 def test_every_script_is_covered():
     assert {p.name for p in ANALYSES.glob("*.py")} == set(RUNS)
 
 
-@pytest.mark.parametrize("script", sorted(RUNS))
+@pytest.mark.parametrize("script", [pytest.param(k, marks=pytest.mark.slow) if k in SLOW else k for k in sorted(RUNS)])
 def test_script_runs(tmp_path, script):
     args, outputs = RUNS[script]
     res = subprocess.run([sys.executable, str(ANALYSES / script), *args], cwd=tmp_path,

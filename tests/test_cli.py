@@ -12,6 +12,7 @@ from click.testing import CliRunner
 from petrel_ctrl.cli import main
 
 
+@pytest.mark.slow
 def test_paper_json(tmp_path):
     out = tmp_path / "paper"
     res = CliRunner().invoke(main, ["paper", "--json", "--out", str(out)])

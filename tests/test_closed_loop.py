@@ -76,6 +76,7 @@ def glide_runs(r1):
     return out
 
 
+@pytest.mark.slow
 def test_glide_sawtooth_flies_the_yo_band_and_holds_heading(glide_runs):
     sc, res = glide_runs["glide_sawtooth"]
     m = res.metrics
@@ -87,6 +88,7 @@ def test_glide_sawtooth_flies_the_yo_band_and_holds_heading(glide_runs):
     assert m["max_limit_violation"] == 0.0
 
 
+@pytest.mark.slow
 def test_glide_pid_damps_the_pitch_pendulum_and_spares_the_roll_mass(glide_runs):
     """Issue 10: after the damping floor and the noise-gain limit the glide PID flies the
     sawtooth with the roll mass moving 13 rad (the MPC: 12; before: 115) and the glide angle
@@ -116,6 +118,7 @@ def test_glide_heading_changes_settle_on_reading_b(reading_b, change_deg):
     assert np.max(np.abs(np.degrees(res["psi"][tail]) - sc.glide.heading_deg)) < 2.0
 
 
+@pytest.mark.slow
 def test_the_current_drifts_the_track_by_its_integral(glide_runs):
     sc, still = glide_runs["glide_sawtooth"]
     _, drift = glide_runs["glide_sawtooth_current"]

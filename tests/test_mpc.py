@@ -142,6 +142,7 @@ def test_a_failing_solver_falls_back_to_the_end(r1):
     assert res.metrics["max_limit_violation"] == 0.0
 
 
+@pytest.mark.slow
 def test_an_infeasible_by_construction_scenario_runs_on_the_fallback(r1):
     """Hard depth bound above the start depth: every QP is primal infeasible (OSQP says so),
     the run goes to the end holding the input, every step counted; with the bound soft
@@ -266,6 +267,7 @@ def test_offset_free_under_a_vertical_current(r1):
     assert _tail_depth_error(r1, sc, b) > 0.3
 
 
+@pytest.mark.slow
 def test_glide_mpc_flies_the_sawtooth(r1):
     """Glide mode (lp, gamma_r, m0): dive and climb models switched at the yo band, the
     glide angle held on the steady legs, heading held, within the limits."""

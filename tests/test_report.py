@@ -71,6 +71,7 @@ def _json_numbers(obj, out: set[str]) -> set[str]:
     return out
 
 
+@pytest.mark.slow
 def test_report_has_every_section_and_parses(built):
     assert not built.failures
     page = _Page()
@@ -83,6 +84,7 @@ def test_report_has_every_section_and_parses(built):
         assert (built.out_dir / src).stat().st_size > 5_000, src
 
 
+@pytest.mark.slow
 def test_every_number_in_the_html_comes_from_summary_json(built):
     summary = json.loads((built.out_dir / "summary.json").read_text())
     allowed = _json_numbers(summary, set())
@@ -94,6 +96,7 @@ def test_every_number_in_the_html_comes_from_summary_json(built):
     assert not missing, missing[:20]
 
 
+@pytest.mark.slow
 def test_summary_content(built):
     s = json.loads((built.out_dir / "summary.json").read_text())
     assert s["verdict"]["stable_everywhere"] is True  # docs/model.md sec. 13: all R1 trims stable
@@ -106,6 +109,7 @@ def test_summary_content(built):
     assert {r["input"] for r in s["validity"]["cruise"]["rows"]} == {"n", "delta_h", "delta_v"}
 
 
+@pytest.mark.slow
 def test_a_failing_section_is_reported_and_the_rest_kept(r1, tmp_path, monkeypatch):
     def broken(*a, **k):
         raise RuntimeError("synthetic failure in channels")

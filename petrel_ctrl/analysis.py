@@ -373,12 +373,9 @@ class Channel:
 
 
 def _invariant_zeros(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float) -> np.ndarray:
-    """Finite generalised eigenvalues of the Rosenbrock pencil [[A, b], [c, d]] - s [[I, 0], [0, 0]]."""
-    n = A.shape[0]
-    M = np.block([[A, b], [c, np.array([[d]])]])
-    N = np.zeros((n + 1, n + 1))
-    N[:n, :n] = np.eye(n)
-    z = scipy.linalg.eigvals(M, N)
+    """Finite invariant zeros of (A, b, c, d), by python-control (the Rosenbrock pencil's
+    generalised eigenvalues; an infinite zero's large finite round-off, |z| >= 1e8, dropped)."""
+    z = control.ss(A, b, c, [[d]]).zeros()
     return z[np.isfinite(z) & (np.abs(z) < 1e8)]
 
 

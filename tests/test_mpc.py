@@ -33,6 +33,28 @@ def _clarabel(P, q, A, l, u):
     return np.array(sol.x)
 
 
+def _lqr_first_input(m, w, x0, u_prev):
+    """The finite-horizon LQR's first input, written out here from the MPC's documented cost
+    (not from its code): the state xi = [x; u_prev] with input du = u - u_prev, stage cost
+    |C_y x|^2_{q_y} + q_reg |x|^2 + |u_prev|^2_{r_u} + |du|^2_{r_du} (input weights per
+    physical unit^2, so times s_u^2 in the scaled inputs), terminal cost the infinite-horizon
+    P (scipy's DARE), and a backward Riccati recursion over the horizon."""
+    import scipy.linalg
+
+    nx, nu = m.B.shape
+    A = np.block([[m.A, m.B], [np.zeros((nu, nx)), np.eye(nu)]])
+    B = np.vstack([m.B, np.eye(nu)])
+    Q = scipy.linalg.block_diag(m.C_y.T @ np.diag(w.q_y) @ m.C_y + w.q_reg * np.eye(nx),
+                                np.diag(np.asarray(w.r_u) * m.s_u**2) + 1e-9 * np.eye(nu))
+    R = np.diag(np.asarray(w.r_du) * m.s_u**2)
+    P = scipy.linalg.solve_discrete_are(A, B, Q, R)
+    K = None
+    for _ in range(w.horizon):
+        K = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+        P = Q + A.T @ P @ (A - B @ K)
+    return u_prev - K @ np.r_[x0, u_prev]
+
+
 @pytest.mark.parametrize("shortcut", [False, True], ids=["osqp", "unconstrained-optimum"])
 def test_unconstrained_first_input_is_the_lqr_law(r1, shortcut):
     """No constraint active: the MPC's first input equals the finite-horizon LQR's, both
@@ -49,7 +71,7 @@ def test_unconstrained_first_input_is_the_lqr_law(r1, shortcut):
         status, plan, info = q.solve(x0, u_prev, np.zeros(q.nd), np.zeros(3))
         assert status is mpc.SolveStatus.SOLVED
         assert info["path"] == ("unconstrained" if shortcut else "osqp")
-        u_lqr = mpc.lqr_first_input(model, w, x0, u_prev)
+        u_lqr = _lqr_first_input(model, w, x0, u_prev)
         np.testing.assert_allclose(plan[0], u_lqr, atol=1e-6 if not shortcut else 1e-9)
 
 

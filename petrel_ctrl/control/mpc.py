@@ -44,6 +44,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import control
 import numpy as np
 import osqp
 import scipy.linalg
@@ -60,7 +61,7 @@ from ..signals import CONTROL_NAMES, STATE_NAMES
 from ..trim import TrimPoint, trim_cruise, trim_glide
 
 __all__ = ["SolveStatus", "MPCWeights", "MPCModel", "LinearMPC", "MPCAutopilot", "mpc_model",
-           "mpc_autopilot", "lqr_first_input", "unconstrained_poles", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE"]
+           "mpc_autopilot", "unconstrained_poles", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE"]
 
 
 class SolveStatus(enum.Enum):
@@ -268,20 +269,6 @@ def _augmented_lqr(m: MPCModel, w: MPCWeights) -> tuple[np.ndarray, np.ndarray, 
     R = np.diag(np.array(w.r_du) * m.s_u**2)
     P = scipy.linalg.solve_discrete_are(A_xi, B_xi, Q_xi, R)
     return A_xi, B_xi, Q_xi, R, 0.5 * (P + P.T)
-
-
-def lqr_first_input(m: MPCModel, w: MPCWeights, x0: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
-    """First input of the finite-horizon LQR (backward Riccati recursion from P) for
-    regulation to the trim: the unconstrained MPC's answer, computed independently."""
-    A, B, Q, R, P = _augmented_lqr(m, w)
-    Pk = P
-    K = None
-    for _ in range(w.horizon):
-        S = R + B.T @ Pk @ B
-        K = np.linalg.solve(S, B.T @ Pk @ A)
-        Pk = Q + A.T @ Pk @ (A - B @ K)
-    xi = np.r_[x0, u_prev]
-    return u_prev - K @ xi
 
 
 @dataclass
@@ -840,7 +827,6 @@ def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: MPCWeights | None) -
 def unconstrained_poles(m: MPCModel, w: MPCWeights) -> np.ndarray:
     """Closed-loop eigenvalues of the unconstrained MPC (its LQR on xi = [x; u_prev]) with
     perfect state knowledge, as continuous-time equivalents ln(z) / h [1/s]."""
-    A, B, Q, R, P = _augmented_lqr(m, w)
-    K = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
-    z = np.linalg.eigvals(A - B @ K)
-    return np.log(z.astype(complex)) / m.h
+    A, B, Q, R, _ = _augmented_lqr(m, w)
+    _, _, z = control.dlqr(A, B, Q, R)
+    return np.log(np.asarray(z, dtype=complex)) / m.h

@@ -478,23 +478,21 @@ def close_loop_on(sys: control.StateSpace, inp: str, meas: str, C: control.Trans
 
     Returns a state-space model whose input ``ref_name`` is the loop's set point, replacing
     ``inp`` (the other inputs kept), with all of ``sys``'s outputs: the plant an outer loop
-    sees.
+    sees.  Built by ``control.interconnect`` (4 ms against 0.35 ms for the hand-written
+    block algebra it replaced, once per design; the two agree to 3e-14 in the outer loop's
+    frequency response).
     """
-    i = list(sys.input_labels).index(inp)
-    o = list(sys.output_labels).index(meas)
-    Cs = control.ss(C)
-    A, B, Cm, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
-    if np.any(np.abs(D[o]) > 0):
+    if inp not in sys.input_labels or meas not in sys.output_labels:
+        raise InputError(f"close_loop_on: {inp!r} must be an input and {meas!r} an output of the model "
+                         f"(inputs {list(sys.input_labels)}, outputs {list(sys.output_labels)})")
+    if np.any(np.abs(np.asarray(sys.D)[list(sys.output_labels).index(meas)]) > 0):
         raise InputError(f"close_loop_on: output {meas!r} has direct feedthrough; not supported")
-    Ac, Bc, Cc, Dc = (np.asarray(m) for m in (Cs.A, Cs.B, Cs.C, Cs.D))
-    bi = B[:, [i]]
-    nc = Ac.shape[0]
-    Acl = np.block([[A - bi @ Dc @ Cm[[o]], bi @ Cc], [-Bc @ Cm[[o]], Ac]])
-    others = [k for k in range(B.shape[1]) if k != i]
-    Bcl = np.block([[bi @ Dc, B[:, others]], [Bc, np.zeros((nc, len(others)))]])
-    Ccl = np.hstack([Cm - D[:, [i]] @ Dc @ Cm[[o]], D[:, [i]] @ Cc])
-    Dcl = np.hstack([D[:, [i]] @ Dc, D[:, others]])
-    names_in = [ref_name] + [sys.input_labels[k] for k in others]
-    states = list(sys.state_labels) + [f"{inp}_pid{k}" for k in range(nc)]
-    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=names_in, outputs=list(sys.output_labels),
-                      states=states)
+    Cs = control.ss(C)
+    ctrl = control.ss(Cs.A, Cs.B, Cs.C, Cs.D, inputs=["e"], outputs=[inp],
+                      states=[f"{inp}_pid{k}" for k in range(Cs.nstates)], name="controller")
+    error = control.summing_junction(inputs=[ref_name, f"-{meas}"], output="e", name="error")
+    plant = control.ss(sys.A, sys.B, sys.C, sys.D, inputs=list(sys.input_labels),
+                       outputs=list(sys.output_labels), states=list(sys.state_labels), name="plant")
+    others = [n for n in sys.input_labels if n != inp]
+    return control.interconnect([plant, ctrl, error], inplist=[ref_name, *others], outlist=list(sys.output_labels),
+                                inputs=[ref_name, *others], outputs=list(sys.output_labels))

@@ -21,8 +21,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from petrel_ctrl import closed_loop, params, report, stability_report
-from petrel_ctrl.control import autopilot, mpc
+from petrel_ctrl import autopilots, closed_loop, params, report, stability_report
 from petrel_ctrl.scenario import BUNDLED_SCENARIOS, load_scenario
 
 _MACHINE = ("wall_time_s", "median_solve_ms", "max_solve_ms", "build_time_s", "non_solved_log")
@@ -42,7 +41,7 @@ def snapshot(duration: float | None = None) -> dict:
     for name in BUNDLED_SCENARIOS:
         sc = load_scenario(name)
         for c in ("pid", "mpc"):
-            ctrl = autopilot.pid_autopilot(v, sc) if c == "pid" else mpc.mpc_autopilot(v, sc)
+            ctrl = autopilots.pid_autopilot(v, sc) if c == "pid" else autopilots.mpc_autopilot(v, sc)
             res = closed_loop.run(v, sc, ctrl, duration=duration)
             out["scenarios"][f"{name}/{c}"] = _strip(report.closed_loop_summary(res))
     with tempfile.TemporaryDirectory() as tmp:

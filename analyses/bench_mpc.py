@@ -23,6 +23,7 @@ import warnings
 
 import numpy as np
 
+from petrel_ctrl import autopilots
 from petrel_ctrl import closed_loop as cl
 from petrel_ctrl import params
 from petrel_ctrl.control import mpc
@@ -30,7 +31,7 @@ from petrel_ctrl.scenario import load_scenario
 
 
 def _autopilot(v, sc, horizon=40, shortcut=True):
-    a = mpc.mpc_autopilot(v, sc, mpc.MPCWeights(horizon=horizon))
+    a = autopilots.mpc_autopilot(v, sc, mpc.MPCWeights(horizon=horizon))
     for M in a.mpcs.values():
         M.shortcut = shortcut
     return a
@@ -121,21 +122,21 @@ def _build_times(v, sc, repeats: int) -> dict:
     """MPC build time [s] at horizon 40, sparse (now) and dense (before) KKT solve, each
     quiet and with two BLAS-busy processes on the machine, median of ``repeats``."""
     out = {}
-    original = mpc._solve_kkt
+    original = mpc.qp._solve_kkt
 
     def timed(solver) -> float:
-        mpc._solve_kkt = solver
+        mpc.qp._solve_kkt = solver
         try:
             ts = []
             for _ in range(repeats):
                 t0 = time.perf_counter()
-                mpc.mpc_autopilot(v, sc, mpc.MPCWeights(horizon=40))
+                autopilots.mpc_autopilot(v, sc, mpc.MPCWeights(horizon=40))
                 ts.append(time.perf_counter() - t0)
             return float(np.median(ts))
         finally:
-            mpc._solve_kkt = original
+            mpc.qp._solve_kkt = original
 
-    mpc.mpc_autopilot(v, sc)  # warm the trim and linearisation caches
+    autopilots.mpc_autopilot(v, sc)  # warm the trim and linearisation caches
     for load in ("quiet", "loaded"):
         procs = _burners(2) if load == "loaded" else []
         try:

@@ -146,7 +146,7 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     Exit status 3 when an MPC run was carried by its fallbacks (some step had no plan to
     apply and held its input, or a tenth of the QPs or more were not solved).
     """
-    from . import closed_loop
+    from . import autopilots, closed_loop
     from .control import autopilot
     from .scenario import load_scenario
 
@@ -162,15 +162,13 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
         raise click.BadParameter(f"{duration!r}: expected a finite number of seconds", param_hint="--duration")
     if controller == "pid":
         gains = autopilot.load_gains(str(gains_file)) if gains_file else None
-        ctrl = autopilot.pid_autopilot(vehicle, sc, gains, schedule=schedule)
+        ctrl = autopilots.pid_autopilot(vehicle, sc, gains, schedule=schedule)
     else:
         import dataclasses
 
-        from .control import mpc
-
         if schedule:
             sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=True))
-        ctrl = mpc.mpc_autopilot(vehicle, sc)
+        ctrl = autopilots.mpc_autopilot(vehicle, sc)
     if duration is not None:
         last_step = max((t for table in (sc.depth_ref, sc.heading_ref_deg, sc.speed_ref) for t, _ in table[1:]),
                         default=0.0)

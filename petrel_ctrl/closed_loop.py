@@ -31,7 +31,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import control
 import numpy as np
@@ -45,36 +45,16 @@ from .params import Vehicle
 from .scenario import Scenario
 from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
 from .simulate import zoh_step
+from .control.interface import Controller, Measurement, References
 from .trim import TrimPoint, trim_cruise, trim_glide
 
-__all__ = ["Controller", "ClosedLoopResult", "initial_trim", "run", "step_metrics", "heading_step_metrics"]
+__all__ = ["ClosedLoopResult", "initial_trim", "run", "step_metrics", "heading_step_metrics"]
 
 _RK4_MAX_STEP = 0.025  # s: well below the 0.1 s rudder actuator time constant
 _REF_UNITS = {"depth": "m", "heading": "rad", "speed": "m/s"}
 _UNIT_TAG = {"kg": "kg", "m": "m", "rad": "rad", "rev/s": "revps"}
 #: the longest run :func:`run` accepts [s] (a day: far beyond any scenario of this vehicle)
 MAX_DURATION = 86400.0
-
-
-class Controller(Protocol):
-    """What :func:`run` flies: a discrete controller called once per sample.
-
-    ``start(meas, refs, u0)`` engages it (``u0``: the actuators' current commands, (6,));
-    ``step(t, meas, refs)`` returns the six commands [Table 3 units] for the sample at
-    ``t`` [s]; ``events`` is what it reports (saturation, solver statuses, switches).
-    ``meas`` holds the measured z [m], phi, theta, psi [rad], u [m/s], q, r [rad/s] and the
-    actuator positions ``act`` (6,); ``refs`` the depth [m], heading [rad] and speed [m/s]
-    references (NaN where the mode has none).
-    """
-
-    name: str
-
-    def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None: ...
-
-    def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray: ...
-
-    @property
-    def events(self) -> dict[str, Any]: ...
 
 
 @dataclass(frozen=True)
@@ -153,22 +133,22 @@ def initial_trim(vehicle: Vehicle, sc: Scenario) -> TrimPoint:
                       depth=sc.initial_depth)
 
 
-def _refs(sc: Scenario, t: float) -> dict[str, float]:
+def _refs(sc: Scenario, t: float) -> References:
     if sc.mode == "glide":
         assert sc.glide is not None
-        return {"depth": math.nan, "heading": math.radians(sc.glide.heading_deg), "speed": math.nan}
-    return {"depth": Scenario.reference_at(sc.depth_ref, t),
-            "heading": math.radians(Scenario.reference_at(sc.heading_ref_deg, t)),
-            "speed": Scenario.reference_at(sc.speed_ref, t)}
+        return References(depth=math.nan, heading=math.radians(sc.glide.heading_deg), speed=math.nan)
+    return References(depth=Scenario.reference_at(sc.depth_ref, t),
+                      heading=math.radians(Scenario.reference_at(sc.heading_ref_deg, t)),
+                      speed=Scenario.reference_at(sc.speed_ref, t))
 
 
-def _measure(x: np.ndarray, sc: Scenario, rng: np.random.Generator) -> dict[str, float]:
+def _measure(x: np.ndarray, sc: Scenario, rng: np.random.Generator) -> Measurement:
     n, d = sc.noise, math.radians
     e = rng.standard_normal(7)
-    return {"z": x[11] + n.depth * e[0], "theta": x[7] + d(n.pitch_deg) * e[1],
-            "phi": x[6] + d(n.roll_deg) * e[2], "psi": x[8] + d(n.heading_deg) * e[3],
-            "u": x[0] + n.speed * e[4], "q": x[4] + d(n.rate_degps) * e[5], "r": x[5] + d(n.rate_degps) * e[6],
-            "act": x[N_STATES:].copy()}  # actuator encoders (exact)
+    return Measurement(z=x[11] + n.depth * e[0], theta=x[7] + d(n.pitch_deg) * e[1],
+                       phi=x[6] + d(n.roll_deg) * e[2], psi=x[8] + d(n.heading_deg) * e[3],
+                       u=x[0] + n.speed * e[4], q=x[4] + d(n.rate_degps) * e[5], r=x[5] + d(n.rate_degps) * e[6],
+                       act=x[N_STATES:].copy())  # actuator encoders (exact)
 
 
 def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: float | None = None,
@@ -204,7 +184,7 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
         t = ts[k]
         refs = _refs(sc, t)
         for key in R:
-            R[key][k] = refs[key]
+            R[key][k] = getattr(refs, key)
         if progress is not None and k % 100 == 0:
             progress(k, n_steps)
         u = controller.step(t, _measure(x, sc, rng), refs)

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from . import closed_loop
+from . import autopilots, closed_loop
 from .control import mpc
 from .errors import InputError
 from .params import Vehicle
@@ -48,7 +48,7 @@ def sweep(vehicle: Vehicle, sc: Scenario, horizons: Sequence[int], effort_scales
             if not k > 0:
                 raise InputError(f"effort scale {k!r}: expected > 0")
             w = dataclasses.replace(base, horizon=int(N), r_du=tuple(k * x for x in base.r_du))
-            ctrl = mpc.mpc_autopilot(vehicle, sc, w)
+            ctrl = autopilots.mpc_autopilot(vehicle, sc, w)
             res = closed_loop.run(vehicle, sc, ctrl, duration=duration)
             m, st = res.metrics, np.array(ctrl.solve_times) * 1e3
             tr = m["actuator_travel"]

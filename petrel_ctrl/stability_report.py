@@ -345,7 +345,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
         S["pid"] = pid
 
     with run.section("MPC"):
-        from . import closed_loop
+        from . import autopilots, closed_loop
         from .control import autopilot, mpc
         from .scenario import load_scenario
 
@@ -369,8 +369,8 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
             sc = load_scenario(name)
             sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, pitch_max_deg=pitch_bound))
             dur = 120.0 if quick else None
-            pid = autopilot.pid_autopilot(vehicle, sc, schedule=sc.mpc.schedule)
-            for label, ctrl in (("pid", pid), ("mpc", mpc.mpc_autopilot(vehicle, sc))):
+            pid = autopilots.pid_autopilot(vehicle, sc, schedule=sc.mpc.schedule)
+            for label, ctrl in (("pid", pid), ("mpc", autopilots.mpc_autopilot(vehicle, sc))):
                 res = closed_loop.run(vehicle, sc, ctrl, duration=dur)
                 mt = res.metrics
                 step = mt.get("depth_step") or mt.get("heading_step") or mt.get("speed_step") or {}

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from petrel_ctrl import autopilots
 from petrel_ctrl import closed_loop as cl
 from petrel_ctrl.cli import main
 from petrel_ctrl.control import autopilot as ap
@@ -113,7 +114,7 @@ def test_glide_heading_changes_settle_on_reading_b(reading_b, change_deg):
     sc0 = load_scenario("glide_sawtooth")
     sc = dataclasses.replace(sc0, duration=1200.0, glide=dataclasses.replace(
         sc0.glide, heading_deg=sc0.initial_heading_deg + change_deg))
-    res = cl.run(reading_b, sc, ap.pid_autopilot(reading_b, sc))
+    res = cl.run(reading_b, sc, autopilots.pid_autopilot(reading_b, sc))
     tail = res.t > 900.0
     assert np.max(np.abs(np.degrees(res["psi"][tail]) - sc.glide.heading_deg)) < 2.0
 
@@ -137,7 +138,7 @@ def test_a_gain_scheduled_cruise_meets_the_speed_step_spec(r1):
     """Speed 1.2 -> 2.0 m/s with the PID scheduled on speed (0.8-2.0 m/s designs): within
     the scenario's overshoot spec, settled in 15 s, depth held."""
     sc = load_scenario("cruise_speed_step")
-    res = cl.run(r1, sc, ap.pid_autopilot(r1, sc, schedule=True))
+    res = cl.run(r1, sc, autopilots.pid_autopilot(r1, sc, schedule=True))
     st = res.metrics["speed_step"]
     assert st["overshoot_pct"] <= sc.spec.max_overshoot_pct and st["settling_time_s"] < 15.0
     assert abs(res["u"][-1] - 2.0) < 0.02 and res.metrics["depth_max_deviation_m"] < 0.2

@@ -23,11 +23,15 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("simulate", "trim"),
     ("linearization", "envelope", "paper", "scenario"),
     ("analysis",),
+    ("control.interface",),
     ("control.pid",),
     ("control.tuning",),
-    ("control.autopilot",),
+    ("control.autopilot", "control.mpc.model"),
+    ("control.mpc.qp", "control.mpc.estimator"),
+    ("control.mpc.supervisor",),
     ("control.mpc",),
-    ("closed_loop",),
+    ("control",),
+    ("autopilots", "closed_loop"),
     ("mpc_sweep", "plotting"),
     ("report",),
     ("stability_report",),
@@ -38,29 +42,32 @@ _RANK = {m: i for i, layer in enumerate(LAYERS) for m in layer}
 
 
 def _module(path: Path) -> str:
-    return ".".join(path.relative_to(PKG).with_suffix("").parts)
+    """Dotted name below petrel_ctrl; a sub-package's __init__ is the package itself."""
+    parts = path.relative_to(PKG).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
 def _imports(path: Path) -> set[str]:
-    """The petrel_ctrl modules a file imports (relative imports resolved)."""
+    """The petrel_ctrl modules a file imports (relative imports resolved; ``from .pkg
+    import name`` counts both the package and, where it is one, the submodule)."""
     mod = _module(path).split(".")
-    pkg = mod[:-1] if path.name != "__init__.py" else mod[:-1]
+    pkg = mod if path.name == "__init__.py" else mod[:-1]
     out = set()
     for node in ast.walk(ast.parse(path.read_text("utf-8"))):
         if isinstance(node, ast.ImportFrom) and node.level > 0:
             base = pkg[: len(pkg) - (node.level - 1)]
-            if node.module:
-                out.add(".".join(base + node.module.split(".")))
-            else:
-                out |= {".".join(base + [a.name]) for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("petrel_ctrl"):
-            out.add(node.module.removeprefix("petrel_ctrl").lstrip(".") or "__init__")
+            target = base + (node.module.split(".") if node.module else [])
+            if target:
+                out.add(".".join(target))
+            out |= {".".join(target + [a.name]) for a in node.names if ".".join(target + [a.name]) in _RANK}
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("petrel_ctrl."):
+            out.add(node.module.removeprefix("petrel_ctrl."))
         elif isinstance(node, ast.Import):
-            out |= {a.name.removeprefix("petrel_ctrl.") for a in node.names if a.name.startswith("petrel_ctrl")}
-    return {m for m in out if m not in ("control", "control.__init__")}
+            out |= {a.name.removeprefix("petrel_ctrl.") for a in node.names if a.name.startswith("petrel_ctrl.")}
+    return out
 
 
-MODULES = sorted(p for p in PKG.rglob("*.py") if p.name != "__init__.py")
+MODULES = sorted(p for p in PKG.rglob("*.py") if p != PKG / "__init__.py")
 
 
 def test_every_module_has_a_layer():

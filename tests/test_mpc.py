@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from petrel_ctrl import autopilots
 from petrel_ctrl import closed_loop as cl
 from petrel_ctrl.control import mpc
 from petrel_ctrl.scenario import load_scenario
@@ -16,7 +17,7 @@ from petrel_ctrl.scenario import load_scenario
 
 @pytest.fixture(scope="module")
 def cruise_mpc(r1):
-    return mpc.mpc_autopilot(r1, load_scenario("cruise_depth_step"))
+    return autopilots.mpc_autopilot(r1, load_scenario("cruise_depth_step"))
 
 
 def _clarabel(P, q, A, l, u):
@@ -61,24 +62,24 @@ def test_unconstrained_first_input_is_the_lqr_law(r1, shortcut):
     as OSQP solves the QP and as the unconstrained-optimum path computes it."""
     sc = load_scenario("cruise_depth_step")
     w = mpc.MPCWeights(horizon=20)
-    model = mpc.mpc_autopilot(r1, sc, w).mpcs["cruise"].model
+    model = autopilots.mpc_autopilot(r1, sc, w).mpcs["cruise"].model
     strict = dict(mpc.OSQP_SETTINGS, eps_abs=1e-10, eps_rel=1e-10, max_iter=200000)
     q = mpc.LinearMPC(model, w, strict, shortcut=shortcut)
     rng = np.random.default_rng(3)
     for _ in range(3):
         x0 = 0.05 * rng.standard_normal(q.nx)  # small: no bound is reached
         u_prev = 0.01 * rng.standard_normal(q.nu)
-        status, plan, info = q.solve(x0, u_prev, np.zeros(q.nd), np.zeros(3))
-        assert status is mpc.SolveStatus.SOLVED
-        assert info["path"] == ("unconstrained" if shortcut else "osqp")
+        res = q.solve(x0, u_prev, np.zeros(q.nd), np.zeros(3))
+        assert res.status is mpc.SolveStatus.SOLVED and res.solved
+        assert res.path == ("unconstrained" if shortcut else "osqp")
         u_lqr = _lqr_first_input(model, w, x0, u_prev)
-        np.testing.assert_allclose(plan[0], u_lqr, atol=1e-6 if not shortcut else 1e-9)
+        np.testing.assert_allclose(res.plan[0], u_lqr, atol=1e-6 if not shortcut else 1e-9)
 
 
 def test_constrained_steps_match_a_second_solver(r1):
     """Along a closed loop with saturating steps: OSQP's applied input within 1e-3 of its
     range (2 in the scaled inputs) of Clarabel's high-accuracy solution."""
-    a = mpc.mpc_autopilot(r1, load_scenario("cruise_depth_heading"))
+    a = autopilots.mpc_autopilot(r1, load_scenario("cruise_depth_heading"))
     M = a.mpcs["cruise"]
     seen = []
     solve = M.solve
@@ -92,7 +93,8 @@ def test_constrained_steps_match_a_second_solver(r1):
     cl.run(r1, load_scenario("cruise_depth_heading"), a, duration=90.0)
     checked = active = 0
     paths = {"osqp": 0, "unconstrained": 0}
-    for x0, up, d, r, (status, plan, info) in seen[::6]:
+    for x0, up, d, r, res in seen[::6]:
+        plan = res.plan
         if plan is None:
             continue
         z = _clarabel(*M.qp_matrices(x0, up, d, r))
@@ -100,9 +102,9 @@ def test_constrained_steps_match_a_second_solver(r1):
         at_bound = np.any(np.abs(np.abs(u0 - up) - M.model.du_max) < 1e-6) or \
             np.any(np.abs(u0 - M.model.u_hi) < 1e-6) or np.any(np.abs(u0 - M.model.u_lo) < 1e-6)
         active += int(at_bound)
-        paths[info["path"]] += 1
+        paths[res.path] += 1
         # the unconstrained-optimum path is exact; OSQP's within its documented tolerance
-        assert np.max(np.abs(plan[0] - u0)) / 2 < (1e-7 if info["path"] == "unconstrained" else 1e-3)
+        assert np.max(np.abs(plan[0] - u0)) / 2 < (1e-7 if res.path == "unconstrained" else 1e-3)
         checked += 1
     assert checked > 100 and active > 10  # constrained steps were among them
     assert paths["osqp"] > 20 and paths["unconstrained"] > 20
@@ -126,7 +128,7 @@ def test_a_reference_beyond_the_depth_bound_is_held_inside_it(r1):
     inside the bound, counted, and the vehicle holds there without crossing it."""
     sc = load_scenario("cruise_depth_step")
     sc = dataclasses.replace(sc, depth_ref=((0.0, 280.0), (5.0, 330.0)), initial_depth=280.0)
-    a = mpc.mpc_autopilot(r1, sc)
+    a = autopilots.mpc_autopilot(r1, sc)
     res = cl.run(r1, sc, a, duration=120.0)
     assert abs(res["z"][-1] - 299.5) < 0.1 and np.max(res["z"]) < 300.0
     assert res.events["reference_clipped"] > 1000 and res.events["not_solved"] == 0
@@ -140,7 +142,7 @@ def test_output_constraints_are_softened_not_dropped(r1):
     pitch = {}
     for bound in (80.0, 15.0):
         sc = dataclasses.replace(base, mpc=dataclasses.replace(base.mpc, pitch_max_deg=bound))
-        res = cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+        res = cl.run(r1, sc, autopilots.mpc_autopilot(r1, sc))
         pitch[bound] = np.degrees(np.max(np.abs(res["theta"])))
         assert res.events["not_solved"] == 0
     assert pitch[80.0] > 20.0  # the bound is what stops it
@@ -150,7 +152,7 @@ def test_output_constraints_are_softened_not_dropped(r1):
 def test_a_failing_solver_falls_back_to_the_end(r1):
     """Every QP stopped after 2 iterations: the run completes through the fallbacks."""
     sc = load_scenario("cruise_depth_step")
-    a = mpc.mpc_autopilot(r1, sc)
+    a = autopilots.mpc_autopilot(r1, sc)
     M = a.mpcs["cruise"]
     M.settings.update(max_iter=2, polishing=False, check_termination=1)
     M.shortcut = False  # OSQP every step (the unconstrained optimum would need no OSQP)
@@ -171,13 +173,13 @@ def test_an_infeasible_by_construction_scenario_runs_on_the_fallback(r1):
     (the default) the same scenario solves every step."""
     sc = load_scenario("cruise_infeasible_bounds")
     sc = dataclasses.replace(sc, duration=20.0)
-    res = cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+    res = cl.run(r1, sc, autopilots.mpc_autopilot(r1, sc))
     e = res.events
     assert e["steps"] == 201 and e["solved"] == 0 and e["not_solved"] == 201 and e["fallback_hold"] == 201
     assert {x["status"] for x in e["non_solved_log"]} == {"primal infeasible"}
     assert res.metrics["max_limit_violation"] == 0.0 and res.t[-1] == pytest.approx(20.0)
     soft = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, hard_bounds=False))
-    a = mpc.mpc_autopilot(r1, soft)
+    a = autopilots.mpc_autopilot(r1, soft)
     res = cl.run(r1, soft, a)
     # feasible: at most a rare inaccurate solve on the recovery, each on the shifted plan
     assert res.events["not_solved"] < 5 and res.events["fallback_hold"] == 0
@@ -188,16 +190,16 @@ def test_a_failing_step_uses_the_shifted_plan(r1):
     """Every third QP reported unsolved: the controller applies the previous plan's next
     input (counted as shifted), never the hold, and never an unsolved result."""
     sc = dataclasses.replace(load_scenario("cruise_depth_step"), duration=30.0)
-    a = mpc.mpc_autopilot(r1, sc)
+    a = autopilots.mpc_autopilot(r1, sc)
     M = a.mpcs["cruise"]
     solve, calls, plans, applied = M.solve, [0], [], []
 
     def flaky(*args):
         calls[0] += 1
-        if calls[0] % 3 == 0:
-            return mpc.SolveStatus.INACCURATE, None, {"iter": 0, "solve_time_s": 0.0, "osqp_status": "solved inaccurate"}
+        if calls[0] % 3 == 0:  # OSQP's own status string, through the controller's mapping
+            return mpc.SolveResult(mpc.status_of("solved inaccurate"), None, 0, 0.0, "osqp", "solved inaccurate")
         out = solve(*args)
-        plans.append(out[1])
+        plans.append(out.plan)
         return out
 
     M.solve = flaky
@@ -220,7 +222,7 @@ def test_scheduling_switches_models_and_carries_the_estimate(r1):
     """Speed step 1.2 -> 2.0 m/s: the MPC moves through the trim speeds' models in order,
     each switch keeping the physical state estimate, and the step settles."""
     sc = load_scenario("cruise_speed_step")
-    a = mpc.mpc_autopilot(r1, sc)
+    a = autopilots.mpc_autopilot(r1, sc)
     assert [s for s, _ in a.schedule] == [1.0, 1.25, 1.5, 1.75, 2.0, 2.25]
     res = cl.run(r1, sc, a)
     to = [s["to"] for s in res.events["switches"]]
@@ -232,7 +234,7 @@ def test_scheduling_switches_models_and_carries_the_estimate(r1):
     # one model at 1.2 m/s instead: its disturbance observer takes the 0.8 m/s of model
     # error, and the same step settles far later
     fixed = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=False))
-    one = cl.run(r1, fixed, mpc.mpc_autopilot(r1, fixed)).metrics["speed_step"]["settling_time_s"]
+    one = cl.run(r1, fixed, autopilots.mpc_autopilot(r1, fixed)).metrics["speed_step"]["settling_time_s"]
     assert one > 3 * st["settling_time_s"]
     # the estimate carried over: physical state and input the same about the new trim
     rng = np.random.default_rng(0)
@@ -241,11 +243,11 @@ def test_scheduling_switches_models_and_carries_the_estimate(r1):
     a.xa = 0.1 * rng.standard_normal(len(a.xa))
     a.u_prev = 0.1 * rng.standard_normal(3)
     nx = m_old.A.shape[0]
-    x_before = mpc._trim_values(m_old) + m_old.s_x * a.xa[:nx]
+    x_before = mpc.model.trim_values(m_old) + m_old.s_x * a.xa[:nx]
     u_before = m_old.trim.u[[4, 5, 3]] + m_old.s_u * a.u_prev
     d_before = a.xa[nx:].copy()
     a.transfer("cruise@1.75")
-    np.testing.assert_allclose(mpc._trim_values(m_new) + m_new.s_x * a.xa[:nx], x_before, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(mpc.model.trim_values(m_new) + m_new.s_x * a.xa[:nx], x_before, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(m_new.trim.u[[4, 5, 3]] + m_new.s_u * a.u_prev, u_before, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(a.xa[nx:], d_before)
 
@@ -257,7 +259,7 @@ def test_offset_free_under_model_mismatch(r1):
         r1, viscous=dataclasses.replace(r1.viscous, X0=1.2 * r1.viscous.X0),
         mass=dataclasses.replace(r1.mass, z_w=1.3 * r1.mass.z_w))
     sc = load_scenario("cruise_depth_step")
-    a = mpc.mpc_autopilot(r1, sc)  # designed on the nominal model
+    a = autopilots.mpc_autopilot(r1, sc)  # designed on the nominal model
     res = cl.run(plant, sc, a, start=a.mpcs["cruise"].model.trim)
     tail = res.t > res.t[-1] - 30.0
     assert np.max(np.abs(res["z"][tail] - 30.0)) < 0.05
@@ -278,7 +280,7 @@ def test_offset_free_under_a_vertical_current(r1):
     but the track in this relative-velocity model.)"""
     sc = load_scenario("cruise_depth_step")
     sc = dataclasses.replace(sc, current=dataclasses.replace(sc.current, down=0.05))
-    a = mpc.mpc_autopilot(r1, sc)
+    a = autopilots.mpc_autopilot(r1, sc)
     assert _tail_depth_error(r1, sc, a) < 0.05
     d_z = a.xa[-1]  # the depth-rate disturbance [m/s]
     assert 0.02 < d_z < 0.08
@@ -294,7 +296,7 @@ def test_glide_mpc_flies_the_sawtooth(r1):
     """Glide mode (lp, gamma_r, m0): dive and climb models switched at the yo band, the
     glide angle held on the steady legs, heading held, within the limits."""
     sc = dataclasses.replace(load_scenario("glide_sawtooth"), duration=1200.0)
-    res = cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+    res = cl.run(r1, sc, autopilots.mpc_autopilot(r1, sc))
     m, e = res.metrics, res.events
     assert [s["to"] for s in e["switches"]][:2] == ["climb", "dive"] and m["yos_completed"] >= 1
     assert m["depth_overshoot_bottom_m"] < 3.0 and m["glide_angle_error_deg"] < 1.0

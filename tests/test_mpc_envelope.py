@@ -16,9 +16,9 @@ import math
 import numpy as np
 import pytest
 
+from petrel_ctrl import autopilots
 from petrel_ctrl import closed_loop as cl
 from petrel_ctrl import params
-from petrel_ctrl.control import mpc
 from petrel_ctrl.errors import SimulationError
 from petrel_ctrl.scenario import load_scenario
 
@@ -43,7 +43,7 @@ def _scaled(v: params.Vehicle, section: str, key: str, factor: float) -> params.
 
 def _check_run(plant: params.Vehicle, design: params.Vehicle, speed: float, step: float) -> None:
     sc = _scenario(speed, step)
-    a = mpc.mpc_autopilot(design, sc)
+    a = autopilots.mpc_autopilot(design, sc)
     res = cl.run(plant, sc, a)
     assert np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.u))
     pitch = np.degrees(np.max(np.abs(res["theta"])))
@@ -83,14 +83,14 @@ def test_without_the_governor_a_large_step_loses_the_vehicle(r1):
     sc = _scenario(1.5, 60.0)
     sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, depth_leash=math.inf))
     with pytest.raises(SimulationError, match="left the model's domain"):
-        cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+        cl.run(r1, sc, autopilots.mpc_autopilot(r1, sc))
 
 
 def test_the_dive_climb_switch_keeps_the_rate_limits(r1):
     """Glide MPC: the last applied command carries into the new phase's QP, so the commands
     change by at most one rate-limited sample across each dive/climb switch."""
     sc = dataclasses.replace(load_scenario("glide_sawtooth"), duration=700.0)
-    res = cl.run(r1, sc, mpc.mpc_autopilot(r1, sc))
+    res = cl.run(r1, sc, autopilots.mpc_autopilot(r1, sc))
     assert res.events["switches"], "no switch in the run: the test would prove nothing"
     rate = np.array(r1.actuators.rate) * sc.dt
     assert np.all(np.abs(np.diff(res.u, axis=0)) <= rate * (1 + 1e-6) + 1e-9)

@@ -29,10 +29,10 @@ import numpy as np
 from ..analysis import siso
 from ..errors import GainsError, InputError, TuningError
 from ..frames import heading_setpoint
+from .interface import Measurement, References
 from ..linearization import linearize
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES
-from ..scenario import Scenario
 from ..trim import TrimPoint, trim_cruise, trim_glide
 from .pid import PID, PIDGains, PIDLimits
 from .tuning import LoopTarget, TunedLoop, close_loop_on, tune_pid
@@ -41,7 +41,6 @@ __all__ = [
     "AutopilotGains",
     "save_gains",
     "load_gains",
-    "pid_autopilot",
     "CruiseTargets",
     "CruiseDesign",
     "design_cruise",
@@ -253,6 +252,7 @@ class CruiseAutopilot:
     trim: TrimPoint
     schedule: GainSchedule | None = None
     name: str = "pid"
+    mode: str = field(default="cruise", init=False)
     pids: dict[str, PID] = field(init=False)
     saturated_steps: dict[str, int] = field(init=False)
 
@@ -274,7 +274,7 @@ class CruiseAutopilot:
         }
         self.saturated_steps = {k: 0 for k in self.pids}
 
-    def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None:
+    def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:
         """Bumpless engagement: each command starts from the actuator's current command.
 
         The depth and pitch loops start with their outputs equal to the current ones (the
@@ -285,29 +285,29 @@ class CruiseAutopilot:
         2-hour integral time, ignoring a 45 deg heading change for the whole first dive.
         """
         p = self.pids
-        p["depth"].reset(float(meas["theta"]), refs["depth"], meas["z"])
-        p["pitch"].reset(float(u0[4]), meas["theta"], meas["theta"])
-        p["heading"].reset(None, y=meas["psi"], u_prev=float(u0[5]))
-        p["speed"].reset(None, y=meas["u"], u_prev=float(u0[3]))
+        p["depth"].reset(float(meas.theta), refs.depth, meas.z)
+        p["pitch"].reset(float(u0[4]), meas.theta, meas.theta)
+        p["heading"].reset(None, y=meas.psi, u_prev=float(u0[5]))
+        p["speed"].reset(None, y=meas.u, u_prev=float(u0[3]))
 
-    def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
+    def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         """Commands (6,) from measurements and references (SI, radians)."""
         p = self.pids
         if self.schedule is not None:
             for k in p:
-                p[k].gains = self.schedule.gains_at(k, meas["u"])
-            ff = self.schedule.feedforward_at(meas["u"])
+                p[k].gains = self.schedule.gains_at(k, meas.u)
+            ff = self.schedule.feedforward_at(meas.u)
             p["pitch"].u_ff, p["heading"].u_ff = ff["delta_h"], ff["delta_v"]
             # The thrust feedforward is the trim thrust of the commanded speed: taken at the
             # measured speed it rose with the speed it drives (positive feedback), and a
             # 1.2 -> 2.0 m/s step overshot by 17 % (0.6 % unscheduled).
-            p["speed"].u_ff = self.schedule.feedforward_at(refs["speed"])["n"]
-        theta_cmd = p["depth"].step(refs["depth"], meas["z"])
+            p["speed"].u_ff = self.schedule.feedforward_at(refs.speed)["n"]
+        theta_cmd = p["depth"].step(refs.depth, meas.z)
         # derivative terms from the rate gyros: theta_dot ~ q, psi_dot ~ r at small roll
-        delta_h = p["pitch"].step(theta_cmd, meas["theta"], meas["q"])
-        delta_v = p["heading"].step(heading_setpoint(meas["psi"], refs["heading"]), meas["psi"],
-                                    meas["r"])
-        n = p["speed"].step(refs["speed"], meas["u"])
+        delta_h = p["pitch"].step(theta_cmd, meas.theta, meas.q)
+        delta_v = p["heading"].step(heading_setpoint(meas.psi, refs.heading), meas.psi,
+                                    meas.r)
+        n = p["speed"].step(refs.speed, meas.u)
         for k, pid in p.items():
             self.saturated_steps[k] += int(pid.saturated)
         u = self.trim.u.copy()
@@ -406,6 +406,7 @@ class GlideAutopilot:
     depth_top: float
     depth_bottom: float
     name: str = "pid"
+    mode: str = field(default="glide", init=False)
     phase: str = "dive"
     switches: list[dict[str, float]] = field(default_factory=list)
     pids: dict[str, PID] = field(init=False)
@@ -429,16 +430,16 @@ class GlideAutopilot:
     def _trim(self) -> TrimPoint:
         return self.dive if self.phase == "dive" else self.climb
 
-    def start(self, meas: dict[str, float], refs: dict[str, float], u0: np.ndarray) -> None:
-        self.phase = "dive" if meas["z"] < self.depth_bottom else "climb"
+    def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:
+        self.phase = "dive" if meas.z < self.depth_bottom else "climb"
         tp = self._trim()
-        self.pids[f"pitch {self.phase}"].reset(float(u0[1]), float(tp.x[7]), meas["theta"])
+        self.pids[f"pitch {self.phase}"].reset(float(u0[1]), float(tp.x[7]), meas.theta)
         # a heading reference that differs at engagement is flown, not absorbed (see
         # CruiseAutopilot.start): empty integral, the command leaves u0 at the rate limit
-        self.pids[f"heading {self.phase}"].reset(None, y=meas["psi"], u_prev=float(u0[2]))
+        self.pids[f"heading {self.phase}"].reset(None, y=meas.psi, u_prev=float(u0[2]))
 
-    def step(self, t: float, meas: dict[str, float], refs: dict[str, float]) -> np.ndarray:
-        z = meas["z"]
+    def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
+        z = meas.z
         new = "climb" if (self.phase == "dive" and z >= self.depth_bottom) else \
             "dive" if (self.phase == "climb" and z <= self.depth_top) else self.phase
         if new != self.phase:
@@ -446,13 +447,13 @@ class GlideAutopilot:
             last_g = self.pids[f"heading {self.phase}"].u_prev
             self.phase = new
             # new trim feed-forward, approached at the actuators' rate limits
-            self.pids[f"pitch {new}"].reset(None, y=meas["theta"], u_prev=last_lp)
-            self.pids[f"heading {new}"].reset(None, y=meas["psi"], u_prev=last_g)
+            self.pids[f"pitch {new}"].reset(None, y=meas.theta, u_prev=last_lp)
+            self.pids[f"heading {new}"].reset(None, y=meas.psi, u_prev=last_g)
             self.switches.append({"t": t, "depth": z, "to": new})
         tp = self._trim()
-        lp = self.pids[f"pitch {self.phase}"].step(float(tp.x[7]), meas["theta"], meas["q"])
-        gr = self.pids[f"heading {self.phase}"].step(heading_setpoint(meas["psi"], refs["heading"]),
-                                                     meas["psi"], meas["r"])
+        lp = self.pids[f"pitch {self.phase}"].step(float(tp.x[7]), meas.theta, meas.q)
+        gr = self.pids[f"heading {self.phase}"].step(heading_setpoint(meas.psi, refs.heading),
+                                                     meas.psi, meas.r)
         for k in (f"pitch {self.phase}", f"heading {self.phase}"):
             self.saturated_steps[k] += int(self.pids[k].saturated)
         u = np.zeros(len(CONTROL_NAMES))
@@ -463,28 +464,3 @@ class GlideAutopilot:
     def events(self) -> dict[str, object]:
         return {"saturated_s": {k: n * self.gains.h for k, n in self.saturated_steps.items()},
                 "switches": list(self.switches)}
-
-
-def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: AutopilotGains | None = None,
-                  *, schedule: bool = False) -> CruiseAutopilot | GlideAutopilot:
-    """The PID autopilot for a scenario: tuned now at its trim, or from given gains.
-
-    ``schedule`` (cruise) gain-schedules over speeds 0.8-2.0 m/s on the measured speed.
-    """
-    if gains is not None and gains.mode != sc.mode:
-        raise GainsError(f"gains are for mode {gains.mode!r}, the scenario {sc.name!r} is {sc.mode!r}")
-    if sc.mode == "cruise":
-        if gains is None:
-            design = design_cruise(vehicle, sc.initial_speed, sc.dt)
-            sched = schedule_cruise(vehicle, np.array([0.8, 1.2, 1.6, 2.0]), sc.dt) if schedule else None
-            return CruiseAutopilot.from_design(design, sched)
-        tp = trim_cruise(vehicle, float(gains.trims["cruise"]["speed"]))
-        return CruiseAutopilot(gains, tp)
-    assert sc.glide is not None
-    g = sc.glide
-    if gains is None:
-        design = design_glide(vehicle, g.path_angle_deg, g.m0, sc.dt)
-        return GlideAutopilot.from_design(design, g.depth_top, g.depth_bottom)
-    dive = trim_glide(vehicle, **gains.trims["dive"])
-    climb = trim_glide(vehicle, **gains.trims["climb"])
-    return GlideAutopilot(gains, dive, climb, g.depth_top, g.depth_bottom)

@@ -1,0 +1,103 @@
+"""The autopilots of a scenario: each controller built for a scenario file's mode, trims,
+sample time, noise and options (the wiring between :mod:`petrel_ctrl.scenario` and the
+controllers of :mod:`petrel_ctrl.control`, which know nothing of scenario files).
+
+The controller's design model is the ``vehicle`` given here; the plant it flies is
+whatever :func:`petrel_ctrl.closed_loop.run` is given (the same set, or another: a
+perturbed plant, the other reading).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from .control import autopilot, mpc
+from .errors import GainsError
+from .params import Vehicle
+from .scenario import Noise, Scenario
+from .trim import trim_cruise, trim_glide
+
+__all__ = ["pid_autopilot", "mpc_autopilot"]
+
+
+def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: autopilot.AutopilotGains | None = None,
+                  *, schedule: bool = False) -> autopilot.CruiseAutopilot | autopilot.GlideAutopilot:
+    """The PID autopilot for a scenario: tuned now at its trim, or from given gains.
+
+    ``schedule`` (cruise) gain-schedules over speeds 0.8-2.0 m/s on the measured speed.
+    """
+    if gains is not None and gains.mode != sc.mode:
+        raise GainsError(f"gains are for mode {gains.mode!r}, the scenario {sc.name!r} is {sc.mode!r}")
+    if sc.mode == "cruise":
+        if gains is None:
+            design = autopilot.design_cruise(vehicle, sc.initial_speed, sc.dt)
+            sched = autopilot.schedule_cruise(vehicle, np.array([0.8, 1.2, 1.6, 2.0]), sc.dt) if schedule else None
+            return autopilot.CruiseAutopilot.from_design(design, sched)
+        tp = trim_cruise(vehicle, float(gains.trims["cruise"]["speed"]))
+        return autopilot.CruiseAutopilot(gains, tp)
+    assert sc.glide is not None
+    g = sc.glide
+    if gains is None:
+        design = autopilot.design_glide(vehicle, g.path_angle_deg, g.m0, sc.dt)
+        return autopilot.GlideAutopilot.from_design(design, g.depth_top, g.depth_bottom)
+    dive = trim_glide(vehicle, **gains.trims["dive"])
+    climb = trim_glide(vehicle, **gains.trims["climb"])
+    return autopilot.GlideAutopilot(gains, dive, climb, g.depth_top, g.depth_bottom)
+
+
+def _noise_vector(noise: Noise, m: mpc.MPCModel) -> np.ndarray:
+    """One-sigma noise of each measured output (encoders: 1e-4 of the unit, for the filter)."""
+    d2r = math.radians
+    sig = {"z": noise.depth, "phi": d2r(noise.roll_deg), "theta": d2r(noise.pitch_deg),
+           "psi": d2r(noise.heading_deg), "u": noise.speed, "q": d2r(noise.rate_degps), "r": d2r(noise.rate_degps)}
+    return np.array([sig.get(n, 1e-4) for n in m.measured])
+
+
+def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None = None) -> mpc.MPCAutopilot:
+    """The MPC autopilot for a scenario, built at its trim(s), with its ``[mpc]`` options
+    (output bounds, hard bounds, cruise speed scheduling, depth leash).
+
+    Built with one BLAS thread: its dense algebra is small (Riccati equations of ~50
+    states), and with the two cores loaded by other work a multithreaded BLAS made the
+    build 25 % slower (0.17 against 0.13 s at horizon 40, analyses/bench_mpc.py).
+    """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _mpc_autopilot(vehicle, sc, weights)
+
+
+def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None) -> mpc.MPCAutopilot:
+    noise = sc.noise
+    d2r = math.radians
+    o = sc.mpc
+
+    def bounds(pitch_default_deg: float) -> dict[str, tuple[float, float]]:
+        pitch = d2r(pitch_default_deg if o.pitch_max_deg is None else o.pitch_max_deg)
+        return {"theta": (-pitch, pitch), "z": (o.depth_min, o.depth_max)}
+
+    if sc.mode == "cruise":
+        w = weights or mpc.MPCWeights()
+        speeds = o.schedule_speeds if o.schedule else (sc.initial_speed,)
+        mpcs = {}
+        for v in speeds:
+            tp = trim_cruise(vehicle, v, depth=sc.initial_depth)
+            model = mpc.mpc_model(tp, sc.dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"), bounds(30.0))
+            mpcs[f"cruise@{v:g}" if o.schedule else "cruise"] = mpc.LinearMPC(model, w, hard_bounds=o.hard_bounds)
+        first = next(iter(mpcs.values())).model
+        schedule = tuple(zip(speeds, mpcs)) if o.schedule else ()
+        return mpc.MPCAutopilot(mpcs, _noise_vector(noise, first), "cruise", schedule=schedule,
+                                phase=next(iter(mpcs)), depth_leash=o.depth_leash)
+    g = sc.glide
+    assert g is not None
+    w = weights or mpc.MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 10.0),
+                                  r_u=(10.0, 1.0, 0.1))
+    mpcs = {}
+    for ph, sign in (("dive", -1.0), ("climb", 1.0)):
+        tp = trim_glide(vehicle, sign * d2r(g.path_angle_deg), m0=g.m0, depth=sc.initial_depth)
+        model = mpc.mpc_model(tp, sc.dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"), bounds(50.0))
+        mpcs[ph] = mpc.LinearMPC(model, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,
+                                 slack_unit=mpc.SLACK_UNIT_GLIDE)
+    nm = _noise_vector(noise, mpcs["dive"].model)
+    return mpc.MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))

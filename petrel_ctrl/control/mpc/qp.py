@@ -1,0 +1,377 @@
+"""The MPC's quadratic programme, built once with a fixed sparsity and solved by OSQP
+each step (the only module importing osqp); the solver statuses mapped to what the
+controller does with them.  See :mod:`petrel_ctrl.control.mpc` for the formulation.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import osqp
+import scipy.sparse as sp
+import scipy.sparse.linalg
+
+from ...errors import InputError
+from .model import MPCModel, MPCWeights, augmented_lqr
+
+__all__ = ["SolveStatus", "SolveResult", "status_of", "LinearMPC", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE", "SLACK_UNIT",
+           "SLACK_UNIT_GLIDE"]
+
+
+class SolveStatus(enum.Enum):
+    """OSQP outcomes, mapped to what the controller does with them."""
+
+    SOLVED = "solved"
+    INACCURATE = "solved inaccurate"
+    MAX_ITER = "maximum iterations"
+    PRIMAL_INFEASIBLE = "primal infeasible"
+    DUAL_INFEASIBLE = "dual infeasible"
+    NON_FINITE_DATA = "non-finite data"
+    OTHER = "other"
+
+
+def status_of(osqp_status: str) -> SolveStatus:
+    """The controller's status for one of OSQP's status strings (anything unknown: OTHER)."""
+    return _STATUS_MAP.get(osqp_status, SolveStatus.OTHER)
+
+
+_STATUS_MAP = {
+    "solved": SolveStatus.SOLVED,
+    "solved inaccurate": SolveStatus.INACCURATE,
+    "maximum iterations reached": SolveStatus.MAX_ITER,
+    "primal infeasible": SolveStatus.PRIMAL_INFEASIBLE,
+    "primal infeasible inaccurate": SolveStatus.PRIMAL_INFEASIBLE,
+    "dual infeasible": SolveStatus.DUAL_INFEASIBLE,
+    "dual infeasible inaccurate": SolveStatus.DUAL_INFEASIBLE,
+}
+
+#: OSQP settings (see the module docstring for why these tolerances).
+# Measured on the 1201 QPs of 120 s of the cruise depth-and-heading run (horizon 40), each
+# against Clarabel at 1e-10 (largest applied-input error as a fraction of its range; median
+# and mean solve; QPs not solved), with the slacks in SLACK_UNIT:
+#   OSQP's default Ruiz scaling (10 passes), polished, 3e-6: 7.2e-4, 1.54 / 4.27 ms, 2
+#   the same unpolished:                                      5.0e-4, 0.82 / 3.43 ms, 1
+#   1 scaling pass, unpolished, 3e-6 (these settings):        5.1e-4, 1.32 / 2.45 ms, 0
+#   1 scaling pass, unpolished, 1e-5:                         1.3e-3 (over the 1e-3 target)
+# The variables are already scaled to O(1) (mpc_model); more Ruiz passes slowed ADMM when
+# the pitch bound is active (a 20 m depth step rides it for ~8 s): the mean, and the
+# 95th percentile (6.5 against 14 ms), matter more to a closed loop than the median.
+# Polishing cost ~0.7 ms a solve and bought no accuracy that the target needs.
+OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
+                 "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True}
+#: The glide MPC's: OSQP's default Ruiz scaling, polished, unit slacks.  Measured on the
+#: glide sawtooth: with the cruise settings (one pass, slack unit 0.2) 52 of 2401 QPs in
+#: 1200 s went unsolved, 31 steps on the hold, 4.1 m past the yo band's bottom; with these,
+#: 1 of 4801 in 2400 s, 2.0 m (unpolished: 10, 2.3 m).  At its 0.5 s sample the polish is
+#: cheap.
+OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "scaling": 10, "polishing": True}
+SLACK_UNIT_GLIDE = 1.0
+
+
+# The QP carries the slacks as s = SLACK_UNIT s' (a column scaling: each row keeps its
+# value and its multiplier; penalties stay per unit of the true slack).  Measured (horizon
+# 40; ADMM iterations a solve; solve time of the 1201 QPs of 120 s of cruise depth+heading;
+# QPs unsolved in 20 s of recovery from 10 m past a soft depth bound):
+#   unit 1:    quiet cruise 134, depth step 208, 4.0 s of solves; recovery 392, 1 unsolved
+#   unit 0.2:  2.7 s of solves; riding a depth bound 87 (1: 142); recovery 745, 1 unsolved
+#   unit 0.05: quiet cruise 44, depth step 90, 2.2 s; recovery 1361, 15 unsolved
+# Small units speed the usual case (slacks at zero) and slow the rare one (a bound
+# already violated); 0.2 takes most of the first and little of the second.
+SLACK_UNIT = 0.2  # the cruise MPC's (the glide MPC's: SLACK_UNIT_GLIDE)
+
+
+@dataclass(frozen=True)
+class SolveResult:
+    """One step's QP outcome.
+
+    Attributes
+    ----------
+    status : SolveStatus
+    plan : ndarray, shape (N, nu), or None
+        The planned inputs (scaled deviations), None unless solved.
+    iterations : int
+        OSQP's ADMM iterations (0 on the unconstrained-optimum path).
+    solve_time_s : float
+        Wall time of the step's solve [s].
+    path : {'unconstrained', 'osqp', 'none'}
+        How it was solved ('none': non-finite data, no solve).
+    osqp_status : str
+        OSQP's own status string ('' when OSQP did not run).
+    max_slack : float
+        Largest planned soft-bound violation [rad of pitch, m of depth]; 0 when they hold.
+    """
+
+    status: SolveStatus
+    plan: np.ndarray | None
+    iterations: int
+    solve_time_s: float
+    path: str
+    osqp_status: str = ""
+    max_slack: float = 0.0
+
+    @property
+    def solved(self) -> bool:
+        return self.status is SolveStatus.SOLVED and self.plan is not None
+
+
+@dataclass
+class LinearMPC:
+    """The QP of one MPC model, built once; :meth:`solve` updates vectors and solves."""
+
+    model: MPCModel
+    weights: MPCWeights = field(default_factory=MPCWeights)
+    settings: dict = field(default_factory=lambda: dict(OSQP_SETTINGS))
+    #: output bounds as hard constraints (slacks fixed at 0): a diagnostic, the QP can then
+    #: be infeasible
+    hard_bounds: bool = False
+    #: try the QP's unconstrained optimum first (see :meth:`_unconstrained`); False: OSQP
+    #: every step
+    shortcut: bool = True
+    #: the QP's slack variables are s / slack_unit (see SLACK_UNIT)
+    slack_unit: float = SLACK_UNIT
+
+    def __post_init__(self) -> None:
+        m, w = self.model, self.weights
+        N = w.horizon
+        nx, nu = m.B.shape
+        nc = m.C_c.shape[0]
+        if len(w.q_y) != m.C_y.shape[0] or len(w.r_du) != nu or len(w.r_u) != nu:
+            raise InputError(f"MPC weights: q_y needs {m.C_y.shape[0]} values, r_du and r_u {nu}")
+        self.N, self.nx, self.nu, self.nc = N, nx, nu, nc
+        self.nd = m.E.shape[1]
+        self.nz = (N + 1) * nx + N * nu + N * nc
+        _, _, Q_xi, Rd, P = augmented_lqr(m, w)
+        self.P_term = P
+        Qx, Ru = Q_xi[:nx, :nx], Q_xi[nx:, nx:]
+        self.Qx, self.Ru, self.Rd = Qx, Ru, Rd
+        ix = lambda k: slice(k * nx, (k + 1) * nx)  # noqa: E731
+        iu = lambda k: slice((N + 1) * nx + k * nu, (N + 1) * nx + (k + 1) * nu)  # noqa: E731
+        isl = lambda k: slice((N + 1) * nx + N * nu + (k - 1) * nc, (N + 1) * nx + N * nu + k * nc)  # noqa: E731
+        self._ix, self._iu, self._is = ix, iu, isl
+        H = sp.lil_matrix((self.nz, self.nz))
+        for k in range(N):
+            H[ix(k), ix(k)] = Qx
+            if k >= 1:
+                H[iu(k - 1), iu(k - 1)] = H[iu(k - 1), iu(k - 1)].toarray() + Ru
+            # du_k = u_k - u_{k-1}
+            H[iu(k), iu(k)] = H[iu(k), iu(k)].toarray() + Rd
+            if k >= 1:
+                H[iu(k - 1), iu(k - 1)] = H[iu(k - 1), iu(k - 1)].toarray() + Rd
+                H[iu(k - 1), iu(k)] = -Rd
+                H[iu(k), iu(k - 1)] = -Rd
+        H[ix(N), ix(N)] = P[:nx, :nx]
+        H[iu(N - 1), iu(N - 1)] = H[iu(N - 1), iu(N - 1)].toarray() + P[nx:, nx:]
+        H[ix(N), iu(N - 1)] = P[:nx, nx:]
+        H[iu(N - 1), ix(N)] = P[nx:, :nx]
+        for k in range(1, N + 1):
+            H[isl(k), isl(k)] = self.slack_unit**2 * np.eye(nc)
+        self.H = sp.csc_matrix(2 * H)
+        # constraints: dynamics (equalities), input bounds, rate bounds, soft outputs, slacks >= 0
+        rows = []
+        Aeq = sp.lil_matrix(((N + 1) * nx, self.nz))
+        Aeq[ix(0), ix(0)] = np.eye(nx)
+        for k in range(N):
+            Aeq[slice((k + 1) * nx, (k + 2) * nx), ix(k + 1)] = np.eye(nx)
+            Aeq[slice((k + 1) * nx, (k + 2) * nx), ix(k)] = -m.A
+            Aeq[slice((k + 1) * nx, (k + 2) * nx), iu(k)] = -m.B
+        rows.append(Aeq)
+        Ain = sp.lil_matrix((N * nu, self.nz))
+        Arate = sp.lil_matrix((N * nu, self.nz))
+        for k in range(N):
+            Ain[slice(k * nu, (k + 1) * nu), iu(k)] = np.eye(nu)
+            Arate[slice(k * nu, (k + 1) * nu), iu(k)] = np.eye(nu)
+            if k >= 1:
+                Arate[slice(k * nu, (k + 1) * nu), iu(k - 1)] = -np.eye(nu)
+        rows += [Ain, Arate]
+        Alo = sp.lil_matrix((N * nc, self.nz))
+        Ahi = sp.lil_matrix((N * nc, self.nz))
+        Asl = sp.lil_matrix((N * nc, self.nz))
+        for k in range(1, N + 1):
+            r = slice((k - 1) * nc, k * nc)
+            Alo[r, ix(k)] = m.C_c
+            Alo[r, isl(k)] = self.slack_unit * np.eye(nc)
+            Ahi[r, ix(k)] = m.C_c
+            Ahi[r, isl(k)] = -self.slack_unit * np.eye(nc)
+            Asl[r, isl(k)] = self.slack_unit * np.eye(nc)
+        rows += [Alo, Ahi, Asl]
+        self.Acon = sp.csc_matrix(sp.vstack(rows))
+        self._n_eq = (N + 1) * nx
+        # q, l and u are affine in (x_s, u_s, u_prev) and (x_0, u_prev, d): the maps are
+        # taken once from the loop-built vectors on basis vectors, so each step is a
+        # few matrix-vector products.
+        z3 = (np.zeros(nx), np.zeros(nu), np.zeros(nu))
+        self._q0 = self._linear(*z3)
+        self._Mq = np.column_stack(
+            [self._linear(*(e[:nx], e[nx:nx + nu], e[nx + nu:])) - self._q0 for e in np.eye(nx + 2 * nu)])
+        nd = self.nd
+        l0, u0 = self._bounds(np.zeros(nx), np.zeros(nu), np.zeros(nd))
+        cols_l, cols_u = [], []
+        fin_l, fin_u = np.isfinite(l0), np.isfinite(u0)
+        for e in np.eye(nx + nu + nd):
+            le, ue = self._bounds(e[:nx], e[nx:nx + nu], e[nx + nu:])
+            dl, du = np.zeros_like(l0), np.zeros_like(u0)
+            dl[fin_l], du[fin_u] = le[fin_l] - l0[fin_l], ue[fin_u] - u0[fin_u]  # infinite rows stay
+            cols_l.append(dl)
+            cols_u.append(du)
+        self._l0, self._u0 = l0, u0
+        self._Ml, self._Mu = np.column_stack(cols_l), np.column_stack(cols_u)
+        # target calculation: least squares of [[A - I, B], [C_y, 0]] [x_s; u_s] = [-E d; r]
+        self._target_pinv = np.linalg.pinv(np.block([[m.A - np.eye(nx), m.B],
+                                                     [m.C_y, np.zeros((m.C_y.shape[0], nu))]]))
+        self.prob = osqp.OSQP()
+        self.prob.setup(self.H, self._q0, self.Acon, l0, u0, **self.settings)
+        self.last_z: np.ndarray | None = None
+        self._build_unconstrained()
+        self._u_all = slice((N + 1) * nx, (N + 1) * nx + N * nu)
+        # warm start: each block of the previous solution (states, inputs, slacks) one step
+        # on, its last step repeated; one gather per step
+        blocks, o = [], 0
+        for n_steps, size in ((N + 1, nx), (N, nu), (N, nc)):
+            idx = o + np.arange(n_steps * size).reshape(n_steps, size)
+            blocks.append(np.vstack([idx[1:], idx[-1:]]).ravel())
+            o += n_steps * size
+        self._shift_perm = np.concatenate(blocks)
+
+    # vectors ------------------------------------------------------------------------------
+    def _linear(self, x_s: np.ndarray, u_s: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
+        N = self.N
+        q = np.zeros(self.nz)
+        for k in range(N):
+            q[self._ix(k)] = -2 * self.Qx @ x_s
+            if k >= 1:
+                q[self._iu(k - 1)] += -2 * self.Ru @ u_s
+        q[self._iu(0)] += -2 * self.Rd @ u_prev
+        t = -2 * self.P_term @ np.r_[x_s, u_s]
+        q[self._ix(N)] += t[: self.nx]
+        q[self._iu(N - 1)] += t[self.nx:]
+        for k in range(1, N + 1):
+            q[self._is(k)] = self.weights.rho_slack * self.slack_unit
+        return q
+
+    def _bounds(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        N, nu, nc, m = self.N, self.nu, self.nc, self.model
+        beq = np.r_[x0, np.tile(m.E @ d, N)]
+        lin, uin = np.tile(m.u_lo, N), np.tile(m.u_hi, N)
+        lr, ur = np.tile(-m.du_max, N), np.tile(m.du_max, N)
+        lr[:nu] += u_prev
+        ur[:nu] += u_prev
+        inf = np.full(N * nc, np.inf)
+        l = np.r_[beq, lin, lr, np.tile(m.y_lo, N), -inf, np.zeros(N * nc)]
+        u = np.r_[beq, uin, ur, inf, np.tile(m.y_hi, N), np.zeros(N * nc) if self.hard_bounds else inf]
+        return l, u
+
+    def target(self, d: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Steady state (x_s, u_s) with C_y x_s = r under the disturbance d (least squares)."""
+        sol = self._target_pinv @ np.concatenate((-self.model.E @ d, r))
+        return sol[: self.nx], sol[self.nx:]
+
+    def solve(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray) -> SolveResult:
+        """Update the vectors, warm-start, solve (scaled deviations: state x0, last input
+        u_prev, disturbances d, tracked references r).  Only OSQP's ``solved`` (or the
+        exact unconstrained optimum) gives a plan; anything else comes back with
+        ``plan = None`` and the status that says why."""
+        if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(u_prev)) and np.all(np.isfinite(d))
+                and np.all(np.isfinite(r))):
+            return SolveResult(SolveStatus.NON_FINITE_DATA, None, 0, 0.0, "none")
+        t0 = time.perf_counter()
+        p_q, p_b = self._data(x0, u_prev, d, r)
+        l, u = self._bound_vectors(p_b)
+        if self.shortcut:
+            z = self._unconstrained(p_q, p_b, l, u)
+            if z is not None:
+                self.last_z = z
+                return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
+                                   time.perf_counter() - t0, "unconstrained")
+        self.prob.update(q=self._q0 + self._Mq @ p_q, l=l, u=u)
+        if self.last_z is not None:
+            self.prob.warm_start(x=self._shifted(self.last_z))
+        res = self.prob.solve(raise_error=False)
+        dt = time.perf_counter() - t0
+        status = status_of(res.info.status)
+        if status is not SolveStatus.SOLVED or res.x is None or not np.all(np.isfinite(res.x)):
+            return SolveResult(status if status is not SolveStatus.SOLVED else SolveStatus.OTHER, None,
+                               int(res.info.iter), dt, "osqp", res.info.status)
+        self.last_z = np.array(res.x)
+        plan = self.last_z[self._u_all].reshape(self.N, self.nu)
+        # the largest planned soft-bound violation [rad of pitch, m of depth]
+        # (0 when the bounds hold; > 0 when they cannot, or when the exact penalty is not)
+        slack = float(max(0.0, np.max(self.last_z[self._u_all.stop:], initial=0.0)) * self.slack_unit)
+        return SolveResult(status, plan, int(res.info.iter), dt, "osqp", res.info.status, slack)
+
+    def _build_unconstrained(self) -> None:
+        """Affine maps from (x_s, u_s, u_prev) and (x0, u_prev, d) to the optimum of the QP
+        with its inequalities dropped and the slacks at zero (the dynamics alone: one KKT
+        system, solved once), and to that optimum's inequality rows."""
+        n0, n_eq = (self.N + 1) * self.nx + self.N * self.nu, self._n_eq
+        K = self.kkt_matrix()
+        # right-hand sides: -q (x and u parts) and the equalities' b, both affine
+        rhs_q = np.vstack([-np.column_stack([self._q0[:n0], self._Mq[:n0]]), np.zeros((n_eq, 1 + self._Mq.shape[1]))])
+        rhs_b = np.vstack([np.zeros((n0, 1 + self._Ml.shape[1])), np.column_stack([self._l0[:n_eq], self._Ml[:n_eq]])])
+        # K is ~1 % dense (1022 x 1022 at horizon 40): a sparse LU takes ~10 ms on one core,
+        # where the dense symmetric solve took 0.1-0.2 s quiet and 6-15 s when its
+        # multithreaded BLAS competed for the two cores with other processes.
+        sol = _solve_kkt(K, np.hstack([rhs_q, rhs_b]))[:n0]
+        kq = 1 + self._Mq.shape[1]
+        self._z0 = sol[:, 0] + sol[:, kq]
+        self._Zq, self._Zb = sol[:, 1:kq], sol[:, kq + 1:]
+        A_in = self.Acon[n_eq:, :n0]
+        self._c0, self._Cq, self._Cb = A_in @ self._z0, A_in @ self._Zq, A_in @ self._Zb
+        self._n0 = n0
+
+    def kkt_matrix(self) -> sp.csc_matrix:
+        """KKT matrix [[H, A_eq'], [A_eq, 0]] of the QP with its inequalities dropped and the
+        slacks at zero (sparse), over z = [x_0..x_N, u_0..u_{N-1}] and the equalities'
+        multipliers."""
+        n0, n_eq = (self.N + 1) * self.nx + self.N * self.nu, self._n_eq
+        H = self.H[:n0, :n0]
+        Aeq = self.Acon[:n_eq, :n0]
+        return sp.csc_matrix(sp.bmat([[H, Aeq.T], [Aeq, None]]))
+
+    def _unconstrained(self, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray) -> np.ndarray | None:
+        """The QP's exact optimum when no inequality is active, else None.
+
+        With the slacks at zero the QP without its inequalities is the dynamics-constrained
+        LQR problem, whose optimum is affine in the step's data.  If that point meets every
+        input, rate and output bound it is the QP's optimum (KKT: the inequality multipliers
+        are zero, those of s >= 0 equal rho_slack > 0) to round-off, and OSQP is not needed;
+        most steps of steady cruise are such.  The check is strict (no tolerance).
+        """
+        n_eq = self._n_eq
+        c = self._c0 + self._Cq @ p_q + self._Cb @ p_b
+        if not (np.all(c >= l[n_eq:]) and np.all(c <= u[n_eq:])):
+            return None
+        z = np.zeros(self.nz)
+        z[: self._n0] = self._z0 + self._Zq @ p_q + self._Zb @ p_b
+        return z
+
+    def _shifted(self, z: np.ndarray) -> np.ndarray:
+        """The previous solution one step on (each block's last step repeated)."""
+        return z[self._shift_perm]
+
+    def _data(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray,
+              r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The step's data as the QP uses it: (x_s, u_s, u_prev) for the cost, (x0, u_prev, d)
+        for the bounds."""
+        x_s, u_s = self.target(d, r)
+        return np.concatenate((x_s, u_s, u_prev)), np.concatenate((x0, u_prev, d))
+
+    def _bound_vectors(self, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(l, u) of the step's QP, from the precomputed affine maps."""
+        return self._l0 + self._Ml @ p_b, self._u0 + self._Mu @ p_b
+
+    def _vectors(self, p_q: np.ndarray, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, l, u) of the step's QP, from the precomputed affine maps."""
+        return (self._q0 + self._Mq @ p_q, *self._bound_vectors(p_b))
+
+    def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
+        """(P, q, A, l, u) of the QP :meth:`solve` gives OSQP (for checking with another solver)."""
+        q, l, u = self._vectors(*self._data(x0, u_prev, d, r))
+        return self.H, q, self.Acon, l, u
+
+
+def _solve_kkt(K: sp.csc_matrix, rhs: np.ndarray) -> np.ndarray:
+    """Solve K X = rhs for the sparse symmetric indefinite KKT matrix (sparse LU)."""
+    return scipy.sparse.linalg.splu(sp.csc_matrix(K)).solve(rhs)

@@ -134,3 +134,21 @@ def test_linearize_writes_named_matrices(tmp_path):
         assert len(x) == 8 and x[0] == pytest.approx(1.9544, rel=1e-3) and abs(x[1]) < 1e-12
     res = CliRunner().invoke(main, ["linearize", "cruise", "--n", "13.3", "--out", str(tmp_path / "x.txt")])
     assert res.exit_code != 0 and "ending .npz or .mat" in res.output
+
+
+def test_sim_flies_a_plant_that_is_not_the_design_model(tmp_path):
+    """sim --plant-params: the MPC designed on R1 flies the B plant (the public route a
+    robustness study takes); the run completes within Table 3 and names its plant."""
+    from petrel_ctrl import params
+
+    plant = tmp_path / "b.toml"
+    plant.write_text(params.bundled_text("petrel_turn_calibrated"))
+    res = CliRunner().invoke(main, ["sim", "cruise_depth_step", "--controller", "mpc", "--plant-params", str(plant),
+                                    "--duration", "60", "--out", str(tmp_path), "--json"])
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.stdout)
+    assert d["metrics"]["max_limit_violation"] == 0.0 and d["events"]["not_solved"] == 0
+    same = CliRunner().invoke(main, ["sim", "cruise_depth_step", "--controller", "mpc", "--duration", "60",
+                                     "--out", str(tmp_path / "r1"), "--json"])
+    # a different plant flies differently: the depth histories are not the same
+    assert json.loads(same.stdout)["metrics"]["depth_rmse_m"] != d["metrics"]["depth_rmse_m"]

@@ -34,10 +34,11 @@ from ..linearization import linearize
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES
 from ..trim import TrimPoint, trim_cruise, trim_glide
-from .pid import PID, PIDGains, PIDLimits
+from .pid import ANTI_WINDUP, PID, PIDGains, PIDLimits
 from .tuning import LoopTarget, TunedLoop, close_loop_on, tune_pid
 
 __all__ = [
+    "AutopilotSettings",
     "AutopilotGains",
     "save_gains",
     "load_gains",
@@ -54,20 +55,46 @@ __all__ = [
 ]
 
 
+@dataclass(frozen=True, kw_only=True)
+class AutopilotSettings:
+    """How an autopilot limits and protects its loops (defined once, here).
+
+    Attributes
+    ----------
+    theta_max_deg : float
+        Cruise: the depth loop's pitch-command limit [deg], 1-80.
+    gamma_r_max_deg : float
+        Glide: the heading loop's roll-mass command limit [deg], 1-90.
+    anti_windup : {'back_calculation', 'conditional', 'none'}
+    """
+
+    theta_max_deg: float = 20.0
+    gamma_r_max_deg: float = 60.0
+    anti_windup: str = "back_calculation"
+
+    def __post_init__(self) -> None:
+        for name, lo, hi in (("theta_max_deg", 1.0, 80.0), ("gamma_r_max_deg", 1.0, 90.0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
+                raise InputError(f"autopilot setting {name} = {v!r}: expected a number in [{lo:g}, {hi:g}] deg")
+        if self.anti_windup not in ANTI_WINDUP:
+            raise InputError(f"autopilot setting anti_windup = {self.anti_windup!r}: expected one of {list(ANTI_WINDUP)}")
+
+
 @dataclass(frozen=True)
 class AutopilotGains:
     """What an autopilot runs on: its mode, trim spec(s), sample time and loop gains.
 
     ``trims``: {'cruise': {'speed': V}} or {'dive': {...}, 'climb': {...}} as trim-function
-    keywords (SI, radians); ``gains``: loop name -> PIDGains; ``settings``: theta_max_deg,
-    gamma_r_max_deg, anti_windup.  Written and read by :func:`save_gains` / :func:`load_gains`.
+    keywords (SI, radians); ``gains``: loop name -> PIDGains; ``settings``: the
+    :class:`AutopilotSettings`.  Written and read by :func:`save_gains` / :func:`load_gains`.
     """
 
     mode: str
     h: float
     trims: dict[str, dict[str, float]]
     gains: dict[str, PIDGains]
-    settings: dict[str, object]
+    settings: AutopilotSettings = AutopilotSettings()
 
 
 _GAIN_KEYS = ("kp", "ki", "kd", "t_f", "b", "t_y")
@@ -84,7 +111,7 @@ def save_gains(g: AutopilotGains, path: str) -> None:
     """Write gains as JSON (the file ``petrel-ctrl sim --gains`` reads)."""
     import json
 
-    data = {"mode": g.mode, "h": g.h, "trims": g.trims, "settings": g.settings,
+    data = {"mode": g.mode, "h": g.h, "trims": g.trims, "settings": dataclasses.asdict(g.settings),
             "gains": {k: {n: getattr(v, n) for n in _GAIN_KEYS} for k, v in g.gains.items()}}
     with open(path, "w", encoding="utf-8") as fh:
         json.dump(data, fh, indent=2, default=float)
@@ -136,7 +163,15 @@ def load_gains(path: str) -> AutopilotGains:
             raise GainsError(f"{where}: trims.{k} has unknown key(s) {extra}; expected {list(_TRIM_KEYS[mode])}")
         trims[k] = {n: float(need(spec, n, (int, float), "a number (SI, radians)", f"trims.{k}"))
                     for n in _TRIM_KEYS[mode]}
-    settings = dict(need(d, "settings", dict, "an object", ""))
+    raw = need(d, "settings", dict, "an object", "")
+    unknown = sorted(set(raw) - {f.name for f in dataclasses.fields(AutopilotSettings)})
+    if unknown:
+        raise GainsError(f"{where}: settings has unknown key(s) {unknown}; expected "
+                         f"{[f.name for f in dataclasses.fields(AutopilotSettings)]}")
+    try:
+        settings = AutopilotSettings(**raw)
+    except InputError as exc:
+        raise GainsError(f"{where}: {exc}") from None
     loops = need(d, "gains", dict, "an object of loop gains", "")
     unknown = sorted(set(loops) - set(_LOOPS[mode]))
     if unknown:
@@ -186,7 +221,7 @@ class CruiseDesign:
         t = self.targets
         return AutopilotGains("cruise", self.h, {"cruise": {"speed": self.speed}},
                               {k: l.gains for k, l in self.loops.items()},
-                              {"theta_max_deg": t.theta_max_deg, "anti_windup": t.anti_windup})
+                              AutopilotSettings(theta_max_deg=t.theta_max_deg, anti_windup=t.anti_windup))
 
 
 def design_cruise(vehicle: Vehicle, speed: float, h: float,
@@ -262,9 +297,9 @@ class CruiseAutopilot:
 
     def __post_init__(self) -> None:
         g, v, h = self.gains, self.trim.vehicle, self.gains.h
-        aw = str(g.settings.get("anti_windup", "back_calculation"))
+        aw = g.settings.anti_windup
         u = self.trim.u_named
-        th = math.radians(float(g.settings.get("theta_max_deg", 20.0)))
+        th = math.radians(g.settings.theta_max_deg)
         self.pids = {
             "pitch": PID(g.gains["pitch"], _limits(v, "delta_h", aw), h, u["delta_h"]),
             "depth": PID(g.gains["depth"], PIDLimits(u_min=-th, u_max=th, anti_windup=aw), h,
@@ -352,8 +387,8 @@ class GlideDesign:
         return AutopilotGains("glide", self.h, {"dive": {"path_angle": -pa, "m0": m0},
                                                 "climb": {"path_angle": pa, "m0": m0}},
                               {k: l.gains for k, l in self.loops.items()},
-                              {"gamma_r_max_deg": self.targets.gamma_r_max_deg,
-                               "anti_windup": self.targets.anti_windup})
+                              AutopilotSettings(gamma_r_max_deg=self.targets.gamma_r_max_deg,
+                                                anti_windup=self.targets.anti_windup))
 
 
 def design_glide(vehicle: Vehicle, path_angle_deg: float, m0: float, h: float,
@@ -418,8 +453,8 @@ class GlideAutopilot:
 
     def __post_init__(self) -> None:
         gs, v, h = self.gains, self.dive.vehicle, self.gains.h
-        aw = str(gs.settings.get("anti_windup", "back_calculation"))
-        g = math.radians(float(gs.settings.get("gamma_r_max_deg", 60.0)))
+        aw = gs.settings.anti_windup
+        g = math.radians(gs.settings.gamma_r_max_deg)
         self.pids = {}
         for ph, tp in (("dive", self.dive), ("climb", self.climb)):
             self.pids[f"pitch {ph}"] = PID(gs.gains[f"pitch {ph}"], _limits(v, "lp", aw), h, tp.u_named["lp"])

@@ -43,7 +43,7 @@ from .model import N_STATES
 from .model import outputs as model_outputs
 from .params import Vehicle
 from .scenario import Scenario
-from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
+from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_INDEX, STATE_NAMES, STATE_UNITS
 from .simulate import zoh_step
 from .control.interface import Controller, Measurement, References
 from .trim import TrimPoint, trim_cruise, trim_glide
@@ -145,10 +145,11 @@ def _refs(sc: Scenario, t: float) -> References:
 def _measure(x: np.ndarray, sc: Scenario, rng: np.random.Generator) -> Measurement:
     n, d = sc.noise, math.radians
     e = rng.standard_normal(7)
-    return Measurement(z=x[11] + n.depth * e[0], theta=x[7] + d(n.pitch_deg) * e[1],
-                       phi=x[6] + d(n.roll_deg) * e[2], psi=x[8] + d(n.heading_deg) * e[3],
-                       u=x[0] + n.speed * e[4], q=x[4] + d(n.rate_degps) * e[5], r=x[5] + d(n.rate_degps) * e[6],
-                       act=x[N_STATES:].copy())  # actuator encoders (exact)
+    i = STATE_INDEX
+    return Measurement(z=x[i["z"]] + n.depth * e[0], theta=x[i["theta"]] + d(n.pitch_deg) * e[1],
+                       phi=x[i["phi"]] + d(n.roll_deg) * e[2], psi=x[i["psi"]] + d(n.heading_deg) * e[3],
+                       u=x[i["u"]] + n.speed * e[4], q=x[i["q"]] + d(n.rate_degps) * e[5],
+                       r=x[i["r"]] + d(n.rate_degps) * e[6], act=x[N_STATES:].copy())  # encoders (exact)
 
 
 def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: float | None = None,
@@ -167,7 +168,7 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     n_steps = int(round(T / h))
     tp = start or initial_trim(vehicle, sc)
     x = np.r_[tp.x, tp.u]
-    x[8] = math.radians(sc.initial_heading_deg)
+    x[STATE_INDEX["psi"]] = math.radians(sc.initial_heading_deg)
     substeps = max(1, math.ceil(h / _RK4_MAX_STEP - 1e-9))
     current = sc.current.any
     F = zoh_step(vehicle, h, actuators=True, substeps=substeps, current=current)
@@ -193,7 +194,7 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
         if k == n_steps:
             break
         x = np.array(F(x, u, c) if current else F(x, u)).ravel()
-        if not np.all(np.isfinite(x)) or abs(x[7]) > theta_max:
+        if not np.all(np.isfinite(x)) or abs(x[STATE_INDEX["theta"]]) > theta_max:
             state = ", ".join(f"{n}={v:.4g}" for n, v in zip(STATE_NAMES, x[:N_STATES]))
             cmd = ", ".join(f"{n}={v:.4g}" for n, v in zip(CONTROL_NAMES, u))
             raise SimulationError(

@@ -12,8 +12,10 @@ from __future__ import annotations
 __all__ = [
     "STATE_NAMES",
     "STATE_UNITS",
+    "STATE_INDEX",
     "CONTROL_NAMES",
     "CONTROL_UNITS",
+    "CONTROL_INDEX",
     "OUTPUT_NAMES",
     "OUTPUT_UNITS",
 ]
@@ -26,8 +28,14 @@ STATE_UNITS: tuple[str, ...] = (
 )
 
 #: Table 3 controls in the model's sign convention (docs/model.md sec. 1).
+#: position of each state in the state vector, for code above the model (``x[STATE_INDEX["z"]]``)
+STATE_INDEX: dict[str, int] = {n: i for i, n in enumerate(STATE_NAMES)}
+
 CONTROL_NAMES: tuple[str, ...] = ("m0", "lp", "gamma_r", "n", "delta_h", "delta_v")
 CONTROL_UNITS: tuple[str, ...] = ("kg", "m", "rad", "rev/s", "rad", "rad")
+
+#: position of each control in the control vector (``u[CONTROL_INDEX["n"]]``)
+CONTROL_INDEX: dict[str, int] = {n: i for i, n in enumerate(CONTROL_NAMES)}
 
 #: Named outputs of the model function besides ``xdot``.
 OUTPUT_NAMES: tuple[str, ...] = ("speed", "alpha", "beta", "path_angle", "depth")

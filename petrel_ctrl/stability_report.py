@@ -118,7 +118,7 @@ def _trim_row(tp: trim.TrimPoint) -> dict[str, Any]:
     o = tp.outputs
     row = {
         "speed_mps": o["speed"], "path_angle_deg": o["path_angle"] * _DEG,
-        "theta_deg": tp.x[7] * _DEG, "alpha_deg": o["alpha"] * _DEG, "phi_deg": tp.x[6] * _DEG,
+        "theta_deg": tp.x_named["theta"] * _DEG, "alpha_deg": o["alpha"] * _DEG, "phi_deg": tp.x_named["phi"] * _DEG,
         "beta_deg": o["beta"] * _DEG, "radius_m": None if math.isinf(o["radius"]) else o["radius"],
     }
     for name, unit, val in zip(CONTROL_NAMES, CONTROL_UNITS, tp.u):

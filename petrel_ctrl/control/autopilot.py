@@ -32,6 +32,7 @@ from ..frames import heading_setpoint
 from .interface import Measurement, References
 from ..linearization import linearize
 from ..params import Vehicle
+from ..signals import CONTROL_INDEX as _U
 from ..signals import CONTROL_NAMES
 from ..trim import TrimPoint, trim_cruise, trim_glide
 from .pid import ANTI_WINDUP, PID, PIDGains, PIDLimits
@@ -303,7 +304,7 @@ class CruiseAutopilot:
         self.pids = {
             "pitch": PID(g.gains["pitch"], _limits(v, "delta_h", aw), h, u["delta_h"]),
             "depth": PID(g.gains["depth"], PIDLimits(u_min=-th, u_max=th, anti_windup=aw), h,
-                         float(self.trim.x[7])),
+                         self.trim.x_named["theta"]),
             "heading": PID(g.gains["heading"], _limits(v, "delta_v", aw), h, u["delta_v"]),
             "speed": PID(g.gains["speed"], _limits(v, "n", aw, lo=0.0), h, u["n"]),
         }
@@ -321,9 +322,9 @@ class CruiseAutopilot:
         """
         p = self.pids
         p["depth"].reset(float(meas.theta), refs.depth, meas.z)
-        p["pitch"].reset(float(u0[4]), meas.theta, meas.theta)
-        p["heading"].reset(None, y=meas.psi, u_prev=float(u0[5]))
-        p["speed"].reset(None, y=meas.u, u_prev=float(u0[3]))
+        p["pitch"].reset(float(u0[_U["delta_h"]]), meas.theta, meas.theta)
+        p["heading"].reset(None, y=meas.psi, u_prev=float(u0[_U["delta_v"]]))
+        p["speed"].reset(None, y=meas.u, u_prev=float(u0[_U["n"]]))
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         """Commands (6,) from measurements and references (SI, radians)."""
@@ -346,7 +347,7 @@ class CruiseAutopilot:
         for k, pid in p.items():
             self.saturated_steps[k] += int(pid.saturated)
         u = self.trim.u.copy()
-        u[3], u[4], u[5] = n, delta_h, delta_v
+        u[_U["n"]], u[_U["delta_h"]], u[_U["delta_v"]] = n, delta_h, delta_v
         return u
 
     @property
@@ -468,10 +469,10 @@ class GlideAutopilot:
     def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:
         self.phase = "dive" if meas.z < self.depth_bottom else "climb"
         tp = self._trim()
-        self.pids[f"pitch {self.phase}"].reset(float(u0[1]), float(tp.x[7]), meas.theta)
+        self.pids[f"pitch {self.phase}"].reset(float(u0[_U["lp"]]), tp.x_named["theta"], meas.theta)
         # a heading reference that differs at engagement is flown, not absorbed (see
         # CruiseAutopilot.start): empty integral, the command leaves u0 at the rate limit
-        self.pids[f"heading {self.phase}"].reset(None, y=meas.psi, u_prev=float(u0[2]))
+        self.pids[f"heading {self.phase}"].reset(None, y=meas.psi, u_prev=float(u0[_U["gamma_r"]]))
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         z = meas.z
@@ -486,13 +487,13 @@ class GlideAutopilot:
             self.pids[f"heading {new}"].reset(None, y=meas.psi, u_prev=last_g)
             self.switches.append({"t": t, "depth": z, "to": new})
         tp = self._trim()
-        lp = self.pids[f"pitch {self.phase}"].step(float(tp.x[7]), meas.theta, meas.q)
+        lp = self.pids[f"pitch {self.phase}"].step(tp.x_named["theta"], meas.theta, meas.q)
         gr = self.pids[f"heading {self.phase}"].step(heading_setpoint(meas.psi, refs.heading),
                                                      meas.psi, meas.r)
         for k in (f"pitch {self.phase}", f"heading {self.phase}"):
             self.saturated_steps[k] += int(self.pids[k].saturated)
         u = np.zeros(len(CONTROL_NAMES))
-        u[0], u[1], u[2] = tp.u_named["m0"], lp, gr
+        u[_U["m0"]], u[_U["lp"]], u[_U["gamma_r"]] = tp.u_named["m0"], lp, gr
         return u
 
     @property

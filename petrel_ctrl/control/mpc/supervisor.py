@@ -122,11 +122,11 @@ class MPCAutopilot:
         r = []
         for n in m.tracked:
             if n == "z":
-                r.append(refs.depth - tp.x[11])
+                r.append(refs.depth - trim_value(tp, "z"))
             elif n == "psi":
-                r.append(heading_setpoint(meas.psi, refs.heading) - tp.x[8])
+                r.append(heading_setpoint(meas.psi, refs.heading) - trim_value(tp, "psi"))
             elif n == "u":
-                r.append(refs.speed - tp.x[0])
+                r.append(refs.speed - trim_value(tp, "u"))
             elif n == "path_angle":
                 r.append(0.0)  # the trim's own path angle is the commanded one
             elif n == "m0_actual":

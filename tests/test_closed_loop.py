@@ -271,3 +271,27 @@ def test_a_heading_step_across_north_is_the_short_step():
     m = cl.heading_step_metrics(t, psi, 10.0, 350.0, 10.0, 0.02)
     assert m["steady_state_error"] < 1e-6
     assert m["rise_time_s"] == pytest.approx(5.0 * math.log(9.0), abs=0.11)
+
+
+def test_the_time_series_as_python_control_data_and_files(r1, cruise_design, tmp_path):
+    """to_response(): python-control's TimeResponseData with every channel named, the
+    same numbers; save(): CSV and .npz with names and units that read back exactly."""
+    sc = load_scenario("cruise_depth_step")
+    res = cl.run(r1, sc, ap.CruiseAutopilot.from_design(cruise_design), duration=20.0)
+    resp = res.to_response()
+    import control
+
+    assert isinstance(resp, control.TimeResponseData)
+    assert list(resp.input_labels) == ["m0", "lp", "gamma_r", "n", "delta_h", "delta_v"]
+    z = list(resp.output_labels).index("z")
+    np.testing.assert_array_equal(resp.outputs[z], res["z"])
+    np.testing.assert_array_equal(resp.outputs[list(resp.output_labels).index("depth_ref")], res.refs["depth"])
+    np.testing.assert_array_equal(resp.inputs, res.u.T)
+    npz = np.load(res.save(tmp_path / "ts.npz"))
+    names, units = list(npz["names"]), list(npz["units"])
+    assert names[0] == "t" and units[names.index("theta")] == "rad" and units[names.index("n_actual")] == "rev/s"
+    np.testing.assert_array_equal(npz["theta"], res["theta"])
+    csv = np.genfromtxt(res.save(tmp_path / "ts.csv"), delimiter=",", names=True)
+    np.testing.assert_allclose(csv["z_m"], res["z"], rtol=1e-9)
+    with pytest.raises(cl.InputError, match="csv or .npz"):
+        res.save(tmp_path / "ts.txt")

@@ -8,6 +8,7 @@ depth positive down.
 from __future__ import annotations
 
 import textwrap
+from collections.abc import Mapping, Sequence
 
 import matplotlib
 
@@ -22,6 +23,7 @@ from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter  # no
 from .params import Vehicle  # noqa: E402
 from .signals import CONTROL_NAMES, CONTROL_UNITS  # noqa: E402
 from .simulate import SimResult  # noqa: E402
+from .analysis import Validity  # noqa: E402
 from .trim import Family, TrimPoint  # noqa: E402
 
 __all__ = ["TRIM_QUANTITIES", "close", "sim_time_histories", "trim_map", "eigen_map", "bode_channels",
@@ -327,17 +329,26 @@ def bode_channels(title: str, curves: dict[str, list[tuple[str, np.ndarray, np.n
     return fig
 
 
-def validity_steps(title: str, items: list[tuple[str, list[str], np.ndarray, np.ndarray, np.ndarray,
-                                                 float, np.ndarray, np.ndarray, float | None, str]]) -> Figure:
-    """Linear against nonlinear step responses, one row per input.
+def validity_steps(title: str, validities: Sequence[Validity], units: Mapping[str, tuple[str, float]]) -> Figure:
+    """Linear against nonlinear step responses, one row per input (:class:`Validity`
+    results; ``units[input] = (unit label, scale from SI)``, e.g. ('deg', 180 / pi)).
 
-    ``items``: (input, output names, t, y_nl, y_lin, amplitude, amplitudes, errors, 10 %
-    limit, input unit).  Left columns: the responses for that amplitude (solid nonlinear,
-    dashed linear); right: the prediction error against the step amplitude.
+    Left columns: the responses of the step whose error is nearest the threshold (solid
+    nonlinear, dashed linear); right: the prediction error against the step amplitude.
+    Inputs whose every step was skipped are left out.
     """
-    n = len(items)
+    rows = []
+    for v in validities:
+        shown = [k for k, r in enumerate(v.responses) if r is not None]
+        if not shown:
+            continue
+        j = min(shown, key=lambda k: abs(v.errors[k] - v.threshold) if np.isfinite(v.errors[k]) else np.inf)
+        unit, s = units[v.input]
+        rows.append((v.input, list(v.outputs), v.t, v.responses[j][0], v.responses[j][1], v.amplitudes[j] * s,
+                     np.abs(v.amplitudes) * s, v.errors, None if v.limit is None else v.limit * s, unit))
+    n = max(len(rows), 1)
     fig, axes = plt.subplots(n, 3, figsize=(14, 2.6 * n + 0.8), layout="constrained", squeeze=False)
-    for row, (inp, outs, t, y_nl, y_lin, amp, amps, errs, limit, unit) in enumerate(items):
+    for row, (inp, outs, t, y_nl, y_lin, amp, amps, errs, limit, unit) in enumerate(rows):
         for j, o in enumerate(outs[:2]):
             scale, u = (_DEG, "deg") if o in ("theta", "phi", "psi", "alpha", "beta", "path_angle") else \
                 ((_DEG, "deg/s") if o in ("p", "q", "r") else (1.0, "m/s" if o in ("u", "v", "w", "depth_rate") else "m"))

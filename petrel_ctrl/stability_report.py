@@ -310,7 +310,7 @@ def _validity(c: _Context) -> None:
             continue
         tp = fam.points[len(fam.points) // 2]
         mode = _FAMILY_MODE[name]
-        items, rows = [], []
+        vals, units, rows = [], {}, []
         for inp in _MODE_INPUTS[mode]:
             lo, hi = vehicle.limits.bounds(inp)
             half = (hi - lo) / 2
@@ -331,16 +331,12 @@ def _validity(c: _Context) -> None:
                                     ("left model domain" if np.isinf(e) else None) for e in val.errors],
                          "limit_10pct": None if val.limit is None else val.limit * scale,
                          "limit_fraction_of_range": None if val.limit is None else val.limit / half})
-            if all(r is None for r in val.responses):
-                continue  # every step left Table 3 or the model's domain: nothing to plot
-            j = int(np.nanargmin(np.abs(np.nan_to_num(val.errors, nan=np.inf) - 0.1)))
-            resp = val.responses[j] or next(r for r in val.responses if r is not None)
-            items.append((inp, list(outs), val.t, resp[0], resp[1], amps[j] * scale, np.abs(amps) * scale,
-                          val.errors, None if val.limit is None else val.limit * scale, unit))
+            vals.append(val)
+            units[inp] = (unit, scale)
         validity_out[name] = {"point": _spec_text(name, tp), "rows": rows}
-        if not items:
-            continue
-        fig = plotting.validity_steps(f"Linear vs nonlinear steps at {_spec_text(name, tp)}", items)
+        if all(r is None for v in vals for r in v.responses):
+            continue  # every step left Table 3 or the model's domain: nothing to plot
+        fig = plotting.validity_steps(f"Linear vs nonlinear steps at {_spec_text(name, tp)}", vals, units)
         S["figures"][f"validity_{name.replace(' ', '_')}"] = run.save(
             fig, f"fig_validity_{name.replace(' ', '_')}.png")
     S["validity"] = validity_out

@@ -152,12 +152,13 @@ def test_output_constraints_are_softened_not_dropped(r1):
 def test_a_failing_solver_falls_back_to_the_end(r1):
     """Every QP stopped after 2 iterations: the run completes through the fallbacks."""
     sc = load_scenario("cruise_depth_step")
-    a = autopilots.mpc_autopilot(r1, sc)
-    M = a.mpcs["cruise"]
-    M.settings.update(max_iter=2, polishing=False, check_termination=1)
-    M.shortcut = False  # OSQP every step (the unconstrained optimum would need no OSQP)
-    M.__post_init__()
-    a.__post_init__()
+    built = autopilots.mpc_autopilot(r1, sc)
+    M0 = built.mpcs["cruise"]
+    # the same QP with OSQP stopped after 2 iterations, OSQP every step (the unconstrained
+    # optimum would need no OSQP)
+    M = mpc.LinearMPC(M0.model, M0.weights, dict(M0.settings, max_iter=2, polishing=False, check_termination=1),
+                      shortcut=False, slack_unit=M0.slack_unit)
+    a = mpc.MPCAutopilot({"cruise": M}, built.noise_meas, "cruise", depth_leash=built.depth_leash)
     res = cl.run(r1, sc, a, duration=30.0)
     e = res.events
     assert e["steps"] == 301 and e["solved"] == 0 and e["not_solved"] == 301

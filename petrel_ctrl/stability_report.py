@@ -105,6 +105,13 @@ def _short_reason(reason: str | None) -> str:
     return head
 
 
+def _no_trim_words(reason: str) -> str:
+    """Why a family has no trim point, in short words (the solver's report is kept apart)."""
+    key = "limits active at the best point:"
+    where = f" (at the solver's best point: {reason.split(key)[1].split(';')[0].strip()})" if key in reason else ""
+    return "no trim point for any value of its sweep" + where
+
+
 def _sweep_display(sweep: str, value: float) -> float:
     return value * _DEG if sweep == "path_angle" else value
 
@@ -215,9 +222,7 @@ def _trim_families(c: _Context) -> None:
         }
         for name, fam in families.items()
     }
-    unanalysed.update({name: "no trim point for any value of its sweep" + (
-        f" (at the solver's best point: {f.reason.split('limits active at the best point:')[1].split(';')[0].strip()})"
-        if "limits active at the best point:" in f.reason else "") for name, f in env.failed.items()})
+    unanalysed.update({name: _no_trim_words(f.reason) for name, f in env.failed.items()})
     S["families_failed"] = [{"family": name, "description": f.spec.description,
                              "reason": _short_reason(f.reason), "details": f.reason}
                             for name, f in env.failed.items()]
@@ -232,8 +237,7 @@ def _modes(c: _Context) -> None:
     S, families, points_modes, unanalysed = c.S, c.families, c.points_modes, c.unanalysed
     for name, fam in families.items():
         try:
-            points_modes[name] = [analysis.modes(linearize(p, drop=("x", "y", "z", "psi")))
-                                  for p in fam.points]
+            points_modes[name] = [analysis.modes(p) for p in fam.points]
         except Exception as exc:  # noqa: BLE001  the family is reported unanalysed, the rest go on
             unanalysed[name] = f"analysis failed: {type(exc).__name__}: {exc}"
             continue

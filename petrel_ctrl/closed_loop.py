@@ -30,7 +30,6 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import control
@@ -43,9 +42,10 @@ from .model import N_STATES
 from .model import outputs as model_outputs
 from .params import Vehicle
 from .scenario import Scenario
-from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_INDEX, STATE_NAMES, STATE_UNITS
+from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_INDEX, STATE_NAMES
 from .simulate import zoh_step
 from .control.interface import Controller, Measurement, References
+from .timeseries import TimeSeries
 from .trim import TrimPoint, trim_cruise, trim_glide
 
 __all__ = ["ClosedLoopResult", "initial_trim", "run", "step_metrics", "heading_step_metrics"]
@@ -58,70 +58,25 @@ MAX_DURATION = 86400.0
 
 
 @dataclass(frozen=True)
-class ClosedLoopResult:
-    """Time histories and metrics of a closed-loop run.
-
-    ``x`` (N, 18): states then actual actuators; ``u`` (N, 6): commands held from each
-    sample; ``refs``: depth [m], heading [rad], speed [m/s] references; ``metrics`` and
+class ClosedLoopResult(TimeSeries):
+    """Time histories and metrics of a closed-loop run: a :class:`TimeSeries` (``x`` (N, 18):
+    states then actual actuators; ``u`` (N, 6): commands) with the references as channels
+    ``depth_ref`` [m], ``heading_ref`` [rad], ``speed_ref`` [m/s], and ``metrics`` and
     ``events`` as in the module docstring.
     """
 
     scenario: str
     controller: str
-    t: np.ndarray
-    x: np.ndarray
-    u: np.ndarray
     refs: dict[str, np.ndarray]
     metrics: dict[str, Any]
     events: dict[str, Any] = field(default_factory=dict)
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        if name in STATE_NAMES:
-            return self.x[:, STATE_NAMES.index(name)]
-        if name in CONTROL_NAMES:
-            return self.u[:, CONTROL_NAMES.index(name)]
-        if name.endswith("_actual") and name[: -len("_actual")] in CONTROL_NAMES:
-            return self.x[:, N_STATES + CONTROL_NAMES.index(name[: -len("_actual")])]
-        if name.endswith("_ref") and name[: -len("_ref")] in self.refs:
-            return self.refs[name[: -len("_ref")]]
-        raise KeyError(f"unknown channel {name!r}; expected one of {list(self.channels)}")
+    def _extra_channels(self) -> dict[str, tuple[np.ndarray, str]]:
+        return {f"{k}_ref": (v, _REF_UNITS[k]) for k, v in self.refs.items()}
 
-    @property
-    def channels(self) -> dict[str, str]:
-        """Every named channel and its unit: the 12 states, the 6 actual actuator positions
-        (``<control>_actual``), the 6 commands and the 3 references (``<name>_ref``)."""
-        ch = dict(zip(STATE_NAMES, STATE_UNITS))
-        ch.update({f"{n}_actual": u for n, u in zip(CONTROL_NAMES, CONTROL_UNITS)})
-        ch.update(dict(zip(CONTROL_NAMES, CONTROL_UNITS)))
-        ch.update({f"{k}_ref": _REF_UNITS[k] for k in self.refs})
-        return ch
-
-    def to_response(self) -> control.TimeResponseData:
-        """The run as python-control's ``TimeResponseData``: states (vehicle and actuators),
-        inputs (the commands) and outputs (the states followed by the references), named."""
-        refs = np.array([self.refs[k] for k in self.refs])
-        return control.TimeResponseData(
-            self.t, np.vstack([self.x.T, refs]), self.x.T, self.u.T,
-            output_labels=[*STATE_NAMES, *(f"{n}_actual" for n in CONTROL_NAMES), *(f"{k}_ref" for k in self.refs)],
-            state_labels=[*STATE_NAMES, *(f"{n}_actual" for n in CONTROL_NAMES)],
-            input_labels=list(CONTROL_NAMES), title=f"{self.scenario} ({self.controller})")
-
-    def save(self, path: str | Path) -> Path:
-        """Write the time series to ``.csv`` (a header row "name [unit]") or ``.npz`` (arrays
-        ``t``, one per channel, and ``names``, ``units``); metrics go to metrics.json."""
-        path = Path(path)
-        names = ["t", *self.channels]
-        units = ["s", *self.channels.values()]
-        data = np.column_stack([self.t] + [self[n] for n in names[1:]])
-        if path.suffix == ".csv":
-            header = ",".join(f"{n} [{u}]" for n, u in zip(names, units))
-            np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.10g")
-        elif path.suffix == ".npz":
-            np.savez(path, names=np.array(names), units=np.array(units),
-                     **{n: data[:, i] for i, n in enumerate(names)})
-        else:
-            raise InputError(f"time series file {str(path)!r}: expected a .csv or .npz name")
-        return path
+    def to_response(self, title: str = "") -> control.TimeResponseData:
+        """The run as python-control's ``TimeResponseData`` (see :class:`TimeSeries`)."""
+        return super().to_response(title or f"{self.scenario} ({self.controller})")
 
 
 def initial_trim(vehicle: Vehicle, sc: Scenario) -> TrimPoint:
@@ -203,11 +158,13 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
                 f"[SI, rad]; commands {cmd}")
         X[k + 1] = x
     wall = time.perf_counter() - t0_wall
-    res = ClosedLoopResult(sc.name, controller.name, ts, X, U, R, {}, dict(controller.events))
+    res = ClosedLoopResult(ts, X, U, scenario=sc.name, controller=controller.name, refs=R, metrics={},
+                           events=dict(controller.events))
     metrics = _metrics(vehicle, sc, res)
     metrics["sim_time_s"] = float(ts[-1])
     metrics["wall_time_s"] = wall
-    return ClosedLoopResult(sc.name, controller.name, ts, X, U, R, metrics, res.events)
+    return ClosedLoopResult(ts, X, U, scenario=sc.name, controller=controller.name, refs=R, metrics=metrics,
+                            events=res.events)
 
 
 def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: float,

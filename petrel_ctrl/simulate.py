@@ -25,7 +25,8 @@ from .errors import SimulationError
 from .model import N_CONTROLS, N_STATES, dynamics, dynamics_in_current, dynamics_with_actuators
 from .model import outputs as model_outputs
 from .params import Vehicle
-from .signals import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES
+from .signals import CONTROL_NAMES, OUTPUT_NAMES, OUTPUT_UNITS, STATE_NAMES
+from .timeseries import TimeSeries
 
 __all__ = ["Segment", "SimResult", "simulate", "zoh_step", "DEFAULT_X0"]
 
@@ -70,8 +71,9 @@ class Segment:
 
 
 @dataclass(frozen=True)
-class SimResult:
-    """Time histories of a simulation.
+class SimResult(TimeSeries):
+    """Time histories of a simulation: a :class:`TimeSeries` with the model's named outputs
+    as channels.
 
     Attributes
     ----------
@@ -86,26 +88,12 @@ class SimResult:
     segments : tuple of (label, t_start, t_end)
     """
 
-    t: np.ndarray
-    x: np.ndarray
-    u: np.ndarray
     outputs: dict[str, np.ndarray]
     segments: tuple[tuple[str, float, float], ...] = field(default=())
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        """Channel by name: a state, a control, an output, or ``<control>_actual``."""
-        if name in STATE_NAMES:
-            return self.x[:, STATE_NAMES.index(name)]
-        if name in CONTROL_NAMES:
-            return self.u[:, CONTROL_NAMES.index(name)]
-        if name in self.outputs:
-            return self.outputs[name]
-        if name.endswith("_actual") and self.x.shape[1] > N_STATES:
-            return self.x[:, N_STATES + CONTROL_NAMES.index(name[: -len("_actual")])]
-        raise KeyError(
-            f"unknown channel {name!r}; expected a state {STATE_NAMES}, a control "
-            f"{CONTROL_NAMES} or an output {tuple(self.outputs)}"
-        )
+    def _extra_channels(self) -> dict[str, tuple[np.ndarray, str]]:
+        units = dict(zip(OUTPUT_NAMES, OUTPUT_UNITS))
+        return {n: (o, units.get(n, "")) for n, o in self.outputs.items()}
 
     def segment(self, label: str) -> SimResult:
         """The part of the result belonging to the segment called ``label``."""

@@ -17,7 +17,7 @@ PKG = Path(__file__).resolve().parents[1] / "petrel_ctrl"
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors", "frames"),
     ("signals",),
-    ("params",),
+    ("params", "timeseries"),
     ("mass", "hydrodynamics", "actuators"),
     ("model",),
     ("simulate", "trim"),

@@ -100,3 +100,29 @@ def test_actuators_respect_rate_and_range(r1):
     assert rate.max() > 0.9 * r1.actuators.rate[4]  # it does saturate
     assert np.all(dh <= 0.7 + 1e-9) and dh[-1] == pytest.approx(0.7, abs=1e-3)
     assert res["n_actual"][-1] == pytest.approx(5.0, rel=1e-6)
+
+
+def test_open_and_closed_loop_results_are_one_time_series_type(r1, tmp_path):
+    """SimResult and ClosedLoopResult are both TimeSeries: the same named channels with
+    units, the same python-control view, the same files, and .plot()."""
+    from petrel_ctrl import closed_loop as cl
+    from petrel_ctrl.autopilots import pid_autopilot
+    from petrel_ctrl.scenario import load_scenario
+    from petrel_ctrl.timeseries import TimeSeries
+
+    op = simulate(r1, [Segment(duration=50.0, controls={"m0": 0.5, "lp": 0.05})])
+    sc = load_scenario("cruise_heading_step")
+    cl_res = cl.run(r1, sc, pid_autopilot(r1, sc), duration=10.0)
+    for res, extra in ((op, "path_angle"), (cl_res, "heading_ref")):
+        assert isinstance(res, TimeSeries)
+        ch = res.channels
+        assert ch["theta"] == "rad" and ch["n"] == "rev/s" and extra in ch
+        resp = res.to_response()
+        k = list(resp.output_labels).index(extra)
+        np.testing.assert_array_equal(resp.outputs[k], res[extra])
+        npz = np.load(res.save(tmp_path / f"{type(res).__name__}.npz"))
+        np.testing.assert_array_equal(npz["theta"], res["theta"])
+        assert res.plot(("z", "theta")) is not None
+    assert op.channels["path_angle"] == "rad" and "m0_actual" not in op.channels  # no actuators simulated
+    with pytest.raises(KeyError, match="unknown channel 'nope'"):
+        op["nope"]

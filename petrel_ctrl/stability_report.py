@@ -423,11 +423,13 @@ SECTIONS: tuple[tuple[str, Callable[[_Context], None]], ...] = (
 )
 
 
-def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: bool = True) -> ReportResult:
+def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: bool = True,
+          sections: tuple[tuple[str, Callable[[_Context], None]], ...] | None = None) -> ReportResult:
     """Build the stability report into ``out_dir`` (see the module docstring).
 
     ``quick`` uses short families and fewer validity steps (for tests and a first look).
-    A failing section is recorded in ``failures`` (and in the report); the rest is kept.
+    ``sections`` replaces :data:`SECTIONS` (e.g. a subset).  A failing section is recorded in
+    ``failures`` (and in the report); the rest is kept.
     """
     t_start = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -442,7 +444,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
         "validity_threshold_pct": 100 * VALIDITY_THRESHOLD,
     }
     ctx = _Context(vehicle, quick, out_dir, run, S)
-    for name, section in SECTIONS:
+    for name, section in SECTIONS if sections is None else sections:
         with run.section(name):
             section(ctx)
     # The verdict is computed from what was analysed, whatever failed above.

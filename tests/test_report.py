@@ -8,7 +8,7 @@ from html.parser import HTMLParser
 
 import pytest
 
-from petrel_ctrl import analysis, stability_report
+from petrel_ctrl import stability_report
 
 SECTIONS = ("verdict", "trim", "modes", "channels", "reach", "validity", "pid", "mpc", "paper")
 VOID = {"meta", "img", "br", "hr", "link", "input"}
@@ -110,12 +110,12 @@ def test_summary_content(built):
 
 
 @pytest.mark.slow
-def test_a_failing_section_is_reported_and_the_rest_kept(r1, tmp_path, monkeypatch):
-    def broken(*a, **k):
+def test_a_failing_section_is_reported_and_the_rest_kept(r1, tmp_path):
+    def broken(ctx):
         raise RuntimeError("synthetic failure in channels")
 
-    monkeypatch.setattr(analysis, "channels", broken)
-    res = stability_report.build(r1, tmp_path, quick=True, progress=False)
+    sections = tuple((n, broken if n == "design channels" else f) for n, f in stability_report.SECTIONS)
+    res = stability_report.build(r1, tmp_path, quick=True, progress=False, sections=sections)
     assert [f["section"] for f in res.failures] == ["design channels"]
     html = (tmp_path / "index.html").read_text()
     assert "synthetic failure in channels" in html

@@ -40,6 +40,8 @@ __all__ = [
     "BUNDLED_SETS",
     "read_toml_text",
     "parse_toml",
+    "ranged",
+    "validate_fields",
     "loads",
     "bundled_text",
 ]
@@ -51,9 +53,10 @@ BUNDLED_SETS = {"petrel": "petrel.toml", "petrel_turn_calibrated": "petrel_turn_
 _INF = math.inf
 
 
-def _spec(unit: str, lo: float = -_INF, hi: float = _INF, *, lo_open: bool = False,
-          hi_open: bool = False) -> Any:
-    """Field carrying its TOML unit string and its physical plausibility range.
+def ranged(unit: str, lo: float = -_INF, hi: float = _INF, *, lo_open: bool = False,
+           hi_open: bool = False, default: Any = dataclasses.MISSING) -> Any:
+    """A dataclass field carrying its TOML unit string and its valid range: the one
+    mechanism every TOML table of the workbench is checked by (:func:`validate_fields`).
 
     The ranges are those of a vehicle of PETREL's class (a 1-10 m underwater glider or
     AUV of up to a few tonnes) and of the model's sign conventions, wide enough for any
@@ -62,7 +65,10 @@ def _spec(unit: str, lo: float = -_INF, hi: float = _INF, *, lo_open: bool = Fal
     mass against displacement, a positive-definite added mass) are in
     :meth:`Vehicle.__post_init__`.
     """
-    return field(metadata={"unit": unit, "range": (lo, hi, lo_open, hi_open)})
+    return field(default=default, metadata={"unit": unit, "range": (lo, hi, lo_open, hi_open)})
+
+
+_spec = ranged
 
 
 def _interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
@@ -73,18 +79,30 @@ def _interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
     return f"a value in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
 
 
-def _check_number(key: str, v: Any, unit: str, rng: tuple[float, float, bool, bool]) -> None:
+def _check_number(key: str, v: Any, unit: str, rng: tuple[float, float, bool, bool],
+                  error: type[Exception] = ParameterError) -> None:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ParameterError(f"{key} = {v!r}: expected a number")
-    if not math.isfinite(v):
-        raise ParameterError(f"{key} = {v!r}: expected a finite number")
+        raise error(f"{key} = {v!r}: expected a number")
+    try:
+        finite = math.isfinite(v)
+    except OverflowError:  # an integer too large for a float
+        finite = False
+    if not finite:
+        raise error(f"{key} = {v!r}: expected a finite number")
     lo, hi, lo_open, hi_open = rng
     if v < lo or v > hi or (lo_open and v == lo) or (hi_open and v == hi):
-        u = "" if unit == "1" else f" {unit}"
-        raise ParameterError(f"{key} = {v!r}{u}: expected {_interval(lo, hi, lo_open, hi_open)}{u}")
+        u = "" if unit in ("1", "") else f" {unit}"
+        raise error(f"{key} = {v!r}{u}: expected {_interval(lo, hi, lo_open, hi_open)}{u}")
 
 
-def _validate_fields(obj: Any, section: str, sections: dict[str, str] | None = None) -> None:
+def validate_fields(obj: Any, section: str, error: type[Exception] = ParameterError) -> None:
+    """Check every :func:`ranged` field of a dataclass instance, raising ``error`` with the
+    key as ``section.field``, the value, its unit and the valid range."""
+    _validate_fields(obj, section, error=error)
+
+
+def _validate_fields(obj: Any, section: str, sections: dict[str, str] | None = None,
+                     error: type[Exception] = ParameterError) -> None:
     """Check every ranged field; ``sections`` names the TOML table of fields kept elsewhere."""
     for f in dataclasses.fields(obj):
         rng = f.metadata.get("range")
@@ -96,12 +114,12 @@ def _validate_fields(obj: Any, section: str, sections: dict[str, str] | None = N
             for v in value:
                 try:
                     _check_number(key, v, f.metadata["unit"], rng)
-                except ParameterError:
+                except ParameterError:  # the tuples are parameter files' only
                     lo, hi, lo_open, hi_open = rng
                     raise ParameterError(f"{key} = {value!r} {f.metadata['unit']}: expected each "
                                          f"{_interval(lo, hi, lo_open, hi_open)[2:]} {f.metadata['unit']}") from None
         else:
-            _check_number(key, value, f.metadata["unit"], rng)
+            _check_number(key, value, f.metadata["unit"], rng, error)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -25,6 +25,7 @@ Layout::
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from importlib import resources
@@ -32,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
-from .params import parse_toml, read_toml_text
+from .params import parse_toml, ranged, read_toml_text, validate_fields
 
 __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS",
@@ -48,12 +49,15 @@ class Current:
     """Current, NED: horizontal, linear in depth from the surface to ``depth_deep``; a
     uniform vertical part ``down`` [m/s, positive down] (upwelling < 0)."""
 
-    speed_surface: float = 0.0
-    direction_surface_deg: float = 0.0
-    speed_deep: float = 0.0
-    direction_deep_deg: float = 0.0
-    depth_deep: float = 100.0
-    down: float = 0.0
+    speed_surface: float = ranged("m/s", 0.0, 1.0, default=0.0)
+    direction_surface_deg: float = ranged("deg", -360.0, 360.0, default=0.0)
+    speed_deep: float = ranged("m/s", 0.0, 1.0, default=0.0)
+    direction_deep_deg: float = ranged("deg", -360.0, 360.0, default=0.0)
+    depth_deep: float = ranged("m", 1.0, 1000.0, default=100.0)
+    down: float = ranged("m/s", -0.5, 0.5, default=0.0)
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "current", ScenarioError)
 
     def parameters(self) -> tuple[float, float, float, float, float, float]:
         """The profile parameters of :func:`petrel_ctrl.model.current_n`."""
@@ -70,33 +74,46 @@ class Current:
 class Noise:
     """One-sigma white measurement noise (seeded)."""
 
-    depth: float = 0.0
-    heading_deg: float = 0.0
-    pitch_deg: float = 0.0
-    roll_deg: float = 0.0
-    speed: float = 0.0
-    rate_degps: float = 0.0
+    depth: float = ranged("m", 0.0, 5.0, default=0.0)
+    heading_deg: float = ranged("deg", 0.0, 20.0, default=0.0)
+    pitch_deg: float = ranged("deg", 0.0, 10.0, default=0.0)
+    roll_deg: float = ranged("deg", 0.0, 10.0, default=0.0)
+    speed: float = ranged("m/s", 0.0, 0.5, default=0.0)
+    rate_degps: float = ranged("deg/s", 0.0, 10.0, default=0.0)
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "noise", ScenarioError)
 
 
 @dataclass(frozen=True, kw_only=True)
 class Glide:
     """Sawtooth between depth_top and depth_bottom at a glide angle, holding a heading."""
 
-    path_angle_deg: float
-    m0: float
-    depth_top: float
-    depth_bottom: float
-    heading_deg: float
-    yos: int
+    path_angle_deg: float = ranged("deg", 22.0, 45.0)
+    m0: float = ranged("kg", 0.05, 0.7)
+    depth_top: float = ranged("m", 0.0, 500.0)
+    depth_bottom: float = ranged("m", 1.0, 500.0)
+    heading_deg: float = ranged("deg", -360.0, 360.0)
+    yos: int = ranged("", 1, 20)
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "glide", ScenarioError)
+        if isinstance(self.yos, float):
+            raise ScenarioError(f"glide.yos = {self.yos!r}: expected an integer")
+        if not self.depth_top < self.depth_bottom:
+            raise ScenarioError(f"glide.depth_top = {self.depth_top} must be < depth_bottom = {self.depth_bottom}")
 
 
 @dataclass(frozen=True, kw_only=True)
 class Spec:
     """Tracking specification the scenario is judged against."""
 
-    settle_band: float = 0.02
-    max_overshoot_pct: float = 10.0
-    heading_tol_deg: float = 2.0
+    settle_band: float = ranged("1", 0.001, 0.5, default=0.02)    # fraction of the step
+    max_overshoot_pct: float = ranged("%", 0.0, 100.0, default=10.0)
+    heading_tol_deg: float = ranged("deg", 0.1, 45.0, default=2.0)
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "spec", ScenarioError)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -159,14 +176,6 @@ class Scenario:
 _RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
     "": {"duration": (1.0, 86400.0), "dt": (0.01, 5.0), "seed": (0, 2**32 - 1)},
     "initial": {"speed": (0.3, 2.3), "depth": (0.0, 500.0), "heading_deg": (-360.0, 360.0)},
-    "glide": {"path_angle_deg": (22.0, 45.0), "m0": (0.05, 0.7), "depth_top": (0.0, 500.0),
-              "depth_bottom": (1.0, 500.0), "heading_deg": (-360.0, 360.0), "yos": (1, 20)},
-    "current": {"speed_surface": (0.0, 1.0), "direction_surface_deg": (-360.0, 360.0),
-                "speed_deep": (0.0, 1.0), "direction_deep_deg": (-360.0, 360.0),
-                "depth_deep": (1.0, 1000.0), "down": (-0.5, 0.5)},
-    "noise": {"depth": (0.0, 5.0), "heading_deg": (0.0, 20.0), "pitch_deg": (0.0, 10.0),
-              "roll_deg": (0.0, 10.0), "speed": (0.0, 0.5), "rate_degps": (0.0, 10.0)},
-    "spec": {"settle_band": (0.001, 0.5), "max_overshoot_pct": (0.0, 100.0), "heading_tol_deg": (0.1, 45.0)},
     "mpc": {"depth_min": (0.0, 500.0), "depth_max": (1.0, 1000.0), "pitch_max_deg": (5.0, 80.0),
             "depth_leash": (1.0, 100.0)},
 }
@@ -216,6 +225,24 @@ def _num(origin: str, key: str, v: Any, rng: tuple[float | None, float | None], 
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         raise ScenarioError(f"{origin}: {key} = {v!r} is outside its valid range [{lo}, {hi}]")
     return v
+
+
+def _from_table(cls: type, origin: str, section: str, data: Any) -> Any:
+    """A scenario table as its dataclass: unknown and missing keys named here, each value
+    checked by the dataclass's own ranged fields (the mechanism of the parameter files)."""
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{origin}: [{section}] = {data!r}: expected a table")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        raise ScenarioError(f"{origin}: [{section}] unknown key(s) {unknown}; expected among {sorted(fields)}")
+    missing = sorted(n for n, f in fields.items() if n not in data and f.default is dataclasses.MISSING)
+    if missing:
+        raise ScenarioError(f"{origin}: [{section}] missing key(s) {missing}")
+    try:
+        return cls(**data)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{origin}: {exc}") from None
 
 
 def _table(origin: str, section: str, data: dict[str, Any], required: set[str]) -> dict[str, Any]:
@@ -276,10 +303,7 @@ def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
     if mode == "glide":
         if "glide" not in data:
             raise ScenarioError(f"{origin}: a glide scenario needs a [glide] table")
-        g = _table(origin, "glide", data["glide"], set(_RANGES["glide"]))
-        if not g["depth_top"] < g["depth_bottom"]:
-            raise ScenarioError(f"{origin}: glide.depth_top = {g['depth_top']} must be < depth_bottom = {g['depth_bottom']}")
-        glide = Glide(**{k: float(v) if k != "yos" else int(v) for k, v in g.items()})
+        glide = _from_table(Glide, origin, "glide", data["glide"])
     elif "glide" in data:
         raise ScenarioError(f"{origin}: [glide] is for mode = 'glide' only")
     if mode == "cruise" and "depth" not in refs:
@@ -295,9 +319,9 @@ def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
         else ((0.0, float(ini["heading_deg"])),),
         speed_ref=_ref(origin, "speed", refs["speed"]) if "speed" in refs else ((0.0, speed0),),
         glide=glide,
-        current=Current(**_table(origin, "current", data.get("current", {}), set())),
-        noise=Noise(**_table(origin, "noise", data.get("noise", {}), set())),
-        spec=Spec(**_table(origin, "spec", data.get("spec", {}), set())),
+        current=_from_table(Current, origin, "current", data.get("current", {})),
+        noise=_from_table(Noise, origin, "noise", data.get("noise", {})),
+        spec=_from_table(Spec, origin, "spec", data.get("spec", {})),
         mpc=_mpc_options(origin, data.get("mpc", {}), mode),
     )
 

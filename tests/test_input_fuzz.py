@@ -215,3 +215,19 @@ def test_zero_gravity_trims_or_says_why(r1):
                   lambda: trim.trim_spiral(v, m0=0.5, lp=0.01, gamma_r=0.35)):
         with pytest.raises(PetrelError, match="needs gravity"):
             glide()
+
+
+def test_scenario_tables_validate_on_replace_like_parameter_sets():
+    """One mechanism for every TOML table: the scenario's tables are ranged dataclasses,
+    checked when varied in Python as when loaded."""
+    import dataclasses
+
+    sc = load_scenario("glide_sawtooth")
+    with pytest.raises(ScenarioError, match=r"current\.down = 2\.0 m/s: expected a value in \[-0\.5, 0\.5\]"):
+        dataclasses.replace(sc.current, down=2.0)
+    with pytest.raises(ScenarioError, match=r"glide\.path_angle_deg = 10\.0 deg"):
+        dataclasses.replace(sc.glide, path_angle_deg=10.0)
+    with pytest.raises(ScenarioError, match="depth_top = 100.0 must be < depth_bottom"):
+        dataclasses.replace(sc.glide, depth_top=100.0, depth_bottom=50.0)
+    with pytest.raises(ScenarioError, match=r"glide\.yos = 2\.5: expected an integer"):
+        dataclasses.replace(sc.glide, yos=2.5)

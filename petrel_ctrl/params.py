@@ -42,6 +42,7 @@ __all__ = [
     "parse_toml",
     "ranged",
     "validate_fields",
+    "check_number",
     "loads",
     "bundled_text",
 ]
@@ -79,8 +80,10 @@ def _interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
     return f"a value in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
 
 
-def _check_number(key: str, v: Any, unit: str, rng: tuple[float, float, bool, bool],
-                  error: type[Exception] = ParameterError) -> None:
+def check_number(key: str, v: Any, unit: str, rng: tuple[float, float, bool, bool],
+                 error: type[Exception] = ParameterError) -> None:
+    """Check one value against its range (lo, hi, lo_open, hi_open), raising ``error`` with
+    the key, the value, its unit and the range."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise error(f"{key} = {v!r}: expected a number")
     try:
@@ -113,13 +116,13 @@ def _validate_fields(obj: Any, section: str, sections: dict[str, str] | None = N
         if isinstance(value, tuple):
             for v in value:
                 try:
-                    _check_number(key, v, f.metadata["unit"], rng)
+                    check_number(key, v, f.metadata["unit"], rng)
                 except ParameterError:  # the tuples are parameter files' only
                     lo, hi, lo_open, hi_open = rng
                     raise ParameterError(f"{key} = {value!r} {f.metadata['unit']}: expected each "
                                          f"{_interval(lo, hi, lo_open, hi_open)[2:]} {f.metadata['unit']}") from None
         else:
-            _check_number(key, value, f.metadata["unit"], rng, error)
+            check_number(key, value, f.metadata["unit"], rng, error)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -370,8 +373,8 @@ class ActuatorDynamics:
         for i, (name, unit) in enumerate(zip(CONTROL_NAMES, CONTROL_UNITS)):
             # 1 ms .. 3 h: a faster lag than the integrator's step, or 1 / tau overflowing,
             # is a typo, not an actuator
-            _check_number(f"actuators.{name}.tau", self.tau[i], "s", (1e-3, 1e4, False, False))
-            _check_number(f"actuators.{name}.rate", self.rate[i], f"{unit}/s", (0.0, 1e4, True, False))
+            check_number(f"actuators.{name}.tau", self.tau[i], "s", (1e-3, 1e4, False, False))
+            check_number(f"actuators.{name}.rate", self.rate[i], f"{unit}/s", (0.0, 1e4, True, False))
 
 
 @dataclass(frozen=True, kw_only=True)

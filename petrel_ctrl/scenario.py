@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
-from .params import parse_toml, ranged, read_toml_text, validate_fields
+from .params import check_number, parse_toml, ranged, read_toml_text, validate_fields
 
 __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS",
@@ -213,17 +213,15 @@ _REF_RANGES = {"depth": (0.0, 500.0), "heading_deg": (-720.0, 720.0), "speed": (
 
 
 def _num(origin: str, key: str, v: Any, rng: tuple[float | None, float | None], integer: bool = False) -> Any:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
-        raise ScenarioError(f"{origin}: {key} = {v!r}: expected {'an integer' if integer else 'a number'}")
-    try:
-        finite = math.isfinite(v)
-    except OverflowError:  # an integer too large for a float
-        finite = False
-    if not finite:
-        raise ScenarioError(f"{origin}: {key} = {v!r}: expected a finite number")
+    """One value of the scenario's own range table, checked as a ranged field is."""
+    if integer and not isinstance(v, bool) and isinstance(v, float):
+        raise ScenarioError(f"{origin}: {key} = {v!r}: expected an integer")
     lo, hi = rng
-    if (lo is not None and v < lo) or (hi is not None and v > hi):
-        raise ScenarioError(f"{origin}: {key} = {v!r} is outside its valid range [{lo}, {hi}]")
+    try:
+        check_number(key, v, "", (-math.inf if lo is None else lo, math.inf if hi is None else hi, False, False),
+                     ScenarioError)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{origin}: {exc}") from None
     return v
 
 

@@ -26,6 +26,7 @@ Metrics (per scenario, SI with names saying otherwise):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -160,11 +161,8 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     wall = time.perf_counter() - t0_wall
     res = ClosedLoopResult(ts, X, U, scenario=sc.name, controller=controller.name, refs=R, metrics={},
                            events=dict(controller.events))
-    metrics = _metrics(vehicle, sc, res)
-    metrics["sim_time_s"] = float(ts[-1])
-    metrics["wall_time_s"] = wall
-    return ClosedLoopResult(ts, X, U, scenario=sc.name, controller=controller.name, refs=R, metrics=metrics,
-                            events=res.events)
+    metrics = {**_metrics(vehicle, sc, res), "sim_time_s": float(ts[-1]), "wall_time_s": wall}
+    return dataclasses.replace(res, metrics=metrics)
 
 
 def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: float,

@@ -96,8 +96,8 @@ def _short_reason(reason: str | None) -> str:
     if not reason:
         return "complete"
     head = reason.split(": no equilibrium found")[0].split(": control limit")[0]
-    if "limits active at the best point:" in reason:
-        lim = reason.split("limits active at the best point:")[1].split(";")[0].strip()
+    lim = _best_point_limits(reason)
+    if lim is not None:
         return f"{head}: no equilibrium (at the best point: {lim})" if lim != "none" else \
             f"{head}: no equilibrium (no limit active: the motion does not exist)"
     if "control limit reached" in reason:
@@ -105,11 +105,16 @@ def _short_reason(reason: str | None) -> str:
     return head
 
 
+def _best_point_limits(reason: str) -> str | None:
+    """The limits a TrimError reports active at the solver's best point, or None."""
+    key = "limits active at the best point:"
+    return reason.split(key)[1].split(";")[0].strip() if key in reason else None
+
+
 def _no_trim_words(reason: str) -> str:
     """Why a family has no trim point, in short words (the solver's report is kept apart)."""
-    key = "limits active at the best point:"
-    where = f" (at the solver's best point: {reason.split(key)[1].split(';')[0].strip()})" if key in reason else ""
-    return "no trim point for any value of its sweep" + where
+    lim = _best_point_limits(reason)
+    return "no trim point for any value of its sweep" + (f" (at the solver's best point: {lim})" if lim else "")
 
 
 def _sweep_display(sweep: str, value: float) -> float:

@@ -12,6 +12,8 @@ import scipy.linalg
 from petrel_ctrl import analysis as an
 from petrel_ctrl import linearization as lin
 from petrel_ctrl import trim
+from petrel_ctrl.analysis import reachability
+from petrel_ctrl.errors import InputError
 
 
 @pytest.fixture(scope="module")
@@ -145,7 +147,7 @@ def test_finite_gramian_tends_to_the_lyapunov_solution():
     A = Q @ np.diag([-0.05, -0.3, -2.0, -4.0]) @ Q.T + np.diag([0.1, 0.0, 0.0], 1)  # stable
     assert np.max(np.linalg.eigvals(A).real) < 0
     B = rng.standard_normal((4, 2))
-    W = an._finite_gramian(A, B @ B.T, 400.0)
+    W = reachability._finite_gramian(A, B @ B.T, 400.0)
     ref = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
     np.testing.assert_allclose(W, ref, rtol=1e-6, atol=1e-9)
 
@@ -230,10 +232,10 @@ def test_discrete_frequency_response_is_on_the_unit_circle():
     w = np.array([0.01, 1.0, 10.0, math.pi / dt])
     zz = np.exp(1j * w * dt)
     assert np.allclose(an.frequency_response(sysd, w), (1 - a) / (zz - a), rtol=1e-12)
-    with pytest.raises(an.InputError, match="Nyquist"):
+    with pytest.raises(InputError, match="Nyquist"):
         an.frequency_response(sysd, np.array([100.0]))
 
 
 def test_siso_refuses_a_discrete_model(cruise):
-    with pytest.raises(an.InputError, match="discrete"):
+    with pytest.raises(InputError, match="discrete"):
         an.siso(lin.linearize(cruise, dt=0.1), "delta_h", "theta")

@@ -22,6 +22,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("model",),
     ("simulate", "trim"),
     ("linearization", "envelope", "paper", "scenario"),
+    ("analysis.modal",),
+    ("analysis.reachability", "analysis.channels", "analysis.validity"),
     ("analysis",),
     ("control.interface",),
     ("control.pid",),

@@ -323,6 +323,29 @@ def tune_pid(
               f" (the highest of the search below {cap:.3g} rad/s meeting PM >= {target.phase_margin_deg:g} deg, "
               f"GM >= {target.gain_margin_db:g} dB, closed-loop damping >= {target.min_damping:g} and a "
               "stable closed loop)")
+    tuned, tried = _crossover_exact(Gs, G, sign, grid, cap, h, target, name, search)
+    if tuned is not None:
+        return tuned
+    tuned, tried_d, damped = _damping_first(Gs, G, sign, grid, h, target, name, search)
+    if tuned is not None:
+        return tuned
+    tried += tried_d
+    what = (f"crossover {target.crossover:g} rad/s" if target.crossover is not None
+            else f"crossovers from {cap:.3g} down to 1e-4 rad/s ({tried} feasible designs checked"
+                 + (", with and without a derivative chosen for damping)" if damped else ")"))
+    raise TuningError(
+        f"{name}: no {target.structure} controller meets PM >= {target.phase_margin_deg:g} deg, "
+        f"GM >= {target.gain_margin_db:g} dB and closed-loop damping >= {target.min_damping:g} with a "
+        f"stable loop; tried {what}"
+    )
+
+
+
+def _crossover_exact(Gs, G, sign, grid, cap, h, target, name, search) -> tuple[TunedLoop | None, int]:
+    """The highest crossover on ``grid`` at which a PID designed there meets ``target``.
+
+    Returns the design (None if none does) and how many feasible designs were checked.
+    """
     tried = 0
     # A PID target with a noise limit may take its PI where the derivative's high-frequency
     # gain is what breaks the limit, and a measurement low-pass t_y [s] (designed for: the
@@ -354,12 +377,20 @@ def tune_pid(
                    f"derivative filter Td/{target.derivative_filter:g}; plant sign {sign:+.0f}"
                    + (f"; measurement low-pass t_y = {t_y:.3g} s for a noise gain "
                       f"{noise_gain(g, wc, h):.3g} <= {target.max_noise_gain:g}" if noisy else ""))
-            return _tuned(name, G, g, sign, wc, L, why, h)
-    # No crossover-exact design meets the target.  With a derivative allowed, a lightly
-    # damped plant mode may still be damped by choosing the derivative (rate) feedback first
-    # for damping, then kp and ki at the crossover around it.
-    # The derivative filter starts at the target's and is made lighter (2x, 4x the corner)
-    # only as far as the damping needs: more filtering passes less gyro noise to the actuator.
+            return _tuned(name, G, g, sign, wc, L, why, h), tried
+    return None, tried
+
+
+def _damping_first(Gs, G, sign, grid, h, target, name, search) -> tuple[TunedLoop | None, int, bool]:
+    """A PID whose derivative is chosen first, for damping, then kp and ki at the crossover.
+
+    With a derivative allowed, a lightly damped plant mode may be damped this way when no
+    crossover-exact design meets the damping floor. The derivative filter starts at the
+    target's and is made lighter (2x, 4x the corner) only as far as the damping needs: more
+    filtering passes less gyro noise to the actuator. Returns the design (or None), the
+    designs checked, and whether a damping derivative was found at all.
+    """
+    tried = 0
     allowed = target.structure == "PID" and target.crossover is None
     filters = [target.derivative_filter * k for k in (1, 2, 4)] if allowed else []
     damped = None
@@ -382,16 +413,8 @@ def tune_pid(
                        f"feedback kd = {kd:.4g} with filter t_f = {t_f:.3g} s damps it to {zeta_inner:.3g}, "
                        f"then {'kp and ki meet PM' if g.kp else 'ki meets |L| = 1'} at the crossover; "
                        f"plant sign {sign:+.0f}")
-                return _tuned(name, G, g, sign, wc, L, why, h)
-    what = (f"crossover {target.crossover:g} rad/s" if target.crossover is not None
-            else f"crossovers from {cap:.3g} down to 1e-4 rad/s ({tried} feasible designs checked"
-                 + (", with and without a derivative chosen for damping)" if damped else ")"))
-    raise TuningError(
-        f"{name}: no {target.structure} controller meets PM >= {target.phase_margin_deg:g} deg, "
-        f"GM >= {target.gain_margin_db:g} dB and closed-loop damping >= {target.min_damping:g} with a "
-        f"stable loop; tried {what}"
-    )
-
+                return _tuned(name, G, g, sign, wc, L, why, h), tried, True
+    return None, tried, damped is not None
 
 def _delayed_response(Gs: control.TransferFunction, wc: float, h: float) -> complex:
     """G(j wc) with the zero-order hold's half-sample delay."""

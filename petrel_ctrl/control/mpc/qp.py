@@ -151,6 +151,26 @@ class LinearMPC:
         iu = lambda k: slice((N + 1) * nx + k * nu, (N + 1) * nx + (k + 1) * nu)  # noqa: E731
         isl = lambda k: slice((N + 1) * nx + N * nu + (k - 1) * nc, (N + 1) * nx + N * nu + k * nc)  # noqa: E731
         self._ix, self._iu, self._is = ix, iu, isl
+        self.H = self._cost_matrix(P)
+        self.Acon = self._constraint_matrix()
+        self._n_eq = (N + 1) * nx
+        self._affine_maps()
+        # target calculation: least squares of [[A - I, B], [C_y, 0]] [x_s; u_s] = [-E d; r]
+        self._target_pinv = np.linalg.pinv(np.block([[m.A - np.eye(nx), m.B],
+                                                     [m.C_y, np.zeros((m.C_y.shape[0], nu))]]))
+        self.prob = osqp.OSQP()
+        self.prob.setup(self.H, self._q0, self.Acon, self._l0, self._u0, **self.settings)
+        self.last_z: np.ndarray | None = None
+        self._build_unconstrained()
+        self._u_all = slice((N + 1) * nx, (N + 1) * nx + N * nu)
+        self._shift_perm = self._warm_start_permutation()
+
+    # assembly -----------------------------------------------------------------------------
+    def _cost_matrix(self, P: np.ndarray) -> sp.csc_matrix:
+        """The QP's Hessian: stage costs on x and u, the rate cost on du, the terminal P."""
+        N, nx, nc = self.N, self.nx, self.nc
+        ix, iu, isl = self._ix, self._iu, self._is
+        Qx, Ru, Rd = self.Qx, self.Ru, self.Rd
         H = sp.lil_matrix((self.nz, self.nz))
         for k in range(N):
             H[ix(k), ix(k)] = Qx
@@ -168,8 +188,12 @@ class LinearMPC:
         H[iu(N - 1), ix(N)] = P[nx:, :nx]
         for k in range(1, N + 1):
             H[isl(k), isl(k)] = self.slack_unit**2 * np.eye(nc)
-        self.H = sp.csc_matrix(2 * H)
-        # constraints: dynamics (equalities), input bounds, rate bounds, soft outputs, slacks >= 0
+        return sp.csc_matrix(2 * H)
+
+    def _constraint_matrix(self) -> sp.csc_matrix:
+        """Dynamics (equalities), input bounds, rate bounds, soft outputs, slacks >= 0."""
+        m, N, nx, nu, nc = self.model, self.N, self.nx, self.nu, self.nc
+        ix, iu, isl = self._ix, self._iu, self._is
         rows = []
         Aeq = sp.lil_matrix(((N + 1) * nx, self.nz))
         Aeq[ix(0), ix(0)] = np.eye(nx)
@@ -197,16 +221,19 @@ class LinearMPC:
             Ahi[r, isl(k)] = -self.slack_unit * np.eye(nc)
             Asl[r, isl(k)] = self.slack_unit * np.eye(nc)
         rows += [Alo, Ahi, Asl]
-        self.Acon = sp.csc_matrix(sp.vstack(rows))
-        self._n_eq = (N + 1) * nx
-        # q, l and u are affine in (x_s, u_s, u_prev) and (x_0, u_prev, d): the maps are
-        # taken once from the loop-built vectors on basis vectors, so each step is a
-        # few matrix-vector products.
+        return sp.csc_matrix(sp.vstack(rows))
+
+    def _affine_maps(self) -> None:
+        """q, l and u as affine maps of (x_s, u_s, u_prev) and (x_0, u_prev, d).
+
+        They are taken once from the loop-built vectors on basis vectors, so each step is a
+        few matrix-vector products.
+        """
+        nx, nu, nd = self.nx, self.nu, self.nd
         z3 = (np.zeros(nx), np.zeros(nu), np.zeros(nu))
         self._q0 = self._linear(*z3)
         self._Mq = np.column_stack(
             [self._linear(*(e[:nx], e[nx:nx + nu], e[nx + nu:])) - self._q0 for e in np.eye(nx + 2 * nu)])
-        nd = self.nd
         l0, u0 = self._bounds(np.zeros(nx), np.zeros(nu), np.zeros(nd))
         cols_l, cols_u = [], []
         fin_l, fin_u = np.isfinite(l0), np.isfinite(u0)
@@ -218,22 +245,16 @@ class LinearMPC:
             cols_u.append(du)
         self._l0, self._u0 = l0, u0
         self._Ml, self._Mu = np.column_stack(cols_l), np.column_stack(cols_u)
-        # target calculation: least squares of [[A - I, B], [C_y, 0]] [x_s; u_s] = [-E d; r]
-        self._target_pinv = np.linalg.pinv(np.block([[m.A - np.eye(nx), m.B],
-                                                     [m.C_y, np.zeros((m.C_y.shape[0], nu))]]))
-        self.prob = osqp.OSQP()
-        self.prob.setup(self.H, self._q0, self.Acon, l0, u0, **self.settings)
-        self.last_z: np.ndarray | None = None
-        self._build_unconstrained()
-        self._u_all = slice((N + 1) * nx, (N + 1) * nx + N * nu)
-        # warm start: each block of the previous solution (states, inputs, slacks) one step
-        # on, its last step repeated; one gather per step
+
+    def _warm_start_permutation(self) -> np.ndarray:
+        """Each block of the previous solution (states, inputs, slacks) one step on, its
+        last step repeated; one gather per step."""
         blocks, o = [], 0
-        for n_steps, size in ((N + 1, nx), (N, nu), (N, nc)):
+        for n_steps, size in ((self.N + 1, self.nx), (self.N, self.nu), (self.N, self.nc)):
             idx = o + np.arange(n_steps * size).reshape(n_steps, size)
             blocks.append(np.vstack([idx[1:], idx[-1:]]).ravel())
             o += n_steps * size
-        self._shift_perm = np.concatenate(blocks)
+        return np.concatenate(blocks)
 
     # vectors ------------------------------------------------------------------------------
     def _linear(self, x_s: np.ndarray, u_s: np.ndarray, u_prev: np.ndarray) -> np.ndarray:

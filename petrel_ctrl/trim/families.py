@@ -1,0 +1,130 @@
+"""Trim families by continuation along a sweep (speed, path angle, a control), and the
+dispatcher from a kind's name to its solver."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..errors import TrimError
+from ..params import Vehicle
+from .kinds import equilibrium, trim_cruise, trim_glide, trim_spiral, trim_turn
+from .point import Family, TrimPoint
+
+__all__ = ["family", "solve", "KINDS"]
+
+
+# --- families ------------------------------------------------------------------------------
+
+_ANGLE_SWEEPS = ("path_angle", "delta_v", "gamma_r")
+_FAMILY_KINDS = {
+    "cruise": (trim_cruise, ("speed", "n")),
+    "glide": (trim_glide, ("path_angle",)),
+    "turn": (trim_turn, ("radius", "delta_v")),
+    "spiral": (trim_spiral, ("radius", "gamma_r")),
+}
+
+
+def family(
+    vehicle: Vehicle, kind: str, sweep: str, values: Sequence[float], **fixed: Any
+) -> Family:
+    """Trim points along a sweep of one spec value, by continuation from the neighbour.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    kind : {'cruise', 'glide', 'turn', 'spiral'}
+    sweep : str
+        The swept argument of the trim function: cruise ``speed`` or ``n``; glide
+        ``path_angle``; turn ``radius`` or ``delta_v``; spiral ``radius`` or ``gamma_r``.
+    values : sequence of float
+        Values of the swept argument, in sweep order (SI units, radians).
+    **fixed
+        The other arguments of the trim function (e.g. ``speed=0.4`` for a glide family).
+
+    Returns
+    -------
+    Family
+        Values with no equilibrium before the first solvable one are ``skipped`` (with the
+        reason); the sweep stops at the first value after that where a control reaches its
+        limit or no equilibrium exists, with ``stop_reason`` saying which.  Raises
+        :class:`TrimError` only if no value can be trimmed.
+    """
+    if kind not in _FAMILY_KINDS:
+        raise TrimError(f"family: kind = {kind!r}; expected one of {sorted(_FAMILY_KINDS)}")
+    fn, sweeps = _FAMILY_KINDS[kind]
+    if sweep not in sweeps:
+        raise TrimError(f"family: a {kind} family sweeps one of {list(sweeps)}, not {sweep!r}")
+    vals = np.asarray(values, dtype=float)
+    if vals.ndim != 1 or len(vals) == 0 or not np.all(np.isfinite(vals)):
+        raise TrimError(f"family: values = {values!r}: expected a non-empty list of finite numbers")
+    points: list[TrimPoint] = []
+    skipped: list[tuple[float, str]] = []
+    reason = None
+    for val in vals:
+        kwargs = dict(fixed, **{sweep: float(val)})
+        if kind == "cruise" and sweep == "speed":
+            args: tuple = (kwargs.pop("speed"),)
+        elif kind == "glide":
+            args = (kwargs.pop("path_angle"),)
+        else:
+            args = ()
+        try:
+            try:
+                tp = fn(vehicle, *args, guess=points[-1] if points else None, **kwargs)
+            except TrimError:
+                if not points:
+                    raise
+                tp = fn(vehicle, *args, **kwargs)  # a neighbour's guess can mislead; once more cold
+        except TrimError as exc:
+            if not points:
+                skipped.append((float(val), str(exc)))
+                continue
+            reason = f"stopped at {sweep} = {val:.6g}: {exc}"
+            break
+        if tp.active_limits:
+            reason = f"stopped at {sweep} = {val:.6g}: control limit reached ({', '.join(tp.active_limits)})"
+            break
+        points.append(tp)
+    if not points:
+        raise TrimError(
+            f"family: no {kind} equilibrium for any {sweep} in {vals.tolist()} with {fixed}; "
+            f"first failure: {skipped[0][1]}"
+        )
+    done = vals[len(skipped): len(skipped) + len(points)]
+    if reason is not None and sweep in _ANGLE_SWEEPS:
+        reason = reason.replace(f"{sweep} = {vals[len(skipped) + len(points)]:.6g}",
+                                f"{sweep} = {math.degrees(vals[len(skipped) + len(points)]):.4g} deg", 1)
+    return Family(kind=kind, sweep=sweep, values=done, points=tuple(points),
+                  skipped=tuple(skipped), stop_reason=reason)
+
+
+
+#: Trim kinds by name, for :func:`solve`.
+KINDS = ("cruise", "glide", "turn", "spiral", "equilibrium")
+
+
+def solve(vehicle: Vehicle, kind: str, **spec: Any) -> TrimPoint:
+    """Dispatch to the trim function of ``kind`` with keyword arguments ``spec``.
+
+    ``equilibrium`` takes the controls as keywords (``m0=0.5, lp=0.05``).  The argument
+    names are those of :func:`trim_cruise`, :func:`trim_glide`, :func:`trim_turn`,
+    :func:`trim_spiral` and :func:`equilibrium`.
+    """
+    if kind == "cruise":
+        return trim_cruise(vehicle, spec.pop("speed", None), **spec)
+    if kind == "glide":
+        if "path_angle" not in spec:
+            raise TrimError("glide trim: path_angle [rad] is required")
+        return trim_glide(vehicle, spec.pop("path_angle"), spec.pop("speed", None), **spec)
+    if kind == "turn":
+        return trim_turn(vehicle, **spec)
+    if kind == "spiral":
+        return trim_spiral(vehicle, **spec)
+    if kind == "equilibrium":
+        depth = spec.pop("depth", 0.0)
+        return equilibrium(vehicle, spec, depth=depth)
+    raise TrimError(f"trim kind {kind!r}: expected one of {list(KINDS)}")

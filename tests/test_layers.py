@@ -44,6 +44,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("stability_report.sections", "stability_report.verdict"),
     ("stability_report.document",),
     ("stability_report",),
+    ("cli.app",),
+    ("cli.sim_commands", "cli.trim_commands"),
     ("cli",),
     ("__main__",),
 )
@@ -66,7 +68,7 @@ def _imports(path: Path) -> set[str]:
         if isinstance(node, ast.ImportFrom) and node.level > 0:
             base = pkg[: len(pkg) - (node.level - 1)]
             target = base + (node.module.split(".") if node.module else [])
-            if target:
+            if target and node.module:  # ``from . import sub`` imports sub, not the package
                 out.add(".".join(target))
             out |= {".".join(target + [a.name]) for a in node.names if ".".join(target + [a.name]) in _RANK}
         elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("petrel_ctrl."):
@@ -100,7 +102,7 @@ def test_public_names_are_exported_and_documented(path):
     assert mod.__doc__ and mod.__doc__.strip(), f"{name} has no module docstring"
     public = {n for n, obj in vars(mod).items() if not n.startswith("_") and (inspect.isfunction(obj)
               or inspect.isclass(obj)) and getattr(obj, "__module__", "") == name}
-    if name.endswith(".cli"):
+    if name.endswith(".cli") or ".cli." in name:
         return  # its public name is main(), its commands are click's
     exported = set(getattr(mod, "__all__", ()))
     assert public <= exported, f"{name}: public but not in __all__: {sorted(public - exported)}"

@@ -1,0 +1,135 @@
+"""The ``petrel-ctrl`` group: errors turned into one-line messages, output-path checks, and
+the ``paper`` and ``report`` commands."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+
+from .. import paper, params, report, stability_report
+from ..errors import PetrelError
+
+__all__ = ["main"]
+
+
+_PARAMS_HELP = "Parameter file (TOML, layout of the bundled petrel.toml). Default: the bundled PETREL set."
+
+
+def _load(params_file: Path | None) -> params.Vehicle:
+    return params.load(params_file)
+
+
+class _Group(click.Group):
+    """Turn petrel-ctrl's own errors into a one-line message and exit status 2 (with
+    ``--verbose``, the solver's account too)."""
+
+    def invoke(self, ctx: click.Context) -> object:
+        try:
+            return super().invoke(ctx)
+        except PetrelError as exc:
+            click.echo(f"petrel-ctrl: error: {exc}", err=True)
+            details = getattr(exc, "details", None)
+            if details:
+                if ctx.params.get("verbose"):
+                    click.echo(f"petrel-ctrl: solver: {details}", err=True)
+                else:
+                    click.echo("petrel-ctrl: (run with --verbose for what the solver tried)", err=True)
+            sys.exit(2)
+
+
+@click.group(cls=_Group)
+@click.version_option(package_name="petrel-ctrl")
+@click.option("--verbose", is_flag=True, help="On a failure, also print what the solvers tried.")
+def main(verbose: bool) -> None:
+    """Control-design and linear-analysis workbench for the PETREL underwater glider.
+
+    Units on the command line: SI, with every angle in degrees (options ending -deg);
+    JSON output is SI with angles in radians, as the Python API.
+    """
+
+
+@main.command("paper")
+@click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=Path("reports/paper"),
+              show_default=True, help="Folder for figures and the validation table.")
+@click.option("--json", "as_json", is_flag=True, help="Print the validation list as JSON on stdout.")
+def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
+    """Reproduce the paper's section-4 simulations and write the validation table."""
+    _out_dir(out_dir)
+    vehicle = _load(params_file)
+    results = paper.run_all(vehicle)
+    rows = paper.validation_table(vehicle, results)
+    written = report.write_paper_report(vehicle, results, rows, out_dir)
+    if as_json:
+        click.echo(json.dumps(report.jsonable([r.to_dict() for r in rows]), indent=2))
+        return
+    click.echo(paper.validation_markdown(vehicle, rows))
+    click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
+
+
+@main.command("report")
+@click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=Path("reports/stability"),
+              show_default=True, help="Folder for index.html, summary.json and the figures.")
+@click.option("--quick", is_flag=True, help="Short families and fewer steps: a first look, and the tests.")
+@click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
+def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress: bool) -> None:
+    """Trim across the envelope, linearise, analyse and write the stability report."""
+    _out_dir(out_dir)
+    vehicle = _load(params_file)
+    res = stability_report.build(vehicle, out_dir, quick=quick, progress=not no_progress)
+    click.echo(res.summary.get("verdict", {}).get("text", "no verdict (see failures)"))
+    click.echo(f"report: {out_dir / 'index.html'} ({len(res.written)} files, "
+               f"{res.summary['build_time_s']:.1f} s)")
+    if res.failures:
+        for f in res.failures:
+            click.echo(f"petrel-ctrl: error: section '{f['section']}' failed: {f['error']}", err=True)
+        sys.exit(1)
+
+
+def _number_list(text: str, option: str, kind: type, ok: Callable[[Any], bool]) -> list[Any]:
+    """A comma-separated list of numbers, each checked, or a usage error naming the option."""
+    try:
+        vals = [kind(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"{text!r}: expected comma-separated numbers", param_hint=option) from None
+    bad = [v for v in vals if not (math.isfinite(v) and ok(v))]
+    if not vals or bad:
+        raise click.BadParameter(f"{text!r}: " + ("no value" if not vals else f"{bad} out of range"), param_hint=option)
+    return vals
+
+
+def _out_file(path: Path, suffixes: tuple[str, ...]) -> Path:
+    """Check an output file name before any work: its suffix, and a folder it can go in."""
+    if path.suffix not in suffixes:
+        raise click.BadParameter(f"{path}: expected a file name ending {' or '.join(suffixes)}", param_hint="--out")
+    if path.is_dir():
+        raise click.BadParameter(f"{path} is a folder; give a file name", param_hint="--out")
+    _out_dir(path.parent)
+    return path
+
+
+def _out_dir(path: Path) -> Path:
+    """Check (and make) an output folder before any work: not a file, nor under one."""
+    for p in (path, *path.parents):
+        if p.exists() and not p.is_dir():
+            raise click.BadParameter(f"{path}: {p} is a file, not a folder", param_hint="--out")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise click.BadParameter(f"{path}: cannot create the folder: {exc.strerror}", param_hint="--out") from None
+    return path
+
+
+def _g(v: float, digits: int = 5) -> str:
+    """A number to the model's precision: |v| below 1e-9 (round-off of a symmetric trim,
+    far below any tolerance of the model) is 0, with no '-0'."""
+    if abs(v) < 1e-9:
+        return "0"
+    return f"{v:.{digits}g}"

@@ -1,0 +1,26 @@
+"""Figures from results (the only package that imports matplotlib).
+
+Every function takes result objects and returns a :class:`matplotlib.figure.Figure`;
+saving is the caller's business (:mod:`petrel_ctrl.report`).  Angles are shown in degrees,
+depth positive down.
+
+Submodules: :mod:`.common` (shared helpers), :mod:`.time_histories` (open- and closed-loop
+runs), :mod:`.maps` (trim and eigenvalue maps across the envelope), :mod:`.design`
+(Bode plots, linear-validity steps, the MPC tuning trade-off).
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; no display is assumed anywhere (set before pyplot is imported)
+
+from .common import close
+from .design import bode_channels, mpc_tradeoff, validity_steps
+from .maps import TRIM_QUANTITIES, eigen_map, trim_map
+from .time_histories import closed_loop_figure, sim_time_histories
+
+__all__ = [
+    "TRIM_QUANTITIES", "close", "sim_time_histories", "trim_map", "eigen_map",
+    "bode_channels", "validity_steps", "closed_loop_figure", "mpc_tradeoff"
+]

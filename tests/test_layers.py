@@ -17,7 +17,10 @@ PKG = Path(__file__).resolve().parents[1] / "petrel_ctrl"
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors", "frames"),
     ("signals",),
-    ("params", "timeseries"),
+    ("params.fields", "timeseries"),
+    ("params.vehicle",),
+    ("params.loading",),
+    ("params",),
     ("mass", "hydrodynamics", "actuators"),
     ("model",),
     ("simulate", "trim.point"),

@@ -34,6 +34,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("analysis",),
     ("control.interface",),
     ("control.pid",),
+    ("control.tuning.loop",),
+    ("control.tuning.design",),
     ("control.tuning",),
     ("control.autopilot.settings", "control.mpc.model"),
     ("control.autopilot.cruise", "control.autopilot.glide"),

@@ -39,6 +39,10 @@ __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MP
            "BUNDLED_SCENARIOS",
            "loads_scenario", "bundled_scenario_text"]
 
+#: cruise speeds a scenario may ask for [m/s] (initial, reference, MPC schedule)
+_SPEED_RANGE = (0.3, 2.3)
+_MPC_FLAGS = ("hard_bounds", "schedule")
+
 BUNDLED_SCENARIOS = ("cruise_depth_step", "cruise_heading_step", "cruise_depth_heading",
                      "cruise_speed_step", "cruise_infeasible_bounds",
                      "glide_sawtooth", "glide_sawtooth_current")
@@ -94,12 +98,10 @@ class Glide:
     depth_top: float = ranged("m", 0.0, 500.0)
     depth_bottom: float = ranged("m", 1.0, 500.0)
     heading_deg: float = ranged("deg", -360.0, 360.0)
-    yos: int = ranged("", 1, 20)
+    yos: int = ranged("", 1, 20, integer=True)
 
     def __post_init__(self) -> None:
         validate_fields(self, "glide", ScenarioError)
-        if isinstance(self.yos, float):
-            raise ScenarioError(f"glide.yos = {self.yos!r}: expected an integer")
         if not self.depth_top < self.depth_bottom:
             raise ScenarioError(f"glide.depth_top = {self.depth_top} must be < depth_bottom = {self.depth_bottom}")
 
@@ -129,15 +131,30 @@ class MPCOptions:
     :class:`petrel_ctrl.control.mpc.MPCAutopilot`).
     """
 
-    depth_min: float = 0.5
-    depth_max: float = 300.0
-    pitch_max_deg: float | None = None
+    depth_min: float = ranged("m", 0.0, 500.0, default=0.5)
+    depth_max: float = ranged("m", 1.0, 1000.0, default=300.0)
+    pitch_max_deg: float | None = ranged("deg", 5.0, 80.0, default=None)
     hard_bounds: bool = False
     schedule: bool = False
     schedule_speeds: tuple[float, ...] = (1.0, 1.25, 1.5, 1.75, 2.0, 2.25)
     #: reference governor (cruise): the depth target is kept within this distance [m] of the
     #: estimated depth, so the linear model is asked only for what it can predict
-    depth_leash: float = 8.0
+    depth_leash: float = ranged("m", 1.0, 100.0, default=8.0)
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "mpc", ScenarioError)
+        for k in _MPC_FLAGS:
+            if not isinstance(getattr(self, k), bool):
+                raise ScenarioError(f"mpc.{k} = {getattr(self, k)!r}: expected true or false")
+        sp = self.schedule_speeds
+        if not isinstance(sp, tuple) or len(sp) < 2:
+            raise ScenarioError(f"mpc.schedule_speeds = {sp!r}: expected a list of >= 2 speeds")
+        for v in sp:
+            check_number("mpc.schedule_speeds", v, "m/s", (*_SPEED_RANGE, False, False), ScenarioError)
+        if list(sp) != sorted(set(sp)):
+            raise ScenarioError(f"mpc.schedule_speeds = {list(sp)}: expected increasing speeds")
+        if not self.depth_min < self.depth_max:
+            raise ScenarioError(f"mpc.depth_min = {self.depth_min} must be < depth_max = {self.depth_max}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -147,12 +164,13 @@ class Scenario:
     name: str
     description: str
     mode: str
-    duration: float
-    dt: float
-    seed: int
-    initial_speed: float
-    initial_depth: float
-    initial_heading_deg: float
+    duration: float = ranged("s", 1.0, 86400.0)
+    dt: float = ranged("s", 0.01, 5.0)
+    seed: int = ranged("", 0, 2**32 - 1, integer=True)
+    #: [m/s]; None in glide (the glide's speed follows from its trim)
+    initial_speed: float | None = ranged("m/s", *_SPEED_RANGE, default=None, key="initial.speed")
+    initial_depth: float = ranged("m", 0.0, 500.0, key="initial.depth")
+    initial_heading_deg: float = ranged("deg", -360.0, 360.0, key="initial.heading_deg")
     depth_ref: tuple[tuple[float, float], ...]
     heading_ref_deg: tuple[tuple[float, float], ...]
     speed_ref: tuple[tuple[float, float], ...]
@@ -161,6 +179,15 @@ class Scenario:
     noise: Noise
     spec: Spec
     mpc: MPCOptions = MPCOptions()
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "", ScenarioError)
+        for k in ("duration", "dt", "initial_speed", "initial_depth", "initial_heading_deg"):
+            v = getattr(self, k)
+            if isinstance(v, int):  # ``duration = 600`` in a file: checked, then held as a float
+                object.__setattr__(self, k, float(v))
+        if self.mode == "cruise" and self.initial_speed is None:
+            raise ScenarioError("initial.speed: a cruise scenario needs its initial speed")
 
     @staticmethod
     def reference_at(table: tuple[tuple[float, float], ...], t: float) -> float:
@@ -172,44 +199,19 @@ class Scenario:
         return v
 
 
-# key -> (low, high) inclusive ranges; None: no bound
-_RANGES: dict[str, dict[str, tuple[float | None, float | None]]] = {
-    "": {"duration": (1.0, 86400.0), "dt": (0.01, 5.0), "seed": (0, 2**32 - 1)},
-    "initial": {"speed": (0.3, 2.3), "depth": (0.0, 500.0), "heading_deg": (-360.0, 360.0)},
-    "mpc": {"depth_min": (0.0, 500.0), "depth_max": (1.0, 1000.0), "pitch_max_deg": (5.0, 80.0),
-            "depth_leash": (1.0, 100.0)},
-}
-_MPC_FLAGS = ("hard_bounds", "schedule")
 
 
 def _mpc_options(origin: str, data: Any, mode: str) -> MPCOptions:
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{origin}: [mpc] must be a table")
     data = dict(data)
-    flags = {}
-    for k in _MPC_FLAGS:
-        if k in data:
-            v = data.pop(k)
-            if not isinstance(v, bool):
-                raise ScenarioError(f"{origin}: mpc.{k} = {v!r}: expected true or false")
-            flags[k] = v
-    speeds = data.pop("schedule_speeds", None)
-    if speeds is not None:
-        if not isinstance(speeds, list) or len(speeds) < 2:
-            raise ScenarioError(f"{origin}: mpc.schedule_speeds = {speeds!r}: expected a list of >= 2 speeds")
-        speeds = tuple(float(_num(origin, "mpc.schedule_speeds", v, _REF_RANGES["speed"])) for v in speeds)
-        if list(speeds) != sorted(set(speeds)):
-            raise ScenarioError(f"{origin}: mpc.schedule_speeds = {list(speeds)}: expected increasing speeds")
-        flags["schedule_speeds"] = speeds
-    if flags.get("schedule") and mode != "cruise":
+    if isinstance(data.get("schedule_speeds"), list):
+        data["schedule_speeds"] = tuple(data["schedule_speeds"])
+    if data.get("schedule") is True and mode != "cruise":
         raise ScenarioError(f"{origin}: mpc.schedule is for mode = 'cruise' only (the glide MPC "
                             "switches its dive and climb models)")
-    t = _table(origin, "mpc", data, set())
-    opts = MPCOptions(**{k: float(v) for k, v in t.items()}, **flags)
-    if not opts.depth_min < opts.depth_max:
-        raise ScenarioError(f"{origin}: mpc.depth_min = {opts.depth_min} must be < depth_max = {opts.depth_max}")
-    return opts
-_REF_RANGES = {"depth": (0.0, 500.0), "heading_deg": (-720.0, 720.0), "speed": (0.3, 2.3)}
+    return _from_table(MPCOptions, origin, "mpc", data)
+
+
+_REF_RANGES = {"depth": (0.0, 500.0), "heading_deg": (-720.0, 720.0), "speed": _SPEED_RANGE}
 
 
 def _num(origin: str, key: str, v: Any, rng: tuple[float | None, float | None], integer: bool = False) -> Any:
@@ -243,22 +245,19 @@ def _from_table(cls: type, origin: str, section: str, data: Any) -> Any:
         raise ScenarioError(f"{origin}: {exc}") from None
 
 
-def _table(origin: str, section: str, data: dict[str, Any], required: set[str]) -> dict[str, Any]:
-    allowed = _RANGES[section]
+def _keys(origin: str, section: str, data: dict[str, Any], allowed: set[str], required: set[str]) -> dict[str, Any]:
+    """A table's keys checked (unknown, missing); its values are checked by the dataclass
+    they go into."""
     where = section or "top level"
     if not isinstance(data, dict):
         raise ScenarioError(f"{origin}: [{where}] = {data!r}: expected a table")
-    unknown = sorted(set(data) - set(allowed))
+    unknown = sorted(set(data) - allowed)
     if unknown:
         raise ScenarioError(f"{origin}: [{where}] unknown key(s) {unknown}; expected among {sorted(allowed)}")
     missing = sorted(required - set(data))
     if missing:
         raise ScenarioError(f"{origin}: [{where}] missing key(s) {missing}")
-    out = {}
-    for k, v in data.items():
-        key = f"{section}.{k}" if section else k
-        out[k] = _num(origin, key, v, allowed[k], integer=k in ("seed", "yos"))
-    return out
+    return dict(data)
 
 
 def _ref(origin: str, key: str, v: Any) -> tuple[tuple[float, float], ...]:
@@ -288,9 +287,9 @@ def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
     mode = data["mode"]
     if mode not in ("cruise", "glide"):
         raise ScenarioError(f"{origin}: mode = {mode!r}: expected 'cruise' or 'glide'")
-    t = _table(origin, "", top, {"duration", "dt", "seed"})
-    ini = _table(origin, "initial", data.get("initial", {}),
-                 {"depth", "heading_deg"} | ({"speed"} if mode == "cruise" else set()))
+    t = _keys(origin, "", top, {"duration", "dt", "seed"}, {"duration", "dt", "seed"})
+    ini = _keys(origin, "initial", data.get("initial", {}), {"speed", "depth", "heading_deg"},
+                {"depth", "heading_deg"} | ({"speed"} if mode == "cruise" else set()))
     refs = data.get("reference", {})
     if not isinstance(refs, dict):
         raise ScenarioError(f"{origin}: [reference] must be a table")
@@ -306,22 +305,30 @@ def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
         raise ScenarioError(f"{origin}: [glide] is for mode = 'glide' only")
     if mode == "cruise" and "depth" not in refs:
         raise ScenarioError(f"{origin}: a cruise scenario needs reference.depth")
-    speed0 = float(ini.get("speed", 0.0))
-    return Scenario(
-        name=str(data["name"]), description=str(data["description"]), mode=mode,
-        duration=float(t["duration"]), dt=float(t["dt"]), seed=int(t["seed"]),
-        initial_speed=speed0, initial_depth=float(ini["depth"]),
-        initial_heading_deg=float(ini["heading_deg"]),
-        depth_ref=_ref(origin, "depth", refs["depth"]) if "depth" in refs else ((0.0, float(ini["depth"])),),
-        heading_ref_deg=_ref(origin, "heading_deg", refs["heading_deg"]) if "heading_deg" in refs
-        else ((0.0, float(ini["heading_deg"])),),
-        speed_ref=_ref(origin, "speed", refs["speed"]) if "speed" in refs else ((0.0, speed0),),
+    speed0 = ini.get("speed")
+    parts = dict(
         glide=glide,
         current=_from_table(Current, origin, "current", data.get("current", {})),
         noise=_from_table(Noise, origin, "noise", data.get("noise", {})),
         spec=_from_table(Spec, origin, "spec", data.get("spec", {})),
         mpc=_mpc_options(origin, data.get("mpc", {}), mode),
     )
+    try:
+        return Scenario(
+            name=str(data["name"]), description=str(data["description"]), mode=mode,
+            duration=t["duration"], dt=t["dt"], seed=t["seed"],
+            initial_speed=speed0, initial_depth=ini["depth"], initial_heading_deg=ini["heading_deg"],
+            depth_ref=_ref(origin, "depth", refs["depth"]) if "depth" in refs else ((0.0, ini["depth"]),),
+            heading_ref_deg=_ref(origin, "heading_deg", refs["heading_deg"]) if "heading_deg" in refs
+            else ((0.0, ini["heading_deg"]),),
+            # a glide has no speed reference; (0, 0) keeps the table's shape
+            speed_ref=_ref(origin, "speed", refs["speed"]) if "speed" in refs else ((0.0, speed0 or 0.0),),
+            **parts,
+        )
+    except ScenarioError as exc:
+        if str(exc).startswith(origin):
+            raise
+        raise ScenarioError(f"{origin}: {exc}") from None
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:

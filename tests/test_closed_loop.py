@@ -161,8 +161,8 @@ def test_a_controller_asking_beyond_table3_is_stopped(r1):
 
 @pytest.mark.parametrize("edit, match", [
     (lambda t: t.replace("seed = 1", "seed = 1\nwind = 3"), r"\[top level\] unknown key\(s\) \['wind'\]"),
-    (lambda t: t.replace("speed = 1.5          # m/s", "speed = 4.0"), r"initial\.speed = 4\.0: expected a value in \[0\.3, 2\.3\]"),
-    (lambda t: t.replace("dt = 0.1", "dt = -0.1"), r"dt = -0\.1: expected a value in \[0\.01, 5\]"),
+    (lambda t: t.replace("speed = 1.5          # m/s", "speed = 4.0"), r"initial\.speed = 4\.0 m/s: expected a value in \[0\.3, 2\.3\] m/s"),
+    (lambda t: t.replace("dt = 0.1", "dt = -0.1"), r"x\.toml: dt = -0\.1 s: expected a value in \[0\.01, 5\] s"),
     (lambda t: t.replace("depth = 0.02", "depth = -1.0"), r"noise\.depth = -1\.0 m: expected a value in \[0, 5\] m"),
     (lambda t: t.replace("[[0.0, 10.0], [20.0, 30.0]]", "[[5.0, 10.0]]"), "times must start at 0"),
     (lambda t: t.replace('mode = "cruise"', 'mode = "hover"'), "mode = 'hover'"),
@@ -170,7 +170,9 @@ def test_a_controller_asking_beyond_table3_is_stopped(r1):
     (lambda t: t + "\n[mpc]\nhard_bounds = 1\n", r"mpc\.hard_bounds = 1: expected true or false"),
     (lambda t: t + "\n[mpc]\ndepth_min = 50.0\ndepth_max = 20.0\n", r"mpc\.depth_min = 50\.0 must be < depth_max"),
     (lambda t: t + "\n[mpc]\nschedule_speeds = [1.5, 1.0]\n", r"mpc\.schedule_speeds = \[1\.5, 1\.0\]: expected increasing"),
-    (lambda t: t + "\n[mpc]\npitch_max_deg = 90.0\n", r"mpc\.pitch_max_deg = 90\.0: expected a value in \[5, 80\]"),
+    (lambda t: t + "\n[mpc]\npitch_max_deg = 90.0\n", r"mpc\.pitch_max_deg = 90\.0 deg: expected a value in \[5, 80\] deg"),
+    (lambda t: t.replace("seed = 1", "seed = 1.5"), r"seed = 1\.5: expected an integer"),
+    (lambda t: t + "\n[mpc]\ndepth_leash = 0.0\n", r"mpc\.depth_leash = 0\.0 m: expected a value in \[1, 100\] m"),
     (lambda t: t + "\n[current]\ndown = 2.0\n", r"current\.down = 2\.0 m/s: expected a value in \[-0\.5, 0\.5\] m/s"),
 ])
 def test_bad_scenario_files_are_rejected(edit, match):

@@ -22,7 +22,8 @@ _INF = math.inf
 
 
 def ranged(unit: str, lo: float = -_INF, hi: float = _INF, *, lo_open: bool = False,
-           hi_open: bool = False, default: Any = dataclasses.MISSING) -> Any:
+           hi_open: bool = False, default: Any = dataclasses.MISSING, key: str | None = None,
+           integer: bool = False) -> Any:
     """A dataclass field carrying its TOML unit string and its valid range: the one
     mechanism every TOML table of the workbench is checked by (:func:`validate_fields`).
 
@@ -32,8 +33,13 @@ def ranged(unit: str, lo: float = -_INF, hi: float = _INF, *, lo_open: bool = Fa
     cross-parameter conditions (inertia triangle inequalities, positions inside the hull,
     mass against displacement, a positive-definite added mass) are in
     :meth:`Vehicle.__post_init__`.
+
+    ``key`` is the value's name in the file where it differs from ``section.field`` (a
+    scenario's ``initial.speed`` is the field ``initial_speed``); ``integer`` rejects a
+    float (a seed, a count).  A field whose default is None is optional: None is not checked.
     """
-    return field(default=default, metadata={"unit": unit, "range": (lo, hi, lo_open, hi_open)})
+    meta = {"unit": unit, "range": (lo, hi, lo_open, hi_open), "key": key, "integer": integer}
+    return field(default=default, metadata=meta)
 
 
 _spec = ranged
@@ -79,7 +85,12 @@ def _validate_fields(obj: Any, section: str, sections: dict[str, str] | None = N
         if rng is None:
             continue
         value = getattr(obj, f.name)
-        key = f"{(sections or {}).get(f.name, section)}.{f.name}"
+        if value is None and f.default is None:  # an optional value left out
+            continue
+        where = (sections or {}).get(f.name, section)
+        key = f.metadata.get("key") or (f"{where}.{f.name}" if where else f.name)
+        if f.metadata.get("integer") and isinstance(value, float):
+            raise error(f"{key} = {value!r}: expected an integer")
         if isinstance(value, tuple):
             for v in value:
                 try:

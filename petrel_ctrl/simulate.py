@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -110,7 +111,7 @@ class SimResult(TimeSeries):
 
 
 @functools.lru_cache(maxsize=64)
-def _segment_integrator(vehicle: Vehicle, actuators: bool, n_out: int) -> ca.Function:
+def _segment_integrator(vehicle: Vehicle, actuators: bool, n_out: int, max_steps: int) -> ca.Function:
     f = dynamics_with_actuators(vehicle) if actuators else dynamics(vehicle)
     nx = f.size1_in(0)
     x = ca.SX.sym("x", nx)
@@ -118,13 +119,50 @@ def _segment_integrator(vehicle: Vehicle, actuators: bool, n_out: int) -> ca.Fun
     ode = p[N_CONTROLS] * f(x, p[:N_CONTROLS])[0]  # d/dtau with t = T tau
     grid = np.arange(1, n_out + 1) / n_out
     # SUNDIALS' own warnings go to stderr; failures are reported by simulate() instead.
-    opts = {"reltol": _RTOL, "abstol": _ATOL, "max_num_steps": 200000,
+    opts = {"reltol": _RTOL, "abstol": _ATOL, "max_num_steps": max_steps,
             "disable_internal_warnings": True}
     return ca.integrator("segment", "cvodes", {"x": x, "p": p, "ode": ode}, 0.0, grid, opts)
 
 
+_CVODES_WHY = {
+    "CV_TOO_MUCH_WORK": "the step budget ran out (max_steps = {max_steps} per sample)",
+    "CV_CONV_FAILURE": "the corrector did not converge (a stiff or non-smooth state)",
+    "CV_ERR_FAILURE": "the error test failed repeatedly (a state changing too fast)",
+}
+
+
+def _cvodes_reason(exc: RuntimeError, max_steps: int) -> str:
+    """CVODES's return flag and what it means, instead of CasADi's call stack."""
+    m = re.search(r'CVode returned "(\w+)"', str(exc))
+    if not m:
+        return str(exc).splitlines()[-1].strip()
+    why = _CVODES_WHY.get(m.group(1), "see the CVODES documentation")
+    return f"CVODES returned {m.group(1)}: {why.format(max_steps=max_steps)}"
+
+
 def _fmt(vec: np.ndarray, names: Sequence[str]) -> str:
     return ", ".join(f"{n}={v:.6g}" for n, v in zip(names, vec))
+
+
+def _checked_start(vehicle: Vehicle, schedule: Sequence[Segment], x0: Any, dt: float, actuators: bool,
+                   pitch_limit_deg: float, max_steps: int) -> tuple[list[np.ndarray], np.ndarray]:
+    """:func:`simulate`'s arguments checked: the segments' controls and the initial state."""
+    if not (math.isfinite(dt) and dt > 0):
+        raise SimulationError(f"dt = {dt!r} s; expected > 0")
+    if not (0 < pitch_limit_deg < 90):
+        raise SimulationError(f"pitch_limit_deg = {pitch_limit_deg!r}; expected in (0, 90)")
+    if len(schedule) == 0:
+        raise SimulationError("schedule is empty; expected at least one Segment")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+        raise SimulationError(f"max_steps = {max_steps!r}; expected an integer >= 1")
+    controls = [check_controls(vehicle, s.controls, where=f"segment {s.label!r}:") for s in schedule]
+    nx = N_STATES + (N_CONTROLS if actuators else 0)
+    x = DEFAULT_X0.copy() if x0 is None else np.asarray(x0, dtype=float).ravel()
+    if actuators and x.shape == (N_STATES,):
+        x = np.r_[x, controls[0]]
+    if x.shape != (nx,) or not np.all(np.isfinite(x)):
+        raise SimulationError(f"x0 = {x!r}: expected {nx} finite numbers")
+    return controls, x
 
 
 def simulate(
@@ -135,6 +173,7 @@ def simulate(
     dt: float = 0.1,
     actuators: bool = False,
     pitch_limit_deg: float = 85.0,
+    max_steps: int = 200_000,
 ) -> SimResult:
     """Simulate the nonlinear model through a schedule of constant-control segments.
 
@@ -152,6 +191,9 @@ def simulate(
     pitch_limit_deg : float
         Stop with :class:`SimulationError` if |pitch| exceeds this [deg] (Euler-angle
         singularity at 90 deg).
+    max_steps : int
+        The integrator's step budget per output sample (CVODES ``max_num_steps``); a
+        segment that needs more fails with :class:`SimulationError`.
 
     Returns
     -------
@@ -165,19 +207,8 @@ def simulate(
         The integrator failed, the state became non-finite or the pitch left its range;
         the message gives the time, state and input.
     """
-    if not (math.isfinite(dt) and dt > 0):
-        raise SimulationError(f"dt = {dt!r} s; expected > 0")
-    if not (0 < pitch_limit_deg < 90):
-        raise SimulationError(f"pitch_limit_deg = {pitch_limit_deg!r}; expected in (0, 90)")
-    if len(schedule) == 0:
-        raise SimulationError("schedule is empty; expected at least one Segment")
-    controls = [check_controls(vehicle, s.controls, where=f"segment {s.label!r}:") for s in schedule]
-    nx = N_STATES + (N_CONTROLS if actuators else 0)
-    x = DEFAULT_X0.copy() if x0 is None else np.asarray(x0, dtype=float).ravel()
-    if actuators and x.shape == (N_STATES,):
-        x = np.r_[x, controls[0]]
-    if x.shape != (nx,) or not np.all(np.isfinite(x)):
-        raise SimulationError(f"x0 = {x!r}: expected {nx} finite numbers")
+    controls, x = _checked_start(vehicle, schedule, x0, dt, actuators, pitch_limit_deg, max_steps)
+    nx = len(x)
     names = STATE_NAMES + tuple(f"{n}_actual" for n in CONTROL_NAMES)[: nx - N_STATES]
     theta_max = math.radians(pitch_limit_deg)
 
@@ -185,14 +216,14 @@ def simulate(
     t = 0.0
     for seg, u in zip(schedule, controls):
         n_out = max(1, math.ceil(seg.duration / dt - 1e-9))
-        integ = _segment_integrator(vehicle, actuators, n_out)
+        integ = _segment_integrator(vehicle, actuators, n_out, max_steps)
         try:
             sol = integ(x0=x, p=np.r_[u, seg.duration])
             X = np.array(sol["xf"]).T
         except RuntimeError as exc:
             raise SimulationError(
                 f"integrator failed in segment {seg.label!r} starting at t = {t:.3f} s "
-                f"(state: {_fmt(x, names)}; input: {_fmt(u, CONTROL_NAMES)}): {exc}"
+                f"(state: {_fmt(x, names)}; input: {_fmt(u, CONTROL_NAMES)}): {_cvodes_reason(exc, max_steps)}"
             ) from None
         T = t + seg.duration * np.arange(1, n_out + 1) / n_out
         bad = ~np.all(np.isfinite(X), axis=1) | (np.abs(X[:, 7]) > theta_max)

@@ -80,14 +80,18 @@ def test_bad_segment():
         Segment(duration=-1.0, controls={})
 
 
-def test_integrator_failure_reports_time_state_and_input(r1, monkeypatch):
-    class Failing:
-        def __call__(self, **kw):
-            raise RuntimeError("CVODES: too much work")
+def test_integrator_failure_reports_time_state_and_input(r1):
+    # a real CVODES failure: a step budget far below what a 100 s sample needs
+    with pytest.raises(SimulationError, match=r"segment 'x' starting at t = 0\.000 s \(state: u=0\.01.*"
+                                              r"input: m0=0\.2.*\): CVODES returned CV_TOO_MUCH_WORK: the step budget ran out "
+                                              r"\(max_steps = 3 per sample\)$"):
+        simulate(r1, [Segment(duration=100.0, controls={"m0": 0.2}, label="x")], dt=100.0, max_steps=3)
 
-    monkeypatch.setattr(sim, "_segment_integrator", lambda *a: Failing())
-    with pytest.raises(SimulationError, match=r"segment 'x' starting at t = 0\.000 s \(state: u=0\.01.*input: m0=0\.2"):
-        simulate(r1, [Segment(duration=1.0, controls={"m0": 0.2}, label="x")])
+
+@pytest.mark.parametrize("bad", [0, -5, 2.5, True])
+def test_bad_step_budget(r1, bad):
+    with pytest.raises(SimulationError, match=r"max_steps = .*expected an integer >= 1"):
+        simulate(r1, [Segment(duration=1.0, controls={})], max_steps=bad)
 
 
 def test_actuators_respect_rate_and_range(r1):

@@ -5,10 +5,16 @@ controllers of :mod:`petrel_ctrl.control`, which know nothing of scenario files)
 The controller's design model is the ``vehicle`` given here; the plant it flies is
 whatever :func:`petrel_ctrl.closed_loop.run` is given (the same set, or another: a
 perturbed plant, the other reading).
+
+Designs are cached (per process, keyed by the design model and what the design depends
+on): a campaign's worker flies many cases on one design, and tuning costs ~1 s.  A cached
+design is immutable; every call returns a new controller with fresh state, so a run never
+depends on the runs before it.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -33,19 +39,47 @@ def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: autopilot.AutopilotGain
         raise GainsError(f"gains are for mode {gains.mode!r}, the scenario {sc.name!r} is {sc.mode!r}")
     if sc.mode == "cruise":
         if gains is None:
-            design = autopilot.design_cruise(vehicle, sc.initial_speed, sc.dt)
-            sched = autopilot.schedule_cruise(vehicle, np.array([0.8, 1.2, 1.6, 2.0]), sc.dt) if schedule else None
+            design = _cruise_design(vehicle, sc.initial_speed, sc.dt)
+            sched = _cruise_schedule(vehicle, sc.dt) if schedule else None
             return autopilot.CruiseAutopilot.from_design(design, sched)
         tp = trim_cruise(vehicle, float(gains.trims["cruise"]["speed"]))
         return autopilot.CruiseAutopilot(gains, tp)
     assert sc.glide is not None
     g = sc.glide
     if gains is None:
-        design = autopilot.design_glide(vehicle, g.path_angle_deg, g.m0, sc.dt)
+        design = _glide_design(vehicle, g.path_angle_deg, g.m0, sc.dt)
         return autopilot.GlideAutopilot.from_design(design, g.depth_top, g.depth_bottom)
     dive = trim_glide(vehicle, **gains.trims["dive"])
     climb = trim_glide(vehicle, **gains.trims["climb"])
     return autopilot.GlideAutopilot(gains, dive, climb, g.depth_top, g.depth_bottom)
+
+
+@functools.lru_cache(maxsize=16)
+def _cruise_design(vehicle: Vehicle, speed: float, dt: float) -> autopilot.CruiseDesign:
+    return autopilot.design_cruise(vehicle, speed, dt)
+
+
+@functools.lru_cache(maxsize=16)
+def _cruise_schedule(vehicle: Vehicle, dt: float) -> autopilot.GainSchedule:
+    return autopilot.schedule_cruise(vehicle, np.array([0.8, 1.2, 1.6, 2.0]), dt)
+
+
+@functools.lru_cache(maxsize=16)
+def _glide_design(vehicle: Vehicle, path_angle_deg: float, m0: float, dt: float) -> autopilot.GlideDesign:
+    return autopilot.design_glide(vehicle, path_angle_deg, m0, dt)
+
+
+@functools.lru_cache(maxsize=32)
+def _mpc_model(vehicle: Vehicle, mode: str, trim_spec: tuple[float, float, float], dt: float,
+               bounds: tuple[tuple[str, tuple[float, float]], ...]) -> mpc.MPCModel:
+    """The prediction model at a trim (cruise: speed, depth; glide: path angle, m0, depth)."""
+    if mode == "cruise":
+        speed, depth, _ = trim_spec
+        tp = trim_cruise(vehicle, speed, depth=depth)
+        return mpc.mpc_model(tp, dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"), dict(bounds))
+    path_angle, m0, depth = trim_spec
+    tp = trim_glide(vehicle, path_angle, m0=m0, depth=depth)
+    return mpc.mpc_model(tp, dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"), dict(bounds))
 
 
 def _noise_vector(noise: Noise, m: mpc.MPCModel) -> np.ndarray:
@@ -73,17 +107,16 @@ def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | Non
     d2r = math.radians
     o = sc.mpc
 
-    def bounds(pitch_default_deg: float) -> dict[str, tuple[float, float]]:
+    def bounds(pitch_default_deg: float) -> tuple[tuple[str, tuple[float, float]], ...]:
         pitch = d2r(pitch_default_deg if o.pitch_max_deg is None else o.pitch_max_deg)
-        return {"theta": (-pitch, pitch), "z": (o.depth_min, o.depth_max)}
+        return (("theta", (-pitch, pitch)), ("z", (o.depth_min, o.depth_max)))
 
     if sc.mode == "cruise":
         w = weights or mpc.MPCWeights()
         speeds = o.schedule_speeds if o.schedule else (sc.initial_speed,)
         mpcs = {}
         for v in speeds:
-            tp = trim_cruise(vehicle, v, depth=sc.initial_depth)
-            model = mpc.mpc_model(tp, sc.dt, ("delta_h", "delta_v", "n"), ("z", "psi", "u"), bounds(30.0))
+            model = _mpc_model(vehicle, "cruise", (v, sc.initial_depth, 0.0), sc.dt, bounds(30.0))
             mpcs[f"cruise@{v:g}" if o.schedule else "cruise"] = mpc.LinearMPC(model, w, hard_bounds=o.hard_bounds)
         first = next(iter(mpcs.values())).model
         schedule = tuple(zip(speeds, mpcs)) if o.schedule else ()
@@ -95,8 +128,8 @@ def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | Non
                                   r_u=(10.0, 1.0, 0.1))
     mpcs = {}
     for ph, sign in (("dive", -1.0), ("climb", 1.0)):
-        tp = trim_glide(vehicle, sign * d2r(g.path_angle_deg), m0=g.m0, depth=sc.initial_depth)
-        model = mpc.mpc_model(tp, sc.dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"), bounds(50.0))
+        model = _mpc_model(vehicle, "glide", (sign * d2r(g.path_angle_deg), g.m0, sc.initial_depth), sc.dt,
+                           bounds(50.0))
         mpcs[ph] = mpc.LinearMPC(model, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,
                                  slack_unit=mpc.SLACK_UNIT_GLIDE)
     nm = _noise_vector(noise, mpcs["dive"].model)

@@ -37,7 +37,7 @@ import control
 import numpy as np
 
 from .actuators import check_controls
-from .errors import InputError, SimulationError
+from .errors import DivergenceError, InputError
 from .frames import wrap_angle
 from .model import N_STATES
 from .model import outputs as model_outputs
@@ -49,13 +49,52 @@ from .control.interface import Controller, Measurement, References
 from .timeseries import TimeSeries
 from .trim import TrimPoint, trim_cruise, trim_glide
 
-__all__ = ["ClosedLoopResult", "initial_trim", "run", "step_metrics", "heading_step_metrics"]
+__all__ = ["ClosedLoopResult", "Guard", "initial_trim", "run", "step_metrics", "heading_step_metrics"]
 
 _RK4_MAX_STEP = 0.025  # s: well below the 0.1 s rudder actuator time constant
 _REF_UNITS = {"depth": "m", "heading": "rad", "speed": "m/s"}
 _UNIT_TAG = {"kg": "kg", "m": "m", "rad": "rad", "rev/s": "revps"}
 #: the longest run :func:`run` accepts [s] (a day: far beyond any scenario of this vehicle)
 MAX_DURATION = 86400.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class Guard:
+    """The domain a closed-loop run must stay in, checked every sample; leaving it stops the
+    run with :class:`DivergenceError` (time, state, commands).
+
+    The default is the model's own domain (finite state, |pitch| below 85 deg: the Euler
+    angles' singularity is at 90); a campaign asks for more (e.g. |pitch| <= 80 deg, depth
+    in the vehicle's range, speed <= 3 m/s) to call a run diverged before it is lost.
+    """
+
+    pitch_max_deg: float = 85.0
+    depth_min: float = -math.inf  #: [m], NED z (negative: above the surface)
+    depth_max: float = math.inf   #: [m]
+    speed_max: float = math.inf   #: [m/s], |v_b| over the water
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.pitch_max_deg <= 85.0):
+            raise InputError(f"Guard.pitch_max_deg = {self.pitch_max_deg!r} deg: expected a value in (0, 85] deg")
+        if not self.depth_min < self.depth_max:
+            raise InputError(f"Guard.depth_min = {self.depth_min!r} m must be < depth_max = {self.depth_max!r} m")
+        if not self.speed_max > 0.0:
+            raise InputError(f"Guard.speed_max = {self.speed_max!r} m/s: expected a value > 0 m/s")
+
+    def violation(self, x: np.ndarray) -> str | None:
+        """Why the state x (SI, rad) is outside the domain, or None if it is inside."""
+        if not np.all(np.isfinite(x)):
+            return "non-finite state"
+        theta = x[STATE_INDEX["theta"]]
+        if abs(theta) > math.radians(self.pitch_max_deg):
+            return f"|pitch| = {math.degrees(abs(theta)):.1f} deg > {self.pitch_max_deg:g} deg"
+        z = x[STATE_INDEX["z"]]
+        if not self.depth_min <= z <= self.depth_max:
+            return f"depth {z:.1f} m outside [{self.depth_min:g}, {self.depth_max:g}] m"
+        speed = float(np.linalg.norm(x[:3]))
+        if speed > self.speed_max:
+            return f"speed {speed:.2f} m/s > {self.speed_max:g} m/s"
+        return None
 
 
 @dataclass(frozen=True)
@@ -109,12 +148,14 @@ def _measure(x: np.ndarray, sc: Scenario, rng: np.random.Generator) -> Measureme
 
 
 def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: float | None = None,
-        start: TrimPoint | None = None, progress: Callable[[int, int], None] | None = None) -> ClosedLoopResult:
+        start: TrimPoint | None = None, progress: Callable[[int, int], None] | None = None,
+        guard: Guard = Guard()) -> ClosedLoopResult:
     """Run a scenario in closed loop from its initial trim.
 
     ``duration`` [s] overrides the scenario's (short test runs); ``progress(k, n)`` is
-    called every 100 samples (a progress bar).  Raises :class:`SimulationError` (time,
-    state, input) if the state leaves the model's domain.
+    called every 100 samples (a progress bar).  Raises :class:`DivergenceError` (a
+    :class:`SimulationError`: time, state, commands) if the state leaves the ``guard``'s
+    domain (default: the model's).
     """
     t0_wall = time.perf_counter()
     h = sc.dt
@@ -136,7 +177,6 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     R = {k: np.empty(n_steps + 1) for k in ("depth", "heading", "speed")}
     X[0] = x
     controller.start(_measure(x, sc, rng), _refs(sc, 0.0), tp.u)
-    theta_max = math.radians(85.0)
     for k in range(n_steps + 1):
         t = ts[k]
         refs = _refs(sc, t)
@@ -150,13 +190,13 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
         if k == n_steps:
             break
         x = np.array(F(x, u, c) if current else F(x, u)).ravel()
-        if not np.all(np.isfinite(x)) or abs(x[STATE_INDEX["theta"]]) > theta_max:
+        why = guard.violation(x)
+        if why is not None:
             state = ", ".join(f"{n}={v:.4g}" for n, v in zip(STATE_NAMES, x[:N_STATES]))
             cmd = ", ".join(f"{n}={v:.4g}" for n, v in zip(CONTROL_NAMES, u))
-            raise SimulationError(
-                f"closed loop left the model's domain (non-finite state or |pitch| > 85 deg) at "
-                f"t = {ts[k + 1]:.2f} s in {sc.name} ({controller.name}): state {state} "
-                f"[SI, rad]; commands {cmd}")
+            raise DivergenceError(
+                f"closed loop left its domain ({why}) at t = {ts[k + 1]:.2f} s in {sc.name} "
+                f"({controller.name}): state {state} [SI, rad]; commands {cmd}", t=float(ts[k + 1]), why=why)
         X[k + 1] = x
     wall = time.perf_counter() - t0_wall
     res = ClosedLoopResult(ts, X, U, scenario=sc.name, controller=controller.name, refs=R, metrics={},

@@ -6,16 +6,20 @@ user's mistake never surfaces as a traceback from inside CasADi, SciPy or OSQP.
 
 from __future__ import annotations
 
+import math
+
 __all__ = [
     "PetrelError",
     "ParameterError",
     "ControlLimitError",
     "SimulationError",
+    "DivergenceError",
     "TrimError",
     "InputError",
     "ScenarioError",
     "TuningError",
     "GainsError",
+    "CampaignError",
 ]
 
 
@@ -33,6 +37,16 @@ class ControlLimitError(PetrelError, ValueError):
 
 class SimulationError(PetrelError, RuntimeError):
     """The integrator failed or the state left the model's domain (gives time, state, input)."""
+
+
+class DivergenceError(SimulationError):
+    """A closed loop left its domain (non-finite state, pitch, depth or speed out of the
+    guard's range): ``t`` [s] when, ``why`` what."""
+
+    def __init__(self, message: str, t: float = math.nan, why: str = "") -> None:
+        super().__init__(message)
+        self.t = t
+        self.why = why
 
 
 class TrimError(PetrelError, RuntimeError):
@@ -61,3 +75,7 @@ class TuningError(PetrelError, ValueError):
 
 class GainsError(PetrelError, ValueError):
     """A gains file is unreadable or incomplete (names the file, the key and what is expected)."""
+
+
+class CampaignError(PetrelError, ValueError):
+    """A campaign file, its results or a campaign value is invalid (names the key, value, expectation)."""

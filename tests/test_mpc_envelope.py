@@ -11,7 +11,6 @@ the depth moving towards the target.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
@@ -78,11 +77,12 @@ def test_large_depth_steps_on_plants_that_are_not_the_design_model(r1, reading_b
 
 
 def test_without_the_governor_a_large_step_loses_the_vehicle(r1):
-    """The ablation: the same 60 m step at 1.5 m/s with the leash removed pitches past the
-    model's 85 deg domain (or far past the bound), so the governor is what holds it."""
+    """The ablation: the same 60 m step at 1.5 m/s with the leash at its largest, 100 m (a
+    60 m step never meets it: no governor), pitches past the model's 85 deg domain (or far
+    past the bound), so the governor is what holds it."""
     sc = _scenario(1.5, 60.0)
-    sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, depth_leash=math.inf))
-    with pytest.raises(SimulationError, match="left the model's domain"):
+    sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, depth_leash=100.0))
+    with pytest.raises(SimulationError, match=r"left its domain \(\|pitch\| = .* deg > 85 deg|non-finite"):
         cl.run(r1, sc, autopilots.mpc_autopilot(r1, sc))
 
 

@@ -1,0 +1,110 @@
+"""Running a campaign: sample its cases, skip those already recorded (``resume``), run the
+rest on an executor, and stream the records to the results folder as they complete."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from ..errors import CampaignError
+from .cases import Case, sample_cases
+from .executors import SerialExecutor
+from .runner import fly_case, run_case
+from .spec import Campaign, load_vehicle, loads_campaign
+from .store import ResultStore, read_results
+
+__all__ = ["CampaignRun", "campaign_cases", "run_campaign", "rerun_case", "campaign_of_results"]
+
+
+@dataclass(frozen=True)
+class CampaignRun:
+    """What :func:`run_campaign` did: cases in the campaign, skipped as already recorded,
+    run now, and the statuses of those run now."""
+
+    total: int
+    skipped: int
+    ran: int
+    statuses: dict[str, int]
+    wall_s: float
+    executor: str
+
+
+def campaign_cases(campaign: Campaign) -> list[Case]:
+    """Every case of a campaign (reproducible from its seed)."""
+    nominal = {a: load_vehicle(a) for a in campaign.alternatives}
+    return sample_cases(campaign, nominal)
+
+
+def run_campaign(campaign: Campaign, out_dir: Path, executor: Any = None, *, resume: bool = False,
+                 progress: bool = True, batch: int = 32, flush_s: float = 20.0,
+                 limit: int | None = None) -> CampaignRun:
+    """Run a campaign's cases not yet in ``out_dir`` and stream their records there.
+
+    Parameters
+    ----------
+    executor : SerialExecutor or DaskExecutor, optional
+        Entered here if it is not already (default: serial).
+    resume : bool
+        Continue the campaign in ``out_dir`` (only missing cases run).
+    batch, flush_s
+        A part file is written every ``batch`` records or ``flush_s`` seconds [s].
+    limit : int, optional
+        Run at most this many of the missing cases (a first look; resume for the rest).
+    """
+    t0 = time.perf_counter()
+    store = ResultStore(Path(out_dir), campaign.text, campaign.origin, resume=resume)
+    cases = campaign_cases(campaign)
+    done = store.done()
+    missing = [c for c in cases if c.case_id not in done]
+    todo = missing if limit is None else missing[:limit]
+    ex = executor or SerialExecutor()
+    statuses: Counter[str] = Counter()
+    pending: list[dict[str, Any]] = []
+    last = time.perf_counter()
+    bar = tqdm(total=len(todo), desc=f"campaign {campaign.name}", unit="run", file=sys.stderr,
+               disable=not progress)
+    with ex:
+        try:
+            for rec in ex.map_unordered(run_case, todo, campaign):
+                pending.append(rec)
+                statuses[rec["status"]] += 1
+                bar.update(1)
+                bar.set_postfix_str(", ".join(f"{k} {v}" for k, v in sorted(statuses.items())))
+                if len(pending) >= batch or time.perf_counter() - last > flush_s:
+                    store.write(pending)
+                    pending, last = [], time.perf_counter()
+        finally:  # an interrupted campaign keeps every run it completed
+            store.write(pending)
+            bar.close()
+        name = ex.describe()
+    return CampaignRun(len(cases), len(cases) - len(missing), len(todo),
+                       dict(statuses), time.perf_counter() - t0, name)
+
+
+def campaign_of_results(out_dir: Path) -> Campaign:
+    """The campaign a results folder was made by (from its stored text)."""
+    meta, _ = read_results(out_dir)
+    origin = meta["origin"]
+    base = None if origin.startswith("bundled:") else Path(origin).parent
+    return loads_campaign(meta["text"], origin, base)
+
+
+def rerun_case(out_dir: Path, case_id: str):
+    """Re-run one recorded case exactly: (the recorded record, the new record, the
+    closed-loop result or None)."""
+    meta, table = read_results(out_dir)
+    campaign = campaign_of_results(out_dir)
+    ids = table.column("case_id").to_pylist()
+    if case_id not in ids:
+        near = sorted(ids)[:3]
+        raise CampaignError(f"case {case_id!r} is not in {out_dir} ({len(ids)} runs, e.g. {near})")
+    old = table.slice(ids.index(case_id), 1).to_pylist()[0]
+    case = next(c for c in campaign_cases(campaign) if c.case_id == case_id)
+    new, res = fly_case(campaign, case)
+    return old, new, res

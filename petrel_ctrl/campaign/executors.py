@@ -1,0 +1,106 @@
+"""Where a campaign's runs execute: in this process (tests, debugging) or on Dask.
+
+Both executors have one method, :meth:`map_unordered` (results as they complete, in any
+order), and are context managers.  :class:`DaskExecutor` starts a ``LocalCluster`` (one
+process per worker, one thread each: the runs are CPU-bound Python and CasADi, and a
+process pool is what Dask's distributed scheduler gives) or connects to a running
+scheduler by address; tasks are plain data (the campaign and a case), never solver
+objects.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
+
+from ..errors import CampaignError
+
+__all__ = ["SerialExecutor", "DaskExecutor", "executor"]
+
+
+class SerialExecutor:
+    """Runs every task here, in order."""
+
+    workers = 1
+
+    def __enter__(self) -> SerialExecutor:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        return None
+
+    def map_unordered(self, fn: Callable[..., Any], items: Iterable[Any], *args: Any) -> Iterator[Any]:
+        """``fn(*args, item)`` for each item, as it completes."""
+        for item in items:
+            yield fn(*args, item)
+
+    def describe(self) -> str:
+        return "serial (in process)"
+
+
+class DaskExecutor:
+    """Runs tasks on Dask distributed: a new LocalCluster of ``workers`` processes (default:
+    the machine's cores), or the scheduler at ``address``."""
+
+    def __init__(self, workers: int | None = None, address: str | None = None) -> None:
+        if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+            raise CampaignError(f"workers = {workers!r}: expected an integer >= 1")
+        if address is not None and workers is not None:
+            raise CampaignError("--workers is for a LocalCluster; a --scheduler's cluster has its own workers")
+        self._workers, self._address = workers, address
+        self.client = None
+        self.cluster = None
+
+    def __enter__(self) -> DaskExecutor:
+        from dask.distributed import Client, LocalCluster
+
+        if self._address is not None:
+            try:
+                self.client = Client(self._address, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise CampaignError(f"--scheduler {self._address!r}: cannot connect ({exc})") from None
+        else:
+            n = self._workers or os.cpu_count() or 1
+            # one thread per worker process; the dashboard on a free port (8787 may be taken)
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                        dashboard_address=":0", silence_logs=40)
+            self.client = Client(self.cluster)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    @property
+    def workers(self) -> int:
+        assert self.client is not None, "use DaskExecutor as a context manager"
+        return len(self.client.scheduler_info().get("workers", {}))
+
+    def map_unordered(self, fn: Callable[..., Any], items: Iterable[Any], *args: Any) -> Iterator[Any]:
+        """``fn(*args, item)`` for each item on the cluster, yielded as each completes."""
+        from dask.distributed import as_completed
+
+        assert self.client is not None, "use DaskExecutor as a context manager"
+        shared = [self.client.scatter(a, broadcast=True) for a in args]
+        futures = [self.client.submit(fn, *shared, item, pure=False) for item in items]
+        for fut in as_completed(futures):
+            yield fut.result()
+            fut.release()
+
+    def describe(self) -> str:
+        where = self._address or "LocalCluster"
+        return f"Dask ({where}, {self.workers} workers)"
+
+
+def executor(kind: str = "dask", workers: int | None = None, address: str | None = None):
+    """The executor by name: 'serial' or 'dask'."""
+    if kind == "serial":
+        if address is not None:
+            raise CampaignError("--scheduler needs the dask executor")
+        return SerialExecutor()
+    if kind == "dask":
+        return DaskExecutor(workers, address)
+    raise CampaignError(f"executor = {kind!r}: expected 'serial' or 'dask'")

@@ -1,0 +1,317 @@
+"""Campaign files: which scenarios, controllers, design model and plant uncertainty a
+robustness campaign covers, as TOML a user copies and edits.
+
+Layout (bundled: ``robust_cruise``, ``robust_glide``; every value checked on load, naming
+the key, its value and the valid range)::
+
+    name, description
+    samples      samples per scenario; each sample (a plant and a scenario variation) is
+                 flown by every controller, so the controllers are compared on the same cases
+    seed         the sampler's and the measurement noise's seed
+    sampler      "lhs" (Latin hypercube) | "sobol" (scrambled) | "random"
+    controllers  ["pid", "mpc"]
+    design       the design model: a bundled parameter set's name or a params file
+    duration     [s], optional: overrides every scenario's duration
+
+    [[scenario]]            one per scenario
+    name                    a bundled scenario or a scenario file
+    [scenario.vary]         ranges [lo, hi] sampled uniformly (all optional):
+        depth_step          [m] cruise: the final depth minus the initial (the scenario's
+                            last depth step, at its time)
+        heading_change_deg  cruise: the last heading step; glide: the held heading minus
+                            the initial
+        current_speed       [m/s] horizontal current, uniform in depth
+        current_direction_deg   direction it flows toward, clockwise from north
+        current_down        [m/s] vertical current, positive down
+
+    [plant]
+    alternatives = ["petrel", "petrel_turn_calibrated"]  discrete plant bases (bundled names
+                            or params files), one drawn per sample
+    [plant.uncertain]       any numeric parameter by its dotted key:
+        "viscous.Z_alpha" = {dist = "uniform_factor", lo = 0.7, hi = 1.3}
+        "viscous.K_beta"  = {dist = "uniform_offset", lo = -1.0, hi = 1.0}   (additive: a
+                            zero coefficient scaled stays zero)
+        "geometry.z_w"    = {dist = "normal_factor", sigma = 0.1}           (mean 1)
+                            also "normal_offset" (mean 0, sigma)
+
+A sampled plant that is not a valid vehicle (a factor making a mass negative) is recorded
+as an error of its runs, never silently clipped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..errors import CampaignError, ParameterError, ScenarioError
+from ..params import Vehicle, bundled, check_number, load, parse_toml, ranged, read_toml_text, validate_fields
+from ..params.loading import BUNDLED_SETS
+from ..scenario import BUNDLED_SCENARIOS, Scenario, load_scenario
+
+__all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads_campaign", "BUNDLED_CAMPAIGNS",
+           "bundled_campaign_text", "load_vehicle", "parameter_value", "DISTRIBUTIONS", "VARIATIONS"]
+
+BUNDLED_CAMPAIGNS = ("robust_cruise", "robust_glide")
+DISTRIBUTIONS = ("uniform_factor", "uniform_offset", "normal_factor", "normal_offset")
+SAMPLERS = ("lhs", "sobol", "random")
+CONTROLLERS = ("pid", "mpc")
+#: variation -> (unit, valid interval, modes it applies to)
+VARIATIONS: dict[str, tuple[str, tuple[float, float], tuple[str, ...]]] = {
+    "depth_step": ("m", (-400.0, 400.0), ("cruise",)),
+    "heading_change_deg": ("deg", (-180.0, 180.0), ("cruise", "glide")),
+    "current_speed": ("m/s", (0.0, 1.0), ("cruise", "glide")),
+    "current_direction_deg": ("deg", (-360.0, 360.0), ("cruise", "glide")),
+    "current_down": ("m/s", (-0.5, 0.5), ("cruise", "glide")),
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Uncertain:
+    """One uncertain plant parameter: ``key`` (dotted, e.g. ``viscous.Z_alpha``) and its
+    distribution (a factor on the nominal value, or an offset added to it, in the
+    parameter's unit)."""
+
+    key: str
+    dist: str
+    lo: float | None = None
+    hi: float | None = None
+    sigma: float | None = None
+
+    def __post_init__(self) -> None:
+        where = f"plant.uncertain.{self.key!r}"
+        if self.dist not in DISTRIBUTIONS:
+            raise CampaignError(f"{where}: dist = {self.dist!r}: expected one of {list(DISTRIBUTIONS)}")
+        if self.dist.startswith("uniform"):
+            if self.lo is None or self.hi is None or self.sigma is not None:
+                raise CampaignError(f"{where}: a {self.dist} needs lo and hi (and no sigma)")
+            for k in ("lo", "hi"):
+                check_number(f"{where}.{k}", getattr(self, k), "", (-1e6, 1e6, False, False), CampaignError)
+            if not self.lo < self.hi:
+                raise CampaignError(f"{where}: lo = {self.lo} must be < hi = {self.hi}")
+        else:
+            if self.sigma is None or self.lo is not None or self.hi is not None:
+                raise CampaignError(f"{where}: a {self.dist} needs sigma (and no lo, hi)")
+            check_number(f"{where}.sigma", self.sigma, "", (0.0, 1e6, True, False), CampaignError)
+
+    def value(self, nominal: float, q: float) -> float:
+        """The parameter at quantile ``q`` in [0, 1) of the distribution, from its nominal value."""
+        from scipy.stats import norm
+
+        if self.dist == "uniform_factor":
+            return nominal * (self.lo + q * (self.hi - self.lo))
+        if self.dist == "uniform_offset":
+            return nominal + self.lo + q * (self.hi - self.lo)
+        z = float(norm.ppf(min(max(q, 1e-12), 1 - 1e-12)))  # qmc never gives exactly 0, guard anyway
+        return nominal * (1.0 + self.sigma * z) if self.dist == "normal_factor" else nominal + self.sigma * z
+
+
+@dataclass(frozen=True, kw_only=True)
+class ScenarioVariation:
+    """A scenario of the campaign and the ranges its variations are sampled from."""
+
+    scenario: Scenario
+    source: str  #: the bundled name or file it was loaded from
+    vary: tuple[tuple[str, float, float], ...] = ()
+
+
+@dataclass(frozen=True, kw_only=True)
+class Campaign:
+    """A robustness campaign (see the module docstring for the file layout)."""
+
+    name: str
+    description: str
+    samples: int = ranged("", 1, 1_000_000, integer=True)
+    seed: int = ranged("", 0, 2**32 - 1, integer=True)
+    sampler: str = "lhs"
+    controllers: tuple[str, ...] = CONTROLLERS
+    design: str = "petrel"
+    duration: float | None = ranged("s", 1.0, 86400.0, default=None)
+    scenarios: tuple[ScenarioVariation, ...] = ()
+    alternatives: tuple[str, ...] = ("petrel",)
+    uncertain: tuple[Uncertain, ...] = ()
+    origin: str = "<string>"
+    #: the file's text (kept with the results, so they can be reported and re-run alone)
+    text: str = ""
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "", CampaignError)
+        if self.sampler not in SAMPLERS:
+            raise CampaignError(f"sampler = {self.sampler!r}: expected one of {list(SAMPLERS)}")
+        bad = [c for c in self.controllers if c not in CONTROLLERS]
+        if bad or not self.controllers or len(set(self.controllers)) != len(self.controllers):
+            raise CampaignError(f"controllers = {list(self.controllers)}: expected distinct names among "
+                                f"{list(CONTROLLERS)}")
+        if not self.scenarios:
+            raise CampaignError("a campaign needs at least one [[scenario]]")
+        if not self.alternatives:
+            raise CampaignError("plant.alternatives: expected at least one parameter set")
+        if isinstance(self.duration, int):
+            object.__setattr__(self, "duration", float(self.duration))
+
+    @property
+    def n_runs(self) -> int:
+        """Runs in the campaign: samples x scenarios x controllers."""
+        return self.samples * len(self.scenarios) * len(self.controllers)
+
+
+def load_vehicle(name_or_path: str) -> Vehicle:
+    """A bundled parameter set by name, or a parameter file."""
+    return bundled(name_or_path) if name_or_path in BUNDLED_SETS else load(name_or_path)
+
+
+def parameter_value(vehicle: Vehicle, key: str) -> float:
+    """The value of a numeric parameter by its dotted key (``viscous.Z_alpha``)."""
+    section, _, name = key.partition(".")
+    table = getattr(vehicle, section, None)
+    if not name or table is None or not dataclasses.is_dataclass(table) or not hasattr(table, name):
+        raise CampaignError(f"plant.uncertain: {key!r} is not a parameter; expected 'section.name', e.g. "
+                            "'viscous.Z_alpha', 'geometry.z_w', 'added_mass.X_udot'")
+    v = getattr(table, name)
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise CampaignError(f"plant.uncertain: {key!r} = {v!r} is not a single number")
+    return float(v)
+
+
+def _variation(origin: str, sc: Scenario, data: Any) -> tuple[tuple[str, float, float], ...]:
+    if not isinstance(data, dict):
+        raise CampaignError(f"{origin}: [scenario.vary] = {data!r}: expected a table")
+    out = []
+    for k, rng in data.items():
+        if k not in VARIATIONS:
+            raise CampaignError(f"{origin}: scenario {sc.name!r}: vary.{k} is not a variation; expected among "
+                                f"{sorted(VARIATIONS)}")
+        unit, (lo_ok, hi_ok), modes = VARIATIONS[k]
+        if sc.mode not in modes:
+            raise CampaignError(f"{origin}: scenario {sc.name!r}: vary.{k} is for {' or '.join(modes)} scenarios")
+        if not (isinstance(rng, list) and len(rng) == 2):
+            raise CampaignError(f"{origin}: scenario {sc.name!r}: vary.{k} = {rng!r}: expected [lo, hi]")
+        for v in rng:
+            check_number(f"{origin}: scenario {sc.name!r}: vary.{k}", v, unit, (lo_ok, hi_ok, False, False),
+                         CampaignError)
+        lo, hi = float(rng[0]), float(rng[1])
+        if not lo <= hi:
+            raise CampaignError(f"{origin}: scenario {sc.name!r}: vary.{k} = {rng}: expected lo <= hi")
+        if k in ("depth_step", "heading_change_deg") and sc.mode == "cruise":
+            table = sc.depth_ref if k == "depth_step" else sc.heading_ref_deg
+            if len(table) < 2:
+                raise CampaignError(f"{origin}: scenario {sc.name!r}: vary.{k} needs a scenario with a "
+                                    f"{'depth' if k == 'depth_step' else 'heading'} step")
+        if k == "depth_step":
+            o = sc.mpc
+            for step in (lo, hi):
+                z1 = sc.initial_depth + step
+                if not o.depth_min <= z1 <= min(o.depth_max, 500.0):
+                    raise CampaignError(
+                        f"{origin}: scenario {sc.name!r}: vary.depth_step = {step:g} m takes the depth to "
+                        f"{z1:g} m, outside the scenario's [{o.depth_min:g}, {min(o.depth_max, 500.0):g}] m")
+        out.append((k, lo, hi))
+    return tuple(out)
+
+
+def _expect(origin: str, where: str, table: dict[str, Any], allowed: set[str], required: set[str]) -> None:
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise CampaignError(f"{origin}: [{where}] unknown key(s) {unknown}; expected among {sorted(allowed)}")
+    missing = sorted(required - set(table))
+    if missing:
+        raise CampaignError(f"{origin}: [{where}] missing key(s) {missing}")
+
+
+def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None) -> Campaign:
+    """Parse and validate campaign text; relative file names are relative to ``base``."""
+    data = parse_toml(text, origin, CampaignError)
+    _expect(origin, "top level", data, {"name", "description", "samples", "seed", "sampler", "controllers",
+                                        "design", "duration", "scenario", "plant"},
+            {"name", "description", "samples", "seed", "scenario"})
+
+    def path(s: Any, what: str, bundled_names: tuple[str, ...] | dict) -> str:
+        if not isinstance(s, str):
+            raise CampaignError(f"{origin}: {what} = {s!r}: expected a bundled name or a file name")
+        if s in bundled_names or base is None or Path(s).is_absolute():
+            return s
+        return str(base / s)
+
+    scenarios = []
+    if not isinstance(data["scenario"], list):
+        raise CampaignError(f"{origin}: scenario must be an array of tables ([[scenario]])")
+    for entry in data["scenario"]:
+        if not isinstance(entry, dict):
+            raise CampaignError(f"{origin}: [[scenario]] = {entry!r}: expected a table")
+        _expect(origin, "scenario", entry, {"name", "vary"}, {"name"})
+        src = path(entry["name"], "scenario.name", BUNDLED_SCENARIOS)
+        try:
+            sc = load_scenario(src)
+        except ScenarioError as exc:
+            raise CampaignError(f"{origin}: scenario {entry['name']!r}: {exc}") from None
+        scenarios.append(ScenarioVariation(scenario=sc, source=src, vary=_variation(origin, sc, entry.get("vary", {}))))
+    plant = data.get("plant", {})
+    if not isinstance(plant, dict):
+        raise CampaignError(f"{origin}: [plant] = {plant!r}: expected a table")
+    _expect(origin, "plant", plant, {"alternatives", "uncertain"}, set())
+    alts = plant.get("alternatives", ["petrel"])
+    if not isinstance(alts, list):
+        raise CampaignError(f"{origin}: plant.alternatives = {alts!r}: expected a list of parameter sets")
+    alts = tuple(path(a, "plant.alternatives", BUNDLED_SETS) for a in alts)
+    design = path(data.get("design", "petrel"), "design", BUNDLED_SETS)
+    nominal = {}
+    for name in (design, *alts):
+        try:
+            nominal[name] = load_vehicle(name)
+        except ParameterError as exc:
+            raise CampaignError(f"{origin}: parameter set {name!r}: {exc}") from None
+    unc = []
+    table = plant.get("uncertain", {})
+    if not isinstance(table, dict):
+        raise CampaignError(f"{origin}: [plant.uncertain] = {table!r}: expected a table")
+    for key, d in table.items():
+        if not isinstance(d, dict):
+            raise CampaignError(f"{origin}: plant.uncertain.{key!r} = {d!r}: expected {{dist = ..., ...}}")
+        _expect(origin, f"plant.uncertain.{key!r}", d, {"dist", "lo", "hi", "sigma"}, {"dist"})
+        for v in nominal.values():
+            parameter_value(v, key)
+        try:
+            unc.append(Uncertain(key=key, **d))
+        except CampaignError as exc:
+            raise CampaignError(f"{origin}: {exc}") from None
+    controllers = data.get("controllers", list(CONTROLLERS))
+    if not isinstance(controllers, list):
+        raise CampaignError(f"{origin}: controllers = {controllers!r}: expected a list, e.g. ['pid', 'mpc']")
+    for k in ("name", "description", "sampler"):
+        if k in data and not isinstance(data[k], str):
+            raise CampaignError(f"{origin}: {k} = {data[k]!r}: expected a string")
+    try:
+        return Campaign(name=data["name"], description=data["description"], samples=data["samples"],
+                        seed=data["seed"], sampler=data.get("sampler", "lhs"), controllers=tuple(controllers),
+                        design=design, duration=data.get("duration"), scenarios=tuple(scenarios),
+                        alternatives=alts, uncertain=tuple(unc), origin=origin, text=text)
+    except CampaignError as exc:
+        raise CampaignError(f"{origin}: {exc}") from None
+
+
+def load_campaign(name_or_path: str | Path) -> Campaign:
+    """A bundled campaign by name, or a campaign file.
+
+    Raises
+    ------
+    CampaignError
+        Unknown name, unreadable file, or an invalid key or value (named in the message).
+    """
+    s = str(name_or_path)
+    if s in BUNDLED_CAMPAIGNS:
+        return loads_campaign(bundled_campaign_text(s), origin=f"bundled:{s}.toml")
+    p = Path(s)
+    if not p.suffix and not p.exists():
+        raise CampaignError(f"campaign {s!r}: not a bundled campaign {list(BUNDLED_CAMPAIGNS)} and no such file")
+    return loads_campaign(read_toml_text(p, "campaign file", CampaignError), origin=s, base=p.parent)
+
+
+def bundled_campaign_text(name: str) -> str:
+    """Text of a bundled campaign file (to copy and edit)."""
+    if name not in BUNDLED_CAMPAIGNS:
+        raise CampaignError(f"campaign {name!r}: expected one of {list(BUNDLED_CAMPAIGNS)}")
+    return resources.files("petrel_ctrl").joinpath("data", "campaigns", f"{name}.toml").read_text("utf-8")
+
+

@@ -1,0 +1,83 @@
+"""Campaign results on disk: Parquet parts written as runs complete, read back as one table.
+
+A results folder holds ``campaign.json`` (the campaign's text and origin, so ``report``
+and ``rerun`` need nothing else) and ``runs/part-NNNNN.parquet``, each a batch of
+records.  A part is written whole to a temporary name and renamed, so an interrupted
+campaign leaves only complete parts; ``--resume`` reads their case ids and runs the rest.
+Records with different columns (PID and MPC events, a diverged run without metrics)
+share one table with nulls where a record has no value.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from ..errors import CampaignError
+
+__all__ = ["ResultStore", "read_results", "records"]
+
+_META = "campaign.json"
+
+
+class ResultStore:
+    """Append-only Parquet results of one campaign (see the module docstring)."""
+
+    def __init__(self, out_dir: Path, campaign_text: str, origin: str, *, resume: bool = False) -> None:
+        self.dir = Path(out_dir)
+        self.runs = self.dir / "runs"
+        meta = self.dir / _META
+        existing = sorted(self.runs.glob("part-*.parquet")) if self.runs.is_dir() else []
+        if existing and not resume:
+            raise CampaignError(f"{self.dir} already holds results ({len(existing)} parts); use --resume to "
+                                "finish that campaign, or another --out folder")
+        if resume and meta.exists():
+            old = json.loads(meta.read_text("utf-8"))
+            if old.get("text") != campaign_text:
+                raise CampaignError(f"--resume: {self.dir} holds results of a different campaign "
+                                    f"({old.get('origin')!r}); its cases would not match")
+        self.runs.mkdir(parents=True, exist_ok=True)
+        meta.write_text(json.dumps({"origin": origin, "text": campaign_text}, indent=1), "utf-8")
+        self._next = len(existing)
+
+    def done(self) -> set[str]:
+        """Case ids already recorded."""
+        ids: set[str] = set()
+        for p in sorted(self.runs.glob("part-*.parquet")):
+            ids |= set(pq.read_table(p, columns=["case_id"]).column("case_id").to_pylist())
+        return ids
+
+    def write(self, batch: list[dict[str, Any]]) -> Path | None:
+        """Write one batch of records as a part (atomically); None for an empty batch."""
+        if not batch:
+            return None
+        path = self.runs / f"part-{self._next:05d}.parquet"
+        tmp = path.with_suffix(".tmp")
+        # every record's columns (from_pylist alone takes the first record's), nulls where absent
+        keys = list(dict.fromkeys(k for rec in batch for k in rec))
+        pq.write_table(pa.Table.from_pylist([{k: rec.get(k) for k in keys} for rec in batch]), tmp)
+        os.replace(tmp, path)
+        self._next += 1
+        return path
+
+
+def read_results(out_dir: Path) -> tuple[dict[str, Any], pa.Table]:
+    """The campaign metadata and every recorded run (one table, nulls where absent)."""
+    out_dir = Path(out_dir)
+    meta = out_dir / _META
+    parts = sorted((out_dir / "runs").glob("part-*.parquet"))
+    if not meta.exists() or not parts:
+        raise CampaignError(f"{out_dir}: not a campaign results folder (expected {_META} and runs/part-*.parquet)")
+    tables = [pq.read_table(p) for p in parts]
+    table = pa.concat_tables(tables, promote_options="permissive")
+    return json.loads(meta.read_text("utf-8")), table
+
+
+def records(table: pa.Table) -> list[dict[str, Any]]:
+    """The table's rows as records, sorted by case id."""
+    return sorted(table.to_pylist(), key=lambda r: r["case_id"])

@@ -55,10 +55,10 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("stability_report.context",),
     ("stability_report.sections", "stability_report.verdict"),
     ("stability_report.document",),
-    ("stability_report",),
+    ("stability_report", "campaign.report"),
     ("campaign",),
     ("cli.app",),
-    ("cli.sim_commands", "cli.trim_commands"),
+    ("cli.sim_commands", "cli.trim_commands", "cli.campaign_commands"),
     ("cli",),
     ("__main__",),
 )

@@ -11,9 +11,18 @@ them together (resume, rerun); :mod:`.screen` is the linear robust screen and
 from __future__ import annotations
 
 from .cases import Case, perturbed_plant, sample_cases, varied_scenario
-from .engine import CampaignRun, campaign_cases, campaign_of_results, rerun_case, run_campaign
+from .engine import (
+    CampaignRun,
+    Rerun,
+    campaign_cases,
+    campaign_of_results,
+    record_differences,
+    rerun_case,
+    run_campaign,
+)
 from .executors import DaskExecutor, SerialExecutor, executor
-from .runner import campaign_guard, fly_case, meets_spec, run_case
+from .report import summarize, write_campaign_report
+from .runner import campaign_guard, case_setup, fly_case, meets_spec, run_case
 from .spec import BUNDLED_CAMPAIGNS, Campaign, Uncertain, bundled_campaign_text, load_campaign, loads_campaign
 from .store import ResultStore, read_results
 
@@ -21,5 +30,6 @@ __all__ = [
     "Campaign", "Uncertain", "load_campaign", "loads_campaign", "bundled_campaign_text", "BUNDLED_CAMPAIGNS",
     "Case", "sample_cases", "perturbed_plant", "varied_scenario", "run_case", "fly_case", "meets_spec",
     "campaign_guard", "SerialExecutor", "DaskExecutor", "executor", "ResultStore", "read_results",
-    "CampaignRun", "run_campaign", "campaign_cases", "rerun_case", "campaign_of_results",
+    "CampaignRun", "run_campaign", "campaign_cases", "rerun_case", "campaign_of_results", "Rerun",
+    "record_differences", "case_setup", "summarize", "write_campaign_report",
 ]

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
-
 from ..params import Vehicle
 from ..scenario import Current, Scenario
 from .spec import Campaign, parameter_value

@@ -15,11 +15,12 @@ from tqdm import tqdm
 from ..errors import CampaignError
 from .cases import Case, sample_cases
 from .executors import SerialExecutor
-from .runner import fly_case, run_case
+from .runner import TIMING_PREFIX, case_setup, fly_case, run_case
 from .spec import Campaign, load_vehicle, loads_campaign
 from .store import ResultStore, read_results
 
-__all__ = ["CampaignRun", "campaign_cases", "run_campaign", "rerun_case", "campaign_of_results"]
+__all__ = ["CampaignRun", "Rerun", "campaign_cases", "run_campaign", "rerun_case", "record_differences",
+           "campaign_of_results"]
 
 
 @dataclass(frozen=True)
@@ -95,9 +96,30 @@ def campaign_of_results(out_dir: Path) -> Campaign:
     return loads_campaign(meta["text"], origin, base)
 
 
-def rerun_case(out_dir: Path, case_id: str):
-    """Re-run one recorded case exactly: (the recorded record, the new record, the
-    closed-loop result or None)."""
+@dataclass(frozen=True)
+class Rerun:
+    """A recorded case flown again: its record then and now, their differences (outside
+    the timings), the closed-loop result (None if the run failed) and what it flew."""
+
+    case: Case
+    campaign: Campaign
+    recorded: dict[str, Any]
+    record: dict[str, Any]
+    differences: dict[str, tuple[Any, Any]]
+    result: Any
+    plant: Any
+    scenario: Any
+
+
+def record_differences(a: dict[str, Any], b: dict[str, Any]) -> dict[str, tuple[Any, Any]]:
+    """The values two records of a case differ in, timings (``time.``) aside; a column one
+    record lacks counts as null."""
+    keys = (set(a) | set(b)) - {k for k in set(a) | set(b) if k.startswith(TIMING_PREFIX)}
+    return {k: (a.get(k), b.get(k)) for k in sorted(keys) if a.get(k) != b.get(k)}
+
+
+def rerun_case(out_dir: Path, case_id: str) -> Rerun:
+    """Re-run one recorded case exactly (same plant, scenario, seed and design)."""
     meta, table = read_results(out_dir)
     campaign = campaign_of_results(out_dir)
     ids = table.column("case_id").to_pylist()
@@ -107,4 +129,5 @@ def rerun_case(out_dir: Path, case_id: str):
     old = table.slice(ids.index(case_id), 1).to_pylist()[0]
     case = next(c for c in campaign_cases(campaign) if c.case_id == case_id)
     new, res = fly_case(campaign, case)
-    return old, new, res
+    _, plant, sc = case_setup(campaign, case)
+    return Rerun(case, campaign, old, new, record_differences(old, new), res, plant, sc)

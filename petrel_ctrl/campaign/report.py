@@ -1,0 +1,242 @@
+"""The campaign report: counts, spec fractions, metric distributions, the worst cases and
+the sensitivity of each metric to each uncertain parameter (``summary.json`` + HTML +
+figures), computed from the recorded runs alone.
+
+Sensitivity is Spearman's rank correlation of a metric with a parameter over the runs that
+completed, per controller; |rho| with a two-sided p-value below 0.01 is marked.  With a
+few hundred runs a |rho| below ~0.15 cannot be told from none.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import matplotlib.pyplot as plt
+import numpy as np
+from scipy import stats
+
+from .. import plotting
+from ..report import jsonable, write_json
+from .engine import campaign_cases, campaign_of_results
+from .store import read_results, records
+
+__all__ = ["summarize", "write_campaign_report", "METRICS"]
+
+#: metrics shown (column, label, unit); a metric no run has is left out
+METRICS: tuple[tuple[str, str, str], ...] = (
+    ("m.depth_rmse_m", "depth RMS error", "m"),
+    ("m.heading_rmse_deg", "heading RMS error", "deg"),
+    ("m.heading_final_error_deg", "final heading error", "deg"),
+    ("m.depth_step.overshoot_pct", "depth-step overshoot", "%"),
+    ("m.depth_step.settling_time_s", "depth-step settling time", "s"),
+    ("m.glide_angle_error_deg", "glide-angle error", "deg"),
+    ("m.energy_propeller_J", "propeller energy", "J"),
+    ("m.energy_buoyancy_J", "buoyancy-engine energy", "J"),
+)
+_WORST = 5
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _groups(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    by = defaultdict(list)
+    for r in runs:
+        by[(r["scenario"], r["controller"], r["plant"])].append(r)
+    out = []
+    for (sc, ctrl, plant), rs in sorted(by.items()):
+        n = len(rs)
+        out.append({
+            "scenario": sc, "controller": ctrl, "plant": plant, "runs": n,
+            "ok": sum(r["status"] == "ok" for r in rs),
+            "diverged": sum(r["status"] == "diverged" for r in rs),
+            "errors": sum(r["status"] == "error" for r in rs),
+            "meets_spec": sum(bool(r["meets_spec"]) for r in rs),
+            "meets_spec_fraction": sum(bool(r["meets_spec"]) for r in rs) / n,
+            "runs_with_unsolved_qp": sum((r.get("e.not_solved") or 0) > 0 for r in rs),
+            "unsolved_qp_steps": int(sum(r.get("e.not_solved") or 0 for r in rs)),
+            "limit_violations": sum((r.get("m.max_limit_violation") or 0) > 0 for r in rs),
+        })
+    return out
+
+
+def _distributions(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for col, label, unit in METRICS:
+        per = {}
+        for ctrl in sorted({r["controller"] for r in runs}):
+            v = np.array([r[col] for r in runs if r["controller"] == ctrl and _finite(r.get(col))])
+            if len(v):
+                per[ctrl] = {"n": len(v), "median": float(np.median(v)), "p90": float(np.quantile(v, 0.9)),
+                             "max": float(v.max())}
+        if per:
+            out[col] = {"label": label, "unit": unit, "by_controller": per}
+    return out
+
+
+def _badness(r: dict[str, Any]) -> tuple[int, float]:
+    """Order of the worst cases: errors, then diverged, then the largest tracking error."""
+    rank = {"error": 2, "diverged": 1}.get(r["status"], 0)
+    err = r.get("m.depth_rmse_m") if r["scenario"].startswith("cruise") else r.get("m.heading_final_error_deg")
+    return rank, err if _finite(err) else -1.0
+
+
+def _worst(runs: list[dict[str, Any]], results_dir: Path) -> dict[str, list[dict[str, Any]]]:
+    out = {}
+    for ctrl in sorted({r["controller"] for r in runs}):
+        rs = sorted((r for r in runs if r["controller"] == ctrl), key=_badness, reverse=True)[:_WORST]
+        out[ctrl] = [{"case_id": r["case_id"], "status": r["status"], "plant": r["plant"],
+                      "why": r["spec_failures"] or "met the spec",
+                      "depth_rmse_m": r.get("m.depth_rmse_m"),
+                      "heading_final_error_deg": r.get("m.heading_final_error_deg"),
+                      "rerun": f"petrel-ctrl campaign rerun {results_dir} {r['case_id']}"} for r in rs]
+    return out
+
+
+def _sensitivity(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    params = sorted({k for r in runs for k in r if k.startswith("p.") or k.startswith("v.")})
+    out: dict[str, Any] = {"parameters": params, "by_controller": {}}
+    for ctrl in sorted({r["controller"] for r in runs}):
+        ok = [r for r in runs if r["controller"] == ctrl and r["status"] == "ok"]
+        table = {}
+        for col, label, _ in METRICS:
+            y = [r.get(col) for r in ok]
+            if sum(_finite(v) for v in y) < 8:
+                continue
+            row = {}
+            for p in params:
+                pairs = [(r[p], v) for r, v in zip(ok, y) if _finite(v) and _finite(r.get(p))]
+                if len(pairs) < 8 or len({a for a, _ in pairs}) < 3:
+                    continue
+                rho, pval = stats.spearmanr(*zip(*pairs))
+                if _finite(rho):
+                    row[p] = {"rho": float(rho), "p": float(pval), "significant": bool(pval < 0.01)}
+            table[col] = row
+        out["by_controller"][ctrl] = table
+    return out
+
+
+def summarize(results_dir: Path) -> dict[str, Any]:
+    """The campaign report's summary (plain data) from a results folder."""
+    meta, table = read_results(results_dir)
+    campaign = campaign_of_results(results_dir)
+    runs = records(table)
+    expected = len(campaign_cases(campaign))
+    statuses = defaultdict(int)
+    for r in runs:
+        statuses[r["status"]] += 1
+    wall = [r.get("time.wall_s") for r in runs if _finite(r.get("time.wall_s"))]
+    return {
+        "title": f"Robustness campaign: {campaign.name}",
+        "campaign": {"name": campaign.name, "description": campaign.description, "origin": meta["origin"],
+                     "design": campaign.design, "alternatives": list(campaign.alternatives),
+                     "uncertain": [u.key for u in campaign.uncertain], "samples": campaign.samples,
+                     "sampler": campaign.sampler, "seed": campaign.seed},
+        "counts": {"expected": expected, "recorded": len(runs), "missing": expected - len(runs),
+                   **{s: statuses.get(s, 0) for s in ("ok", "diverged", "error")},
+                   "runs_with_unsolved_qp": sum((r.get("e.not_solved") or 0) > 0 for r in runs),
+                   "limit_violations": sum((r.get("m.max_limit_violation") or 0) > 0 for r in runs)},
+        "complete": len(runs) == expected,
+        "worker_s_per_run": float(np.mean(wall)) if wall else None,
+        "groups": _groups(runs),
+        "distributions": _distributions(runs),
+        "worst": _worst(runs, Path(results_dir)),
+        "sensitivity": _sensitivity(runs),
+        "errors": sorted({(r["error_type"], r["error_where"]) for r in runs if r["status"] == "error"}),
+    }
+
+
+def _ecdf_figure(runs: list[dict[str, Any]], dists: dict[str, Any]):
+    cols = list(dists)
+    n = len(cols)
+    ncol = min(3, max(n, 1))
+    nrow = max(1, math.ceil(n / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 3.4 * nrow), layout="constrained", squeeze=False)
+    styles = {"pid": "tab:blue", "mpc": "tab:orange"}
+    plants = sorted({r["plant"] for r in runs})
+    dashes = ["-", "--", ":", "-."]
+    for ax, col in zip(axes.flat, cols):
+        d = dists[col]
+        for ctrl in d["by_controller"]:
+            for k, plant in enumerate(plants):
+                v = np.sort([r[col] for r in runs if r["controller"] == ctrl and r["plant"] == plant
+                             and _finite(r.get(col))])
+                if len(v):
+                    ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", color=styles.get(ctrl, "k"),
+                            ls=dashes[k % 4], label=f"{ctrl}, {Path(plant).stem} ({len(v)})")
+        ax.set_xlabel(f"{d['label']} [{d['unit']}]")
+        ax.set_ylabel("fraction of runs <= x")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    fig.suptitle("Metric distributions (ECDF) by controller and plant family; diverged runs have no metrics")
+    return fig
+
+
+def _sensitivity_figure(sens: dict[str, Any]):
+    ctrls = list(sens["by_controller"])
+    params = sens["parameters"]
+    fig, axes = plt.subplots(1, len(ctrls), figsize=(max(6.0, 0.42 * len(params) + 3) * len(ctrls) / 1.3, 4.8),
+                             layout="constrained", squeeze=False)
+    for ax, ctrl in zip(axes.flat, ctrls):
+        table = sens["by_controller"][ctrl]
+        rows = list(table)
+        M = np.full((len(rows), len(params)), np.nan)
+        for i, col in enumerate(rows):
+            for j, p in enumerate(params):
+                if p in table[col]:
+                    M[i, j] = table[col][p]["rho"]
+        im = ax.imshow(M, cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
+        for i, col in enumerate(rows):
+            for j, p in enumerate(params):
+                if p in table[col] and table[col][p]["significant"]:
+                    ax.text(j, i, "*", ha="center", va="center", fontsize=9)
+        ax.set_xticks(range(len(params)), [p.split(".", 1)[1] for p in params], rotation=70, fontsize=7)
+        ax.set_yticks(range(len(rows)), [c.removeprefix("m.") for c in rows], fontsize=7)
+        ax.set_title(f"{ctrl}: Spearman rho (* p < 0.01)")
+    fig.colorbar(im, ax=list(axes.flat), shrink=0.8)
+    return fig
+
+
+def write_campaign_report(results_dir: Path, out_dir: Path | None = None) -> tuple[dict[str, Any], list[Path]]:
+    """Write ``summary.json``, ``index.html`` and the figures (default: into the results
+    folder's ``report/``); the summary and the files written."""
+    results_dir = Path(results_dir)
+    out = Path(out_dir) if out_dir is not None else results_dir / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    summary = summarize(results_dir)
+    _, table = read_results(results_dir)
+    runs = records(table)
+    written = []
+    figs = {}
+    if summary["distributions"]:
+        fig = _ecdf_figure(runs, summary["distributions"])
+        fig.savefig(out / "ecdf.png", dpi=90)
+        plotting.close(fig)
+        figs["ecdf"] = "ecdf.png"
+        written.append(out / "ecdf.png")
+    if any(summary["sensitivity"]["by_controller"].values()):
+        fig = _sensitivity_figure(summary["sensitivity"])
+        fig.savefig(out / "sensitivity.png", dpi=90)
+        plotting.close(fig)
+        figs["sensitivity"] = "sensitivity.png"
+        written.append(out / "sensitivity.png")
+    summary["figures"] = figs
+    written.append(write_json(out / "summary.json", summary))
+    env = jinja2.Environment(
+        loader=jinja2.FunctionLoader(
+            lambda name: resources.files("petrel_ctrl").joinpath("templates", name).read_text("utf-8")),
+        autoescape=jinja2.select_autoescape(["html"]), undefined=jinja2.StrictUndefined)
+    env.filters["num"] = lambda v: "—" if v is None else (f"{v:.3g}" if isinstance(v, float) else str(v))
+    env.filters["pct"] = lambda v: "—" if v is None else f"{100 * v:.0f} %"
+    html = out / "index.html"
+    html.write_text(env.get_template("campaign.html").render(s=jsonable(summary)), encoding="utf-8")
+    written.append(html)
+    return summary, written

@@ -1,0 +1,97 @@
+"""``petrel-ctrl campaign``: robustness campaigns (run, report, rerun, show)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from .. import campaign as cp
+from .. import report
+from .app import _out_dir, main
+
+__all__: list[str] = []
+
+
+@main.group("campaign")
+def campaign_group() -> None:
+    """Closed-loop Monte Carlo over the model's uncertainty (on Dask)."""
+
+
+@campaign_group.command("run")
+@click.argument("campaign_file")
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
+              help="Results folder (default: reports/campaigns/<name>).")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="LocalCluster worker processes (default: one per core).")
+@click.option("--scheduler", "address", default=None, help="Run on the Dask cluster at this scheduler address.")
+@click.option("--serial", is_flag=True, help="Run in this process, no Dask (debugging).")
+@click.option("--resume", is_flag=True, help="Finish the campaign in --out: only the missing cases run.")
+@click.option("--limit", type=click.IntRange(min=1), default=None, help="Run at most this many missing cases.")
+@click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
+def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, address: str | None, serial: bool,
+            resume: bool, limit: int | None, no_progress: bool) -> None:
+    """Run a campaign (a bundled NAME: robust_cruise, robust_glide; or a campaign file) and
+    write its results, then its report."""
+    c = cp.load_campaign(campaign_file)
+    out = _out_dir(out_dir or Path("reports/campaigns") / c.name)
+    if serial and (workers or address):
+        raise click.BadParameter("--serial runs in this process: no --workers or --scheduler", param_hint="--serial")
+    ex = cp.executor("serial" if serial else "dask", workers, address)
+    r = cp.run_campaign(c, out, ex, resume=resume, progress=not no_progress, limit=limit)
+    st = ", ".join(f"{k} {v}" for k, v in sorted(r.statuses.items())) or "nothing to run"
+    click.echo(f"{c.name}: {r.ran} runs on {r.executor} in {r.wall_s:.1f} s ({st}); "
+               f"{r.skipped} already recorded; {r.total} in the campaign")
+    summary, written = cp.write_campaign_report(out)
+    click.echo(f"results: {out}/runs/; report: {out / 'report' / 'index.html'}")
+
+
+@campaign_group.command("report")
+@click.argument("results", type=click.Path(path_type=Path, exists=True, file_okay=False))
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
+              help="Report folder (default: RESULTS/report).")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary's counts and groups as JSON.")
+def report_cmd(results: Path, out_dir: Path | None, as_json: bool) -> None:
+    """Write the report of a campaign's results folder."""
+    if out_dir is not None:
+        _out_dir(out_dir)
+    summary, written = cp.write_campaign_report(results, out_dir)
+    if as_json:
+        click.echo(json.dumps(report.jsonable({k: summary[k] for k in ("counts", "groups", "complete")}), indent=2))
+        return
+    c = summary["counts"]
+    click.echo(f"{summary['campaign']['name']}: {c['recorded']}/{c['expected']} runs: {c['ok']} completed, "
+               f"{c['diverged']} diverged, {c['error']} errors")
+    for g in summary["groups"]:
+        click.echo(f"  {g['scenario']:<22s} {g['controller']:<4s} {g['plant']:<24s} meets spec "
+                   f"{100 * g['meets_spec_fraction']:5.1f} % of {g['runs']}; diverged {g['diverged']}")
+    click.echo(f"report: {written[-1]}")
+
+
+@campaign_group.command("rerun")
+@click.argument("results", type=click.Path(path_type=Path, exists=True, file_okay=False))
+@click.argument("case_id")
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
+              help="Folder for the run's figures and metrics (default: RESULTS/rerun/CASE_ID).")
+def rerun_cmd(results: Path, case_id: str, out_dir: Path | None) -> None:
+    """Re-run one recorded case exactly, compare with its record and write its figures."""
+    r = cp.rerun_case(results, case_id)
+    out = _out_dir(out_dir or results / "rerun" / case_id)
+    new, diff = r.record, r.differences
+    if r.result is not None:
+        g = r.scenario.glide
+        report.write_closed_loop_report(r.plant, r.result, f"campaign case {case_id} (plant {r.case.plant})", out,
+                                        (g.depth_top, g.depth_bottom) if g else None)
+    report.write_json(out / "record.json", {"recorded": r.recorded, "rerun": new, "differences": diff})
+    click.echo(f"{case_id}: {new['status']}; {new['spec_failures'] or 'met the spec'}")
+    click.echo("the re-run reproduces the record exactly" if not diff else
+               f"the re-run differs from the record in {len(diff)} values: {sorted(diff)[:5]}")
+    click.echo(f"wrote {out}/")
+
+
+@campaign_group.command("show")
+@click.argument("name", type=click.Choice(list(cp.BUNDLED_CAMPAIGNS)))
+def show_cmd(name: str) -> None:
+    """Print a bundled campaign file (to copy and edit)."""
+    click.echo(cp.bundled_campaign_text(name), nl=False)

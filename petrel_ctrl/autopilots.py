@@ -26,7 +26,7 @@ from .params import Vehicle
 from .scenario import Noise, Scenario
 from .trim import trim_cruise, trim_glide
 
-__all__ = ["pid_autopilot", "mpc_autopilot"]
+__all__ = ["pid_autopilot", "mpc_autopilot", "mpc_models", "mpc_weights", "pid_design", "GLIDE_WEIGHTS"]
 
 
 def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: autopilot.AutopilotGains | None = None,
@@ -52,6 +52,14 @@ def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: autopilot.AutopilotGain
     dive = trim_glide(vehicle, **gains.trims["dive"])
     climb = trim_glide(vehicle, **gains.trims["climb"])
     return autopilot.GlideAutopilot(gains, dive, climb, g.depth_top, g.depth_bottom)
+
+
+def pid_design(vehicle: Vehicle, sc: Scenario) -> autopilot.CruiseDesign | autopilot.GlideDesign:
+    """The PID design :func:`pid_autopilot` tunes for a scenario (cached)."""
+    if sc.mode == "cruise":
+        return _cruise_design(vehicle, sc.initial_speed, sc.dt)
+    assert sc.glide is not None
+    return _glide_design(vehicle, sc.glide.path_angle_deg, sc.glide.m0, sc.dt)
 
 
 @functools.lru_cache(maxsize=16)
@@ -102,8 +110,18 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None
         return _mpc_autopilot(vehicle, sc, weights)
 
 
-def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None) -> mpc.MPCAutopilot:
-    noise = sc.noise
+#: the glide MPC's weights (the cruise MPC's are MPCWeights' defaults)
+GLIDE_WEIGHTS = mpc.MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 10.0), r_u=(10.0, 1.0, 0.1))
+
+
+def mpc_weights(sc: Scenario, weights: mpc.MPCWeights | None = None) -> mpc.MPCWeights:
+    """The MPC weights a scenario's mode uses (``weights`` if given)."""
+    return weights or (mpc.MPCWeights() if sc.mode == "cruise" else GLIDE_WEIGHTS)
+
+
+def mpc_models(vehicle: Vehicle, sc: Scenario) -> dict[str, mpc.MPCModel]:
+    """The MPC's prediction models for a scenario, by phase ('cruise', 'cruise@<speed>' when
+    scheduled; 'dive' and 'climb' in glide), with its ``[mpc]`` output bounds."""
     d2r = math.radians
     o = sc.mpc
 
@@ -112,25 +130,28 @@ def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | Non
         return (("theta", (-pitch, pitch)), ("z", (o.depth_min, o.depth_max)))
 
     if sc.mode == "cruise":
-        w = weights or mpc.MPCWeights()
         speeds = o.schedule_speeds if o.schedule else (sc.initial_speed,)
-        mpcs = {}
-        for v in speeds:
-            model = _mpc_model(vehicle, "cruise", (v, sc.initial_depth, 0.0), sc.dt, bounds(30.0))
-            mpcs[f"cruise@{v:g}" if o.schedule else "cruise"] = mpc.LinearMPC(model, w, hard_bounds=o.hard_bounds)
+        return {f"cruise@{v:g}" if o.schedule else "cruise":
+                _mpc_model(vehicle, "cruise", (v, sc.initial_depth, 0.0), sc.dt, bounds(30.0)) for v in speeds}
+    g = sc.glide
+    assert g is not None
+    return {ph: _mpc_model(vehicle, "glide", (sign * d2r(g.path_angle_deg), g.m0, sc.initial_depth), sc.dt,
+                           bounds(50.0)) for ph, sign in (("dive", -1.0), ("climb", 1.0))}
+
+
+def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None) -> mpc.MPCAutopilot:
+    o = sc.mpc
+    w = mpc_weights(sc, weights)
+    models = mpc_models(vehicle, sc)
+    if sc.mode == "cruise":
+        mpcs = {ph: mpc.LinearMPC(m, w, hard_bounds=o.hard_bounds) for ph, m in models.items()}
         first = next(iter(mpcs.values())).model
-        schedule = tuple(zip(speeds, mpcs)) if o.schedule else ()
-        return mpc.MPCAutopilot(mpcs, _noise_vector(noise, first), "cruise", schedule=schedule,
+        schedule = tuple(zip(o.schedule_speeds, mpcs)) if o.schedule else ()
+        return mpc.MPCAutopilot(mpcs, _noise_vector(sc.noise, first), "cruise", schedule=schedule,
                                 phase=next(iter(mpcs)), depth_leash=o.depth_leash)
     g = sc.glide
     assert g is not None
-    w = weights or mpc.MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 10.0),
-                                  r_u=(10.0, 1.0, 0.1))
-    mpcs = {}
-    for ph, sign in (("dive", -1.0), ("climb", 1.0)):
-        model = _mpc_model(vehicle, "glide", (sign * d2r(g.path_angle_deg), g.m0, sc.initial_depth), sc.dt,
-                           bounds(50.0))
-        mpcs[ph] = mpc.LinearMPC(model, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,
-                                 slack_unit=mpc.SLACK_UNIT_GLIDE)
-    nm = _noise_vector(noise, mpcs["dive"].model)
+    mpcs = {ph: mpc.LinearMPC(m, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,
+                              slack_unit=mpc.SLACK_UNIT_GLIDE) for ph, m in models.items()}
+    nm = _noise_vector(sc.noise, mpcs["dive"].model)
     return mpc.MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))

@@ -47,6 +47,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("autopilots", "closed_loop", "campaign.spec", "campaign.store", "campaign.executors"),
     ("campaign.cases",),
     ("campaign.runner",),
+    ("campaign.screen",),
     ("campaign.engine",),
     ("mpc_sweep", "plotting.common"),
     ("plotting.time_histories", "plotting.maps", "plotting.design"),

@@ -15,7 +15,8 @@ from tqdm import tqdm
 from ..errors import CampaignError
 from .cases import Case, sample_cases
 from .executors import SerialExecutor
-from .runner import TIMING_PREFIX, case_setup, fly_case, run_case
+from .runner import TIMING_PREFIX, case_setup, fly_case
+from .screen import run_and_screen, screen_case
 from .spec import Campaign, load_vehicle, loads_campaign
 from .store import ResultStore, read_results
 
@@ -72,7 +73,7 @@ def run_campaign(campaign: Campaign, out_dir: Path, executor: Any = None, *, res
                disable=not progress)
     with ex:
         try:
-            for rec in ex.map_unordered(run_case, todo, campaign):
+            for rec in ex.map_unordered(run_and_screen, todo, campaign):
                 pending.append(rec)
                 statuses[rec["status"]] += 1
                 bar.update(1)
@@ -129,5 +130,8 @@ def rerun_case(out_dir: Path, case_id: str) -> Rerun:
     old = table.slice(ids.index(case_id), 1).to_pylist()[0]
     case = next(c for c in campaign_cases(campaign) if c.case_id == case_id)
     new, res = fly_case(campaign, case)
+    scr = screen_case(campaign, case)
+    scr.pop("case_id")
+    new.update(scr)
     _, plant, sc = case_setup(campaign, case)
     return Rerun(case, campaign, old, new, record_differences(old, new), res, plant, sc)

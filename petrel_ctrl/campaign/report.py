@@ -122,6 +122,25 @@ def _sensitivity(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def _screen_agreement(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """How the linear screen's verdict predicts the nonlinear runs, per controller: counts of
+    (screen stable / unstable / not judged) x (run completed / diverged / error), and of
+    screen-stable runs that met the spec."""
+    out = {}
+    for ctrl in sorted({r["controller"] for r in runs}):
+        rs = [r for r in runs if r["controller"] == ctrl]
+        table = {}
+        for verdict, label in ((True, "stable"), (False, "unstable"), (None, "not judged")):
+            sel = [r for r in rs if r.get("screen.stable") is verdict]
+            table[label] = {"runs": len(sel), **{st: sum(r["status"] == st for r in sel) for st in ("ok", "diverged", "error")},
+                            "meets_spec": sum(bool(r["meets_spec"]) for r in sel)}
+        div = [r for r in rs if r["status"] == "diverged"]
+        out[ctrl] = {"table": table,
+                     "diverged_flagged": sum(r.get("screen.stable") is False for r in div),
+                     "diverged": len(div)}
+    return out
+
+
 def summarize(results_dir: Path) -> dict[str, Any]:
     """The campaign report's summary (plain data) from a results folder."""
     meta, table = read_results(results_dir)
@@ -148,6 +167,7 @@ def summarize(results_dir: Path) -> dict[str, Any]:
         "distributions": _distributions(runs),
         "worst": _worst(runs, Path(results_dir)),
         "sensitivity": _sensitivity(runs),
+        "screen": _screen_agreement(runs),
         "errors": sorted({(r["error_type"], r["error_where"]) for r in runs if r["status"] == "error"}),
     }
 

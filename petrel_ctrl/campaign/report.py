@@ -132,8 +132,8 @@ def _screen_agreement(runs: list[dict[str, Any]]) -> dict[str, Any]:
         table = {}
         for verdict, label in ((True, "stable"), (False, "unstable"), (None, "not judged")):
             sel = [r for r in rs if r.get("screen.stable") is verdict]
-            table[label] = {"runs": len(sel), **{st: sum(r["status"] == st for r in sel) for st in ("ok", "diverged", "error")},
-                            "meets_spec": sum(bool(r["meets_spec"]) for r in sel)}
+            table[label] = {"runs": len(sel), "meets_spec": sum(bool(r["meets_spec"]) for r in sel),
+                            **{st: sum(r["status"] == st for r in sel) for st in ("ok", "diverged", "error")}}
         div = [r for r in rs if r["status"] == "diverged"]
         out[ctrl] = {"table": table,
                      "diverged_flagged": sum(r.get("screen.stable") is False for r in div),

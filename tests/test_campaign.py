@@ -1,0 +1,282 @@
+"""Robustness campaigns: sampling, plants, executors, resume, rerun, the guard and the screen."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import control
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from petrel_ctrl import autopilots
+from petrel_ctrl import campaign as cp
+from petrel_ctrl.campaign import screen
+from petrel_ctrl.campaign.spec import VARIATIONS
+from petrel_ctrl.cli import main
+from petrel_ctrl.errors import CampaignError, ParameterError
+from petrel_ctrl.linearization import linearize
+from petrel_ctrl.trim import trim_cruise
+
+SMALL = """
+name = "small"
+description = "a test campaign"
+samples = {samples}
+seed = {seed}
+sampler = "{sampler}"
+controllers = ["pid", "mpc"]
+duration = {duration}
+[[scenario]]
+name = "cruise_depth_heading"
+[scenario.vary]
+depth_step = [0.0, 30.0]
+heading_change_deg = [-30.0, 30.0]
+current_speed = [0.0, 0.2]
+[plant]
+alternatives = ["petrel", "petrel_turn_calibrated"]
+[plant.uncertain]
+"viscous.Z_alpha" = {{ dist = "uniform_factor", lo = 0.7, hi = 1.3 }}
+"viscous.K_beta" = {{ dist = "uniform_offset", lo = -0.05, hi = 0.05 }}
+"mass.z_w" = {{ dist = "normal_factor", sigma = 0.1 }}
+"""
+
+
+def small(samples=2, seed=3, sampler="lhs", duration=30.0, **kw) -> cp.Campaign:
+    text = SMALL.format(samples=samples, seed=seed, sampler=sampler, duration=duration)
+    for k, v in kw.items():
+        text = text.replace(k, v)
+    return cp.loads_campaign(text, origin="small.toml")
+
+
+def _without_timings(recs):
+    return [{k: v for k, v in r.items() if not k.startswith("time.")} for r in recs]
+
+
+# --- files and sampling ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", cp.BUNDLED_CAMPAIGNS)
+def test_bundled_campaigns_load(name):
+    c = cp.load_campaign(name)
+    assert c.n_runs == c.samples * len(c.scenarios) * len(c.controllers) >= 200
+    assert {u.key for u in c.uncertain} >= {"viscous.Z_alpha", "viscous.M_q", "mass.z_w"}
+    # the zero Table 2 coefficients are perturbed additively (a factor on 0 does nothing)
+    assert all(u.dist.endswith("offset") for u in c.uncertain if u.key in ("viscous.K_beta", "viscous.Y_p"))
+
+
+@pytest.mark.parametrize("sampler", ["lhs", "sobol", "random"])
+def test_sampling_is_reproducible_by_seed(sampler):
+    a, b = cp.campaign_cases(small(8, sampler=sampler)), cp.campaign_cases(small(8, sampler=sampler))
+    assert a == b
+    c = cp.campaign_cases(small(8, seed=4, sampler=sampler))
+    assert [x.parameters for x in a] != [x.parameters for x in c]
+
+
+def test_latin_hypercube_strata_and_pairing():
+    n = 10
+    cases = cp.campaign_cases(small(n))
+    pid = [c for c in cases if c.controller == "pid"]
+    mpc = [c for c in cases if c.controller == "mpc"]
+    # every sample is flown by both controllers on the same plant, variation and seed
+    assert [(c.plant, c.parameters, c.variations, c.seed) for c in pid] == \
+        [(c.plant, c.parameters, c.variations, c.seed) for c in mpc]
+    # Latin hypercube: each variation has exactly one sample in each of the n strata
+    for k, (name, lo, hi) in enumerate(small(n).scenarios[0].vary):
+        v = np.array([dict(c.variations)[name] for c in pid])
+        assert sorted(np.floor((v - lo) / (hi - lo) * n).astype(int)) == list(range(n))
+    # a uniform factor stays in its range, applied to the alternative's own nominal value
+    for c in pid:
+        nominal = cp.spec.load_vehicle(c.plant).viscous.Z_alpha
+        assert 0.7 * nominal <= dict(c.parameters)["viscous.Z_alpha"] <= 1.3 * nominal
+        assert -0.05 <= dict(c.parameters)["viscous.K_beta"] <= 0.05
+    assert {c.plant for c in pid} == {"petrel", "petrel_turn_calibrated"}
+
+
+def test_perturbed_plant_and_varied_scenario(r1):
+    case = cp.campaign_cases(small(3))[0]
+    plant = cp.perturbed_plant(r1, case.parameters)
+    p = dict(case.parameters)
+    assert plant.viscous.Z_alpha == p["viscous.Z_alpha"] and plant.viscous.K_beta == p["viscous.K_beta"]
+    assert plant.mass.z_w == p["mass.z_w"]
+    assert plant.viscous.M_q == r1.viscous.M_q and plant.geometry == r1.geometry
+    # an invalid value is the parameter set's own error, not a silent clip
+    with pytest.raises(ParameterError, match="mass.m_p"):
+        cp.perturbed_plant(r1, (("mass.m_p", -1.0),))
+    c = small(3)
+    sc = cp.varied_scenario(c.scenarios[0].scenario, case.variations, case.seed, 30.0)
+    v = dict(case.variations)
+    assert sc.depth_ref[-1] == (20.0, 10.0 + v["depth_step"])
+    assert sc.heading_ref_deg[-1] == (60.0, v["heading_change_deg"])
+    assert sc.current.speed_surface == sc.current.speed_deep == v["current_speed"]
+    assert sc.seed == case.seed and sc.duration == 30.0
+
+
+@pytest.mark.parametrize("edit, match", [
+    (("samples = 2", "samples = 0"), r"samples = 0: expected a value in \[1, 1e\+06\]"),
+    (("samples = 2", "samples = 2.5"), r"samples = 2\.5: expected an integer"),
+    (('sampler = "lhs"', 'sampler = "grid"'), r"sampler = 'grid': expected one of"),
+    (('"viscous.Z_alpha"', '"viscous.Z_alfa"'), r"'viscous.Z_alfa' is not a parameter"),
+    (('dist = "uniform_factor"', 'dist = "beta"'), r"dist = 'beta': expected one of"),
+    (("lo = 0.7, hi = 1.3", "lo = 1.3, hi = 0.7"), r"lo = 1\.3 must be < hi = 0\.7"),
+    (("sigma = 0.1", "sigma = -0.1"), r"sigma = -0\.1: expected a value in \(0, 1e\+06\]"),
+    (("depth_step = [0.0, 30.0]", "depth_step = [0.0, 600.0]"), r"vary.depth_step = 600 .*outside|600\.0 m: expected"),
+    (("depth_step = [0.0, 30.0]", "depth_step = [0.0, 295.0]"), r"takes the depth to 305 m, outside"),
+    (("current_speed", "wind_speed"), r"vary.wind_speed is not a variation"),
+    (('controllers = ["pid", "mpc"]', 'controllers = ["lqr"]'), r"controllers = \['lqr'\]: expected"),
+    (('alternatives = ["petrel", "petrel_turn_calibrated"]', 'alternatives = ["nosuch.toml"]'), "nosuch.toml"),
+    (("duration = 30.0", "duration = 30.0\nworkers = 4"), r"unknown key\(s\) \['workers'\]"),
+])
+def test_bad_campaign_files_are_rejected(edit, match):
+    with pytest.raises(CampaignError, match=match):
+        small(**{edit[0]: edit[1]})
+
+
+def test_variation_ranges_are_declared_for_their_modes():
+    glide = SMALL.format(samples=2, seed=1, sampler="lhs", duration=30.0).replace(
+        "cruise_depth_heading", "glide_sawtooth")
+    with pytest.raises(CampaignError, match="vary.depth_step is for cruise scenarios"):
+        cp.loads_campaign(glide)
+    assert set(VARIATIONS) == {"depth_step", "heading_change_deg", "current_speed", "current_direction_deg",
+                               "current_down"}
+
+
+# --- runs ------------------------------------------------------------------------------------
+
+
+def test_meets_spec_judges_the_metrics():
+    sc = small().scenarios[0].scenario
+    good = {"depth_step": {"settling_time_s": 40.0, "overshoot_pct": 2.0}, "max_limit_violation": 0.0}
+    assert cp.meets_spec(sc, good) == (True, "")
+    ok, why = cp.meets_spec(sc, {**good, "heading_step": {"settling_time_s": None, "overshoot_pct": 30.0}})
+    assert not ok and "heading_step not settled" in why and "overshoot 30.0 % > 10 %" in why
+    assert cp.meets_spec(sc, {**good, "max_limit_violation": 0.01})[0] is False
+
+
+def test_an_unstable_plant_is_flagged_diverged_with_no_nan(tmp_path):
+    """z_w < 0: the centre of gravity above the centre of buoyancy, an inverted pendulum."""
+    c = small(1, duration=200.0, **{'"mass.z_w" = { dist = "normal_factor", sigma = 0.1 }':
+                                    '"mass.z_w" = { dist = "uniform_offset", lo = -0.30, hi = -0.28 }'})
+    recs = [cp.run_case(c, case) for case in cp.campaign_cases(c)]
+    for r in recs:
+        assert r["status"] == "diverged", r["spec_failures"]
+        assert r["meets_spec"] is False and r["error_type"] == "DivergenceError"
+        assert 0 < r["diverged_t"] <= 200.0
+        assert not any(isinstance(v, float) and not math.isfinite(v) for v in r.values())
+        assert r["spec_failures"].startswith("diverged: ")
+
+
+def test_a_failing_run_is_recorded_not_raised():
+    c = small(1)
+    case = dataclasses.replace(cp.campaign_cases(c)[0], parameters=(("mass.m_p", -1.0),))
+    r = cp.run_case(c, case)
+    assert r["status"] == "error" and r["error_type"] == "ParameterError" and "mass.m_p" in r["error_message"]
+    assert r["error_where"].endswith("in _validate_fields") or ".py:" in r["error_where"]
+
+
+def test_resume_runs_only_the_missing_cases_and_rerun_reproduces(tmp_path):
+    c = small(2)
+    out = tmp_path / "res"
+    first = cp.run_campaign(c, out, limit=3, progress=False)
+    assert (first.ran, first.skipped) == (3, 0)
+    with pytest.raises(CampaignError, match="already holds results"):
+        cp.run_campaign(c, out, progress=False)
+    with pytest.raises(CampaignError, match="different campaign"):
+        cp.run_campaign(small(2, seed=9), out, resume=True, progress=False)
+    second = cp.run_campaign(c, out, resume=True, progress=False)
+    assert (second.ran, second.skipped, second.total) == (1, 3, 4)
+    _, table = cp.read_results(out)
+    ids = table.column("case_id").to_pylist()
+    assert sorted(ids) == sorted(x.case_id for x in cp.campaign_cases(c))  # each once
+    again = cp.run_campaign(c, out, resume=True, progress=False)
+    assert again.ran == 0
+    r = cp.rerun_case(out, ids[0])
+    assert r.differences == {}, r.differences
+    assert r.record["status"] == "ok" and r.result is not None
+
+
+def test_the_screen_equals_a_direct_eigenvalue_computation(r1):
+    c = small(1)
+    case = next(x for x in cp.campaign_cases(c) if x.controller == "pid")
+    design_v, plant, sc = cp.case_setup(c, case)
+    got = screen.screen_case(c, case)
+    # independent: the same loops built from transfer functions by control.feedback, as
+    # a newcomer would by hand (continuous PIDs, actuators in the plant)
+    d = autopilots.pid_design(design_v, sc)
+    sys = linearize(trim_cruise(plant, sc.initial_speed, depth=sc.initial_depth), drop=("x", "y"), actuators=True)
+    L = d.loops
+    K = control.append(control.ss(L["pitch"].controller), control.ss(L["depth"].controller),
+                       control.ss(L["heading"].controller), control.ss(L["speed"].controller))
+    # controller inputs: e_theta = theta_cmd - theta with theta_cmd = C_d (0 - z); outputs
+    # delta_h, theta_cmd, delta_v, n: build the static wiring around the block-diagonal K
+    outs = list(sys.output_labels)
+    ins = list(sys.input_labels)
+    P = sys[[outs.index(n) for n in ("theta", "z", "psi", "u")], [ins.index(n) for n in ("delta_h", "delta_v", "n")]]
+    # K's inputs [e_theta, e_z, e_psi, e_u] = [theta_cmd - theta, -z, -psi, -u] (references at
+    # zero); its outputs [delta_h, theta_cmd, delta_v, n]; the plant's inputs [delta_h, delta_v, n]
+    Kss = control.ss(K)
+    nP, nK = P.nstates, Kss.nstates
+    A_P, B_P, C_P = np.asarray(P.A), np.asarray(P.B), np.asarray(P.C)
+    A_K, B_K, C_K, D_K = (np.asarray(m) for m in (Kss.A, Kss.B, Kss.C, Kss.D))
+    # e = M y_K + N y_P,  u_P = S y_K
+    M = np.zeros((4, 4))
+    M[0, 1] = 1.0
+    N = -np.eye(4)
+    S = np.zeros((3, 4))
+    S[0, 0] = S[1, 2] = S[2, 3] = 1.0
+    # y_K = C_K x_K + D_K e = C_K x_K + D_K (M y_K + N C_P x_P)  ->  y_K = G (C_K x_K + D_K N C_P x_P)
+    G = np.linalg.inv(np.eye(4) - D_K @ M)
+    YK_xP, YK_xK = G @ D_K @ N @ C_P, G @ C_K
+    E_xP, E_xK = M @ YK_xP + N @ C_P, M @ YK_xK
+    A = np.block([[A_P + B_P @ S @ YK_xP, B_P @ S @ YK_xK], [B_K @ E_xP, A_K + B_K @ E_xK]])
+    ev = np.linalg.eigvals(A)
+    assert nP + nK == A.shape[0]
+    assert got["screen.stable"] == bool(ev.real.max() < 0)
+    assert got["screen.max_real"] == pytest.approx(float(ev.real.max()), rel=1e-6, abs=1e-9)
+
+
+def test_the_mpc_screen_on_the_design_plant_is_the_design_lqr(r1):
+    c = small(1, **{'alternatives = ["petrel", "petrel_turn_calibrated"]': 'alternatives = ["petrel"]'})
+    case = next(x for x in cp.campaign_cases(c) if x.controller == "mpc")
+    case = dataclasses.replace(case, parameters=())  # the nominal plant: the design's own closed loop
+    got = screen.screen_case(c, case)
+    _, _, sc = cp.case_setup(c, case)
+    from petrel_ctrl.control.mpc import unconstrained_poles
+
+    m = next(iter(autopilots.mpc_models(r1, sc).values()))
+    poles = unconstrained_poles(m, autopilots.mpc_weights(sc))
+    assert got["screen.max_abs_z"] == pytest.approx(float(np.max(np.abs(np.exp(poles * m.h)))), rel=1e-9)
+    assert got["screen.stable"] is True
+
+
+@pytest.mark.slow
+def test_serial_and_dask_give_identical_tables(tmp_path):
+    c = small(2)
+    cp.run_campaign(c, tmp_path / "serial", cp.SerialExecutor(), progress=False)
+    with cp.DaskExecutor(workers=2) as ex:
+        assert ex.workers == 2
+        cp.run_campaign(c, tmp_path / "dask", ex, progress=False)
+    a = cp.store.records(cp.read_results(tmp_path / "serial")[1])
+    b = cp.store.records(cp.read_results(tmp_path / "dask")[1])
+    assert len(a) == len(b) == 4
+    assert _without_timings(a) == _without_timings(b)
+
+
+def test_cli_run_report_rerun(tmp_path):
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL.format(samples=1, seed=5, sampler="lhs", duration=25.0))
+    out = tmp_path / "out"
+    runner = CliRunner()
+    res = runner.invoke(main, ["campaign", "run", str(f), "--out", str(out), "--serial", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert "2 runs on serial" in res.output and (out / "report" / "index.html").exists()
+    res = runner.invoke(main, ["campaign", "report", str(out), "--json"])
+    assert res.exit_code == 0, res.output
+    assert '"recorded": 2' in res.output
+    res = runner.invoke(main, ["campaign", "rerun", str(out), "0-00000-mpc"])
+    assert res.exit_code == 0 and "reproduces the record exactly" in res.output, res.output
+    assert (out / "rerun" / "0-00000-mpc" / "closed_loop.png").exists()
+    res = runner.invoke(main, ["campaign", "rerun", str(out), "0-00009-mpc"])
+    assert res.exit_code == 2 and "is not in" in res.output
+    res = runner.invoke(main, ["campaign", "run", str(f), "--out", str(out), "--serial", "--workers", "2"])
+    assert res.exit_code == 2 and "--serial runs in this process" in res.output

@@ -23,9 +23,13 @@ RUNS = {
     "stability_report.py": (["--quick", "--out", "out", "--no-progress"], ["out/index.html", "out/summary.json"]),
     "design_channels.py": (["glide", "--speed", "0.4"], []),
     "behaviour_snapshot.py": (["--duration", "20", "--out", "snap.json"], ["snap.json"]),
+    "bench_campaign.py": (["--quick"], []),
+    "robustness_campaigns.py": (["--samples", "1", "--duration", "20", "--workers", "1", "--out", "c"],
+                                ["c/robust_cruise/report/index.html", "c/robust_glide/report/summary.json"]),
 }
 #: scripts that take more than a few seconds even on their short horizon
-SLOW = {"paper_scenarios.py", "bench_report.py", "bench_mpc.py", "stability_report.py", "behaviour_snapshot.py"}
+SLOW = {"trim_families.py", "paper_scenarios.py", "bench_report.py", "bench_mpc.py", "stability_report.py", "behaviour_snapshot.py",
+        "bench_campaign.py", "robustness_campaigns.py"}
 
 
 def test_every_script_is_covered():

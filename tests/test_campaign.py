@@ -262,6 +262,7 @@ def test_serial_and_dask_give_identical_tables(tmp_path):
     assert _without_timings(a) == _without_timings(b)
 
 
+@pytest.mark.slow
 def test_cli_run_report_rerun(tmp_path):
     f = tmp_path / "small.toml"
     f.write_text(SMALL.format(samples=1, seed=5, sampler="lhs", duration=25.0))

@@ -274,6 +274,7 @@ def _tail_depth_error(vehicle, sc, autopilot):
     return np.max(np.abs(res["z"][tail] - 30.0))
 
 
+@pytest.mark.slow
 def test_offset_free_under_a_vertical_current(r1):
     """A constant 5 cm/s downwelling: the MPC holds the depth to the noise level.  The same
     MPC without its depth-rate disturbance (actuator biases only) keeps a steady offset,

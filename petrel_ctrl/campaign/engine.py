@@ -3,6 +3,7 @@ rest on an executor, and stream the records to the results folder as they comple
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections import Counter
@@ -60,7 +61,8 @@ def run_campaign(campaign: Campaign, out_dir: Path, executor: Any = None, *, res
         Run at most this many of the missing cases (a first look; resume for the rest).
     """
     t0 = time.perf_counter()
-    store = ResultStore(Path(out_dir), campaign.text, campaign.origin, resume=resume)
+    store = ResultStore(Path(out_dir), campaign.text, campaign.origin, resume=resume,
+                        effective={"samples": campaign.samples, "duration": campaign.duration})
     cases = campaign_cases(campaign)
     done = store.done()
     missing = [c for c in cases if c.case_id not in done]
@@ -94,7 +96,8 @@ def campaign_of_results(out_dir: Path) -> Campaign:
     meta, _ = read_results(out_dir)
     origin = meta["origin"]
     base = None if origin.startswith("bundled:") else Path(origin).parent
-    return loads_campaign(meta["text"], origin, base)
+    c = loads_campaign(meta["text"], origin, base)
+    return dataclasses.replace(c, **meta.get("effective", {}))
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ objects.
 
 from __future__ import annotations
 
+import logging
 import os
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
@@ -55,6 +56,8 @@ class DaskExecutor:
     def __enter__(self) -> DaskExecutor:
         from dask.distributed import Client, LocalCluster
 
+        # the scheduler's and nannies' INFO lines (start, retire, close) are not the user's news
+        logging.getLogger("distributed").setLevel(logging.ERROR)
         if self._address is not None:
             try:
                 self.client = Client(self._address, timeout="10s")

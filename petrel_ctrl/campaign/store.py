@@ -1,8 +1,8 @@
 """Campaign results on disk: Parquet parts written as runs complete, read back as one table.
 
-A results folder holds ``campaign.json`` (the campaign's text and origin, so ``report``
-and ``rerun`` need nothing else) and ``runs/part-NNNNN.parquet``, each a batch of
-records.  A part is written whole to a temporary name and renamed, so an interrupted
+A results folder holds ``campaign.json`` (the campaign's text, origin, and the sample
+count and duration it ran with, so ``report`` and ``rerun`` need nothing else) and
+``runs/part-NNNNN.parquet``, each a batch of records.  A part is written whole to a temporary name and renamed, so an interrupted
 campaign leaves only complete parts; ``--resume`` reads their case ids and runs the rest.
 Records with different columns (PID and MPC events, a diverged run without metrics)
 share one table with nulls where a record has no value.
@@ -28,7 +28,8 @@ _META = "campaign.json"
 class ResultStore:
     """Append-only Parquet results of one campaign (see the module docstring)."""
 
-    def __init__(self, out_dir: Path, campaign_text: str, origin: str, *, resume: bool = False) -> None:
+    def __init__(self, out_dir: Path, campaign_text: str, origin: str, *, resume: bool = False,
+                 effective: dict[str, Any] | None = None) -> None:
         self.dir = Path(out_dir)
         self.runs = self.dir / "runs"
         meta = self.dir / _META
@@ -41,8 +42,12 @@ class ResultStore:
             if old.get("text") != campaign_text:
                 raise CampaignError(f"--resume: {self.dir} holds results of a different campaign "
                                     f"({old.get('origin')!r}); its cases would not match")
+            if old.get("effective") != (effective or {}):
+                raise CampaignError(f"--resume: {self.dir} was run with {old.get('effective')}, not {effective}")
         self.runs.mkdir(parents=True, exist_ok=True)
-        meta.write_text(json.dumps({"origin": origin, "text": campaign_text}, indent=1), "utf-8")
+        # effective: the values the run used where a caller overrode the file's (samples, duration)
+        meta.write_text(json.dumps({"origin": origin, "text": campaign_text, "effective": effective or {}},
+                                   indent=1), "utf-8")
         self._next = len(existing)
 
     def done(self) -> set[str]:

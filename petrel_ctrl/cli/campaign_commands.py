@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -29,12 +30,16 @@ def campaign_group() -> None:
 @click.option("--serial", is_flag=True, help="Run in this process, no Dask (debugging).")
 @click.option("--resume", is_flag=True, help="Finish the campaign in --out: only the missing cases run.")
 @click.option("--limit", type=click.IntRange(min=1), default=None, help="Run at most this many missing cases.")
+@click.option("--samples", type=click.IntRange(min=1, max=1_000_000), default=None,
+              help="Override the file's samples per scenario (recorded with the results).")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, address: str | None, serial: bool,
-            resume: bool, limit: int | None, no_progress: bool) -> None:
+            resume: bool, limit: int | None, samples: int | None, no_progress: bool) -> None:
     """Run a campaign (a bundled NAME: robust_cruise, robust_glide; or a campaign file) and
     write its results, then its report."""
     c = cp.load_campaign(campaign_file)
+    if samples is not None:
+        c = dataclasses.replace(c, samples=samples)
     out = _out_dir(out_dir or Path("reports/campaigns") / c.name)
     if serial and (workers or address):
         raise click.BadParameter("--serial runs in this process: no --workers or --scheduler", param_hint="--serial")

@@ -1,0 +1,73 @@
+"""Benchmark the campaign engine: runs per minute on 1 and 2 Dask workers, the engine's
+overhead against a plain loop over the same cases, and the time 10^4 runs would take.
+
+Every figure is a ratio against a baseline measured in the same run (the machine is
+shared): the engine's overhead against a plain in-process loop of the same task function,
+and 2 workers against 1.  The cluster's start-up is timed apart.
+
+    python analyses/bench_campaign.py [--samples 8] [--duration 300] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import tempfile
+import time
+from pathlib import Path
+
+from petrel_ctrl import campaign as cp
+from petrel_ctrl.campaign.screen import run_and_screen
+
+
+def _campaign(samples: int, duration: float, controllers: tuple[str, ...]) -> cp.Campaign:
+    c = cp.load_campaign("robust_cruise")
+    return dataclasses.replace(c, samples=samples, duration=duration, controllers=controllers)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=8, help="samples (x 2 controllers) per measurement")
+    ap.add_argument("--duration", type=float, default=300.0, help="run length [s]")
+    ap.add_argument("--quick", action="store_true", help="2 samples of 20 s: a smoke test")
+    args = ap.parse_args()
+    samples, duration = (2, 20.0) if args.quick else (args.samples, args.duration)
+    c = _campaign(samples, duration, ("pid", "mpc"))
+    cases = cp.campaign_cases(c)
+    n = len(cases)
+    print(f"campaign: robust_cruise, {samples} samples x 2 controllers = {n} runs of {duration:g} s")
+
+    run_and_screen(c, cases[0])  # warm this process's design caches, as a worker's first run does
+    t0 = time.perf_counter()
+    recs = [run_and_screen(c, case) for case in cases]
+    t_plain = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        cp.run_campaign(c, Path(tmp) / "serial", cp.SerialExecutor(), progress=False)
+        t_serial = time.perf_counter() - t0
+        timings = {}
+        for workers in (1, 2):
+            t0 = time.perf_counter()
+            with cp.DaskExecutor(workers=workers) as ex:
+                t_start = time.perf_counter() - t0
+                t1 = time.perf_counter()
+                cp.run_campaign(c, Path(tmp) / f"dask{workers}", ex, progress=False)
+                timings[workers] = (t_start, time.perf_counter() - t1)
+    per = {ctrl: [r["time.wall_s"] for r in recs if r["controller"] == ctrl] for ctrl in ("pid", "mpc")}
+    print(f"plain loop (baseline)     {t_plain:7.1f} s  {60 * n / t_plain:6.1f} runs/min")
+    print(f"engine, serial            {t_serial:7.1f} s  overhead {100 * (t_serial / t_plain - 1):+5.1f} % "
+          "of the plain loop (target <= 10 %)")
+    for w, (ts, tr) in timings.items():
+        print(f"Dask, {w} worker{'s' if w > 1 else ' '}          {tr:7.1f} s  {60 * n / tr:6.1f} runs/min "
+              f"(cluster start {ts:.1f} s, not included; each worker's first design included)")
+    speedup = timings[1][1] / timings[2][1]
+    print(f"2 workers / 1 worker      {speedup:.2f}x (target >= 1.7x)")
+    for ctrl, v in per.items():
+        print(f"worker-s per {duration:g} s run, {ctrl}: mean {sum(v) / len(v):.2f} (design cached)")
+    mpc_mean = sum(per["mpc"]) / len(per["mpc"])
+    print(f"10^4 runs on 2 workers at this mix: {1e4 * timings[2][1] / n / 3600:.2f} h; "
+          f"10^4 MPC-only runs: {1e4 * mpc_mean / 2 / 3600:.2f} h (target < 2 h)")
+
+
+if __name__ == "__main__":
+    main()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
@@ -12,6 +14,34 @@ from ..simulate import SimResult
 from .common import _DEG, _label_segments, _min_span, _segment_marks
 
 __all__ = ["sim_time_histories", "closed_loop_figure"]
+
+
+def _tracks(fig: Figure, ax: plt.Axes, gs: Any, res: SimResult) -> None:
+    """The horizontal track (to scale) in ``ax`` and the 3-D track in the grid's last column."""
+    ax.plot(res["y"], res["x"], lw=1.2)
+    ax.plot(res["y"][0], res["x"][0], "o", color="g", ms=4, label="start")
+    ax.plot(res["y"][-1], res["x"][-1], "o", color="r", ms=4, label="end")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("east y [m]")
+    ax.set_ylabel("north x [m]")
+    ax.set_title("horizontal track (equal scale)", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+
+    ax3 = fig.add_subplot(gs[:, 2], projection="3d")
+    ax3.plot(res["y"], res["x"], res["z"], lw=1.2)
+    # Axes to scale, except that no axis is drawn shorter than a third of the longest, so
+    # a planar or shallow manoeuvre stays readable (the horizontal panel is to scale).
+    spans = np.array([float(np.ptp(res[c])) for c in ("y", "x", "z")]) + 1e-9
+    ax3.set_box_aspect(tuple(np.maximum(spans / spans.max(), 1 / 3)))
+    ax3.scatter([res["y"][0]], [res["x"][0]], [res["z"][0]], color="g", s=20, label="start")
+    ax3.scatter([res["y"][-1]], [res["x"][-1]], [res["z"][-1]], color="r", s=20, label="end")
+    ax3.set_xlabel("east y [m]")
+    ax3.set_ylabel("north x [m]")
+    ax3.set_zlabel("depth z [m]")
+    ax3.invert_zaxis()
+    ax3.legend(fontsize=8, loc="upper left")
+    ax3.set_title("3-D track", fontsize=10)
 
 
 def sim_time_histories(vehicle: Vehicle, res: SimResult, title: str) -> Figure:
@@ -77,31 +107,7 @@ def sim_time_histories(vehicle: Vehicle, res: SimResult, title: str) -> Figure:
     _label_segments(axes[0], res)
     _label_segments(axes[1], res)
 
-    ax = axes[7]
-    ax.plot(res["y"], res["x"], lw=1.2)
-    ax.plot(res["y"][0], res["x"][0], "o", color="g", ms=4, label="start")
-    ax.plot(res["y"][-1], res["x"][-1], "o", color="r", ms=4, label="end")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("east y [m]")
-    ax.set_ylabel("north x [m]")
-    ax.set_title("horizontal track (equal scale)", fontsize=9)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-
-    ax3 = fig.add_subplot(gs[:, 2], projection="3d")
-    ax3.plot(res["y"], res["x"], res["z"], lw=1.2)
-    # Axes to scale, except that no axis is drawn shorter than a third of the longest, so
-    # a planar or shallow manoeuvre stays readable (the horizontal panel is to scale).
-    spans = np.array([float(np.ptp(res[c])) for c in ("y", "x", "z")]) + 1e-9
-    ax3.set_box_aspect(tuple(np.maximum(spans / spans.max(), 1 / 3)))
-    ax3.scatter([res["y"][0]], [res["x"][0]], [res["z"][0]], color="g", s=20, label="start")
-    ax3.scatter([res["y"][-1]], [res["x"][-1]], [res["z"][-1]], color="r", s=20, label="end")
-    ax3.set_xlabel("east y [m]")
-    ax3.set_ylabel("north x [m]")
-    ax3.set_zlabel("depth z [m]")
-    ax3.invert_zaxis()
-    ax3.legend(fontsize=8, loc="upper left")
-    ax3.set_title("3-D track", fontsize=10)
+    _tracks(fig, axes[7], gs, res)
     fig.suptitle(f"{title} — {vehicle.name}, reading {vehicle.reading}", fontsize=12)
     return fig
 

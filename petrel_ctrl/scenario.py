@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
-from .params import check_number, parse_toml, ranged, read_toml_text, validate_fields
+from .params import check_number, named_toml, parse_toml, ranged, validate_fields
 
 __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS",
@@ -339,15 +339,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     ScenarioError
         Unknown name, unreadable file, or an invalid key or value (named in the message).
     """
-    s = str(name_or_path)
-    if s in BUNDLED_SCENARIOS:
-        text = resources.files("petrel_ctrl").joinpath("data", "scenarios", f"{s}.toml").read_text("utf-8")
-        return loads_scenario(text, origin=f"bundled:{s}.toml")
-    p = Path(s)
-    if not p.suffix and not p.exists():
-        raise ScenarioError(f"scenario {s!r}: not a bundled scenario {list(BUNDLED_SCENARIOS)} "
-                            "and no such file")
-    return loads_scenario(read_toml_text(p, "scenario file", ScenarioError), origin=s)
+    text, origin, _ = named_toml(name_or_path, BUNDLED_SCENARIOS, "scenarios", "scenario", ScenarioError)
+    return loads_scenario(text, origin=origin)
 
 
 def bundled_scenario_text(name: str) -> str:

@@ -46,9 +46,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from scipy.stats import norm
+
 from ..errors import CampaignError, ParameterError, ScenarioError
-from ..params import Vehicle, bundled, check_number, load, parse_toml, ranged, read_toml_text, validate_fields
-from ..params.loading import BUNDLED_SETS
+from ..params import (
+    BUNDLED_SETS, Vehicle, bundled, check_number, load, named_toml, parse_toml, ranged, validate_fields,
+)
 from ..scenario import BUNDLED_SCENARIOS, Scenario, load_scenario
 
 __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads_campaign", "BUNDLED_CAMPAIGNS",
@@ -98,8 +101,6 @@ class Uncertain:
 
     def value(self, nominal: float, q: float) -> float:
         """The parameter at quantile ``q`` in [0, 1) of the distribution, from its nominal value."""
-        from scipy.stats import norm
-
         if self.dist == "uniform_factor":
             return nominal * (self.lo + q * (self.hi - self.lo))
         if self.dist == "uniform_offset":
@@ -299,13 +300,8 @@ def load_campaign(name_or_path: str | Path) -> Campaign:
     CampaignError
         Unknown name, unreadable file, or an invalid key or value (named in the message).
     """
-    s = str(name_or_path)
-    if s in BUNDLED_CAMPAIGNS:
-        return loads_campaign(bundled_campaign_text(s), origin=f"bundled:{s}.toml")
-    p = Path(s)
-    if not p.suffix and not p.exists():
-        raise CampaignError(f"campaign {s!r}: not a bundled campaign {list(BUNDLED_CAMPAIGNS)} and no such file")
-    return loads_campaign(read_toml_text(p, "campaign file", CampaignError), origin=s, base=p.parent)
+    text, origin, base = named_toml(name_or_path, BUNDLED_CAMPAIGNS, "campaigns", "campaign", CampaignError)
+    return loads_campaign(text, origin=origin, base=base)
 
 
 def bundled_campaign_text(name: str) -> str:

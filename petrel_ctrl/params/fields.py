@@ -9,13 +9,15 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
+from collections.abc import Sequence
 from dataclasses import field
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from ..errors import ParameterError
 
-__all__ = ["read_toml_text", "parse_toml", "ranged", "validate_fields", "check_number"]
+__all__ = ["read_toml_text", "named_toml", "parse_toml", "ranged", "validate_fields", "check_number"]
 
 
 _INF = math.inf
@@ -117,6 +119,21 @@ def read_toml_text(path: Path, what: str, error: type[Exception]) -> str:
     except UnicodeDecodeError as exc:
         raise error(f"{what} {str(path)!r} is not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
                     "save it as UTF-8") from None
+
+
+def named_toml(name_or_path: Any, bundled: Sequence[str], folder: str, what: str,
+               error: type[Exception]) -> tuple[str, str, Path | None]:
+    """The text of a bundled TOML file by name (``petrel_ctrl/data/<folder>/<name>.toml``)
+    or of a file: (text, origin, the file's folder or None), or ``error`` naming both
+    possibilities when it is neither."""
+    s = str(name_or_path)
+    if s in bundled:
+        text = resources.files("petrel_ctrl").joinpath("data", folder, f"{s}.toml").read_text("utf-8")
+        return text, f"bundled:{s}.toml", None
+    p = Path(s)
+    if not p.suffix and not p.exists():
+        raise error(f"{what} {s!r}: not a bundled {what} {list(bundled)} and no such file")
+    return read_toml_text(p, f"{what} file", error), s, p.parent
 
 
 def parse_toml(text: str, origin: str, error: type[Exception]) -> dict[str, Any]:

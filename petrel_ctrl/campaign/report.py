@@ -72,7 +72,7 @@ def _distributions(runs: list[dict[str, Any]]) -> dict[str, Any]:
         per = {}
         for ctrl in sorted({r["controller"] for r in runs}):
             v = np.array([r[col] for r in runs if r["controller"] == ctrl and _finite(r.get(col))])
-            if len(v):
+            if len(v) and np.any(v != 0.0):  # a metric that is 0 in every run (cruise buoyancy energy) says nothing
                 per[ctrl] = {"n": len(v), "median": float(np.median(v)), "p90": float(np.quantile(v, 0.9)),
                              "max": float(v.max())}
         if per:
@@ -188,10 +188,11 @@ def _ecdf_figure(runs: list[dict[str, Any]], dists: dict[str, Any]):
                 v = np.sort([r[col] for r in runs if r["controller"] == ctrl and r["plant"] == plant
                              and _finite(r.get(col))])
                 if len(v):
-                    ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", color=styles.get(ctrl, "k"),
-                            ls=dashes[k % 4], label=f"{ctrl}, {Path(plant).stem} ({len(v)})")
+                    ax.ecdf(v, color=styles.get(ctrl, "k"), ls=dashes[k % 4],
+                            label=f"{ctrl}, {Path(plant).stem} ({len(v)})")
         ax.set_xlabel(f"{d['label']} [{d['unit']}]")
         ax.set_ylabel("fraction of runs <= x")
+        ax.set_ylim(0.0, 1.02)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     for ax in list(axes.flat)[n:]:

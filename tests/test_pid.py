@@ -192,3 +192,35 @@ def test_the_glide_heading_loop_keeps_heading_noise_off_the_roll_mass(r1):
         p = PID(g, PIDLimits(anti_windup="none"), 0.5)
         u = np.array([p.step(0.0, e) for e in noise])
         assert np.std(u[500:]) / np.std(noise) <= 2.0 * 1.1, (ph, g)
+
+
+def test_the_glide_heading_loop_designed_on_r1_is_stable_on_reading_b(r1, reading_b):
+    """The readings disagree 3.3x on gamma_r -> psi; the R1 design's gain margin covers it,
+    checked independently: the R1 controller closed on B's linearisation, with the ZOH
+    delay as a Pade approximant, by python-control's own margins and closed-loop poles."""
+    from petrel_ctrl.analysis import siso
+    from petrel_ctrl.trim import trim_glide
+
+    d = ap.design_glide(r1, 30.0, 0.5, 0.5)
+    C = d.loops["heading dive"].controller
+    num, den = control.pade(0.25, 3)
+    gains = []
+    for v in (r1, reading_b):
+        sys = lin.linearize(trim_glide(v, -math.radians(30.0), m0=0.5), drop=("x", "y"), actuators=True)
+        G = siso(sys, "gamma_r", "psi")
+        gains.append(abs(complex(G(0.02j))))
+        L = C * G * control.tf(num, den)
+        gm, pm, *_ = control.stability_margins(L)
+        assert 20 * math.log10(gm) >= 6.0 and pm >= 30.0, (v.reading, gm, pm)
+        assert np.all(control.poles(control.feedback(L, 1)).real < 0)
+    assert gains[1] / gains[0] > 3.0  # the uncertainty the margin is there for
+
+
+@pytest.mark.slow
+def test_the_glide_pid_designed_on_r1_holds_heading_on_reading_b(r1, reading_b):
+    from petrel_ctrl import autopilots, closed_loop, scenario
+
+    sc = scenario.load_scenario("glide_sawtooth")
+    res = closed_loop.run(reading_b, sc, autopilots.pid_autopilot(r1, sc), duration=1500.0)
+    psi = np.degrees(res["psi"][res.t > 900.0])
+    assert np.ptp(psi) < 2 * sc.spec.heading_tol_deg and abs(psi.mean() - 45.0) < sc.spec.heading_tol_deg

@@ -36,7 +36,13 @@ class GlideTargets:
     # RMS noise gain <= 2 rad of roll-mass angle per rad of heading (0.4 deg of command noise
     # for the 0.2 deg of heading noise): the PID with its derivative had 36 and moved the roll
     # mass 115 rad in the 2400 s sawtooth.
-    heading: LoopTarget = LoopTarget(max_crossover=0.02, derivative_filter=5.0, max_noise_gain=2.0)
+    # Gain margin 16 dB, not 6: the readings disagree on the turn, B's gamma_r -> psi gain is
+    # 3.3x R1's (10.4 dB) at every frequency of the loop, so an R1 design with the default
+    # margin (7.8 dB achieved) is unstable on B (a +-12 deg heading limit cycle, found by the
+    # robustness campaign).  16 dB keeps 6 dB on the worse reading; the turn itself is
+    # limited by the roll mass, so R1's heading RMS error is unchanged (12.9 deg).
+    heading: LoopTarget = LoopTarget(max_crossover=0.02, derivative_filter=5.0, max_noise_gain=2.0,
+                                     gain_margin_db=16.0)
     anti_windup: str = "back_calculation"
     gamma_r_max_deg: float = 60.0
 

@@ -26,7 +26,8 @@ from .params import Vehicle
 from .scenario import Noise, Scenario
 from .trim import trim_cruise, trim_glide
 
-__all__ = ["pid_autopilot", "mpc_autopilot", "mpc_models", "mpc_weights", "pid_design", "GLIDE_WEIGHTS"]
+__all__ = ["pid_autopilot", "mpc_autopilot", "mpc_models", "mpc_weights", "pid_design", "pitch_bound_deg",
+           "GLIDE_WEIGHTS"]
 
 
 def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: autopilot.AutopilotGains | None = None,
@@ -119,24 +120,29 @@ def mpc_weights(sc: Scenario, weights: mpc.MPCWeights | None = None) -> mpc.MPCW
     return weights or (mpc.MPCWeights() if sc.mode == "cruise" else GLIDE_WEIGHTS)
 
 
+def pitch_bound_deg(sc: Scenario) -> float:
+    """The MPC's soft pitch bound |theta| for a scenario [deg]: its ``[mpc] pitch_max_deg``,
+    else 30 in cruise and 50 in glide (a 30 deg glide pitches ~27 deg)."""
+    if sc.mpc.pitch_max_deg is not None:
+        return sc.mpc.pitch_max_deg
+    return 30.0 if sc.mode == "cruise" else 50.0
+
+
 def mpc_models(vehicle: Vehicle, sc: Scenario) -> dict[str, mpc.MPCModel]:
     """The MPC's prediction models for a scenario, by phase ('cruise', 'cruise@<speed>' when
     scheduled; 'dive' and 'climb' in glide), with its ``[mpc]`` output bounds."""
     d2r = math.radians
     o = sc.mpc
-
-    def bounds(pitch_default_deg: float) -> tuple[tuple[str, tuple[float, float]], ...]:
-        pitch = d2r(pitch_default_deg if o.pitch_max_deg is None else o.pitch_max_deg)
-        return (("theta", (-pitch, pitch)), ("z", (o.depth_min, o.depth_max)))
-
+    pitch = d2r(pitch_bound_deg(sc))
+    bounds = (("theta", (-pitch, pitch)), ("z", (o.depth_min, o.depth_max)))
     if sc.mode == "cruise":
         speeds = o.schedule_speeds if o.schedule else (sc.initial_speed,)
         return {f"cruise@{v:g}" if o.schedule else "cruise":
-                _mpc_model(vehicle, "cruise", (v, sc.initial_depth, 0.0), sc.dt, bounds(30.0)) for v in speeds}
+                _mpc_model(vehicle, "cruise", (v, sc.initial_depth, 0.0), sc.dt, bounds) for v in speeds}
     g = sc.glide
     assert g is not None
     return {ph: _mpc_model(vehicle, "glide", (sign * d2r(g.path_angle_deg), g.m0, sc.initial_depth), sc.dt,
-                           bounds(50.0)) for ph, sign in (("dive", -1.0), ("climb", 1.0))}
+                           bounds) for ph, sign in (("dive", -1.0), ("climb", 1.0))}
 
 
 def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None) -> mpc.MPCAutopilot:

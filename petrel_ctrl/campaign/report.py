@@ -35,6 +35,8 @@ METRICS: tuple[tuple[str, str, str], ...] = (
     ("m.depth_step.overshoot_pct", "depth-step overshoot", "%"),
     ("m.depth_step.settling_time_s", "depth-step settling time", "s"),
     ("m.glide_angle_error_deg", "glide-angle error", "deg"),
+    ("m.pitch_max_deg", "largest |pitch|", "deg"),
+    ("m.pitch_past_soft_bound_deg", "|pitch| past the MPC's soft bound", "deg"),
     ("m.energy_propeller_J", "propeller energy", "J"),
     ("m.energy_buoyancy_J", "buoyancy-engine energy", "J"),
 )

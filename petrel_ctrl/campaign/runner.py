@@ -21,6 +21,7 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from threadpoolctl import threadpool_limits
 
 from .. import autopilots, closed_loop
@@ -156,6 +157,11 @@ def fly_case(campaign: Campaign, case: Case) -> tuple[dict[str, Any], closed_loo
     else:
         ok, why = meets_spec(sc, res.metrics)
         rec.update(meets_spec=ok, spec_failures=why)
+        # the attitude envelope the run used [deg], and how far past the MPC's soft pitch bound
+        pitch_max = float(np.degrees(np.max(np.abs(res["theta"]))))
+        rec["m.pitch_max_deg"] = pitch_max
+        rec["m.roll_max_deg"] = float(np.degrees(np.max(np.abs(res["phi"]))))
+        rec["m.pitch_past_soft_bound_deg"] = max(0.0, pitch_max - autopilots.pitch_bound_deg(sc))
         metrics = {k: v for k, v in res.metrics.items() if k != "wall_time_s"}
         _flatten("m.", metrics, rec)
         events = {k: v for k, v in res.events.items() if k not in _TIMING_EVENTS}

@@ -145,12 +145,18 @@ def test_variation_ranges_are_declared_for_their_modes():
 
 
 def test_meets_spec_judges_the_metrics():
-    sc = small().scenarios[0].scenario
-    good = {"depth_step": {"settling_time_s": 40.0, "overshoot_pct": 2.0}, "max_limit_violation": 0.0}
+    sc = small().scenarios[0].scenario  # depth 10 -> 30 m, heading 0 -> 90 deg
+    good = {"m.depth_step.settling_time_s": 40.0, "m.depth_step.overshoot_pct": 2.0, "m.max_limit_violation": 0.0}
     assert cp.meets_spec(sc, good) == (True, "")
-    ok, why = cp.meets_spec(sc, {**good, "heading_step": {"settling_time_s": None, "overshoot_pct": 30.0}})
-    assert not ok and "heading_step not settled" in why and "overshoot 30.0 % > 10 %" in why
-    assert cp.meets_spec(sc, {**good, "max_limit_violation": 0.01})[0] is False
+    bad = {**good, "m.heading_step.settling_time_s": None, "m.heading_step.overshoot_pct": 30.0}
+    ok, why = cp.meets_spec(sc, bad)
+    assert not ok and "heading_step not settled" in why and "heading_step overshoot 27 deg > 9 deg" in why
+    assert cp.meets_spec(sc, {**good, "m.max_limit_violation": 0.01})[0] is False
+    # a small step is judged as if it were SMALL_STEP: 30 % of a 1 m step is 0.3 m <= 10 % of 5 m
+    small_step = dataclasses.replace(sc, depth_ref=((0.0, 10.0), (20.0, 11.0)))
+    assert cp.meets_spec(small_step, {**good, "m.depth_step.overshoot_pct": 30.0})[0] is True
+    assert cp.meets_spec(small_step, {**good, "m.depth_step.overshoot_pct": 60.0})[0] is False
+    assert cp.runner.SMALL_STEP["depth_step"] == 5.0
 
 
 def test_an_unstable_plant_is_flagged_diverged_with_no_nan(tmp_path):

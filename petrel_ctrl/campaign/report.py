@@ -23,6 +23,7 @@ from scipy import stats
 from .. import plotting
 from ..report import jsonable, write_json
 from .engine import campaign_cases, campaign_of_results
+from .runner import case_setup, meets_spec
 from .store import read_results, records
 
 __all__ = ["summarize", "write_campaign_report", "METRICS"]
@@ -32,7 +33,8 @@ METRICS: tuple[tuple[str, str, str], ...] = (
     ("m.depth_rmse_m", "depth RMS error", "m"),
     ("m.heading_rmse_deg", "heading RMS error", "deg"),
     ("m.heading_final_error_deg", "final heading error", "deg"),
-    ("m.depth_step.overshoot_pct", "depth-step overshoot", "%"),
+    ("m.depth_step.overshoot_m", "depth-step overshoot", "m"),
+    ("m.heading_step.overshoot_deg", "heading-step overshoot", "deg"),
     ("m.depth_step.settling_time_s", "depth-step settling time", "s"),
     ("m.glide_angle_error_deg", "glide-angle error", "deg"),
     ("m.pitch_max_deg", "largest |pitch|", "deg"),
@@ -82,11 +84,18 @@ def _distributions(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def _badness(r: dict[str, Any]) -> tuple[int, float]:
-    """Order of the worst cases: errors, then diverged, then the largest tracking error."""
+def _badness(r: dict[str, Any]) -> tuple[int, int, float]:
+    """Order of the worst cases: errors, diverged, spec failures, then the largest tracking
+    error (cruise: the depth RMS error per metre of depth step, so a large step is not
+    worse for being large; glide: the final heading error)."""
     rank = {"error": 2, "diverged": 1}.get(r["status"], 0)
-    err = r.get("m.depth_rmse_m") if r["scenario"].startswith("cruise") else r.get("m.heading_final_error_deg")
-    return rank, err if _finite(err) else -1.0
+    if r["scenario"].startswith("cruise"):
+        err = r.get("m.depth_rmse_m")
+        step = abs(r.get("v.depth_step") or 0.0)
+        err = err / max(step, 1.0) if _finite(err) else None
+    else:
+        err = r.get("m.heading_final_error_deg")
+    return rank, int(not r["meets_spec"]), err if _finite(err) else -1.0
 
 
 def _worst(runs: list[dict[str, Any]], results_dir: Path) -> dict[str, list[dict[str, Any]]]:
@@ -95,7 +104,7 @@ def _worst(runs: list[dict[str, Any]], results_dir: Path) -> dict[str, list[dict
         rs = sorted((r for r in runs if r["controller"] == ctrl), key=_badness, reverse=True)[:_WORST]
         out[ctrl] = [{"case_id": r["case_id"], "status": r["status"], "plant": r["plant"],
                       "why": r["spec_failures"] or "met the spec",
-                      "depth_rmse_m": r.get("m.depth_rmse_m"),
+                      "depth_rmse_m": r.get("m.depth_rmse_m"), "pitch_max_deg": r.get("m.pitch_max_deg"),
                       "heading_final_error_deg": r.get("m.heading_final_error_deg"),
                       "rerun": f"petrel-ctrl campaign rerun {results_dir} {r['case_id']}"} for r in rs]
     return out
@@ -109,8 +118,8 @@ def _sensitivity(runs: list[dict[str, Any]]) -> dict[str, Any]:
         table = {}
         for col, label, _ in METRICS:
             y = [r.get(col) for r in ok]
-            if sum(_finite(v) for v in y) < 8:
-                continue
+            if sum(_finite(v) for v in y) < 8 or len({v for v in y if _finite(v)}) < 3:
+                continue  # too few runs, or a metric constant over them: no rank correlation
             row = {}
             for p in params:
                 pairs = [(r[p], v) for r, v in zip(ok, y) if _finite(v) and _finite(r.get(p))]
@@ -122,6 +131,19 @@ def _sensitivity(runs: list[dict[str, Any]]) -> dict[str, Any]:
             table[col] = row
         out["by_controller"][ctrl] = table
     return out
+
+
+#: how far past the MPC's soft pitch bound a run may go and still count as holding it [deg]
+SOFT_BOUND_TOLERANCE_DEG = 1.0
+
+
+def _soft_bound(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """The MPC runs' largest |pitch| past the soft bound, and how many exceed the tolerance."""
+    v = [r.get("m.pitch_past_soft_bound_deg") for r in runs if r["controller"] == "mpc"]
+    v = [x for x in v if _finite(x)]
+    return {"runs": len(v), "tolerance_deg": SOFT_BOUND_TOLERANCE_DEG,
+            "max_past_deg": max(v) if v else None,
+            "past_tolerance": sum(x > SOFT_BOUND_TOLERANCE_DEG for x in v)}
 
 
 def _screen_agreement(runs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -143,12 +165,33 @@ def _screen_agreement(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def _rejudged(campaign, cases, runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The completed runs judged again by the current spec rule (:func:`meets_spec`) from
+    their recorded metrics, so a results folder is reported by one rule whenever it ran,
+    with the step overshoots in the reference's unit added."""
+    by_id = {c.case_id: c for c in cases}
+    out = []
+    for r in runs:
+        if r["status"] == "ok" and r["case_id"] in by_id:
+            sc = case_setup(campaign, by_id[r["case_id"]])[2]
+            ok, why = meets_spec(sc, {k: v for k, v in r.items() if v is not None})
+            r = {**r, "meets_spec": ok, "spec_failures": why}
+            # overshoots in the reference's unit: a percentage of a near-zero step says nothing
+            for key, table, unit in (("depth_step", sc.depth_ref, "m"), ("heading_step", sc.heading_ref_deg, "deg")):
+                pct = r.get(f"m.{key}.overshoot_pct")
+                if _finite(pct) and len(table) >= 2:
+                    r[f"m.{key}.overshoot_{unit}"] = pct / 100 * abs(table[-1][1] - table[-2][1])
+        out.append(r)
+    return out
+
+
 def summarize(results_dir: Path) -> dict[str, Any]:
     """The campaign report's summary (plain data) from a results folder."""
     meta, table = read_results(results_dir)
     campaign = campaign_of_results(results_dir)
-    runs = records(table)
-    expected = len(campaign_cases(campaign))
+    cases = campaign_cases(campaign)
+    runs = _rejudged(campaign, cases, records(table))
+    expected = len(cases)
     statuses = defaultdict(int)
     for r in runs:
         statuses[r["status"]] += 1
@@ -170,6 +213,7 @@ def summarize(results_dir: Path) -> dict[str, Any]:
         "worst": _worst(runs, Path(results_dir)),
         "sensitivity": _sensitivity(runs),
         "screen": _screen_agreement(runs),
+        "soft_pitch_bound": _soft_bound(runs),
         "errors": sorted({(r["error_type"], r["error_where"]) for r in runs if r["status"] == "error"}),
     }
 
@@ -236,7 +280,8 @@ def write_campaign_report(results_dir: Path, out_dir: Path | None = None) -> tup
     out.mkdir(parents=True, exist_ok=True)
     summary = summarize(results_dir)
     _, table = read_results(results_dir)
-    runs = records(table)
+    c = campaign_of_results(results_dir)
+    runs = _rejudged(c, campaign_cases(c), records(table))
     written = []
     figs = {}
     if summary["distributions"]:

@@ -32,7 +32,8 @@ from ..scenario import Scenario
 from .cases import Case, perturbed_plant, varied_scenario
 from .spec import Campaign, load_vehicle
 
-__all__ = ["run_case", "fly_case", "case_setup", "meets_spec", "campaign_guard", "TIMING_PREFIX", "STATUSES"]
+__all__ = ["run_case", "fly_case", "SMALL_STEP", "case_setup", "meets_spec", "campaign_guard", "TIMING_PREFIX",
+           "STATUSES"]
 
 TIMING_PREFIX = "time."
 STATUSES = ("ok", "diverged", "error")
@@ -67,36 +68,52 @@ def _controller(design: Vehicle, sc: Scenario, name: str):
     return autopilots.mpc_autopilot(design, sc)
 
 
-def meets_spec(sc: Scenario, metrics: dict[str, Any]) -> tuple[bool, str]:
-    """Whether a run met its scenario's spec, and if not, what failed (one line).
+#: a step smaller than this is judged as if it were this large (m, deg, m/s): the spec's
+#: overshoot is a percentage of the step, and 10 % of a 0.5 m depth step is 5 cm, the
+#: depth sensor's noise level (2 cm 1-sigma), 10 % of a 2 deg heading step 0.2 deg, its
+#: noise (0.2 deg): a percentage of a step that small judges the sensor, not the controller
+SMALL_STEP = {"depth_step": 5.0, "heading_step": 10.0, "speed_step": 0.2}
+_STEP_TABLE = {"depth_step": "depth_ref", "heading_step": "heading_ref_deg", "speed_step": "speed_ref"}
+_STEP_UNIT = {"depth_step": "m", "heading_step": "deg", "speed_step": "m/s"}
 
-    Cruise: every step the run reaches settles into the band with at most the allowed
-    overshoot; glide: the final heading within ``heading_tol_deg`` and the dive not past
-    the bottom of the band by more than 5 % of it; both: no actuator limit exceeded.
+
+def meets_spec(sc: Scenario, rec: dict[str, Any]) -> tuple[bool, str]:
+    """Whether a run met its scenario's spec, and if not, what failed (one line), from its
+    flat record (``m.`` metrics; see :func:`run_case`).
+
+    Cruise: every step the run reaches settles into the band with an overshoot of at most
+    ``max_overshoot_pct`` of the step (of :data:`SMALL_STEP` for a smaller step); glide:
+    the final heading within ``heading_tol_deg`` and the dive not past the bottom of the
+    band by more than 5 % of it; both: no actuator limit exceeded.
     """
     sp, fails = sc.spec, []
     if sc.mode == "cruise":
-        for key in ("depth_step", "heading_step", "speed_step"):
-            st = metrics.get(key)
-            if st is None:
-                continue
-            settle = st.get("settling_time_s")
+        for key, table_name in _STEP_TABLE.items():
+            if f"m.{key}.overshoot_pct" not in rec:
+                continue  # no step of this reference in the run
+            table = getattr(sc, table_name)
+            step = abs(table[-1][1] - table[-2][1]) if len(table) >= 2 else 0.0
+            settle = rec.get(f"m.{key}.settling_time_s")
             if settle is None or not math.isfinite(settle):
                 fails.append(f"{key} not settled")
-            ov = st.get("overshoot_pct")
-            if ov is not None and ov > sp.max_overshoot_pct:
-                fails.append(f"{key} overshoot {ov:.1f} % > {sp.max_overshoot_pct:g} %")
+            ov_pct = rec.get(f"m.{key}.overshoot_pct")
+            if ov_pct is not None:
+                over, allowed = ov_pct / 100 * step, sp.max_overshoot_pct / 100 * max(step, SMALL_STEP[key])
+                if over > allowed:
+                    u = _STEP_UNIT[key]
+                    fails.append(f"{key} overshoot {over:.3g} {u} > {allowed:.3g} {u} ({sp.max_overshoot_pct:g} % "
+                                 f"of {max(step, SMALL_STEP[key]):.3g} {u})")
     else:
         g = sc.glide
         assert g is not None
-        err = metrics.get("heading_final_error_deg", math.inf)
-        if not err <= sp.heading_tol_deg:
-            fails.append(f"heading error {err:.1f} deg > {sp.heading_tol_deg:g} deg")
-        over = metrics.get("depth_overshoot_bottom_m", 0.0)
+        err = rec.get("m.heading_final_error_deg")
+        if err is None or not err <= sp.heading_tol_deg:
+            fails.append(f"heading error {err if err is not None else math.nan:.1f} deg > {sp.heading_tol_deg:g} deg")
+        over = rec.get("m.depth_overshoot_bottom_m") or 0.0
         if over > 0.05 * (g.depth_bottom - g.depth_top):
             fails.append(f"dive {over:.1f} m past the band")
-    if metrics.get("max_limit_violation", 0.0) > 0.0:
-        fails.append(f"actuator limit exceeded by {metrics['max_limit_violation']:.2g}")
+    if (rec.get("m.max_limit_violation") or 0.0) > 0.0:
+        fails.append(f"actuator limit exceeded by {rec['m.max_limit_violation']:.2g}")
     return not fails, "; ".join(fails)
 
 
@@ -155,8 +172,6 @@ def fly_case(campaign: Campaign, case: Case) -> tuple[dict[str, Any], closed_loo
         rec.update(status="error", spec_failures="error", error_type=type(exc).__name__,
                    error_message=str(exc), error_where=_where(exc))
     else:
-        ok, why = meets_spec(sc, res.metrics)
-        rec.update(meets_spec=ok, spec_failures=why)
         # the attitude envelope the run used [deg], and how far past the MPC's soft pitch bound
         pitch_max = float(np.degrees(np.max(np.abs(res["theta"]))))
         rec["m.pitch_max_deg"] = pitch_max
@@ -168,5 +183,7 @@ def fly_case(campaign: Campaign, case: Case) -> tuple[dict[str, Any], closed_loo
         _flatten("e.", events, rec)
         for k in _TIMING_EVENTS & set(res.events):
             rec[TIMING_PREFIX + k] = float(res.events[k])
+        ok, why = meets_spec(sc, rec)
+        rec.update(meets_spec=ok, spec_failures=why)
     rec[TIMING_PREFIX + "wall_s"] = time.perf_counter() - t0
     return rec, res

@@ -2,8 +2,9 @@
 
 A results folder holds ``campaign.json`` (the campaign's text, origin, and the sample
 count and duration it ran with, so ``report`` and ``rerun`` need nothing else) and
-``runs/part-NNNNN.parquet``, each a batch of records.  A part is written whole to a temporary name and renamed, so an interrupted
-campaign leaves only complete parts; ``--resume`` reads their case ids and runs the rest.
+``runs/part-NNNNN.parquet``, each a batch of records.  A part is written whole to a
+temporary name and renamed, so an interrupted campaign leaves only complete parts;
+``--resume`` reads their case ids and runs the rest.
 Records with different columns (PID and MPC events, a diverged run without metrics)
 share one table with nulls where a record has no value.
 """

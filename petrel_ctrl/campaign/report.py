@@ -111,8 +111,11 @@ def _worst(runs: list[dict[str, Any]], results_dir: Path) -> dict[str, list[dict
 
 
 def _sensitivity(runs: list[dict[str, Any]]) -> dict[str, Any]:
-    params = sorted({k for r in runs for k in r if k.startswith("p.") or k.startswith("v.")})
-    out: dict[str, Any] = {"parameters": params, "by_controller": {}}
+    plants = sorted({r["plant"] for r in runs})
+    if len(plants) > 1:  # the plant alternative as a parameter: its index among them (R1 = 0, B = 1)
+        runs = [{**r, "a.plant": float(plants.index(r["plant"]))} for r in runs]
+    params = sorted({k for r in runs for k in r if k.startswith(("p.", "v.", "a."))})
+    out: dict[str, Any] = {"parameters": params, "plants": plants, "by_controller": {}}
     for ctrl in sorted({r["controller"] for r in runs}):
         ok = [r for r in runs if r["controller"] == ctrl and r["status"] == "ok"]
         table = {}

@@ -199,6 +199,10 @@ def test_resume_runs_only_the_missing_cases_and_rerun_reproduces(tmp_path):
     r = cp.rerun_case(out, ids[0])
     assert r.differences == {}, r.differences
     assert r.record["status"] == "ok" and r.result is not None
+    # the screen run again over the recorded cases changes nothing else, and here nothing
+    before = cp.store.records(cp.read_results(out)[1])
+    assert cp.rescreen(out, progress=False) == 4
+    assert cp.store.records(cp.read_results(out)[1]) == before
 
 
 def test_the_screen_equals_a_direct_eigenvalue_computation(r1):
@@ -253,6 +257,19 @@ def test_the_mpc_screen_on_the_design_plant_is_the_design_lqr(r1):
     poles = unconstrained_poles(m, autopilots.mpc_weights(sc))
     assert got["screen.max_abs_z"] == pytest.approx(float(np.max(np.abs(np.exp(poles * m.h)))), rel=1e-9)
     assert got["screen.stable"] is True
+
+
+@pytest.mark.parametrize("controller", ["pid", "mpc"])
+def test_the_glide_screen_judges_the_nominal_design_stable(controller):
+    """The glide loops leave z (and x, y) to the sawtooth supervisor: the screen must not
+    read their integrators as instability; and the glide MPC's Riccati weights pass
+    python-control's symmetry check."""
+    text = SMALL.format(samples=1, seed=1, sampler="lhs", duration=30.0)
+    text = text.replace("cruise_depth_heading", "glide_sawtooth").replace("depth_step = [0.0, 30.0]\n", "")
+    c = dataclasses.replace(cp.loads_campaign(text), alternatives=("petrel",), uncertain=())
+    case = next(x for x in cp.campaign_cases(c) if x.controller == controller)
+    got = screen.screen_case(c, case)
+    assert got["screen.error"] == "" and got["screen.stable"] is True, got
 
 
 @pytest.mark.slow

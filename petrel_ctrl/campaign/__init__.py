@@ -18,6 +18,7 @@ from .engine import (
     campaign_of_results,
     record_differences,
     rerun_case,
+    rescreen,
     run_campaign,
 )
 from .executors import DaskExecutor, SerialExecutor, executor
@@ -31,5 +32,5 @@ __all__ = [
     "Case", "sample_cases", "perturbed_plant", "varied_scenario", "run_case", "fly_case", "meets_spec",
     "campaign_guard", "SerialExecutor", "DaskExecutor", "executor", "ResultStore", "read_results",
     "CampaignRun", "run_campaign", "campaign_cases", "rerun_case", "campaign_of_results", "Rerun",
-    "record_differences", "case_setup", "summarize", "write_campaign_report",
+    "record_differences", "case_setup", "summarize", "write_campaign_report", "rescreen",
 ]

@@ -17,12 +17,12 @@ from ..errors import CampaignError
 from .cases import Case, sample_cases
 from .executors import SerialExecutor
 from .runner import TIMING_PREFIX, case_setup, fly_case
-from .screen import run_and_screen, screen_case
+from .screen import SCREEN_PREFIX, run_and_screen, screen_case
 from .spec import Campaign, load_vehicle, loads_campaign
-from .store import ResultStore, read_results
+from .store import ResultStore, read_results, records, rewrite_results
 
 __all__ = ["CampaignRun", "Rerun", "campaign_cases", "run_campaign", "rerun_case", "record_differences",
-           "campaign_of_results"]
+           "campaign_of_results", "rescreen"]
 
 
 @dataclass(frozen=True)
@@ -89,6 +89,26 @@ def run_campaign(campaign: Campaign, out_dir: Path, executor: Any = None, *, res
         name = ex.describe()
     return CampaignRun(len(cases), len(cases) - len(missing), len(todo),
                        dict(statuses), time.perf_counter() - t0, name)
+
+
+def rescreen(out_dir: Path, executor: Any = None, progress: bool = True) -> int:
+    """Run the linear screen again over every recorded case (after a change to it) and
+    rewrite the records' ``screen.`` columns; the number of records rescreened."""
+    _, table = read_results(out_dir)
+    campaign = campaign_of_results(out_dir)
+    by_id = {c.case_id: c for c in campaign_cases(campaign)}
+    recs = records(table)
+    ex = executor or SerialExecutor()
+    todo = [by_id[r["case_id"]] for r in recs if r["case_id"] in by_id]
+    fresh = {}
+    with ex, tqdm(total=len(todo), desc="screen", unit="case", file=sys.stderr, disable=not progress) as bar:
+        for scr in ex.map_unordered(screen_case, todo, campaign):
+            fresh[scr.pop("case_id")] = scr
+            bar.update(1)
+    out = [{**{k: v for k, v in r.items() if not k.startswith(SCREEN_PREFIX)}, **fresh.get(r["case_id"], {})}
+           for r in recs]
+    rewrite_results(out_dir, out)
+    return len(fresh)
 
 
 def campaign_of_results(out_dir: Path) -> Campaign:

@@ -5,7 +5,8 @@ controller, for every sample in a fraction of a nonlinear run's time.
   closed one loop at a time on the perturbed plant's linearisation at its own trim (cruise:
   the scenario's speed and depth; glide: the dive at the scenario's path angle and m0),
   actuators included: pitch inside depth, heading, speed (cruise); pitch and heading
-  (glide).  Stable: every eigenvalue Re < 0 (x, y dropped: they are not fed back).  The
+  (glide).  Stable: every eigenvalue Re < 0 (x, y, and in glide z, dropped: no loop feeds
+  them back).  The
   margins are loop-at-a-time at the plant input (each actuator's loop broken, the others
   closed): the smallest disk margin and phase margin over the loops.  The sample-and-hold's half-sample delay is
   neglected (h / 2 = 0.05 s in cruise, 0.25 s in glide, against crossovers below 1 rad/s:
@@ -93,7 +94,9 @@ def _pid_screen(design_v, plant, sc) -> dict[str, Any]:
         tp = trim_cruise(plant, sc.initial_speed, depth=sc.initial_depth)
     else:
         tp = trim_glide(plant, -math.radians(sc.glide.path_angle_deg), m0=sc.glide.m0, depth=sc.initial_depth)
-    sys = linearize(tp, drop=("x", "y"), actuators=True)
+    # x, y (and in glide z: the sawtooth supervisor, not a loop, turns the dive) are pure
+    # integrators no loop feeds back; kept, they would put eigenvalues at 0
+    sys = linearize(tp, drop=("x", "y") if sc.mode == "cruise" else ("x", "y", "z"), actuators=True)
     cl = pid_closed_loop(design, sys, sc.mode)
     ev = np.linalg.eigvals(np.asarray(cl.A))
     dm, pm = _input_margins(design, sys, sc.mode)
@@ -110,7 +113,8 @@ def _mpc_screen(design_v, plant, sc) -> dict[str, Any]:
         if mp.states != m.states or mp.inputs != m.inputs:
             raise ValueError(f"MPC screen: the plant's model ({mp.states}) is not the design's ({m.states})")
         A, B, Q, R, _ = augmented_lqr(m, w)
-        K, _, _ = control.dlqr(A, B, Q, R)
+        # symmetric to the last bit (python-control checks): C'QC + q I rounds unevenly
+        K, _, _ = control.dlqr(A, B, 0.5 * (Q + Q.T), R)
         Ap, Bp, _, _, _ = augmented_lqr(mp, w)
         worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(Ap - Bp @ K)))))
     return {"stable": worst < 1.0, "max_abs_z": worst}

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +22,7 @@ import pyarrow.parquet as pq
 
 from ..errors import CampaignError
 
-__all__ = ["ResultStore", "read_results", "records"]
+__all__ = ["ResultStore", "read_results", "records", "rewrite_results"]
 
 _META = "campaign.json"
 
@@ -63,13 +64,31 @@ class ResultStore:
         if not batch:
             return None
         path = self.runs / f"part-{self._next:05d}.parquet"
-        tmp = path.with_suffix(".tmp")
-        # every record's columns (from_pylist alone takes the first record's), nulls where absent
-        keys = list(dict.fromkeys(k for rec in batch for k in rec))
-        pq.write_table(pa.Table.from_pylist([{k: rec.get(k) for k in keys} for rec in batch]), tmp)
-        os.replace(tmp, path)
+        _write_part(path, batch)
         self._next += 1
         return path
+
+
+def _write_part(path: Path, batch: list[dict[str, Any]]) -> None:
+    # every record's columns (from_pylist alone takes the first record's), nulls where absent
+    keys = list(dict.fromkeys(k for rec in batch for k in rec))
+    tmp = path.with_suffix(".tmp")
+    pq.write_table(pa.Table.from_pylist([{k: rec.get(k) for k in keys} for rec in batch]), tmp)
+    os.replace(tmp, path)
+
+
+def rewrite_results(out_dir: Path, recs: list[dict[str, Any]], batch: int = 256) -> None:
+    """Replace a results folder's runs by ``recs`` (e.g. with a column recomputed): written
+    to a new folder, then swapped in, so an interruption leaves the old runs whole."""
+    runs = Path(out_dir) / "runs"
+    new, old = runs.with_name("runs.new"), runs.with_name("runs.old")
+    shutil.rmtree(new, ignore_errors=True)
+    new.mkdir()
+    for k in range(0, len(recs), batch):
+        _write_part(new / f"part-{k // batch:05d}.parquet", recs[k:k + batch])
+    os.replace(runs, old)
+    os.replace(new, runs)
+    shutil.rmtree(old)
 
 
 def read_results(out_dir: Path) -> tuple[dict[str, Any], pa.Table]:

@@ -95,6 +95,17 @@ def rerun_cmd(results: Path, case_id: str, out_dir: Path | None) -> None:
     click.echo(f"wrote {out}/")
 
 
+@campaign_group.command("screen")
+@click.argument("results", type=click.Path(path_type=Path, exists=True, file_okay=False))
+@click.option("--serial", is_flag=True, help="Run in this process, no Dask.")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="LocalCluster worker processes.")
+def screen_cmd(results: Path, serial: bool, workers: int | None) -> None:
+    """Run the linear screen again over every recorded case and update the records and report."""
+    n = cp.rescreen(results, cp.executor("serial" if serial else "dask", workers))
+    cp.write_campaign_report(results)
+    click.echo(f"rescreened {n} cases; report: {results / 'report' / 'index.html'}")
+
+
 @campaign_group.command("show")
 @click.argument("name", type=click.Choice(list(cp.BUNDLED_CAMPAIGNS)))
 def show_cmd(name: str) -> None:

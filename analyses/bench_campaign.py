@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import tempfile
 import time
 from pathlib import Path
@@ -67,6 +68,10 @@ def main() -> None:
     mpc_mean = sum(per["mpc"]) / len(per["mpc"])
     print(f"10^4 runs on 2 workers at this mix: {1e4 * timings[2][1] / n / 3600:.2f} h; "
           f"10^4 MPC-only runs: {1e4 * mpc_mean / 2 / 3600:.2f} h (target < 2 h)")
+    print(json.dumps({"runs": n, "engine_overhead": t_serial / t_plain - 1, "speedup_2_workers": speedup,
+                      "runs_per_min_1": 60 * n / timings[1][1], "runs_per_min_2": 60 * n / timings[2][1],
+                      "worker_s_per_run": {k: sum(v) / len(v) for k, v in per.items()},
+                      "hours_1e4_mpc_2_workers": 1e4 * mpc_mean / 2 / 3600}))
 
 
 if __name__ == "__main__":

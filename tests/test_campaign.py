@@ -159,6 +159,7 @@ def test_meets_spec_judges_the_metrics():
     assert cp.runner.SMALL_STEP["depth_step"] == 5.0
 
 
+@pytest.mark.slow
 def test_an_unstable_plant_is_flagged_diverged_with_no_nan(tmp_path):
     """z_w < 0: the centre of gravity above the centre of buoyancy, an inverted pendulum."""
     c = small(1, duration=200.0, **{'"mass.z_w" = { dist = "normal_factor", sigma = 0.1 }':
@@ -180,6 +181,7 @@ def test_a_failing_run_is_recorded_not_raised():
     assert r["error_where"].endswith("in _validate_fields") or ".py:" in r["error_where"]
 
 
+@pytest.mark.slow
 def test_resume_runs_only_the_missing_cases_and_rerun_reproduces(tmp_path):
     c = small(2)
     out = tmp_path / "res"

@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
-from .params import check_number, named_toml, parse_toml, ranged, validate_fields
+from .params import check_keys, check_number, named_toml, parse_toml, ranged, validate_fields
 
 __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS",
@@ -230,15 +230,9 @@ def _num(origin: str, key: str, v: Any, rng: tuple[float | None, float | None], 
 def _from_table(cls: type, origin: str, section: str, data: Any) -> Any:
     """A scenario table as its dataclass: unknown and missing keys named here, each value
     checked by the dataclass's own ranged fields (the mechanism of the parameter files)."""
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{origin}: [{section}] = {data!r}: expected a table")
     fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - set(fields))
-    if unknown:
-        raise ScenarioError(f"{origin}: [{section}] unknown key(s) {unknown}; expected among {sorted(fields)}")
-    missing = sorted(n for n, f in fields.items() if n not in data and f.default is dataclasses.MISSING)
-    if missing:
-        raise ScenarioError(f"{origin}: [{section}] missing key(s) {missing}")
+    required = {n for n, f in fields.items() if f.default is dataclasses.MISSING}
+    check_keys(origin, section, data, set(fields), required, ScenarioError)
     try:
         return cls(**data)
     except ScenarioError as exc:
@@ -248,15 +242,7 @@ def _from_table(cls: type, origin: str, section: str, data: Any) -> Any:
 def _keys(origin: str, section: str, data: dict[str, Any], allowed: set[str], required: set[str]) -> dict[str, Any]:
     """A table's keys checked (unknown, missing); its values are checked by the dataclass
     they go into."""
-    where = section or "top level"
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{origin}: [{where}] = {data!r}: expected a table")
-    unknown = sorted(set(data) - allowed)
-    if unknown:
-        raise ScenarioError(f"{origin}: [{where}] unknown key(s) {unknown}; expected among {sorted(allowed)}")
-    missing = sorted(required - set(data))
-    if missing:
-        raise ScenarioError(f"{origin}: [{where}] missing key(s) {missing}")
+    check_keys(origin, section or "top level", data, allowed, required, ScenarioError)
     return dict(data)
 
 

@@ -50,7 +50,7 @@ from scipy.stats import norm
 
 from ..errors import CampaignError, ParameterError, ScenarioError
 from ..params import (
-    BUNDLED_SETS, Vehicle, bundled, check_number, load, named_toml, parse_toml, ranged, validate_fields,
+    BUNDLED_SETS, Vehicle, bundled, check_keys, check_number, load, named_toml, parse_toml, ranged, validate_fields,
 )
 from ..scenario import BUNDLED_SCENARIOS, Scenario, load_scenario
 
@@ -213,12 +213,7 @@ def _variation(origin: str, sc: Scenario, data: Any) -> tuple[tuple[str, float, 
 
 
 def _expect(origin: str, where: str, table: dict[str, Any], allowed: set[str], required: set[str]) -> None:
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise CampaignError(f"{origin}: [{where}] unknown key(s) {unknown}; expected among {sorted(allowed)}")
-    missing = sorted(required - set(table))
-    if missing:
-        raise CampaignError(f"{origin}: [{where}] missing key(s) {missing}")
+    check_keys(origin, where, table, allowed, required, CampaignError)
 
 
 def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None) -> Campaign:

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..errors import ParameterError
 
-__all__ = ["read_toml_text", "named_toml", "parse_toml", "ranged", "validate_fields", "check_number"]
+__all__ = ["read_toml_text", "named_toml", "check_keys", "parse_toml", "ranged", "validate_fields", "check_number"]
 
 
 _INF = math.inf
@@ -119,6 +119,20 @@ def read_toml_text(path: Path, what: str, error: type[Exception]) -> str:
     except UnicodeDecodeError as exc:
         raise error(f"{what} {str(path)!r} is not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
                     "save it as UTF-8") from None
+
+
+def check_keys(origin: str, where: str, table: Any, allowed: set[str], required: set[str],
+               error: type[Exception]) -> None:
+    """A TOML table's keys: ``error`` naming the file, the table and the unknown or missing
+    keys (its values are the dataclass's to check)."""
+    if not isinstance(table, dict):
+        raise error(f"{origin}: [{where}] = {table!r}: expected a table")
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise error(f"{origin}: [{where}] unknown key(s) {unknown}; expected among {sorted(allowed)}")
+    missing = sorted(required - set(table))
+    if missing:
+        raise error(f"{origin}: [{where}] missing key(s) {missing}")
 
 
 def named_toml(name_or_path: Any, bundled: Sequence[str], folder: str, what: str,

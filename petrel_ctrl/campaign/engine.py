@@ -16,10 +16,10 @@ from tqdm import tqdm
 from ..errors import CampaignError
 from .cases import Case, sample_cases
 from .executors import SerialExecutor
-from .runner import TIMING_PREFIX, case_setup, fly_case
-from .screen import SCREEN_PREFIX, run_and_screen, screen_case
+from .runner import TIMING_PREFIX, case_setup
+from .screen import SCREEN_PREFIX, fly_and_screen, run_and_screen, screen_case
 from .spec import Campaign, load_vehicle, loads_campaign
-from .store import ResultStore, read_results, records, rewrite_results
+from .store import ResultStore, read_meta, read_results, records, rewrite_results
 
 __all__ = ["CampaignRun", "Rerun", "campaign_cases", "run_campaign", "rerun_case", "record_differences",
            "campaign_of_results", "rescreen"]
@@ -113,7 +113,7 @@ def rescreen(out_dir: Path, executor: Any = None, progress: bool = True) -> int:
 
 def campaign_of_results(out_dir: Path) -> Campaign:
     """The campaign a results folder was made by (from its stored text)."""
-    meta, _ = read_results(out_dir)
+    meta = read_meta(out_dir)
     origin = meta["origin"]
     base = None if origin.startswith("bundled:") else Path(origin).parent
     c = loads_campaign(meta["text"], origin, base)
@@ -138,13 +138,13 @@ class Rerun:
 def record_differences(a: dict[str, Any], b: dict[str, Any]) -> dict[str, tuple[Any, Any]]:
     """The values two records of a case differ in, timings (``time.``) aside; a column one
     record lacks counts as null."""
-    keys = (set(a) | set(b)) - {k for k in set(a) | set(b) if k.startswith(TIMING_PREFIX)}
+    keys = {k for k in set(a) | set(b) if not k.startswith(TIMING_PREFIX)}
     return {k: (a.get(k), b.get(k)) for k in sorted(keys) if a.get(k) != b.get(k)}
 
 
 def rerun_case(out_dir: Path, case_id: str) -> Rerun:
     """Re-run one recorded case exactly (same plant, scenario, seed and design)."""
-    meta, table = read_results(out_dir)
+    _, table = read_results(out_dir)
     campaign = campaign_of_results(out_dir)
     ids = table.column("case_id").to_pylist()
     if case_id not in ids:
@@ -152,9 +152,6 @@ def rerun_case(out_dir: Path, case_id: str) -> Rerun:
         raise CampaignError(f"case {case_id!r} is not in {out_dir} ({len(ids)} runs, e.g. {near})")
     old = table.slice(ids.index(case_id), 1).to_pylist()[0]
     case = next(c for c in campaign_cases(campaign) if c.case_id == case_id)
-    new, res = fly_case(campaign, case)
-    scr = screen_case(campaign, case)
-    scr.pop("case_id")
-    new.update(scr)
+    new, res = fly_and_screen(campaign, case)
     _, plant, sc = case_setup(campaign, case)
     return Rerun(case, campaign, old, new, record_differences(old, new), res, plant, sc)

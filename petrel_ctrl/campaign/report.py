@@ -188,13 +188,21 @@ def _rejudged(campaign, cases, runs: list[dict[str, Any]]) -> list[dict[str, Any
     return out
 
 
-def summarize(results_dir: Path) -> dict[str, Any]:
-    """The campaign report's summary (plain data) from a results folder."""
+def _load(results_dir: Path) -> tuple[dict[str, Any], Any, int, list[dict[str, Any]]]:
+    """(metadata, campaign, cases expected, runs re-judged) of a results folder."""
     meta, table = read_results(results_dir)
     campaign = campaign_of_results(results_dir)
     cases = campaign_cases(campaign)
-    runs = _rejudged(campaign, cases, records(table))
-    expected = len(cases)
+    return meta, campaign, len(cases), _rejudged(campaign, cases, records(table))
+
+
+def summarize(results_dir: Path) -> dict[str, Any]:
+    """The campaign report's summary (plain data) from a results folder."""
+    return _summary(results_dir, *_load(results_dir))
+
+
+def _summary(results_dir: Path, meta: dict[str, Any], campaign: Any, expected: int,
+             runs: list[dict[str, Any]]) -> dict[str, Any]:
     statuses = defaultdict(int)
     for r in runs:
         statuses[r["status"]] += 1
@@ -281,10 +289,9 @@ def write_campaign_report(results_dir: Path, out_dir: Path | None = None) -> tup
     results_dir = Path(results_dir)
     out = Path(out_dir) if out_dir is not None else results_dir / "report"
     out.mkdir(parents=True, exist_ok=True)
-    summary = summarize(results_dir)
-    _, table = read_results(results_dir)
-    c = campaign_of_results(results_dir)
-    runs = _rejudged(c, campaign_cases(c), records(table))
+    loaded = _load(results_dir)
+    runs = loaded[3]
+    summary = _summary(results_dir, *loaded)
     written = []
     figs = {}
     if summary["distributions"]:

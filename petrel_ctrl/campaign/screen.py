@@ -37,10 +37,10 @@ from ..control.tuning import close_loop_on
 from ..linearization import linearize
 from ..trim import trim_cruise, trim_glide
 from .cases import Case
-from .runner import TIMING_PREFIX, case_setup, run_case
+from .runner import TIMING_PREFIX, case_setup, fly_case
 from .spec import Campaign
 
-__all__ = ["pid_closed_loop", "screen_case", "run_and_screen", "SCREEN_PREFIX"]
+__all__ = ["pid_closed_loop", "screen_case", "run_and_screen", "fly_and_screen", "SCREEN_PREFIX"]
 
 SCREEN_PREFIX = "screen."
 
@@ -135,12 +135,18 @@ def screen_case(campaign: Campaign, case: Case) -> dict[str, Any]:
     return out
 
 
-def run_and_screen(campaign: Campaign, case: Case) -> dict[str, Any]:
-    """A campaign task: the nonlinear run's record with the case's screen merged in."""
-    rec = run_case(campaign, case)
+def fly_and_screen(campaign: Campaign, case: Case) -> tuple[dict[str, Any], Any]:
+    """The nonlinear run's record with the case's screen merged in, and the closed-loop
+    result (None if the run failed)."""
+    rec, res = fly_case(campaign, case)
     t0 = time.perf_counter()
     scr = screen_case(campaign, case)
     scr.pop("case_id")
     rec.update(scr)
     rec[TIMING_PREFIX + "screen_s"] = time.perf_counter() - t0
-    return rec
+    return rec, res
+
+
+def run_and_screen(campaign: Campaign, case: Case) -> dict[str, Any]:
+    """A campaign task: :func:`fly_and_screen`'s record (the result stays on the worker)."""
+    return fly_and_screen(campaign, case)[0]

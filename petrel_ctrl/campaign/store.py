@@ -22,7 +22,7 @@ import pyarrow.parquet as pq
 
 from ..errors import CampaignError
 
-__all__ = ["ResultStore", "read_results", "records", "rewrite_results"]
+__all__ = ["ResultStore", "read_results", "read_meta", "records", "rewrite_results"]
 
 _META = "campaign.json"
 
@@ -91,16 +91,25 @@ def rewrite_results(out_dir: Path, recs: list[dict[str, Any]], batch: int = 256)
     shutil.rmtree(old)
 
 
+def _parts(out_dir: Path) -> list[Path]:
+    parts = sorted((out_dir / "runs").glob("part-*.parquet"))
+    if not (out_dir / _META).exists() or not parts:
+        raise CampaignError(f"{out_dir}: not a campaign results folder (expected {_META} and runs/part-*.parquet)")
+    return parts
+
+
+def read_meta(out_dir: Path) -> dict[str, Any]:
+    """The campaign metadata of a results folder (its text, origin, effective values)."""
+    out_dir = Path(out_dir)
+    _parts(out_dir)
+    return json.loads((out_dir / _META).read_text("utf-8"))
+
+
 def read_results(out_dir: Path) -> tuple[dict[str, Any], pa.Table]:
     """The campaign metadata and every recorded run (one table, nulls where absent)."""
     out_dir = Path(out_dir)
-    meta = out_dir / _META
-    parts = sorted((out_dir / "runs").glob("part-*.parquet"))
-    if not meta.exists() or not parts:
-        raise CampaignError(f"{out_dir}: not a campaign results folder (expected {_META} and runs/part-*.parquet)")
-    tables = [pq.read_table(p) for p in parts]
-    table = pa.concat_tables(tables, promote_options="permissive")
-    return json.loads(meta.read_text("utf-8")), table
+    table = pa.concat_tables([pq.read_table(p) for p in _parts(out_dir)], promote_options="permissive")
+    return read_meta(out_dir), table
 
 
 def records(table: pa.Table) -> list[dict[str, Any]]:

@@ -84,8 +84,9 @@ def test_constrained_steps_match_a_second_solver(r1):
     seen = []
     solve = M.solve
 
-    def record(x0, up, d, r):
-        out = solve(x0, up, d, r)
+    def record(x0, up, d, r, y_shift=None):
+        assert y_shift is None  # a level cruise: the depth reference stays at the trim's
+        out = solve(x0, up, d, r, y_shift)
         seen.append((x0.copy(), up.copy(), d.copy(), r.copy(), out))
         return out
 
@@ -311,3 +312,39 @@ def test_bad_weights_are_rejected():
         mpc.MPCWeights(horizon=1)
     with pytest.raises(ValueError, match="q_y"):
         mpc.MPCWeights(q_y=(1.0, -1.0, 1.0))
+
+
+def test_glide_mpc_flies_a_long_dive_without_fighting_it(r1):
+    """The glide MPC's depth deviation is about the trim's moving depth: over 600 s of a
+    noise-free dive (the yo band opened) its depth-rate disturbance estimate stays at zero
+    and its commands at the trim's.  About a fixed depth, the estimate read the dive's own
+    0.23 m/s descent as a disturbance and m0 drifted 0.09 kg in 200 s."""
+    import math
+
+    from petrel_ctrl.control.interface import Measurement, References
+    from petrel_ctrl.signals import STATE_INDEX
+    from petrel_ctrl.simulate import zoh_step
+    sc = load_scenario("glide_sawtooth")
+    a = autopilots.mpc_autopilot(r1, sc)
+    a.depth_band = (-math.inf, math.inf)
+    tp = a.mpcs["dive"].model.trim
+    F = zoh_step(r1, sc.dt, actuators=True, substeps=20)
+    x = np.r_[tp.x, tp.u]
+
+    i = STATE_INDEX
+
+    def meas(x):
+        return Measurement(z=x[i["z"]], phi=x[i["phi"]], theta=x[i["theta"]], psi=x[i["psi"]], u=x[i["u"]],
+                           q=x[i["q"]], r=x[i["r"]], act=x[len(STATE_INDEX):].copy())
+
+    refs = References(depth=math.nan, heading=float(tp.x[i["psi"]]), speed=math.nan)
+    a.start(meas(x), refs, tp.u.copy())
+    nx = a.mpcs["dive"].model.A.shape[0]
+    worst_d, worst_u = 0.0, 0.0
+    for k in range(int(600 / sc.dt)):
+        u = a.step(k * sc.dt, meas(x), refs)
+        worst_d = max(worst_d, abs(float(a.xa[nx + 3])))
+        worst_u = max(worst_u, float(np.max(np.abs(u - tp.u))))
+        x = np.array(F(x, u)).ravel()
+    assert x[i["z"]] > tp.x[i["z"]] + 100.0  # it dived (0.23 m/s)
+    assert worst_d < 1e-3 and worst_u < 1e-4

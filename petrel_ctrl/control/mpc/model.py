@@ -75,6 +75,9 @@ class MPCModel:
     s_x: np.ndarray           # state scales: x_physical = s_x * x
     s_u: np.ndarray           # input scales: u_physical = s_u * u
     E: np.ndarray             # disturbance inputs: effective-actuator biases, a depth-rate bias
+    #: the trim's own depth rate [m/s, down positive] (0 in level cruise; a glide's descent
+    #: or climb): the depth the deviations are taken from moves at this rate
+    z_rate: float = 0.0
 
 
 def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[str, ...],
@@ -149,17 +152,25 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
     e_z = np.zeros(len(keep))
     e_z[keep.index("z")] = h / s_x[keep.index("z")]
     E = np.column_stack([E, e_z])
+    # A glide trim is steady in everything but depth, which it changes at V sin(-gamma):
+    # the deviation model is about the trim's moving depth (the supervisor moves its depth
+    # reference at this rate).  About a fixed depth, the estimator read the dive's own descent
+    # as a 0.23 m/s depth-rate disturbance and the target calculation then asked the
+    # vehicle to stop diving: m0 drifted 0.09 kg off its set point in the first 200 s of a
+    # dive (0.36 kg in 1200 s).
+    z_rate = -float(tp.outputs["speed"]) * math.sin(float(tp.outputs["path_angle"]))
     return MPCModel(tp, h, As, Bs, tuple(keep), tuple(inputs),
                     rows(tracked) @ Sx, tuple(tracked), rows(measured) @ Sx, measured,
                     rows(list(constrained)) @ Sx, tuple(constrained), y_lo, y_hi,
                     (lo - tp.u[k]) / s_u, (hi - tp.u[k]) / s_u, np.array(v.actuators.rate)[k] * h / s_u,
-                    s_x, s_u, E)
+                    s_x, s_u, E, z_rate if abs(z_rate) > 1e-12 else 0.0)
 
 
 def augmented_lqr(m: MPCModel, w: MPCWeights) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(A_xi, B_xi, Q_xi, R_du, P) of xi = [x; u_prev] with input du; P from the DARE."""
     nx, nu = m.B.shape
     Qx = m.C_y.T @ np.diag(w.q_y) @ m.C_y + w.q_reg * np.eye(nx)
+    Qx = 0.5 * (Qx + Qx.T)  # symmetric to the last bit: C'QC rounds unevenly, python-control's dlqr checks
     A_xi = np.block([[m.A, m.B], [np.zeros((nu, nx)), np.eye(nu)]])
     B_xi = np.vstack([m.B, np.eye(nu)])
     # input weights are per physical unit^2: in scaled inputs they grow by s_u^2

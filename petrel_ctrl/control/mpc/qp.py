@@ -289,17 +289,20 @@ class LinearMPC:
         sol = self._target_pinv @ np.concatenate((-self.model.E @ d, r))
         return sol[: self.nx], sol[self.nx:]
 
-    def solve(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray) -> SolveResult:
+    def solve(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray,
+              y_shift: np.ndarray | None = None) -> SolveResult:
         """Update the vectors, warm-start, solve (scaled deviations: state x0, last input
-        u_prev, disturbances d, tracked references r).  Only OSQP's ``solved`` (or the
-        exact unconstrained optimum) gives a plan; anything else comes back with
-        ``plan = None`` and the status that says why."""
+        u_prev, disturbances d, tracked references r).  ``y_shift`` (nc,): how far the
+        constrained outputs' deviation origin has moved from the model's trim [their units]
+        (a glide's depth moving with the dive); the output bounds move the other way.  Only
+        OSQP's ``solved`` (or the exact unconstrained optimum) gives a plan; anything else
+        comes back with ``plan = None`` and the status that says why."""
         if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(u_prev)) and np.all(np.isfinite(d))
-                and np.all(np.isfinite(r))):
+                and np.all(np.isfinite(r)) and (y_shift is None or np.all(np.isfinite(y_shift)))):
             return SolveResult(SolveStatus.NON_FINITE_DATA, None, 0, 0.0, "none")
         t0 = time.perf_counter()
         p_q, p_b = self._data(x0, u_prev, d, r)
-        l, u = self._bound_vectors(p_b)
+        l, u = self._bound_vectors(p_b, y_shift)
         if self.shortcut:
             z = self._unconstrained(p_q, p_b, l, u)
             if z is not None:
@@ -379,13 +382,41 @@ class LinearMPC:
         x_s, u_s = self.target(d, r)
         return np.concatenate((x_s, u_s, u_prev)), np.concatenate((x0, u_prev, d))
 
-    def _bound_vectors(self, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(l, u) of the step's QP, from the precomputed affine maps."""
-        return self._l0 + self._Ml @ p_b, self._u0 + self._Mu @ p_b
+    def _bound_vectors(self, p_b: np.ndarray, y_shift: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(l, u) of the step's QP, from the precomputed affine maps; the output bounds less
+        ``y_shift`` (see :meth:`solve`)."""
+        l, u = self._l0 + self._Ml @ p_b, self._u0 + self._Mu @ p_b
+        if y_shift is not None and np.any(y_shift):
+            rows = self.output_bound_rows()
+            n = self.N * self.nc
+            shift = np.tile(np.asarray(y_shift, dtype=float), self.N)
+            l[rows.start: rows.start + n] -= shift      # lower bounds: C_c x + s >= y_lo - shift
+            u[rows.start + n: rows.stop] -= shift       # upper bounds: C_c x - s <= y_hi - shift
+        return l, u
 
     def _vectors(self, p_q: np.ndarray, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, l, u) of the step's QP, from the precomputed affine maps."""
         return (self._q0 + self._Mq @ p_q, *self._bound_vectors(p_b))
+
+    def output_bound_rows(self) -> slice:
+        """Rows of the QP's constraint matrix holding the output bounds (lower, then upper)."""
+        start = self._n_eq + 2 * self.N * self.nu
+        return slice(start, start + 2 * self.N * self.nc)
+
+    def solve_full(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray,
+                   r: np.ndarray) -> tuple[SolveStatus, np.ndarray | None, np.ndarray | None]:
+        """OSQP on the step's QP, cold and without the unconstrained shortcut, polished:
+        (status, primal z, dual y); for design checks (the multipliers of the bounds), not
+        for the loop.  The controller's own warm start is left as it was."""
+        q, l, u = self._vectors(*self._data(x0, u_prev, d, r))
+        prob = osqp.OSQP()
+        prob.setup(self.H, q, self.Acon, l, u, **{**self.settings, "warm_starting": False, "polishing": True,
+                                                   "max_iter": 20000})
+        res = prob.solve(raise_error=False)
+        st = status_of(res.info.status)
+        if st is not SolveStatus.SOLVED:
+            return st, None, None
+        return st, np.array(res.x), np.array(res.y)
 
     def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
         """(P, q, A, l, u) of the QP :meth:`solve` gives OSQP (for checking with another solver)."""

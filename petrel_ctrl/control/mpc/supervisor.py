@@ -47,6 +47,10 @@ class MPCAutopilot:
 
     def __post_init__(self) -> None:
         self._filters = {k: kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
+        #: the absolute depth [m] the model's depth deviation is measured from: the trim's in
+        #: cruise (level: it stays); in glide the depth at engagement or at the last
+        #: inflection, moving at the model's z_rate (see mpc_model)
+        self.z_ref = math.nan
         self.counts = {"steps": 0, "solved": 0, "solved_unconstrained": 0, "not_solved": 0,
                        "fallback_shifted": 0, "fallback_hold": 0, "reference_clipped": 0,
                        "reference_governed": 0, "soft_bound_planned_past": 0}
@@ -58,12 +62,25 @@ class MPCAutopilot:
         return mpc, mpc.model, self._filters[self.phase]
 
     def _meas_vector(self, meas: Measurement, m: MPCModel) -> np.ndarray:
-        """Measured outputs less their trim values, in the order of ``m.measured``."""
+        """Measured outputs less their trim values (the depth less ``z_ref``), in the order
+        of ``m.measured``."""
         y = np.empty(len(m.measured))
         for i, n in enumerate(m.measured):
             raw = meas.act[CONTROL_NAMES.index(n[: -len("_actual")])] if n.endswith("_actual") else meas[n]
-            y[i] = raw - trim_value(m.trim, n)
+            y[i] = raw - (self.z_ref if n == "z" else trim_value(m.trim, n))
         return y
+
+    def _y_shift(self, m: MPCModel) -> np.ndarray | None:
+        """How far the depth reference has moved from the model's trim depth, for the
+        constrained outputs (None when it has not: cruise)."""
+        if "z" not in m.constrained:
+            return None
+        dz = self.z_ref - trim_value(m.trim, "z")
+        if dz == 0.0:
+            return None
+        s = np.zeros(len(m.constrained))
+        s[m.constrained.index("z")] = dz
+        return s
 
     def _init_estimate(self, meas: Measurement, u_last: np.ndarray | None = None) -> None:
         """Estimate from the measurements (least squares); ``u_last``: the last applied
@@ -72,6 +89,9 @@ class MPCAutopilot:
         mpc, m, (A_a, C_a, L) = self._ctx()
         nx, nd = m.E.shape
         xa = np.zeros(nx + nd)
+        # a glide's depth deviation starts at 0 where it engages or turns (its trim's depth is
+        # a scenario's start, not where the vehicle is); a cruise keeps its trim's depth
+        self.z_ref = float(meas.z) if m.z_rate else trim_value(m.trim, "z")
         y = self._meas_vector(meas, m)
         # least-squares initial state from the measurements
         xa[:nx] = np.linalg.lstsq(m.C_m, y, rcond=None)[0]
@@ -112,6 +132,8 @@ class MPCAutopilot:
         k = [CONTROL_NAMES.index(n) for n in old_m.inputs]
         u_phys = old_m.trim.u[k] + old_m.s_u * self.u_prev
         self.u_prev = (u_phys - new_m.trim.u[k]) / new_m.s_u
+        if not new_m.z_rate:
+            self.z_ref = trim_value(new_m.trim, "z")
         self.phase = new
         self.plan, self.plan_age = None, 0
         self.mpcs[new].last_z = None
@@ -183,7 +205,7 @@ class MPCAutopilot:
         y = self._meas_vector(meas, m)
         self.xa = self.xa + L @ (y - C_a @ self.xa)
         x_hat, d_hat = self.xa[:nx], self.xa[nx:]
-        res = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m, x_hat))
+        res = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m, x_hat), self._y_shift(m))
         self.counts["steps"] += 1
         self.iters.append(res.iterations)  # 0 where the unconstrained optimum needed no OSQP
         if res.max_slack > 1e-3:  # a plan that gives up a soft bound
@@ -215,9 +237,10 @@ class MPCAutopilot:
             self.max_clip = max(self.max_clip, float(np.max(np.abs(dc - du))) / 2)  # scaled range is 2
         du = dc
         self.u_prev = du
-        # predict to the next sample
+        # predict to the next sample; the depth reference moves with the trim's depth rate
         self.xa = A_a @ self.xa
         self.xa[:nx] += m.B @ du
+        self.z_ref += m.z_rate * m.h
         return self._physical(du)
 
     def _physical(self, u_dev: np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ from .params import Vehicle
 from .trim import Family, TrimPoint
 
 __all__ = ["jsonable", "write_json", "write_paper_report", "write_trim_report", "trim_point_dict",
-           "write_closed_loop_report", "closed_loop_summary"]
+           "write_closed_loop_report", "closed_loop_summary", "write_review_report"]
 
 
 def jsonable(obj: Any) -> Any:
@@ -150,3 +150,35 @@ def write_closed_loop_report(vehicle: Vehicle, res: Any, description: str, out_d
     fig.savefig(png, dpi=100)
     plotting.close(fig)
     return [png, write_json(out_dir / "metrics.json", closed_loop_summary(res))]
+
+
+def _save(fig: Any, path: Path) -> Path:
+    fig.savefig(path, dpi=100)
+    plotting.close(fig)
+    return path
+
+
+def write_review_report(review: Any, analyses: dict[str, Any], out_dir: Path, *,
+                        envelope: dict[str, list[dict[str, Any]]] | None = None, envelope_label: str = "",
+                        measured: dict[str, Any] | None = None) -> list[Path]:
+    """A design review into ``out_dir``: ``review.json`` (the checks, every loop's
+    analysis summary, the envelope rows and the measured responses' summaries),
+    ``fig_sensitivity.png``, and with them ``fig_margins_envelope.png`` and
+    ``fig_frequency_<input>.png``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    title = f"{review.controller.upper()} {review.mode} ({review.scenario})"
+    written = [_save(plotting.sensitivity_sigma(f"{title}: sensitivity and complementary sensitivity",
+                                                analyses), out_dir / "fig_sensitivity.png")]
+    if envelope:
+        written.append(_save(plotting.margin_envelope(f"{title}: disk margins across the trim family",
+                                                      envelope_label, envelope), out_dir / "fig_margins_envelope.png"))
+    units = {"delta_h": "rad", "delta_v": "rad", "n": "rev/s", "lp": "m", "gamma_r": "rad", "m0": "kg",
+             "theta": "rad", "q": "rad/s", "psi": "rad", "r": "rad/s", "u": "m/s", "z": "m"}
+    for inp, resp in (measured or {}).items():
+        written.append(_save(plotting.measured_bode(f"{title}: closed-loop response to a sinusoid on {inp} "
+                                                    "(input disturbance), nonlinear model against linear", resp, units),
+                             out_dir / f"fig_frequency_{inp}.png"))
+    data = {**review.summary(), "loops": {k: a.summary() for k, a in analyses.items()},
+            "envelope": envelope or {}, "measured_response": {k: r.summary() for k, r in (measured or {}).items()}}
+    written.append(write_json(out_dir / "review.json", data))
+    return written

@@ -73,7 +73,9 @@ def test_mpc_lti_reproduces_the_qp_loop(r1, scenario):
     U_qp, U_lti = [], []
     for step in range(int(60 / m.h)):
         y = m.C_m @ x
-        u_qp = ap.step(step * m.h, _measurement(tp, dict(zip(m.measured, y))), refs)[k] - tp.u[k]
+        meas = dict(zip(m.measured, y))
+        meas["z"] = meas.get("z", 0.0) + m.z_rate * step * m.h  # a glide trim's depth moves
+        u_qp = ap.step(step * m.h, _measurement(tp, meas), refs)[k] - tp.u[k]
         w = np.r_[y, r_dev]
         U_lti.append(K.sys.C @ xi + K.sys.D @ w)
         xi = K.sys.A @ xi + K.sys.B @ w
@@ -87,7 +89,8 @@ def test_mpc_lti_reproduces_the_qp_loop(r1, scenario):
     assert np.max(np.abs(U_qp - U_lti) / scale) < 1e-6
 
 
-@pytest.mark.parametrize("scenario", ["cruise_depth_heading", "glide_sawtooth"])
+@pytest.mark.parametrize("scenario", ["cruise_depth_heading",
+                                      pytest.param("glide_sawtooth", marks=pytest.mark.slow)])
 def test_pid_lti_reproduces_the_autopilot(r1, scenario):
     """Every loop together (cascade, D filter on the gyro, integrators, sample time): the
     PID autopilot and its LTI form give the same commands on the sampled linear plant."""
@@ -241,16 +244,19 @@ def test_multiloop_disk_margin_of_the_spinning_satellite():
     dm = disk_margin(S, w)
     each = [disk_margin(S[:, j:j + 1, j:j + 1], w).alpha for j in range(2)]
     assert min(each) > 1.0 and dm.alpha < 0.11
-    # independent: the smallest max(|delta_1|, |delta_2|) with det(I - M diag(delta)) = 0
+    # independent: the smallest max(|delta_1|, |delta_2|) with det(I - M diag(delta)) = 0,
+    # by brute force: coarse over every frequency, then fine around the best one
     M = S - 0.5 * np.eye(2)[None]
-    th = np.linspace(0, 2 * np.pi, 1441)
-    best = math.inf
-    for Mk in M:
+
+    def smallest(Mk: np.ndarray, radii: np.ndarray, n_th: int) -> float:
         m11, m22, det = Mk[0, 0], Mk[1, 1], np.linalg.det(Mk)
-        for r in np.geomspace(0.05, 0.5, 121):
-            d1 = r * np.exp(1j * th)
-            d2 = (1 - m11 * d1) / (m22 - det * d1)
-            best = min(best, float(np.min(np.maximum(r, np.abs(d2)))))
+        d1 = radii[:, None] * np.exp(1j * np.linspace(0, 2 * np.pi, n_th))[None, :]
+        d2 = (1 - m11 * d1) / (m22 - det * d1)
+        return float(np.min(np.maximum(np.abs(d1), np.abs(d2))))
+
+    coarse = np.array([smallest(Mk, np.geomspace(0.02, 2.0, 41), 181) for Mk in M])
+    k = int(np.argmin(coarse))
+    best = min(smallest(Mk, np.geomspace(0.05, 0.5, 301), 1441) for Mk in M[max(k - 5, 0): k + 6])
     assert dm.alpha <= best * (1 + 1e-6)      # mu's bound is a guaranteed margin
     assert best <= dm.alpha * 1.02            # and tight (exact for two channels)
 
@@ -369,3 +375,112 @@ def test_measure_response_rejects_bad_input(r1):
         measure_response(tp, "delta_h", ("pitch",), [0.1], [0.01], h=0.1)
     with pytest.raises(InputError, match="both the controller"):
         measure_response(tp, "delta_h", ("theta",), [0.1], [0.01], h=0.1, controller=object())
+
+
+# --- design review ----------------------------------------------------------------------------
+
+
+def test_review_of_the_bundled_pid_cruise_has_no_failure(r1):
+    from petrel_ctrl.loops import review
+    rev = review(r1, load_scenario("cruise_depth_heading"), "pid")
+    assert rev.failed() == [] and rev.status in ("pass", "warn")
+    names = {c.name for c in rev.checks}
+    assert {"closed loop stable", "multi-loop disk margin at the inputs", "noise to delta_h",
+            "cascade separation"} <= names
+
+
+def test_review_flags_a_two_step_horizon(r1):
+    from petrel_ctrl.control.mpc import MPCWeights
+    from petrel_ctrl.loops import review_mpc
+    rev = review_mpc(r1, load_scenario("cruise_depth_heading"), weights=MPCWeights(horizon=2))
+    bad = rev.failed("horizon against the slowest tracked mode")
+    assert bad and bad[0].value < 0.2
+
+
+@pytest.mark.slow
+def test_review_flags_conflicting_hard_bounds(r1):
+    """Hard depth bounds that exclude the trim's own depth (10 m, bounds from 20 m)."""
+    import dataclasses
+    from petrel_ctrl.loops import review_mpc
+    sc = load_scenario("cruise_depth_heading")
+    sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, hard_bounds=True, depth_min=20.0))
+    rev = review_mpc(r1, sc)
+    assert rev.failed("hard bounds feasible at the trim")
+    assert rev.status == "fail"
+
+
+def test_review_flags_an_undetectable_disturbance_model(r1):
+    """A disturbance model with one disturbance entering twice (two identical columns of E):
+    no measurement can tell them apart."""
+    import dataclasses
+    from petrel_ctrl.control.mpc import LinearMPC
+    from petrel_ctrl.loops import review_mpc
+    sc = load_scenario("cruise_depth_heading")
+    ap = autopilots.mpc_autopilot(r1, sc)
+    m = ap.mpcs["cruise"].model
+    bad = dataclasses.replace(m, E=np.hstack([m.E, m.E[:, :1]]))
+    rev = review_mpc(r1, sc, mpcs={"cruise": LinearMPC(bad, ap.mpcs["cruise"].weights)})
+    f = rev.failed("offset-free: disturbance model detectable")
+    assert f and f[0].value < bad.A.shape[0] + bad.E.shape[1]
+
+
+def test_review_flags_an_unstable_estimator(r1):
+    from petrel_ctrl.control.mpc import kalman
+    from petrel_ctrl.loops import review_mpc
+    sc = load_scenario("cruise_depth_heading")
+    ap = autopilots.mpc_autopilot(r1, sc)
+    _, _, L = kalman(ap.mpcs["cruise"].model, ap.noise_meas)
+    rev = review_mpc(r1, sc, estimator_gain=-L)
+    f = rev.failed("estimator stable")
+    assert f and f[0].value > 1.0
+    assert rev.failed("closed loop stable")  # the loop closed through it is unstable too
+
+
+def test_noise_to_command_against_a_simulation(r1):
+    """The Lyapunov-equation RMS change per sample of each command against a 20000-sample
+    simulation of the closed loop driven by the scenario's white measurement noise (within
+    the sampling error of the RMS, 3 %)."""
+    from petrel_ctrl.loops import noise_to_command
+    sc = load_scenario("cruise_depth_heading")
+    K = pid_controller(autopilots.pid_design(r1, sc))
+    P = sampled_plant(K.trim, K.h, CONTROL_NAMES, MEAS)
+    n, d = sc.noise, math.radians
+    sig = {"z": n.depth, "theta": d(n.pitch_deg), "psi": d(n.heading_deg), "u": n.speed, "q": d(n.rate_degps),
+           "r": d(n.rate_degps)}
+    got = noise_to_command(P, K, sig)
+    iu = [list(P.input_labels).index(c) for c in K.commands]
+    iy = [list(P.output_labels).index(m) for m in K.measured]
+    F = K.feedback
+    rng = np.random.default_rng(5)
+    xp, xk = np.zeros(P.nstates), np.zeros(F.nstates)
+    s = np.array([sig[m] for m in K.measured])
+    U = []
+    for _ in range(20000):
+        y = np.asarray(P.C)[iy] @ xp + s * rng.standard_normal(len(s))
+        u = F.C @ xk + F.D @ y
+        xk = F.A @ xk + F.B @ y
+        uf = np.zeros(P.ninputs)
+        uf[iu] = u
+        xp = P.A @ xp + P.B @ uf
+        U.append(u)
+    du = np.diff(np.array(U)[1000:], axis=0)
+    for j, c in enumerate(K.commands):
+        assert float(np.sqrt(np.mean(du[:, j] ** 2))) == pytest.approx(got[c], rel=0.03)
+
+
+@pytest.mark.slow
+def test_envelope_margins_mark_a_missing_trim_incomplete(r1):
+    """On a plant whose propeller tops out at 10 rev/s, a 2 m/s cruise has no trim (it needs
+    13.6): that row is 'incomplete' with the reason, not stable; the 1 m/s row is analysed.
+    A speed outside the scenario's range is an input error naming it."""
+    from petrel_ctrl import params
+    from petrel_ctrl.loops import envelope_margins
+    from petrel_ctrl.errors import ScenarioError
+    text = params.bundled_text().replace('n = { min = -17.0, max = 17.0,', 'n = { min = -10.0, max = 10.0,')
+    weak = params.loads(text, "weak propeller")
+    sc = load_scenario("cruise_depth_heading")
+    rows = envelope_margins(r1, sc, "pid", [1.0, 2.0], plant_vehicle=weak)
+    assert rows[0]["verdict"] == "stable" and rows[1]["verdict"] == "incomplete"
+    assert "TrimError" in rows[1]["reason"]
+    with pytest.raises(ScenarioError, match="initial.speed = 9.0"):
+        envelope_margins(r1, sc, "pid", [9.0])

@@ -10,7 +10,7 @@ import pytest
 
 from petrel_ctrl import stability_report
 
-SECTIONS = ("verdict", "trim", "modes", "channels", "reach", "validity", "pid", "mpc", "paper")
+SECTIONS = ("verdict", "trim", "modes", "channels", "reach", "validity", "pid", "mpc", "loops", "paper")
 VOID = {"meta", "img", "br", "hr", "link", "input"}
 NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[+-]?\d+)?(?![\w.])")
 

@@ -5,62 +5,26 @@ autopilots with every loop, the MPC with its Kalman disturbance estimator); clos
 sampled linearisation they are analysed as MIMO loops (:mod:`.sensitivity`: closed-loop
 poles, S and T at the plant inputs and outputs, loop-at-a-time classical and disk margins,
 multi-loop disk margins).  :mod:`.frequency` measures the nonlinear vehicle's response to
-sinusoids beside the exact linear one, open or closed loop.
+sinusoids beside the exact linear one, open or closed loop.  :mod:`.designs` builds a
+scenario's loops (per phase, on the design model or another plant) and their margins
+across the trim family; :mod:`.review` is the design review.
 
 Units: SI and radians, deviations from the trim; frequencies in rad/s; discrete loops are
 judged in the z-plane.
 """
 
-from .frequency import (
-                          HARMONICS,
-                          MeasuredResponse,
-                          disturbance_response,
-                          measure_response,
-)
-from .lti import (
-                          REF_PREFIX,
-                          ControllerLTI,
-                          mpc_controller,
-                          pid_controller,
-                          pid_loop_lti,
-                          sampled_plant,
-)
-from .sensitivity import (
-                          ChannelMargins,
-                          DiskMargin,
-                          LoopAnalysis,
-                          Response,
-                          analyse_loop,
-                          broken_loop,
-                          classical_margins,
-                          closed_loop,
-                          disk_margin,
-                          evaluate,
-                          frequency_grid,
-                          mu_upper,
-)
+from .designs import (CONTROLLERS, FREQUENCY_CHANNELS, DesignLoop, design_loops, envelope_margins,
+                      fixed_phase_autopilot, measure_design_channels)
+from .frequency import HARMONICS, MeasuredResponse, disturbance_response, measure_response
+from .lti import REF_PREFIX, ControllerLTI, mpc_controller, pid_controller, pid_loop_lti, sampled_plant
+from .review import DISK_FLOOR, STATUSES, Check, Review, noise_to_command, review, review_mpc, review_pid
+from .sensitivity import (ChannelMargins, DiskMargin, LoopAnalysis, Response, analyse_loop, broken_loop,
+                          classical_margins, closed_loop, disk_margin, evaluate, frequency_grid, mu_upper)
 
-__all__ = [
-                          "HARMONICS",
-                          "REF_PREFIX",
-                          "ChannelMargins",
-                          "ControllerLTI",
-                          "DiskMargin",
-                          "LoopAnalysis",
-                          "MeasuredResponse",
-                          "Response",
-                          "analyse_loop",
-                          "broken_loop",
-                          "classical_margins",
-                          "closed_loop",
-                          "disk_margin",
-                          "disturbance_response",
-                          "evaluate",
-                          "frequency_grid",
-                          "measure_response",
-                          "mpc_controller",
-                          "mu_upper",
-                          "pid_controller",
-                          "pid_loop_lti",
-                          "sampled_plant",
-]
+__all__ = ["ControllerLTI", "pid_controller", "mpc_controller", "pid_loop_lti", "sampled_plant", "REF_PREFIX",
+           "ChannelMargins", "DiskMargin", "LoopAnalysis", "analyse_loop", "broken_loop", "classical_margins",
+           "closed_loop", "disk_margin", "evaluate", "Response", "frequency_grid", "mu_upper",
+           "HARMONICS", "MeasuredResponse", "disturbance_response", "measure_response",
+           "CONTROLLERS", "DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
+           "FREQUENCY_CHANNELS", "measure_design_channels",
+           "DISK_FLOOR", "STATUSES", "Check", "Review", "noise_to_command", "review", "review_mpc", "review_pid"]

@@ -76,6 +76,8 @@ class MeasuredResponse:
         The linear prediction.
     failed : ndarray of bool, shape (n_a, n_w)
         Runs that left the model's domain (their entries NaN).
+    omega_dense, linear_dense : ndarray
+        The linear prediction on a dense grid around the frequencies run (for plots).
     """
 
     input: str
@@ -88,6 +90,8 @@ class MeasuredResponse:
     distortion: np.ndarray = field(repr=False)
     linear: np.ndarray = field(repr=False)
     failed: np.ndarray = field(repr=False)
+    omega_dense: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    linear_dense: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 0), dtype=complex))
 
     def departure(self) -> np.ndarray:
         """|measured - linear| / |linear| per amplitude and output, the largest over the
@@ -250,22 +254,31 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
     else:
         full = disturbance_response(lin, lti, inp)
         G = control.ss(full.A, full.B, np.asarray(full.C)[iy_lin], np.asarray(full.D)[iy_lin], h)
-    H_lin = Response(G)(w)[:, :, 0]
+    resp_lin = Response(G)
+    H_lin = resp_lin(w)[:, :, 0]
+    w_dense = np.geomspace(np.min(w) / 3, min(np.max(w) * 3, 0.999 * math.pi / h), 200)
+    H_dense = resp_lin(w_dense)[:, :, 0]
     settle = _settle_steps(G, int(max_settle / h))
     x_trim = np.r_[tp.x, tp.u]
     iy = [_FULL.index(o) for o in outputs]
     if plant == "nonlinear":
         F = zoh_step(tp.vehicle, h, actuators=True, substeps=max(1, math.ceil(h / _RK4_MAX_STEP - 1e-9)))
 
-        def step(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        def step(x: np.ndarray, u: np.ndarray, k: int) -> np.ndarray:
             return np.array(F(x, u)).ravel()
     else:
         keep = [_FULL.index(s) for s in lin.state_labels]
         Ad, Bd = np.asarray(lin.A), np.asarray(lin.B)
+        # deviations about the trim's own motion: a glide trim's depth moves at V sin(-gamma)
+        z_rate = -float(tp.outputs["speed"]) * math.sin(float(tp.outputs["path_angle"]))
+        iz = _FULL.index("z")
+        drift = np.zeros(len(x_trim))
+        drift[iz] = z_rate * h
 
-        def step(x: np.ndarray, u: np.ndarray) -> np.ndarray:
-            xn = x.copy()
-            xn[keep] = x_trim[keep] + Ad @ (x[keep] - x_trim[keep]) + Bd @ (u - tp.u)
+        def step(x: np.ndarray, u: np.ndarray, k: int) -> np.ndarray:
+            dev = x - (x_trim + k * drift)
+            xn = x_trim + (k + 1) * drift
+            xn[keep] += Ad @ dev[keep] + Bd @ (u - tp.u)
             return xn
     if refs is None:
         refs = References(depth=float(tp.x[STATE_INDEX["z"]]), heading=float(tp.x[STATE_INDEX["psi"]]),
@@ -287,7 +300,7 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
                     u = np.array(u, dtype=float)
                     u[k_in] += a * math.sin(wk * k * h)
                     Y[k] = x[iy]
-                    x = step(x, u)
+                    x = step(x, u, k)
                     if not np.all(np.isfinite(x)) or abs(x[STATE_INDEX["theta"]]) > math.radians(85):
                         raise SimulationError(f"left the model's domain at t = {k * h:.1f} s")
             except SimulationError:
@@ -300,4 +313,4 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
                 meas_out[ia, iw, j] = Yj / a
                 dist[ia, iw, j] = dj
     loop = "open" if lti is None else lti.kind
-    return MeasuredResponse(inp, tuple(outputs), loop, plant, w, a_all, meas_out, dist, H_lin, failed)
+    return MeasuredResponse(inp, tuple(outputs), loop, plant, w, a_all, meas_out, dist, H_lin, failed, w_dense, H_dense)

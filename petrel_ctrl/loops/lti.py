@@ -157,7 +157,8 @@ def pid_controller(design: CruiseDesign | GlideDesign, phase: str = "dive") -> C
 # --- MPC ------------------------------------------------------------------------------------
 
 
-def mpc_controller(mpc: LinearMPC, noise_meas: np.ndarray, phase: str = "cruise") -> ControllerLTI:
+def mpc_controller(mpc: LinearMPC, noise_meas: np.ndarray, phase: str = "cruise",
+                   estimator_gain: np.ndarray | None = None) -> ControllerLTI:
     """The unconstrained MPC with its Kalman disturbance estimator as a discrete controller.
 
     State: the predicted estimate [x_hat; d_hat] (scaled, as the supervisor keeps it) and
@@ -167,12 +168,17 @@ def mpc_controller(mpc: LinearMPC, noise_meas: np.ndarray, phase: str = "cruise"
     u_prev+ = du.  Inputs: the model's measured outputs (``m.measured``) and its tracked
     references (``ref:<name>``), physical deviations; outputs the commands (physical
     deviations, ``m.inputs``).  ``noise_meas``: the measurement sigmas the filter was built
-    with (as :class:`petrel_ctrl.control.mpc.MPCAutopilot` is).
+    with (as :class:`petrel_ctrl.control.mpc.MPCAutopilot` is); ``estimator_gain``
+    replaces its Kalman gain L (a variant under review).
     """
     m = mpc.model
     nx, nu = m.B.shape
     nd = m.E.shape[1]
     A_a, C_a, L = kalman(m, np.asarray(noise_meas, dtype=float))
+    if estimator_gain is not None:
+        if np.shape(estimator_gain) != L.shape:
+            raise InputError(f"estimator_gain: expected shape {L.shape}, got {np.shape(estimator_gain)}")
+        L = np.asarray(estimator_gain, dtype=float)
     N = mpc.N
     iu0 = slice((N + 1) * nx, (N + 1) * nx + nu)
     Zq, Zb = mpc._Zq[iu0], mpc._Zb[iu0]  # first input's rows of the unconstrained optimum

@@ -6,7 +6,8 @@ depth positive down.
 
 Submodules: :mod:`.common` (shared helpers), :mod:`.time_histories` (open- and closed-loop
 runs), :mod:`.maps` (trim and eigenvalue maps across the envelope), :mod:`.design`
-(Bode plots, linear-validity steps, the MPC tuning trade-off).
+(Bode plots, linear-validity steps, the MPC tuning trade-off), :mod:`.loops` (closed-loop
+sensitivities, disk margins across the envelope, the measured nonlinear frequency response).
 """
 
 from __future__ import annotations
@@ -17,10 +18,12 @@ matplotlib.use("Agg")  # files only; no display is assumed anywhere (set before 
 
 from .common import close
 from .design import bode_channels, mpc_tradeoff, validity_steps
+from .loops import margin_envelope, measured_bode, sensitivity_sigma
 from .maps import TRIM_QUANTITIES, eigen_map, trim_map
 from .time_histories import closed_loop_figure, sim_time_histories
 
 __all__ = [
     "TRIM_QUANTITIES", "close", "sim_time_histories", "trim_map", "eigen_map",
-    "bode_channels", "validity_steps", "closed_loop_figure", "mpc_tradeoff"
+    "bode_channels", "validity_steps", "closed_loop_figure", "mpc_tradeoff", "sensitivity_sigma",
+    "margin_envelope", "measured_bode"
 ]

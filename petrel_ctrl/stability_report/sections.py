@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import analysis, autopilots, closed_loop, envelope, paper, plotting, report, trim
+from .. import analysis, autopilots, closed_loop, envelope, loops, paper, plotting, report, trim
 from ..control import autopilot, mpc
 from ..linearization import linearize
 from ..scenario import load_scenario
@@ -236,6 +236,68 @@ def _mpc(c: _Context) -> None:
                 "pitch_bound_deg": pitch_bound, "depth_leash_m": sc.mpc.depth_leash}
 
 
+def _loop_row(mode: str, controller: str, phase: str, a: loops.LoopAnalysis) -> dict[str, Any]:
+    return {"mode": mode, "controller": controller, "phase": phase, "verdict": a.verdict,
+            "spectral_radius": a.spectral_radius, "least_damping": a.least_damping,
+            "input_disk_margin": min(ch.disk.alpha for ch in a.inputs),
+            "input_channel": min(a.inputs, key=lambda ch: ch.disk.alpha).channel,
+            "output_disk_margin": min(ch.disk.alpha for ch in a.outputs),
+            "output_channel": min(a.outputs, key=lambda ch: ch.disk.alpha).channel,
+            "multiloop_input": a.multiloop_input.alpha, "multiloop_input_phase_deg": a.multiloop_input.phase_deg,
+            "multiloop_output": a.multiloop_output.alpha,
+            "S_input_peak_db": 20 * np.log10(a.peaks["S_input"]), "S_output_peak_db": 20 * np.log10(a.peaks["S_output"]),
+            "T_output_peak_db": 20 * np.log10(a.peaks["T_output"])}
+
+
+def _closed_loops(c: _Context) -> None:
+    """The bundled PID and MPC designs as linear closed loops: margins at every plant input
+    and output, across the trim family (fixed and rescheduled), the design review, and the
+    cruise pitch channel's measured response on the nonlinear model."""
+    S, vehicle, quick, run = c.S, c.vehicle, c.quick, c.run
+    out: dict[str, Any] = {"loops": [], "reviews": [], "envelope": {}, "measured": {}}
+    family = {"cruise": ((1.0, 1.5, 2.0) if quick else (0.8, 1.0, 1.25, 1.5, 1.75, 2.0), "cruise speed [m/s]"),
+              "glide": ((25.0, 35.0) if quick else (22.0, 26.0, 30.0, 35.0, 40.0, 45.0), "glide path angle [deg]")}
+    first: dict[str, loops.LoopAnalysis] = {}
+    for mode, name in (("cruise", "cruise_depth_heading"), ("glide", "glide_sawtooth")):
+        sc = load_scenario(name)
+        shown = {}
+        for ctrl in loops.CONTROLLERS:
+            for d in loops.design_loops(vehicle, sc, ctrl):
+                a = d.analyse()
+                out["loops"].append(_loop_row(mode, ctrl, d.phase, a))
+                if d.phase in ("cruise", "dive"):
+                    shown[f"{ctrl.upper()} {d.phase}"] = a
+                    first.setdefault(f"{ctrl} {mode}", a)
+            rev = loops.review(vehicle, sc, ctrl)
+            counts = {st: sum(ch.status == st for ch in rev.checks) for st in loops.STATUSES}
+            out["reviews"].append({"mode": mode, "controller": ctrl, "status": rev.status, **counts,
+                                   "issues": [ch.summary() for ch in rev.checks if ch.status != "pass"]})
+        S["figures"][f"loops_sigma_{mode}"] = run.save(
+            plotting.sensitivity_sigma(f"{mode}: S and T of the bundled designs ({name})", shown),
+            f"fig_loops_sigma_{mode}.png")
+        values, label = family[mode]
+        env = {}
+        for ctrl in loops.CONTROLLERS:
+            env[f"{ctrl.upper()} fixed"] = loops.envelope_margins(vehicle, sc, ctrl, values)
+            env[f"{ctrl.upper()} rescheduled"] = loops.envelope_margins(vehicle, sc, ctrl, values, scheduled=True)
+        out["envelope"][mode] = {"label": label, "rows": [{"design": k, **r} for k, rows in env.items() for r in rows]}
+        S["figures"][f"loops_envelope_{mode}"] = run.save(
+            plotting.margin_envelope(f"{mode}: disk margins of the designs across the family", label, env),
+            f"fig_loops_envelope_{mode}.png")
+    sc = load_scenario("cruise_depth_heading")
+    meas = loops.measure_design_channels(vehicle, sc, "pid", first["pid cruise"], channels=["delta_h"])
+    for inp, r in meas.items():
+        out["measured"][inp] = {"controller": "pid", "mode": "cruise", "omega": r.omega.tolist(),
+                                "amplitudes": r.amplitudes.tolist(),
+                                "departure": {o: r.departure()[:, j].tolist() for j, o in enumerate(r.outputs)},
+                                "amplitude_at_10pct": r.amplitude_limit(0.10)}
+        S["figures"][f"loops_frequency_{inp}"] = run.save(
+            plotting.measured_bode(f"cruise PID: closed-loop response to a sinusoidal disturbance on {inp}", r,
+                                   {"delta_h": "rad", "theta": "rad", "q": "rad/s"}),
+            f"fig_loops_frequency_{inp}.png")
+    S["loops"] = out
+
+
 def _paper(c: _Context) -> None:
     """The validation table against the paper's section-4 results."""
     S, vehicle = c.S, c.vehicle
@@ -256,5 +318,6 @@ SECTIONS: tuple[tuple[str, Callable[[_Context], None]], ...] = (
     ("validity of the linearisation", _validity),
     ("PID autopilots", _pid),
     ("MPC", _mpc),
+    ("closed loops", _closed_loops),
     ("paper validation", _paper),
 )

@@ -1,0 +1,83 @@
+"""``petrel-ctrl review``: the design review of an autopilot, with its loop analysis."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from .. import loops, report
+from ..scenario import load_scenario
+from .app import _PARAMS_HELP, _g, _load, _out_dir, main
+
+__all__: list[str] = []
+
+_DEFAULT_SCENARIO = {"cruise": "cruise_depth_heading", "glide": "glide_sawtooth"}
+#: the trim family swept by --envelope: cruise speeds [m/s], glide path angles [deg]
+_ENVELOPE = {"cruise": ((0.8, 1.0, 1.25, 1.5, 1.75, 2.0), "cruise speed [m/s]"),
+             "glide": ((22.0, 26.0, 30.0, 35.0, 40.0, 45.0), "glide path angle [deg]")}
+
+
+@main.command("review")
+@click.argument("controller", type=click.Choice(list(loops.CONTROLLERS)))
+@click.option("--mode", type=click.Choice(["cruise", "glide"]), default=None,
+              help="The mode reviewed, on its bundled scenario (cruise_depth_heading, glide_sawtooth). "
+                   "Default: the scenario's mode.")
+@click.option("--scenario", default=None, help="Scenario name or TOML file (its trim, sample time, noise, bounds).")
+@click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--plant-params", "plant_file", type=click.Path(path_type=Path),
+              help="Close the loops on this plant instead of the design model (e.g. the other reading).")
+@click.option("--envelope", is_flag=True, help="Also the disk margins across the trim family, fixed and rescheduled.")
+@click.option("--frequency", is_flag=True,
+              help="Also measure each design channel's closed-loop response on the nonlinear model (minutes).")
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
+              help="Folder for review.json and the figures [default: reports/review/<controller>_<mode>].")
+@click.option("--json", "as_json", is_flag=True, help="Print the checks as JSON on stdout.")
+def review_cmd(controller: str, mode: str | None, scenario: str | None, params_file: Path | None,
+               plant_file: Path | None, envelope: bool, frequency: bool, out_dir: Path | None, as_json: bool) -> None:
+    """Review the PID or MPC autopilot's design: checks with pass/warn/fail and the numbers.
+
+    Exit status 1 if any check fails (2 for a usage or input error).
+    """
+    if scenario is None:
+        sc = load_scenario(_DEFAULT_SCENARIO[mode or "cruise"])
+    else:
+        sc = load_scenario(scenario)
+        if mode is not None and mode != sc.mode:
+            raise click.BadParameter(f"the scenario {sc.name!r} is {sc.mode}, not {mode}", param_hint="--mode")
+    out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}")
+    vehicle = _load(params_file)
+    plant = _load(plant_file) if plant_file else None
+    rev = loops.review(vehicle, sc, controller, plant_vehicle=plant)
+    analyses = {f"{controller} {d.phase}": d.analyse() for d in loops.design_loops(vehicle, sc, controller, plant)}
+    env = None
+    if envelope:
+        values, label = _ENVELOPE[sc.mode]
+        env = {f"{controller.upper()} fixed": loops.envelope_margins(vehicle, sc, controller, values, plant_vehicle=plant),
+               f"{controller.upper()} rescheduled": loops.envelope_margins(vehicle, sc, controller, values,
+                                                                          scheduled=True, plant_vehicle=plant)}
+    measured = None
+    if frequency:
+        first = next(iter(analyses.values()))
+        measured = loops.measure_design_channels(vehicle, sc, controller, first, plant_vehicle=plant)
+    written = report.write_review_report(rev, analyses, out_dir, envelope=env,
+                                         envelope_label=_ENVELOPE[sc.mode][1], measured=measured)
+    if as_json:
+        click.echo(json.dumps(report.jsonable(rev.summary()), indent=2))
+    else:
+        click.echo(f"{controller} design review, {sc.mode} ({sc.name}): {rev.status}")
+        w = max(len(c.name) for c in rev.checks)
+        for c in rev.checks:
+            v = "" if c.value is None else _g(c.value, 4)
+            click.echo(f"  {c.status:4s}  {c.phase:9s} {c.name:<{w}s}  {v:>10s}  {c.limit}")
+            if c.status != "pass":
+                click.echo(f"  {'':4s}  {'':9s} {'':<{w}s}  {'':>10s}  {c.detail}")
+        for inp, r in (measured or {}).items():
+            lim = ", ".join(f"{o}: {'beyond ' + _g(max(r.amplitudes), 3) if a is None else _g(a, 3)}"
+                            for o, a in r.amplitude_limit().items())
+            click.echo(f"  measured response to {inp}: 10 % departure from linear at amplitude {lim}")
+    click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
+    if rev.status == "fail":
+        sys.exit(1)

@@ -152,3 +152,33 @@ def test_sim_flies_a_plant_that_is_not_the_design_model(tmp_path):
                                      "--out", str(tmp_path / "r1"), "--json"])
     # a different plant flies differently: the depth histories are not the same
     assert json.loads(same.stdout)["metrics"]["depth_rmse_m"] != d["metrics"]["depth_rmse_m"]
+
+
+@pytest.mark.slow
+def test_review_prints_the_checks_and_writes_them(tmp_path):
+    """The PID glide review: every check on a line, the JSON with the loops' analyses
+    beside it, the sensitivity figure; exit status 0 (no check failed on the bundled
+    design)."""
+    out = tmp_path / "rv"
+    res = CliRunner().invoke(main, ["review", "pid", "--mode", "glide", "--out", str(out)])
+    assert res.exit_code == 0, res.output + res.stderr
+    assert "pid design review, glide (glide_sawtooth)" in res.stdout
+    data = json.loads((out / "review.json").read_text())
+    assert data["status"] in ("pass", "warn") and len(data["checks"]) > 10
+    assert {"pid dive", "pid climb"} <= set(data["loops"])
+    assert all(c["name"] in res.stdout for c in data["checks"])
+    assert (out / "fig_sensitivity.png").stat().st_size > 10_000
+
+
+def test_review_exit_status_says_a_check_failed(tmp_path):
+    """A scenario whose hard depth bounds exclude its own trim: status 1, the failed check
+    printed with its reason; a mode that contradicts the scenario is a usage error."""
+    sc = tmp_path / "bad.toml"
+    from petrel_ctrl.scenario import bundled_scenario_text
+    text = bundled_scenario_text("cruise_depth_heading") + "\n[mpc]\nhard_bounds = true\ndepth_min = 20.0\n"
+    sc.write_text(text)
+    res = CliRunner().invoke(main, ["review", "mpc", "--scenario", str(sc), "--out", str(tmp_path / "o")])
+    assert res.exit_code == 1, res.output
+    assert "fail" in res.stdout and "hard bounds feasible at the trim" in res.stdout
+    res = CliRunner().invoke(main, ["review", "pid", "--mode", "glide", "--scenario", "cruise_depth_heading"])
+    assert res.exit_code == 2 and "--mode" in res.output and "Traceback" not in res.output

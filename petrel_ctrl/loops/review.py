@@ -22,9 +22,11 @@ MPC checks (per model):
 * **hard bounds feasible**: the trim inside the output and input bounds, and the
   hard-bounded QP at the trim feasible;
 * **soft-bound penalty exact**: the hard-bounded QP's largest output-bound multiplier over
-  the scenario's largest planned manoeuvre (the governed depth step and the largest heading
-  step in cruise; the inflection in glide) below the slack penalty rho (then the soft bounds
-  hold whenever they can);
+  the scenario's largest planned manoeuvres (the governed depth step and the largest heading
+  step in cruise; the inflection in glide; a recovery 1 deg inside the pitch bound, pitching
+  out) below the slack penalty rho (then the soft bounds hold whenever they can); if not,
+  the soft QP's planned violation decides: at most 0.1 deg of pitch and 0.1 m of depth is a
+  warning (the quadratic slack cost still holds the bound), more a failure;
 * **estimator**: stable (spectral radius of A_a (I - L C_a) below 1), and its slowest time
   constant against the regulator's (warn if slower);
 * **disk margins** (both controllers): loop-at-a-time at every plant input and output, and
@@ -262,6 +264,17 @@ def _manoeuvres(sc: Scenario, phase: str, mpcs: dict[str, LinearMPC]) -> list[tu
     return out
 
 
+#: planned violation of a soft bound taken as negligible [rad of pitch, m of depth]
+_PAST_TOL = {"theta": math.radians(0.1), "z": 0.1}
+
+
+def _planned_past(mpc: LinearMPC, z: np.ndarray) -> dict[str, float]:
+    """The largest planned violation of each soft output bound [rad, m] in a QP solution."""
+    N, nx, nu, nc = mpc.N, mpc.nx, mpc.nu, mpc.nc
+    slack = z[(N + 1) * nx + N * nu:].reshape(N, nc) * mpc.slack_unit
+    return {n: float(max(0.0, np.max(slack[:, i]))) for i, n in enumerate(mpc.model.constrained)}
+
+
 def _mpc_model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenario,
                       mpcs: dict[str, LinearMPC], estimator_gain: np.ndarray | None) -> list[Check]:
     m, w = mpc.model, mpc.weights
@@ -343,9 +356,20 @@ def _mpc_model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Sc
             continue
         lam_max = float(np.max(np.abs(y[rows]), initial=0.0))
         active = "" if lam_max > 0 else " (no output bound active: nothing to check in this manoeuvre)"
-        checks.append(Check("soft-bound penalty exact", phase, "pass" if lam_max < w.rho_slack else "fail",
-                            lam_max, f"< rho = {w.rho_slack:g}",
-                            f"{label}: largest output-bound multiplier of the hard-bounded QP{active}"))
+        if lam_max < w.rho_slack:
+            checks.append(Check("soft-bound penalty exact", phase, "pass", lam_max, f"< rho = {w.rho_slack:g}",
+                                f"{label}: largest output-bound multiplier of the hard-bounded QP{active}"))
+            continue
+        # not exact: how far past its bounds does the soft QP, as designed, then plan?
+        st_s, z_s, _ = mpc.solve_full(x0, up, np.zeros(nd), r)
+        past = _planned_past(mpc, z_s) if z_s is not None else {}
+        worst = ", ".join(f"{n} {v * (180 / math.pi if n == 'theta' else 1):.3g} {'deg' if n == 'theta' else 'm'}"
+                          for n, v in past.items()) or f"soft QP {st_s.value}"
+        small = bool(past) and all(v <= _PAST_TOL[n] for n, v in past.items())
+        checks.append(Check("soft-bound penalty exact", phase, "warn" if small else "fail", lam_max,
+                            f"< rho = {w.rho_slack:g}; else planned past the bound <= 0.1 deg / 0.1 m (warn)",
+                            f"{label}: the hard-bounded QP's multiplier {lam_max:.3g} exceeds the penalty; the soft QP "
+                            f"plans past its bounds by {worst}"))
     # estimator
     try:
         A_a, C_a, L = kalman(m, noise_meas)

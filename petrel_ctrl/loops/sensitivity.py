@@ -153,6 +153,9 @@ class LoopAnalysis:
     outputs: tuple[ChannelMargins, ...]
     multiloop_input: DiskMargin
     multiloop_output: DiskMargin
+    #: at the peak of S at the outputs: (frequency [rad/s], the measurement a disturbance
+    #: there enters most, the measurement it shows most in), from S's top singular vectors
+    output_peak_direction: tuple[float, str, str] = (math.nan, "", "")
 
     @property
     def stable(self) -> bool:
@@ -177,7 +180,9 @@ class LoopAnalysis:
                 "multiloop_input_phase_deg": self.multiloop_input.phase_deg,
                 "multiloop_output_disk_margin": self.multiloop_output.alpha,
                 "multiloop_output_gain_range": list(self.multiloop_output.gain_range),
-                "multiloop_output_phase_deg": self.multiloop_output.phase_deg}
+                "multiloop_output_phase_deg": self.multiloop_output.phase_deg,
+                "output_peak_frequency_radps": self.output_peak_direction[0],
+                "output_peak_from": self.output_peak_direction[1], "output_peak_to": self.output_peak_direction[2]}
 
 
 # --- evaluation -------------------------------------------------------------------------------
@@ -494,5 +499,8 @@ def analyse_loop(plant: control.StateSpace, ctrl: ControllerLTI, *, omega: np.nd
 
     mli = disk_margin(Si, w, S_in) if stable else none
     mlo = disk_margin(So[:, iy][:, :, iy], w, S_out) if stable else none
+    k = int(np.argmax(sig["S_output"]))
+    U, _, Vh = np.linalg.svd(So[k])
+    direction = (float(w[k]), ctrl.measured[int(np.argmax(np.abs(Vh[0])))], ctrl.measured[int(np.argmax(np.abs(U[:, 0])))])
     return LoopAnalysis(ctrl.kind, h, poles, "stable" if stable else "unstable", rho, zeta, w, sig, peaks, ins, outs,
-                        mli, mlo)
+                        mli, mlo, direction)

@@ -246,7 +246,9 @@ def _loop_row(mode: str, controller: str, phase: str, a: loops.LoopAnalysis) -> 
             "multiloop_input": a.multiloop_input.alpha, "multiloop_input_phase_deg": a.multiloop_input.phase_deg,
             "multiloop_output": a.multiloop_output.alpha,
             "S_input_peak_db": 20 * np.log10(a.peaks["S_input"]), "S_output_peak_db": 20 * np.log10(a.peaks["S_output"]),
-            "T_output_peak_db": 20 * np.log10(a.peaks["T_output"])}
+            "T_output_peak_db": 20 * np.log10(a.peaks["T_output"]),
+            "S_output_peak_radps": a.output_peak_direction[0], "S_output_peak_from": a.output_peak_direction[1],
+            "S_output_peak_to": a.output_peak_direction[2]}
 
 
 def _closed_loops(c: _Context) -> None:
@@ -254,7 +256,10 @@ def _closed_loops(c: _Context) -> None:
     and output, across the trim family (fixed and rescheduled), the design review, and the
     cruise pitch channel's measured response on the nonlinear model."""
     S, vehicle, quick, run = c.S, c.vehicle, c.quick, c.run
-    out: dict[str, Any] = {"loops": [], "reviews": [], "envelope": {}, "measured": {}}
+    floor = loops.DiskMargin.of(loops.DISK_FLOOR[0], float("nan"))
+    out: dict[str, Any] = {"loops": [], "reviews": [], "envelope": {}, "measured": {},
+                           "floor": {"alpha": floor.alpha, "gain_lo": floor.gain_range[0],
+                                     "gain_hi": floor.gain_range[1], "phase_deg": floor.phase_deg}}
     family = {"cruise": ((1.0, 1.5, 2.0) if quick else (0.8, 1.0, 1.25, 1.5, 1.75, 2.0), "cruise speed [m/s]"),
               "glide": ((25.0, 35.0) if quick else (22.0, 26.0, 30.0, 35.0, 40.0, 45.0), "glide path angle [deg]")}
     first: dict[str, loops.LoopAnalysis] = {}

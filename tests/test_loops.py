@@ -484,3 +484,20 @@ def test_envelope_margins_mark_a_missing_trim_incomplete(r1):
     assert "TrimError" in rows[1]["reason"]
     with pytest.raises(ScenarioError, match="initial.speed = 9.0"):
         envelope_margins(r1, sc, "pid", [9.0])
+
+
+def test_review_flags_a_speed_the_fixed_mpc_is_unstable_at(r1):
+    """A slow-down from 1.5 to 0.8 m/s with the MPC unscheduled: its 1.5 m/s model closed on
+    the 0.8 m/s plant is unstable (the nonlinear run's heading oscillation grows); the PID's
+    fixed design holds there; a scheduled MPC is not judged on its design speed's model."""
+    import dataclasses
+    from petrel_ctrl.loops import speed_range_checks
+    sc = load_scenario("cruise_speed_step")
+    sc = dataclasses.replace(sc, initial_speed=1.5, speed_ref=((0.0, 1.5), (20.0, 0.8)),
+                             mpc=dataclasses.replace(sc.mpc, schedule=False))
+    mpc = speed_range_checks(r1, sc, "mpc")
+    assert len(mpc) == 1 and mpc[0].status == "fail" and mpc[0].value > 1.0
+    pid = speed_range_checks(r1, sc, "pid")
+    assert pid[0].status == "pass" and pid[0].value < 1.0
+    scheduled = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=True))
+    assert speed_range_checks(r1, scheduled, "mpc")[0].value is None

@@ -17,7 +17,8 @@ from .designs import (CONTROLLERS, FREQUENCY_CHANNELS, DesignLoop, design_loops,
                       fixed_phase_autopilot, measure_design_channels)
 from .frequency import HARMONICS, MeasuredResponse, disturbance_response, measure_response
 from .lti import REF_PREFIX, ControllerLTI, mpc_controller, pid_controller, pid_loop_lti, sampled_plant
-from .review import DISK_FLOOR, STATUSES, Check, Review, noise_to_command, review, review_mpc, review_pid
+from .review import (DISK_FLOOR, STATUSES, Check, Review, noise_to_command, review, review_mpc, review_pid,
+                     speed_range_checks)
 from .sensitivity import (ChannelMargins, DiskMargin, LoopAnalysis, Response, analyse_loop, broken_loop,
                           classical_margins, closed_loop, disk_margin, evaluate, frequency_grid, mu_upper)
 
@@ -27,4 +28,5 @@ __all__ = ["ControllerLTI", "pid_controller", "mpc_controller", "pid_loop_lti", 
            "HARMONICS", "MeasuredResponse", "disturbance_response", "measure_response",
            "CONTROLLERS", "DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
            "FREQUENCY_CHANNELS", "measure_design_channels",
-           "DISK_FLOOR", "STATUSES", "Check", "Review", "noise_to_command", "review", "review_mpc", "review_pid"]
+           "DISK_FLOOR", "STATUSES", "Check", "Review", "noise_to_command", "review", "review_mpc", "review_pid",
+           "speed_range_checks"]

@@ -41,6 +41,11 @@ MPC checks (per model):
 PID checks (per phase): closed loop stable, disk margins, noise to actuator, the zero-order
 hold's phase lag w_c h / 2 at each loop's crossover (warn above 10 deg), and the cruise
 cascade's separation (depth crossover at most pitch crossover / separation).
+
+Both, in cruise (:func:`review`): the design fixed at the scenario's initial speed stays
+stable at every other speed its references fly (the cruise MPC designed at 1.5 m/s is
+unstable at 0.8 m/s, spectral radius 1.0008: a heading oscillation growing e-fold in
+125 s, as the nonlinear run shows).
 """
 
 from __future__ import annotations
@@ -60,11 +65,12 @@ from ..errors import InputError
 from ..params import Vehicle
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES
-from .designs import design_loops
+from .designs import design_loops, envelope_margins
 from .lti import ControllerLTI, mpc_controller
 from .sensitivity import LoopAnalysis, analyse_loop
 
 __all__ = [
+    "speed_range_checks",
     "DISK_FLOOR",
     "STATUSES",
     "Check",
@@ -272,7 +278,9 @@ def _planned_past(mpc: LinearMPC, z: np.ndarray) -> dict[str, float]:
     """The largest planned violation of each soft output bound [rad, m] in a QP solution."""
     N, nx, nu, nc = mpc.N, mpc.nx, mpc.nu, mpc.nc
     slack = z[(N + 1) * nx + N * nu:].reshape(N, nc) * mpc.slack_unit
-    return {n: float(max(0.0, np.max(slack[:, i]))) for i, n in enumerate(mpc.model.constrained)}
+    # below 1e-9 (rad or m) is the solver's round-off, not a plan
+    return {n: v if v > 1e-9 else 0.0 for n, v in
+            ((n, float(np.max(slack[:, i]))) for i, n in enumerate(mpc.model.constrained))}
 
 
 def _mpc_model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenario,
@@ -432,10 +440,39 @@ def review_pid(vehicle: Vehicle, sc: Scenario, *, plant_vehicle: Vehicle | None 
     return Review("pid", sc.mode, sc.name, tuple(checks))
 
 
+def speed_range_checks(vehicle: Vehicle, sc: Scenario, controller: str,
+                       plant_vehicle: Vehicle | None = None) -> list[Check]:
+    """Cruise: the design, fixed at the scenario's initial speed, closed on the plant at every
+    other speed its references fly (a speed step takes an unscheduled autopilot off its
+    design trim).  A scheduled MPC flies each speed on its nearest model: not checked."""
+    if sc.mode != "cruise":
+        return []
+    speeds = sorted({float(v) for _, v in sc.speed_ref} - {float(sc.initial_speed)})
+    if not speeds:
+        return []
+    if controller == "mpc" and sc.mpc.schedule:
+        return [Check("stable at every speed flown", "cruise", "pass", None, "scheduled",
+                      f"speeds {speeds} m/s each fly the nearest of the scheduled models")]
+    rows = envelope_margins(vehicle, sc, controller, speeds, plant_vehicle=plant_vehicle)
+    out = []
+    for r in rows:
+        ok = r["verdict"] == "stable"
+        out.append(Check(f"stable at {r['value']:g} m/s (a speed the scenario flies)", "cruise",
+                         "pass" if ok else "fail", float(r["spectral_radius"]), "spectral radius < 1",
+                         f"the design at {sc.initial_speed:g} m/s closed on the {r['value']:g} m/s plant: "
+                         + (f"{r['verdict']}, input disk margin {r['input_disk_margin']:.3g}" if r["verdict"] != "incomplete"
+                            else f"not analysed: {r['reason']}")))
+    return out
+
+
 def review(vehicle: Vehicle, sc: Scenario, controller: str, *, plant_vehicle: Vehicle | None = None) -> Review:
-    """The design review of ``controller`` ('pid' or 'mpc') for a scenario."""
+    """The design review of ``controller`` ('pid' or 'mpc') for a scenario (with, in
+    cruise, :func:`speed_range_checks`)."""
     if controller == "pid":
-        return review_pid(vehicle, sc, plant_vehicle=plant_vehicle)
-    if controller == "mpc":
-        return review_mpc(vehicle, sc, plant_vehicle=plant_vehicle)
-    raise InputError(f"controller = {controller!r}: expected 'pid' or 'mpc'")
+        rev = review_pid(vehicle, sc, plant_vehicle=plant_vehicle)
+    elif controller == "mpc":
+        rev = review_mpc(vehicle, sc, plant_vehicle=plant_vehicle)
+    else:
+        raise InputError(f"controller = {controller!r}: expected 'pid' or 'mpc'")
+    extra = speed_range_checks(vehicle, sc, controller, plant_vehicle)
+    return dataclasses.replace(rev, checks=rev.checks + tuple(extra)) if extra else rev

@@ -43,8 +43,10 @@ def _recorded_run(v, sc, horizon, duration, shortcut):
     seen = []
     solve = M.solve
 
-    def record(x0, up, d, r):
-        out = solve(x0, up, d, r)
+    def record(x0, up, d, r, y_shift=None):
+        # a level cruise: the depth reference stays at the trim's (y_shift None), so the
+        # recorded QPs are the ones the other solvers are timed on
+        out = solve(x0, up, d, r, y_shift)
         seen.append((x0.copy(), up.copy(), d.copy(), r.copy()))
         return out
 

@@ -50,7 +50,8 @@ def bodies(vehicle: Vehicle, m_b: Any, l_p: Any, gamma_r: Any) -> list[tuple[Any
         J_p = ca.mtimes([R_gamma, J_p, R_gamma.T])
     return [
         (mp.m_h, ca.DM.zeros(3), ca.diag(ca.DM(mp.J_h))),
-        (mp.m_w, ca.DM([mp.x_w, 0.0, mp.z_w]), ca.diag(ca.DM(mp.J_w))),
+        # vertcat, not DM: a parameter may be a CasADi symbol (petrel_ctrl.identify)
+        (mp.m_w, ca.vertcat(mp.x_w, 0.0, mp.z_w), ca.diag(ca.DM(mp.J_w))),
         (mp.m_p, r_p, J_p),
         (mp.m_r, r_r, J_r),
         (m_b, ca.DM([mp.l_b, 0.0, 0.0]), ca.DM.zeros(3, 3)),  # ballast: a point mass

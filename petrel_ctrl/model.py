@@ -40,6 +40,7 @@ __all__ = [
     "current_n",
     "CURRENT_PARAMETERS",
     "kinetic_energy",
+    "symbolic_rhs",
     "N_STATES",
     "N_CONTROLS",
 ]
@@ -75,6 +76,14 @@ def _rhs(vehicle: Vehicle, x: ca.SX, u: ca.SX) -> tuple[ca.SX, list[ca.SX]]:
     v_n = ca.mtimes(R_nb(phi, theta, psi), nu_b)
     xdot = ca.vertcat(nu6_dot, ca.mtimes(T_euler(phi, theta), omega_b), v_n)
     return xdot, _outputs(x, v_n)
+
+
+def symbolic_rhs(vehicle: Vehicle, x: ca.SX, u: ca.SX) -> tuple[ca.SX, list[ca.SX]]:
+    """(xdot, [speed, alpha, beta, path_angle, depth]) as CasADi expressions of the state
+    ``x`` (12) and controls ``u`` (6), for a parameter set whose viscous, propeller and
+    ``mass.z_w`` values may themselves be CasADi symbols (identification differentiates
+    the model with respect to them)."""
+    return _rhs(vehicle, x, u)
 
 
 def _outputs(x: ca.SX, v_n: ca.SX) -> list[ca.SX]:

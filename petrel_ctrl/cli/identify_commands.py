@@ -1,0 +1,79 @@
+"""``petrel-ctrl identify``: fit parameters to steady observations."""
+
+from __future__ import annotations
+
+import json
+import math
+from importlib import resources
+from pathlib import Path
+
+import click
+
+from .. import identify, params, report
+from .app import _PARAMS_HELP, _g, _load, _out_file, main
+
+__all__: list[str] = []
+
+_DEFAULT_FREE = "viscous.Z_alpha,viscous.X0,mass.z_w,viscous.N_dv"
+
+
+@main.command("identify")
+@click.argument("observations")
+@click.option("--free", default=_DEFAULT_FREE, show_default=True,
+              help="Comma-separated dotted keys to fit (viscous.*, propeller.*, mass.z_w).")
+@click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
+@click.option("--loo", is_flag=True, help="Also leave-one-case-out cross-validation.")
+@click.option("--out", "out_file", type=click.Path(path_type=Path), default=None,
+              help="Write the fitted parameter file (TOML; a third file, never a bundled one).")
+@click.option("--json", "as_json", is_flag=True, help="Print the fit as JSON.")
+def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bool, out_file: Path | None,
+                 as_json: bool) -> None:
+    """Fit the --free parameters to OBSERVATIONS (a bundled set: 'paper', or a TOML file)
+    by IPOPT on the steady-motion equations, with standard errors, correlations,
+    identifiability and the residuals."""
+    keys = [k.strip() for k in free.split(",") if k.strip()]
+    if not keys:
+        raise click.BadParameter(f"{free!r}: no key", param_hint="--free")
+    if out_file is not None:
+        _out_file(out_file, (".toml",))
+        bundled_dir = Path(str(resources.files("petrel_ctrl") / "data")).resolve()
+        if out_file.resolve().parent == bundled_dir:
+            raise click.BadParameter(f"{out_file}: the bundled parameter sets are not overwritten; write a new file",
+                                     param_hint="--out")
+    vehicle = _load(params_file)
+    obs = identify.load_observations(observations)
+    fit = identify.fit_steady(vehicle, obs, keys)
+    loo_rows = identify.leave_one_out(vehicle, obs, keys) if loo else None
+    if out_file is not None:
+        text = params_file.read_text("utf-8-sig") if params_file else params.bundled_text()
+        out_file.write_text(identify.fitted_toml(text, fit, obs), encoding="utf-8")
+    if as_json:
+        click.echo(json.dumps(report.jsonable({**fit.summary(), "loo": loo_rows}), indent=2))
+    else:
+        click.echo(f"fit of {', '.join(keys)} to '{obs.name}' ({fit.n_observations} observations, "
+                   f"{len(obs.cases)} cases): IPOPT {fit.solver_status}; chi2 {_g(fit.chi2, 4)}, "
+                   f"AIC {_g(fit.aic, 4)}, BIC {_g(fit.bic, 4)}")
+        for k, s0, e, se in zip(fit.keys, fit.start, fit.estimate, fit.std_error):
+            flag = "  (at its bound)" if k in fit.at_bound else ""
+            click.echo(f"  {k:<20s} {_g(e, 5):>10s} +- {('inf' if math.isinf(se) else _g(se, 3)):<9s} "
+                       f"(start {_g(s0, 5)}){flag}")
+        for u in fit.unidentifiable:
+            click.echo(f"  unidentifiable from these data: {u}")
+        if len(keys) > 1:
+            click.echo("  correlation: " + "; ".join(
+                f"{keys[i]}/{keys[j]} {_g(fit.correlation[i, j], 2)}"
+                for i in range(len(keys)) for j in range(i + 1, len(keys))))
+        click.echo(f"  {'case':<14s} {'quantity':<15s} {'observed':>9s} {'model':>9s} {'residual/sigma':>15s}")
+        for r in fit.residuals:
+            click.echo(f"  {r['case']:<14s} {r['quantity']:<15s} {_g(r['observed'], 4):>9s} {_g(r['model'], 4):>9s} "
+                       f"{_g(r['normalised_residual'], 3):>15s}")
+        if loo_rows:
+            click.echo("  leave one case out: the case predicted by the fit without it")
+            for r in loo_rows:
+                if "error" in r and "model" not in r:
+                    click.echo(f"    {r['left_out']}: {r['error']}")
+                else:
+                    click.echo(f"    {r['left_out']:<14s} {r['quantity']:<15s} observed {_g(r['observed'], 4):>8s} "
+                               f"predicted {_g(r['model'], 4):>8s} ({_g(r['error_pct'], 3)} %)")
+    if out_file is not None:
+        click.echo(f"wrote the fitted parameter set to {out_file}", err=True)

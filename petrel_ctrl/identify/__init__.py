@@ -1,0 +1,19 @@
+"""Identification of the flight model from steady observations.
+
+:mod:`.observations` (the TOML format and the bundled ``paper`` set), :mod:`.steady`
+(steady motions with free parameters as CasADi symbols), :mod:`.fit` (the IPOPT fit,
+standard errors from the exact Jacobian, identifiability, leave-one-out validation),
+:mod:`.output` (the fitted set as a parameter file).
+Units: each parameter its own (the parameter file's), observed quantities SI and degrees.
+"""
+
+from .fit import UNIDENTIFIABLE_RATIO, FitResult, fit_steady, leave_one_out, predict
+from .observations import (BUNDLED_OBSERVATIONS, QUANTITIES, ObservationError, Observations, SteadyCase,
+                           load_observations, loads_observations)
+from .output import PAPER_QUANTITY, fitted_toml
+from .steady import FREE_MASS, FREE_SECTIONS, parameter_value, solve_steady, steady_functions, symbolic_vehicle
+
+__all__ = ["FitResult", "fit_steady", "leave_one_out", "predict", "UNIDENTIFIABLE_RATIO", "BUNDLED_OBSERVATIONS",
+           "QUANTITIES", "ObservationError", "Observations", "SteadyCase", "load_observations",
+           "loads_observations", "FREE_MASS", "FREE_SECTIONS", "parameter_value", "solve_steady",
+           "steady_functions", "symbolic_vehicle", "fitted_toml", "PAPER_QUANTITY"]

@@ -1,0 +1,132 @@
+"""Identification from steady observations: recovery of known coefficients, honest
+uncertainty, unidentifiable combinations named, and bad files rejected clearly."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from petrel_ctrl import params
+from petrel_ctrl.cli import main
+from petrel_ctrl.errors import InputError
+from petrel_ctrl.identify import (ObservationError, Observations, SteadyCase, fit_steady, fitted_toml,
+                                  load_observations, loads_observations, predict)
+
+KEYS = ("viscous.Z_alpha", "viscous.X0", "viscous.N_dv", "mass.z_w")
+TRUE = {"viscous.Z_alpha": 8.3, "viscous.X0": -0.30, "viscous.N_dv": 0.15, "mass.z_w": 0.118}
+
+
+def _perturbed(v: params.Vehicle) -> params.Vehicle:
+    visc = dataclasses.replace(v.viscous, Z_alpha=TRUE["viscous.Z_alpha"], X0=TRUE["viscous.X0"],
+                               N_dv=TRUE["viscous.N_dv"])
+    return dataclasses.replace(v, viscous=visc, mass=dataclasses.replace(v.mass, z_w=TRUE["mass.z_w"]))
+
+
+def _synthetic(v: params.Vehicle, noise_seed: int | None = None) -> Observations:
+    """The paper's cases and quantities, observed on the perturbed vehicle (with the paper
+    file's sigmas), noiseless or with Gaussian noise of those sigmas."""
+    paper = load_observations("paper")
+    truth = _perturbed(v)
+    rows = predict(truth, paper, KEYS, np.array([TRUE[k] for k in KEYS]))
+    rng = np.random.default_rng(noise_seed) if noise_seed is not None else None
+    cases, k = [], 0
+    for c in paper.cases:
+        obs = []
+        for q, _, sig in c.observed:
+            val = rows[k]["model"] + (0.0 if rng is None else sig * rng.standard_normal())
+            obs.append((q, abs(val), sig))
+            k += 1
+        cases.append(SteadyCase(c.name, c.controls, tuple(obs)))
+    return Observations("synthetic", "", tuple(cases))
+
+
+def test_noiseless_synthetic_data_recover_the_coefficients(r1):
+    fit = fit_steady(r1, _synthetic(r1), KEYS)
+    assert fit.converged and not fit.unidentifiable and not fit.at_bound
+    for k, e in zip(fit.keys, fit.estimate):
+        assert e == pytest.approx(TRUE[k], rel=1e-6), k
+    assert fit.chi2 < 1e-12
+
+
+@pytest.mark.slow
+def test_standard_errors_match_the_spread_over_replicates(r1):
+    """50 noisy replicates: every estimate within 3 sigma of the truth on the first seeds,
+    and the reported standard errors within 30 % of the estimates' spread."""
+    est, ses = [], []
+    for seed in range(50):
+        fit = fit_steady(r1, _synthetic(r1, seed), KEYS)
+        assert fit.converged
+        est.append(fit.estimate)
+        ses.append(fit.std_error)
+        if seed < 5:
+            for k, e, se in zip(fit.keys, fit.estimate, fit.std_error):
+                assert abs(e - TRUE[k]) < 3 * se, (seed, k)
+    spread = np.std(np.array(est), axis=0, ddof=1)
+    reported = np.mean(np.array(ses), axis=0)
+    np.testing.assert_allclose(reported, spread, rtol=0.30)
+
+
+def test_a_pair_seen_only_in_combination_is_unidentifiable(r1):
+    """One straight cruise's speed: thrust C_F n^2 against drag X0 V^2, only their ratio
+    matters; the fit names the combination and gives no confident standard error."""
+    obs = Observations("one", "", (SteadyCase("surge", (0, 0, 0, 13.3, 0, 0), (("speed", 1.92, 0.05),)),))
+    fit = fit_steady(r1, obs, ("propeller.C_F", "viscous.X0"))
+    assert len(fit.unidentifiable) == 1
+    assert "propeller.C_F" in fit.unidentifiable[0] and "viscous.X0" in fit.unidentifiable[0]
+    assert np.all(np.isinf(fit.std_error))
+
+
+def test_the_paper_fit_and_its_file(r1, tmp_path):
+    """The bundled paper set: N_dv comes out near the 0.126 the published turns need; the
+    fitted file loads, carries the values, says where they came from and marks the paper's
+    results it used as calibration targets."""
+    obs = load_observations("paper")
+    fit = fit_steady(r1, obs, KEYS)
+    assert fit.converged and fit.n_observations == 15
+    assert fit.estimate[KEYS.index("viscous.N_dv")] == pytest.approx(0.126, rel=0.05)
+    v = params.loads(fitted_toml(params.bundled_text(), fit, obs), "fitted")
+    assert v.name.endswith("(fitted)")
+    assert v.viscous.N_dv == pytest.approx(fit.estimate[KEYS.index("viscous.N_dv")], rel=1e-9)
+    assert "4.4 spiral/turning diameter" in v.calibration_targets()
+    src = next(s for s in v.sources if s.key.endswith("N_dv"))
+    assert src.identified and "identified by petrel-ctrl identify" in src.source
+
+
+@pytest.mark.parametrize("text, words", [
+    ("name = 'x'\n", "no [[case]]"),
+    ("[[case]]\nname = 'a'\ncontrols = { n = 13.3 }\n[case.observed]\nspeed = [1.9, -0.1]\n", "sigma = -0.1"),
+    ("[[case]]\nname = 'a'\ncontrols = { n = 13.3 }\n[case.observed]\nspeeed = [1.9, 0.1]\n", "unknown quantity"),
+    ("[[case]]\nname = 'a'\ncontrols = { thrust = 13.3 }\n[case.observed]\nspeed = [1.9, 0.1]\n", "unknown ['thrust']"),
+    ("[[case]]\nname = 'a'\n[case.observed]\nspeed = 1.9\n", "expected [value, sigma]"),
+    ("[[case]]\nname = 'a'\n[case.observed]\nspeed = [1.9, 0.1]\n[[case]]\nname = 'a'\n[case.observed]\n"
+     "speed = [1.9, 0.1]\n", "more than once"),
+    ("[[case]]\nname = 'a'\n[case.observed]\nspeed = [nan, 0.1]\n", "finite"),
+])
+def test_bad_observation_files_get_clear_errors(text, words):
+    with pytest.raises(ObservationError, match=None) as e:
+        loads_observations(text, "obs.toml")
+    assert words in str(e.value) and "obs.toml" in str(e.value)
+
+
+def test_bad_free_keys_and_bounds(r1):
+    obs = load_observations("paper")
+    with pytest.raises(InputError, match="not identifiable here"):
+        fit_steady(r1, obs, ("mass.m_h",))
+    with pytest.raises(InputError, match="bounds of viscous.Z_alpha"):
+        fit_steady(r1, obs, ("viscous.Z_alpha",), bounds={"viscous.Z_alpha": (11.0, 20.0)})
+
+
+def test_cli_identify_paper_and_its_guards(tmp_path):
+    out = tmp_path / "fitted.toml"
+    res = CliRunner().invoke(main, ["identify", "paper", "--free", "viscous.N_dv", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "viscous.N_dv" in res.stdout and "4.4 spiral" in res.stdout
+    assert params.load(out).viscous.N_dv != params.load().viscous.N_dv
+    bundled = str(params.BUNDLED_SETS and __import__("petrel_ctrl").__path__[0]) + "/data/petrel_fit.toml"
+    res = CliRunner().invoke(main, ["identify", "paper", "--free", "viscous.N_dv", "--out", bundled])
+    assert res.exit_code == 2 and "bundled parameter sets are not overwritten" in res.output
+    res = CliRunner().invoke(main, ["identify", "paper", "--free", "viscous.nope"])
+    assert res.exit_code == 2 and "not identifiable here" in res.output and "Traceback" not in res.output

@@ -7,9 +7,11 @@ reads argv or the working directory (that is :mod:`petrel_ctrl.cli`'s business).
 from __future__ import annotations
 
 import json
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import jinja2
 import numpy as np
 
 from . import plotting
@@ -18,7 +20,20 @@ from .params import Vehicle
 from .trim import Family, TrimPoint
 
 __all__ = ["jsonable", "write_json", "write_paper_report", "write_trim_report", "trim_point_dict",
-           "write_closed_loop_report", "closed_loop_summary", "write_review_report"]
+           "write_closed_loop_report", "closed_loop_summary", "write_review_report", "render_html", "write_identify_report"]
+
+
+def render_html(template: str, summary: dict[str, Any], path: Path, filters: dict[str, Any],
+                **options: Any) -> Path:
+    """Render ``templates/<template>`` with ``s = summary`` (strict: a missing key is an
+    error, not an empty cell) into ``path``; ``filters`` by name (e.g. ``num``)."""
+    env = jinja2.Environment(
+        loader=jinja2.FunctionLoader(
+            lambda name: resources.files("petrel_ctrl").joinpath("templates", name).read_text("utf-8")),
+        autoescape=jinja2.select_autoescape(["html"]), undefined=jinja2.StrictUndefined, **options)
+    env.filters.update(filters)
+    path.write_text(env.get_template(template).render(s=summary), encoding="utf-8")
+    return path
 
 
 def jsonable(obj: Any) -> Any:
@@ -181,4 +196,44 @@ def write_review_report(review: Any, analyses: dict[str, Any], out_dir: Path, *,
     data = {**review.summary(), "loops": {k: a.summary() for k, a in analyses.items()},
             "envelope": envelope or {}, "measured_response": {k: r.summary() for k, r in (measured or {}).items()}}
     written.append(write_json(out_dir / "review.json", data))
+    return written
+
+
+def write_identify_report(fit: Any, obs: Any, out_dir: Path, *, start_residuals: list[dict[str, Any]],
+                          loo: list[dict[str, Any]] | None = None,
+                          validation: dict[str, list[ValidationRow]] | None = None) -> list[Path]:
+    """An identification report into ``out_dir``: ``summary.json``, ``index.html``, the
+    correlation heatmap and the residuals; with ``validation`` (label -> the paper's
+    validation rows of that parameter set, e.g. R1, B and the fitted one) their table side
+    by side."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    labels = [f"{r['case']}: {r['quantity']}" for r in fit.residuals]
+    fig = plotting.residual_bars(f"Residuals of '{obs.name}': start and fit", labels,
+                                 [r["normalised_residual"] for r in start_residuals],
+                                 [r["normalised_residual"] for r in fit.residuals])
+    fig.savefig(out_dir / "fig_residuals.png", dpi=100)
+    plotting.close(fig)
+    written.append(out_dir / "fig_residuals.png")
+    figs = {"residuals": "fig_residuals.png"}
+    if len(fit.keys) > 1:
+        fig = plotting.correlation_heatmap("Correlation of the estimates", fit.keys, fit.correlation)
+        fig.savefig(out_dir / "fig_correlation.png", dpi=100)
+        plotting.close(fig)
+        written.append(out_dir / "fig_correlation.png")
+        figs["correlation"] = "fig_correlation.png"
+    table = []
+    if validation:
+        sets = list(validation)
+        first = validation[sets[0]]
+        for i, row in enumerate(first):
+            table.append({"case": row.case, "quantity": row.quantity, "unit": row.unit, "paper": row.paper,
+                          **{f"model {k}": validation[k][i].model for k in sets},
+                          **{f"error {k}": 100 * validation[k][i].rel_error for k in sets}})
+    summary = {"title": f"Identification of {', '.join(fit.keys)} from '{obs.name}'", "observations": obs.name,
+               "description": obs.description, "fit": fit.summary(), "start_residuals": start_residuals,
+               "loo": loo or [], "validation_sets": list(validation or {}), "validation": table, "figures": figs}
+    written.append(write_json(out_dir / "summary.json", summary))
+    num = lambda v: "—" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))  # noqa: E731
+    written.append(render_html("identify.html", jsonable(summary), out_dir / "index.html", {"num": num}))
     return written

@@ -130,3 +130,20 @@ def test_cli_identify_paper_and_its_guards(tmp_path):
     assert res.exit_code == 2 and "bundled parameter sets are not overwritten" in res.output
     res = CliRunner().invoke(main, ["identify", "paper", "--free", "viscous.nope"])
     assert res.exit_code == 2 and "not identifiable here" in res.output and "Traceback" not in res.output
+
+
+@pytest.mark.slow
+def test_cli_report_page(tmp_path):
+    """--report: the page, its figures and a validation table with R1, B and the fitted set
+    side by side (the paper's 17 published numbers)."""
+    import json
+    out = tmp_path / "rep"
+    res = CliRunner().invoke(main, ["identify", "paper", "--free", "viscous.N_dv,viscous.Z_alpha", "--report", str(out)])
+    assert res.exit_code == 0, res.output
+    s = json.loads((out / "summary.json").read_text())
+    assert s["validation_sets"] == ["R1", "B", "fitted"] and len(s["validation"]) == 17
+    assert len(s["loo"]) == 15
+    html = (out / "index.html").read_text()
+    assert "Leave one case out" in html and "Validation against the paper" in html
+    for f in ("fig_residuals.png", "fig_correlation.png"):
+        assert (out / f).stat().st_size > 10_000

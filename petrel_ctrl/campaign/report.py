@@ -11,17 +11,15 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import jinja2
 import matplotlib.pyplot as plt
 import numpy as np
 from scipy import stats
 
 from .. import plotting
-from ..report import jsonable, write_json
+from ..report import jsonable, render_html, write_json
 from .engine import campaign_cases, campaign_of_results
 from .runner import case_setup, meets_spec
 from .store import read_results, records
@@ -308,13 +306,8 @@ def write_campaign_report(results_dir: Path, out_dir: Path | None = None) -> tup
         written.append(out / "sensitivity.png")
     summary["figures"] = figs
     written.append(write_json(out / "summary.json", summary))
-    env = jinja2.Environment(
-        loader=jinja2.FunctionLoader(
-            lambda name: resources.files("petrel_ctrl").joinpath("templates", name).read_text("utf-8")),
-        autoescape=jinja2.select_autoescape(["html"]), undefined=jinja2.StrictUndefined)
-    env.filters["num"] = lambda v: "—" if v is None else (f"{v:.3g}" if isinstance(v, float) else str(v))
-    env.filters["pct"] = lambda v: "—" if v is None else f"{100 * v:.0f} %"
-    html = out / "index.html"
-    html.write_text(env.get_template("campaign.html").render(s=jsonable(summary)), encoding="utf-8")
+    html = render_html("campaign.html", jsonable(summary), out / "index.html", {
+        "num": lambda v: "—" if v is None else (f"{v:.3g}" if isinstance(v, float) else str(v)),
+        "pct": lambda v: "—" if v is None else f"{100 * v:.0f} %"})
     written.append(html)
     return summary, written

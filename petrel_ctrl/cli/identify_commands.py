@@ -9,8 +9,8 @@ from pathlib import Path
 
 import click
 
-from .. import identify, params, report
-from .app import _PARAMS_HELP, _g, _load, _out_file, main
+from .. import identify, paper, params, report
+from .app import _PARAMS_HELP, _g, _load, _out_dir, _out_file, main
 
 __all__: list[str] = []
 
@@ -25,9 +25,12 @@ _DEFAULT_FREE = "viscous.Z_alpha,viscous.X0,mass.z_w,viscous.N_dv"
 @click.option("--loo", is_flag=True, help="Also leave-one-case-out cross-validation.")
 @click.option("--out", "out_file", type=click.Path(path_type=Path), default=None,
               help="Write the fitted parameter file (TOML; a third file, never a bundled one).")
+@click.option("--report", "report_dir", type=click.Path(path_type=Path), default=None,
+              help="Write a report page here: estimates, residuals, correlations, the cross-validation, and the "
+                   "paper's validation table of the fitted set beside R1's and B's.")
 @click.option("--json", "as_json", is_flag=True, help="Print the fit as JSON.")
 def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bool, out_file: Path | None,
-                 as_json: bool) -> None:
+                 report_dir: Path | None, as_json: bool) -> None:
     """Fit the --free parameters to OBSERVATIONS (a bundled set: 'paper', or a TOML file)
     by IPOPT on the steady-motion equations, with standard errors, correlations,
     identifiability and the residuals."""
@@ -40,13 +43,24 @@ def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bo
         if out_file.resolve().parent == bundled_dir:
             raise click.BadParameter(f"{out_file}: the bundled parameter sets are not overwritten; write a new file",
                                      param_hint="--out")
+    if report_dir is not None:
+        _out_dir(report_dir)
     vehicle = _load(params_file)
     obs = identify.load_observations(observations)
     fit = identify.fit_steady(vehicle, obs, keys)
-    loo_rows = identify.leave_one_out(vehicle, obs, keys) if loo else None
+    loo_rows = identify.leave_one_out(vehicle, obs, keys) if (loo or report_dir is not None) else None
+    text = params_file.read_text("utf-8-sig") if params_file else params.bundled_text()
+    fitted_text = identify.fitted_toml(text, fit, obs)
     if out_file is not None:
-        text = params_file.read_text("utf-8-sig") if params_file else params.bundled_text()
-        out_file.write_text(identify.fitted_toml(text, fit, obs), encoding="utf-8")
+        out_file.write_text(fitted_text, encoding="utf-8")
+    if report_dir is not None:
+        fitted = params.loads(fitted_text, "fitted")
+        sets = {"R1": params.bundled("petrel"), "B": params.bundled("petrel_turn_calibrated"), "fitted": fitted}
+        validation = {k: paper.validation_table(v, paper.run_all(v)) for k, v in sets.items()}
+        start = identify.predict(vehicle, obs, keys, fit.start, fit.states)
+        written = report.write_identify_report(fit, obs, report_dir, start_residuals=start, loo=loo_rows,
+                                               validation=validation)
+        click.echo(f"report: {report_dir / 'index.html'} ({len(written)} files)", err=True)
     if as_json:
         click.echo(json.dumps(report.jsonable({**fit.summary(), "loo": loo_rows}), indent=2))
     else:
@@ -67,7 +81,7 @@ def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bo
         for r in fit.residuals:
             click.echo(f"  {r['case']:<14s} {r['quantity']:<15s} {_g(r['observed'], 4):>9s} {_g(r['model'], 4):>9s} "
                        f"{_g(r['normalised_residual'], 3):>15s}")
-        if loo_rows:
+        if loo and loo_rows:
             click.echo("  leave one case out: the case predicted by the fit without it")
             for r in loo_rows:
                 if "error" in r and "model" not in r:

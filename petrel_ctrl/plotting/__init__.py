@@ -7,7 +7,8 @@ depth positive down.
 Submodules: :mod:`.common` (shared helpers), :mod:`.time_histories` (open- and closed-loop
 runs), :mod:`.maps` (trim and eigenvalue maps across the envelope), :mod:`.design`
 (Bode plots, linear-validity steps, the MPC tuning trade-off), :mod:`.loops` (closed-loop
-sensitivities, disk margins across the envelope, the measured nonlinear frequency response).
+sensitivities, disk margins across the envelope, the measured nonlinear frequency response),
+:mod:`.identify` (correlations and residuals of a fit).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ matplotlib.use("Agg")  # files only; no display is assumed anywhere (set before 
 
 from .common import close
 from .design import bode_channels, mpc_tradeoff, validity_steps
+from .identify import correlation_heatmap, residual_bars
 from .loops import margin_envelope, measured_bode, sensitivity_sigma
 from .maps import TRIM_QUANTITIES, eigen_map, trim_map
 from .time_histories import closed_loop_figure, sim_time_histories
@@ -25,5 +27,5 @@ from .time_histories import closed_loop_figure, sim_time_histories
 __all__ = [
     "TRIM_QUANTITIES", "close", "sim_time_histories", "trim_map", "eigen_map",
     "bode_channels", "validity_steps", "closed_loop_figure", "mpc_tradeoff", "sensitivity_sigma",
-    "margin_envelope", "measured_bode"
+    "margin_envelope", "measured_bode", "correlation_heatmap", "residual_bars"
 ]

@@ -5,11 +5,8 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
-
-import jinja2
 
 from .. import analysis, report
 from ..params import Vehicle
@@ -65,12 +62,5 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
 
 
 def _write_html(summary: dict[str, Any], path: Path) -> Path:
-    env = jinja2.Environment(
-        loader=jinja2.FunctionLoader(
-            lambda name: resources.files("petrel_ctrl").joinpath("templates", name).read_text("utf-8")),
-        autoescape=jinja2.select_autoescape(["html"]), undefined=jinja2.StrictUndefined,
-        trim_blocks=True, lstrip_blocks=True,
-    )
-    env.filters["num"] = format_number
-    path.write_text(env.get_template("stability.html").render(s=summary), encoding="utf-8")
-    return path
+    return report.render_html("stability.html", summary, path, {"num": format_number}, trim_blocks=True,
+                              lstrip_blocks=True)

@@ -17,8 +17,7 @@ def correlation_heatmap(title: str, keys: Sequence[str], corr: np.ndarray) -> Fi
     k = len(keys)
     fig, ax = plt.subplots(figsize=(1.3 * k + 3.5, 1.1 * k + 2.2), layout="constrained")
     m = np.ma.masked_invalid(np.asarray(corr, dtype=float))
-    cmap = plt.get_cmap("RdBu_r").copy()
-    cmap.set_bad("0.8")
+    cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.8")
     im = ax.imshow(m, vmin=-1, vmax=1, cmap=cmap)
     for i in range(k):
         for j in range(k):

@@ -22,6 +22,7 @@ RUNS = {
     "bench_mpc.py": (["--quick"], []),
     "stability_report.py": (["--quick", "--out", "out", "--no-progress"], ["out/index.html", "out/summary.json"]),
     "design_channels.py": (["glide", "--speed", "0.4"], []),
+    "synthetic_dive.py": (["--out", "sd", "--duration", "20"], ["sd/synthetic_dive.toml", "sd/synthetic_dive.csv"]),
     "behaviour_snapshot.py": (["--duration", "20", "--out", "snap.json"], ["snap.json"]),
     "bench_campaign.py": (["--quick"], []),
     "robustness_campaigns.py": (["--samples", "1", "--duration", "20", "--workers", "1", "--out", "c"],

@@ -4,6 +4,7 @@ uncertainty, unidentifiable combinations named, and bad files rejected clearly."
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -147,3 +148,72 @@ def test_cli_report_page(tmp_path):
     assert "Leave one case out" in html and "Validation against the paper" in html
     for f in ("fig_residuals.png", "fig_correlation.png"):
         assert (out / f).stat().st_size > 10_000
+
+
+# --- time series --------------------------------------------------------------------------------
+
+SERIES_KEYS = ("viscous.Z_alpha", "viscous.X0", "mass.z_w")
+SERIES_SIGMA = {"z": 0.05, "theta_deg": 0.2, "phi_deg": 0.2, "speed": 0.01}
+
+
+def _dive_truth(v):
+    return dataclasses.replace(v, viscous=dataclasses.replace(v.viscous, Z_alpha=8.3, X0=-0.30),
+                               mass=dataclasses.replace(v.mass, z_w=0.118))
+
+
+def _dive(v, seed):
+    from petrel_ctrl.identify import simulate_series
+    from petrel_ctrl.identify.series import steady_start
+    truth = _dive_truth(v)
+    t = np.arange(0.0, 200.5, 1.0)
+    u = np.zeros((len(t), 6))
+    u[:, 0], u[:, 1] = 0.5, np.where(t < 100, 0.05, 0.02)
+    return simulate_series(truth, steady_start(truth, u[0], depth=10.0), t, u, SERIES_SIGMA, seed=seed)
+
+
+@pytest.mark.slow
+def test_noiseless_series_recover_the_coefficients(r1):
+    from petrel_ctrl.identify import fit_series
+    fit = fit_series(r1, [_dive(r1, None)], SERIES_KEYS)
+    assert fit.converged and not fit.unidentifiable
+    for k, e in zip(fit.keys, fit.estimate):
+        assert e == pytest.approx({"viscous.Z_alpha": 8.3, "viscous.X0": -0.30, "mass.z_w": 0.118}[k], rel=1e-6), k
+
+
+@pytest.mark.slow
+def test_series_and_steady_fits_of_one_vehicle_agree(r1):
+    """A noisy dive series and noisy steady observations of the same vehicle: each
+    estimate from one within three combined standard errors of the other's."""
+    from petrel_ctrl.identify import fit_series
+    truth = _dive_truth(r1)
+    paper = load_observations("paper")
+    rows = predict(truth, paper, SERIES_KEYS, np.array([8.3, -0.30, 0.118]))
+    rng = np.random.default_rng(4)
+    cases, k = [], 0
+    for c in paper.cases:
+        obs = []
+        for q, _, sig in c.observed:
+            obs.append((q, abs(rows[k]["model"] + sig * rng.standard_normal()), sig))
+            k += 1
+        cases.append(SteadyCase(c.name, c.controls, tuple(obs)))
+    steady = fit_steady(r1, Observations("s", "", tuple(cases)), SERIES_KEYS)
+    series = fit_series(r1, [_dive(r1, 3)], SERIES_KEYS)
+    for e1, s1, e2, s2 in zip(steady.estimate, steady.std_error, series.estimate, series.std_error):
+        assert abs(e1 - e2) < 3 * math.hypot(s1, s2)
+
+
+def test_bad_series_files_get_clear_errors(tmp_path):
+    (tmp_path / "d.csv").write_text("t,m0,lp,z\n0,0.5,0.05,10\n1,0.5,0.05,10.3\n2,0.5,0.05,10.6\n")
+    head = "[[series]]\nname = 'd'\nfile = 'd.csv'\n"
+    cases = [("sigma = { theta_deg = 0.2 }\n", "column 'theta_deg' missing"),
+             ("sigma = { depth = 0.2 }\n", "unknown channels ['depth']"),
+             ("sigma = { z = -1.0 }\n", "sigma of z = -1.0"),
+             ("", "expected name (text), file (a CSV path) and sigma")]
+    for tail, words in cases:
+        (tmp_path / "o.toml").write_text(head + tail)
+        with pytest.raises(ObservationError) as e:
+            load_observations(tmp_path / "o.toml")
+        assert words in str(e.value), (tail, str(e.value))
+    (tmp_path / "o.toml").write_text(head.replace("d.csv", "missing.csv") + "sigma = { z = 0.05 }\n")
+    with pytest.raises(ObservationError, match="cannot be read"):
+        load_observations(tmp_path / "o.toml")

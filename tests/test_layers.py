@@ -32,7 +32,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("identify.observations",),
     ("identify.steady",),
     ("identify.fit",),
-    ("identify.output",),
+    ("identify.series", "identify.output"),
     ("identify",),
     ("analysis.modal",),
     ("analysis.reachability", "analysis.channels", "analysis.validity"),

@@ -47,13 +47,18 @@ def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bo
         _out_dir(report_dir)
     vehicle = _load(params_file)
     obs = identify.load_observations(observations)
-    fit = identify.fit_steady(vehicle, obs, keys)
-    loo_rows = identify.leave_one_out(vehicle, obs, keys) if (loo or report_dir is not None) else None
+    fits = {}
+    if obs.cases:
+        fits["steady"] = identify.fit_steady(vehicle, obs, keys)
+    if obs.series:
+        fits["series"] = identify.fit_series(vehicle, obs.series, keys)
+    fit = fits.get("steady", fits.get("series"))
+    loo_rows = identify.leave_one_out(vehicle, obs, keys) if obs.cases and (loo or report_dir is not None) else None
     text = params_file.read_text("utf-8-sig") if params_file else params.bundled_text()
     fitted_text = identify.fitted_toml(text, fit, obs)
     if out_file is not None:
         out_file.write_text(fitted_text, encoding="utf-8")
-    if report_dir is not None:
+    if report_dir is not None and "steady" in fits:
         fitted = params.loads(fitted_text, "fitted")
         sets = {"R1": params.bundled("petrel"), "B": params.bundled("petrel_turn_calibrated"), "fitted": fitted}
         validation = {k: paper.validation_table(v, paper.run_all(v)) for k, v in sets.items()}
@@ -62,25 +67,11 @@ def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bo
                                                validation=validation)
         click.echo(f"report: {report_dir / 'index.html'} ({len(written)} files)", err=True)
     if as_json:
-        click.echo(json.dumps(report.jsonable({**fit.summary(), "loo": loo_rows}), indent=2))
+        click.echo(json.dumps(report.jsonable({k: f.summary() for k, f in fits.items()} | {"loo": loo_rows}),
+                              indent=2))
     else:
-        click.echo(f"fit of {', '.join(keys)} to '{obs.name}' ({fit.n_observations} observations, "
-                   f"{len(obs.cases)} cases): IPOPT {fit.solver_status}; chi2 {_g(fit.chi2, 4)}, "
-                   f"AIC {_g(fit.aic, 4)}, BIC {_g(fit.bic, 4)}")
-        for k, s0, e, se in zip(fit.keys, fit.start, fit.estimate, fit.std_error):
-            flag = "  (at its bound)" if k in fit.at_bound else ""
-            click.echo(f"  {k:<20s} {_g(e, 5):>10s} +- {('inf' if math.isinf(se) else _g(se, 3)):<9s} "
-                       f"(start {_g(s0, 5)}){flag}")
-        for u in fit.unidentifiable:
-            click.echo(f"  unidentifiable from these data: {u}")
-        if len(keys) > 1:
-            click.echo("  correlation: " + "; ".join(
-                f"{keys[i]}/{keys[j]} {_g(fit.correlation[i, j], 2)}"
-                for i in range(len(keys)) for j in range(i + 1, len(keys))))
-        click.echo(f"  {'case':<14s} {'quantity':<15s} {'observed':>9s} {'model':>9s} {'residual/sigma':>15s}")
-        for r in fit.residuals:
-            click.echo(f"  {r['case']:<14s} {r['quantity']:<15s} {_g(r['observed'], 4):>9s} {_g(r['model'], 4):>9s} "
-                       f"{_g(r['normalised_residual'], 3):>15s}")
+        for kind, f in fits.items():
+            _print_fit(kind, f, obs)
         if loo and loo_rows:
             click.echo("  leave one case out: the case predicted by the fit without it")
             for r in loo_rows:
@@ -89,5 +80,34 @@ def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bo
                 else:
                     click.echo(f"    {r['left_out']:<14s} {r['quantity']:<15s} observed {_g(r['observed'], 4):>8s} "
                                f"predicted {_g(r['model'], 4):>8s} ({_g(r['error_pct'], 3)} %)")
+        if len(fits) == 2:
+            a_, b_ = fits["steady"], fits["series"]
+            for k, e1, s1, e2, s2 in zip(keys, a_.estimate, a_.std_error, b_.estimate, b_.std_error):
+                click.echo(f"  steady against series, {k}: {_g(e1, 5)} and {_g(e2, 5)}, "
+                           f"{_g(abs(e1 - e2) / math.hypot(s1, s2), 3)} combined sigmas apart")
     if out_file is not None:
         click.echo(f"wrote the fitted parameter set to {out_file}", err=True)
+
+
+def _print_fit(kind: str, fit: identify.FitResult, obs: identify.Observations) -> None:
+    click.echo(f"{kind} fit of {', '.join(fit.keys)} to '{obs.name}' ({fit.n_observations} observations): "
+               f"IPOPT {fit.solver_status}; chi2 {_g(fit.chi2, 4)}, AIC {_g(fit.aic, 4)}, BIC {_g(fit.bic, 4)}")
+    for k, s0, e, se in zip(fit.keys, fit.start, fit.estimate, fit.std_error):
+        flag = "  (at its bound)" if k in fit.at_bound else ""
+        click.echo(f"  {k:<20s} {_g(e, 5):>10s} +- {('inf' if math.isinf(se) else _g(se, 3)):<9s} "
+                   f"(start {_g(s0, 5)}){flag}")
+    for u in fit.unidentifiable:
+        click.echo(f"  unidentifiable from these data: {u}")
+    if len(fit.keys) > 1:
+        click.echo("  correlation: " + "; ".join(
+            f"{fit.keys[i]}/{fit.keys[j]} {_g(fit.correlation[i, j], 2)}"
+            for i in range(len(fit.keys)) for j in range(i + 1, len(fit.keys))))
+    if kind == "steady":
+        click.echo(f"  {'case':<14s} {'quantity':<15s} {'observed':>9s} {'model':>9s} {'residual/sigma':>15s}")
+        for r in fit.residuals:
+            click.echo(f"  {r['case']:<14s} {r['quantity']:<15s} {_g(r['observed'], 4):>9s} {_g(r['model'], 4):>9s} "
+                       f"{_g(r['normalised_residual'], 3):>15s}")
+    else:
+        for r in fit.residuals:
+            click.echo(f"  {r['case']}: {r['quantity']} RMS residual {_g(r['rms_normalised_residual'], 3)} sigma "
+                       f"over {r['samples']} samples")

@@ -31,7 +31,7 @@ from ..params import Vehicle
 from .observations import QUANTITIES, Observations
 from .steady import parameter_value, solve_steady, steady_functions
 
-__all__ = ["FitResult", "fit_steady", "predict", "leave_one_out", "UNIDENTIFIABLE_RATIO"]
+__all__ = ["FitResult", "fit_steady", "predict", "leave_one_out", "UNIDENTIFIABLE_RATIO", "uncertainty", "bounds_of"]
 
 #: singular value ratio below which a parameter direction is unidentifiable
 UNIDENTIFIABLE_RATIO = 1e-6
@@ -90,8 +90,62 @@ class FitResult:
                 "converged": self.converged, "solver_status": self.solver_status, "at_bound": list(self.at_bound)}
 
 
+def uncertainty(A: np.ndarray, keys: Sequence[str], sc: np.ndarray,
+                n_nuisance: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """(standard errors [parameter units], correlation, singular values, unidentifiable
+    directions) from the weighted Jacobian ``A`` of the residuals in relative parameter
+    units (its columns: the k parameters, then ``n_nuisance`` other unknowns, such as a time
+    series' initial state, whose uncertainty is taken into account and then left out: the
+    parameters' information is the Schur complement)."""
+    k = len(keys)
+    info = A.T @ A
+    if n_nuisance:
+        Inn = info[k:, k:]
+        info_p = info[:k, :k] - info[:k, k:] @ np.linalg.pinv(Inn, rcond=1e-14) @ info[k:, :k]
+    else:
+        info_p = info[:k, :k]
+    ev, V = np.linalg.eigh(0.5 * (info_p + info_p.T))
+    order = np.argsort(-ev)
+    svals = np.sqrt(np.maximum(ev[order], 0.0))
+    Vt = V[:, order].T
+    weak = [i for i, sig in enumerate(svals) if not sig > UNIDENTIFIABLE_RATIO * svals[0]]
+    unid = []
+    flagged = np.zeros(k, dtype=bool)
+    for i in weak:
+        v = Vt[i] / np.max(np.abs(Vt[i]))
+        parts = [f"{v[j]:+.3g}*{keys[j]}" for j in np.argsort(-np.abs(v)) if abs(v[j]) > 0.05]
+        unid.append(" ".join(parts))
+        flagged |= np.abs(v) > 0.05
+    if len(weak) < k:
+        cov_th = np.linalg.pinv(info_p, rcond=UNIDENTIFIABLE_RATIO**2, hermitian=True)
+    else:
+        cov_th = np.full((k, k), np.nan)
+    se = sc * np.sqrt(np.maximum(np.diag(cov_th), 0.0))
+    se = np.where(flagged, math.inf, se)
+    d = np.sqrt(np.maximum(np.diag(cov_th), 1e-300))
+    corr = cov_th / np.outer(d, d)
+    corr = np.where(np.outer(flagged, flagged) | np.outer(flagged, ~flagged) | np.outer(~flagged, flagged),
+                    np.nan, corr)
+    np.fill_diagonal(corr, 1.0)
+    return se, corr, svals, tuple(unid)
+
+
 def _scale(p0: np.ndarray) -> np.ndarray:
     return np.where(np.abs(p0) > 0, np.abs(p0), 1.0)
+
+
+def bounds_of(keys: Sequence[str], p0: np.ndarray, sc: np.ndarray,
+              bounds: Mapping[str, tuple[float, float]] | None) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds in relative units (default: 0.2x to 5x the start, its sign kept), checked."""
+    lo, hi = np.empty(len(keys)), np.empty(len(keys))
+    for i, k in enumerate(keys):
+        b = (bounds or {}).get(k)
+        if b is None:
+            b = (0.2 * p0[i], 5.0 * p0[i]) if p0[i] > 0 else (5.0 * p0[i], 0.2 * p0[i]) if p0[i] < 0 else (-1.0, 1.0)
+        if not b[0] < b[1] or not b[0] <= p0[i] <= b[1]:
+            raise InputError(f"bounds of {k} = {tuple(b)}: expected low < high around the start {p0[i]:g}")
+        lo[i], hi[i] = (b[0] - p0[i]) / sc[i], (b[1] - p0[i]) / sc[i]
+    return lo, hi
 
 
 def fit_steady(vehicle: Vehicle, obs: Observations, keys: Sequence[str], *,
@@ -110,17 +164,12 @@ def fit_steady(vehicle: Vehicle, obs: Observations, keys: Sequence[str], *,
     keys = tuple(keys)
     if not keys:
         raise InputError("fit_steady: no free parameters given")
+    if not obs.cases:
+        raise InputError(f"fit_steady: the observations '{obs.name}' have no steady case")
     F, Y = steady_functions(vehicle, keys)
     p0 = np.array([parameter_value(vehicle, k) for k in keys])
     sc = _scale(p0)
-    lo, hi = np.empty(len(keys)), np.empty(len(keys))
-    for i, k in enumerate(keys):
-        b = (bounds or {}).get(k)
-        if b is None:
-            b = (0.2 * p0[i], 5.0 * p0[i]) if p0[i] > 0 else (5.0 * p0[i], 0.2 * p0[i]) if p0[i] < 0 else (-1.0, 1.0)
-        if not b[0] < b[1] or not b[0] <= p0[i] <= b[1]:
-            raise InputError(f"bounds of {k} = {tuple(b)}: expected low < high around the start {p0[i]:g}")
-        lo[i], hi[i] = (b[0] - p0[i]) / sc[i], (b[1] - p0[i]) / sc[i]
+    lo, hi = bounds_of(keys, p0, sc, bounds)
     # every case's steady state at the start, for the initial point and the residual signs
     s0 = {}
     for c in obs.cases:
@@ -170,29 +219,7 @@ def fit_steady(vehicle: Vehicle, obs: Observations, keys: Sequence[str], *,
     J = Jr_w[:, :k] + Jr_w[:, k:] @ ds_dth
     Jp = ca.Function("Jp", [th], [ca.jacobian(rp, th)])(theta).full() if prior_terms else np.zeros((0, k))
     A = np.vstack([J, Jp])
-    # k singular values (zeros beyond the observations: fewer data than parameters)
-    _, svals, Vt = np.linalg.svd(A, full_matrices=True)
-    svals = np.r_[svals, np.zeros(k - len(svals))]
-    sv = svals
-    weak = [i for i, sig in enumerate(svals) if not sig > UNIDENTIFIABLE_RATIO * svals[0]]
-    unid = []
-    flagged = np.zeros(k, dtype=bool)
-    for i in weak:
-        v = Vt[i] / np.max(np.abs(Vt[i]))
-        parts = [f"{v[j]:+.3g}*{keys[j]}" for j in np.argsort(-np.abs(v)) if abs(v[j]) > 0.05]
-        unid.append(" ".join(parts))
-        flagged |= np.abs(v) > 0.05
-    if len(weak) < k:
-        cov_th = np.linalg.pinv(A.T @ A, rcond=UNIDENTIFIABLE_RATIO**2)
-    else:
-        cov_th = np.full((k, k), np.nan)
-    se = sc * np.sqrt(np.maximum(np.diag(cov_th), 0.0))
-    se = np.where(flagged, math.inf, se)
-    d = np.sqrt(np.maximum(np.diag(cov_th), 1e-300))
-    corr = cov_th / np.outer(d, d)
-    corr = np.where(np.outer(flagged, flagged) | np.outer(flagged, ~flagged) | np.outer(~flagged, flagged),
-                    np.nan, corr)
-    np.fill_diagonal(corr, 1.0)
+    se, corr, sv, unid = uncertainty(A, keys, sc)
     resid_val = np.array(ca.Function("r", [W], [r])(wopt)).ravel()
     states = {}
     out_rows = []
@@ -207,7 +234,7 @@ def fit_steady(vehicle: Vehicle, obs: Observations, keys: Sequence[str], *,
     status = str(stats.get("return_status", ""))
     tol = 1e-6 * np.maximum(hi - lo, 1e-12)
     at_bound = tuple(key for key, t, a, b, tl in zip(keys, theta, lo, hi, tol) if t - a < tl or b - t < tl)
-    return FitResult(keys, p0, est, se, corr, sv, tuple(unid), out_rows, chi2, chi2 + 2 * k, chi2 + k * math.log(n),
+    return FitResult(keys, p0, est, se, corr, sv, unid, out_rows, chi2, chi2 + 2 * k, chi2 + k * math.log(n),
                      n, bool(stats.get("success", False)), status, states, at_bound)
 
 

@@ -217,3 +217,19 @@ def test_bad_series_files_get_clear_errors(tmp_path):
     (tmp_path / "o.toml").write_text(head.replace("d.csv", "missing.csv") + "sigma = { z = 0.05 }\n")
     with pytest.raises(ObservationError, match="cannot be read"):
         load_observations(tmp_path / "o.toml")
+
+
+def test_cli_bounds_and_priors():
+    """A prior pulls the estimate towards its mean (MAP), a bound holds it; a malformed or
+    foreign key is a usage error naming the option."""
+    base = ["identify", "paper", "--free", "viscous.N_dv"]
+    free = CliRunner().invoke(main, base + ["--json"])
+    held = CliRunner().invoke(main, base + ["--bound", "viscous.N_dv=0.15:0.3", "--json"])
+    pulled = CliRunner().invoke(main, base + ["--prior", "viscous.N_dv=0.21:0.002", "--json"])
+    import json
+    est = {k: json.loads(r.stdout)["steady"]["parameters"][0]["estimate"]
+           for k, r in (("free", free), ("held", held), ("pulled", pulled))}
+    assert est["free"] < 0.15 and est["held"] == pytest.approx(0.15, abs=1e-6)
+    assert est["free"] < est["pulled"] < 0.21
+    bad = CliRunner().invoke(main, base + ["--prior", "viscous.N_dv=abc"])
+    assert bad.exit_code == 2 and "--prior" in bad.output and "KEY=NUMBER:NUMBER" in bad.output

@@ -21,6 +21,10 @@ _DEFAULT_FREE = "viscous.Z_alpha,viscous.X0,mass.z_w,viscous.N_dv"
 @click.argument("observations")
 @click.option("--free", default=_DEFAULT_FREE, show_default=True,
               help="Comma-separated dotted keys to fit (viscous.*, propeller.*, mass.z_w).")
+@click.option("--bound", "bound_opts", multiple=True, metavar="KEY=LO:HI",
+              help="Bounds of a free parameter [its unit] (default 0.2x-5x the start); repeatable.")
+@click.option("--prior", "prior_opts", multiple=True, metavar="KEY=MEAN:SIGMA",
+              help="A Gaussian prior on a free parameter (the fit is then MAP; steady cases); repeatable.")
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
 @click.option("--loo", is_flag=True, help="Also leave-one-case-out cross-validation.")
 @click.option("--out", "out_file", type=click.Path(path_type=Path), default=None,
@@ -29,14 +33,17 @@ _DEFAULT_FREE = "viscous.Z_alpha,viscous.X0,mass.z_w,viscous.N_dv"
               help="Write a report page here: estimates, residuals, correlations, the cross-validation, and the "
                    "paper's validation table of the fitted set beside R1's and B's.")
 @click.option("--json", "as_json", is_flag=True, help="Print the fit as JSON.")
-def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bool, out_file: Path | None,
-                 report_dir: Path | None, as_json: bool) -> None:
+def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prior_opts: tuple[str, ...],
+                 params_file: Path | None, loo: bool, out_file: Path | None, report_dir: Path | None,
+                 as_json: bool) -> None:
     """Fit the --free parameters to OBSERVATIONS (a bundled set: 'paper', or a TOML file)
     by IPOPT on the steady-motion equations, with standard errors, correlations,
     identifiability and the residuals."""
     keys = [k.strip() for k in free.split(",") if k.strip()]
     if not keys:
         raise click.BadParameter(f"{free!r}: no key", param_hint="--free")
+    bounds = _pairs(bound_opts, keys, "--bound")
+    priors = _pairs(prior_opts, keys, "--prior")
     if out_file is not None:
         _out_file(out_file, (".toml",))
         bundled_dir = Path(str(resources.files("petrel_ctrl") / "data")).resolve()
@@ -49,11 +56,12 @@ def identify_cmd(observations: str, free: str, params_file: Path | None, loo: bo
     obs = identify.load_observations(observations)
     fits = {}
     if obs.cases:
-        fits["steady"] = identify.fit_steady(vehicle, obs, keys)
+        fits["steady"] = identify.fit_steady(vehicle, obs, keys, bounds=bounds, priors=priors)
     if obs.series:
-        fits["series"] = identify.fit_series(vehicle, obs.series, keys)
+        fits["series"] = identify.fit_series(vehicle, obs.series, keys, bounds=bounds)
     fit = fits.get("steady", fits.get("series"))
-    loo_rows = identify.leave_one_out(vehicle, obs, keys) if obs.cases and (loo or report_dir is not None) else None
+    loo_rows = (identify.leave_one_out(vehicle, obs, keys, bounds=bounds, priors=priors)
+                if obs.cases and (loo or report_dir is not None) else None)
     text = params_file.read_text("utf-8-sig") if params_file else params.bundled_text()
     fitted_text = identify.fitted_toml(text, fit, obs)
     if out_file is not None:
@@ -111,3 +119,21 @@ def _print_fit(kind: str, fit: identify.FitResult, obs: identify.Observations) -
         for r in fit.residuals:
             click.echo(f"  {r['case']}: {r['quantity']} RMS residual {_g(r['rms_normalised_residual'], 3)} sigma "
                        f"over {r['samples']} samples")
+
+
+def _pairs(opts: tuple[str, ...], keys: list[str], hint: str) -> dict[str, tuple[float, float]]:
+    """KEY=A:B options as {key: (A, B)}, each key among the free ones."""
+    out = {}
+    for o in opts:
+        key, _, rest = o.partition("=")
+        a, _, b = rest.partition(":")
+        try:
+            va, vb = float(a), float(b)
+        except ValueError:
+            raise click.BadParameter(f"{o!r}: expected KEY=NUMBER:NUMBER", param_hint=hint) from None
+        if key not in keys:
+            raise click.BadParameter(f"{o!r}: {key!r} is not a free parameter ({', '.join(keys)})", param_hint=hint)
+        if not (math.isfinite(va) and math.isfinite(vb)):
+            raise click.BadParameter(f"{o!r}: expected finite numbers", param_hint=hint)
+        out[key] = (va, vb)
+    return out

@@ -33,14 +33,13 @@ import csv
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..params import parse_toml, read_toml_text
+from ..params import check_keys, named_toml, parse_toml
 from ..signals import CONTROL_NAMES
 
 __all__ = ["QUANTITIES", "SteadyCase", "Observations", "load_observations", "loads_observations",
@@ -169,11 +168,7 @@ def _num(where: str, v: Any) -> float:
 
 def _case(origin: str, k: int, data: Any) -> SteadyCase:
     where = f"{origin}: case[{k}]"
-    if not isinstance(data, dict):
-        raise ObservationError(f"{where}: expected a table")
-    unknown = sorted(set(data) - {"name", "controls", "observed"})
-    if unknown:
-        raise ObservationError(f"{where}: unknown keys {unknown}; expected name, controls, observed")
+    check_keys(origin, f"case {k}", data, {"name", "controls", "observed"}, {"name", "observed"}, ObservationError)
     name = data.get("name")
     if not isinstance(name, str) or not name:
         raise ObservationError(f"{where}.name: expected a non-empty string")
@@ -205,11 +200,7 @@ def _case(origin: str, k: int, data: Any) -> SteadyCase:
 
 def _series(origin: str, k: int, data: Any, base: Path | None) -> Series:
     where = f"{origin}: series[{k}]"
-    if not isinstance(data, dict):
-        raise ObservationError(f"{where}: expected a table")
-    unknown = sorted(set(data) - {"name", "file", "sigma"})
-    if unknown:
-        raise ObservationError(f"{where}: unknown keys {unknown}; expected name, file, sigma")
+    check_keys(origin, f"series {k}", data, {"name", "file", "sigma"}, set(), ObservationError)
     name, file, sigma = data.get("name"), data.get("file"), data.get("sigma")
     if not isinstance(name, str) or not name or not isinstance(file, str) or not isinstance(sigma, dict) or not sigma:
         raise ObservationError(f"{where}: expected name (text), file (a CSV path) and sigma (a table of channels)")
@@ -222,9 +213,7 @@ def loads_observations(text: str, origin: str = "<string>", base: Path | None = 
     """Observations from TOML text (see the module docstring); ``base``: the folder series
     files are read from."""
     data = parse_toml(text, origin, ObservationError)
-    unknown = sorted(set(data) - {"name", "description", "case", "series"})
-    if unknown:
-        raise ObservationError(f"{origin}: unknown keys {unknown}; expected name, description, [[case]], [[series]]")
+    check_keys(origin, "top level", data, {"name", "description", "case", "series"}, set(), ObservationError)
     cases = data.get("case", [])
     series = data.get("series", [])
     if not isinstance(cases, list) or not isinstance(series, list) or not (cases or series):
@@ -241,11 +230,6 @@ def loads_observations(text: str, origin: str = "<string>", base: Path | None = 
 
 def load_observations(name_or_path: str | Path) -> Observations:
     """A bundled observation set by name (:data:`BUNDLED_OBSERVATIONS`) or a TOML file."""
-    if str(name_or_path) in BUNDLED_OBSERVATIONS:
-        ref = resources.files("petrel_ctrl") / "data" / "observations" / f"{name_or_path}.toml"
-        return loads_observations(ref.read_text("utf-8"), f"{name_or_path} (bundled)")
-    p = Path(name_or_path)
-    if not p.exists():
-        raise ObservationError(f"observations {str(name_or_path)!r}: no such file, and not a bundled set "
-                               f"({', '.join(BUNDLED_OBSERVATIONS)})")
-    return loads_observations(read_toml_text(p, "observation file", ObservationError), str(p), p.parent)
+    text, origin, folder = named_toml(name_or_path, BUNDLED_OBSERVATIONS, "observations", "observation set",
+                                      ObservationError)
+    return loads_observations(text, origin, folder)

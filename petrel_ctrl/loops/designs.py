@@ -113,17 +113,19 @@ def envelope_margins(vehicle: Vehicle, sc: Scenario, controller: str, values: Se
     """
     rows: list[dict[str, object]] = []
     scenarios = [_at(sc, v) for v in values]  # a value outside the scenario's range: its error, first
-    nominal = None if scheduled else {d.phase: d.controller for d in design_loops(vehicle, sc, controller)}
+    nominal = None if scheduled else design_loops(vehicle, sc, controller)
     pv = vehicle if plant_vehicle is None else plant_vehicle
     for v, here in zip(values, scenarios):
         try:
-            loops = design_loops(vehicle, here, controller, pv)
-            for d in loops:
-                # the fixed design: the nominal controller of the same phase on this trim's plant
-                # (a scheduled MPC's phases are the same models everywhere: the first is used)
-                K = d.controller if nominal is None else nominal.get(d.phase, next(iter(nominal.values())))
-                a = analyse_loop(d.plant, K)
-                rows.append({"value": float(v), "phase": d.phase, "verdict": a.verdict,
+            if nominal is None:
+                pairs = [(d.phase, d.plant, d.controller) for d in design_loops(vehicle, here, controller, pv)]
+            else:
+                # the fixed design: each nominal phase's controller on this trim's plant (no
+                # design here: only the plant at the same phase's trim specification)
+                pairs = [(d.phase, _phase_plant(pv, here, d), d.controller) for d in nominal]
+            for phase, plant, K in pairs:
+                a = analyse_loop(plant, K)
+                rows.append({"value": float(v), "phase": phase, "verdict": a.verdict,
                              "spectral_radius": a.spectral_radius,
                              "input_disk_margin": min(c.disk.alpha for c in a.inputs),
                              "multiloop_input_disk_margin": a.multiloop_input.alpha,
@@ -137,6 +139,21 @@ def envelope_margins(vehicle: Vehicle, sc: Scenario, controller: str, values: Se
                          "reason": f"{type(exc).__name__}: {exc}"[:300]})
     return rows
 
+
+def _phase_plant(pv: Vehicle, sc: Scenario, d: DesignLoop) -> control.StateSpace:
+    """The sampled plant of ``pv`` at the scenario's trim for the loop's phase (cruise at its
+    speed; the glide's dive or climb at its path angle), with the loop's own outputs and
+    dropped states."""
+    depth = sc.initial_depth
+    if sc.mode == "cruise":
+        tp = trim_cruise(pv, float(sc.initial_speed), depth=depth)
+    else:
+        assert sc.glide is not None
+        sign = -1.0 if d.phase == "dive" else 1.0
+        tp = trim_glide(pv, sign * math.radians(sc.glide.path_angle_deg), m0=sc.glide.m0, depth=depth)
+    kept = set(d.plant.state_labels)
+    drop = tuple(n for n in ("x", "y", "z") if n not in kept)
+    return sampled_plant(tp, d.controller.h, CONTROL_NAMES, list(d.plant.output_labels), drop=drop)
 
 def fixed_phase_autopilot(vehicle: Vehicle, sc: Scenario, controller: str) -> tuple[object, ControllerLTI]:
     """The scenario's autopilot (PID or MPC, designed on ``vehicle``) held in its first

@@ -30,7 +30,7 @@ RUNS = {
 }
 #: scripts that take more than a few seconds even on their short horizon
 SLOW = {"trim_families.py", "paper_scenarios.py", "bench_report.py", "bench_mpc.py", "stability_report.py", "behaviour_snapshot.py",
-        "bench_campaign.py", "robustness_campaigns.py"}
+        "bench_campaign.py", "robustness_campaigns.py", "synthetic_dive.py"}
 
 
 def test_every_script_is_covered():

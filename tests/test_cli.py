@@ -170,6 +170,7 @@ def test_review_prints_the_checks_and_writes_them(tmp_path):
     assert (out / "fig_sensitivity.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_review_exit_status_says_a_check_failed(tmp_path):
     """A scenario whose hard depth bounds exclude its own trim: status 1, the failed check
     printed with its reason; a mode that contradicts the scenario is a usage error."""

@@ -154,6 +154,7 @@ def bundled_loops(r1):
     return [(P, K, analyse_loop(P, K)) for P, K in _pairs(r1)]
 
 
+@pytest.mark.slow
 def test_closed_loop_poles_are_the_block_formula(bundled_loops):
     """The interconnection's poles equal those of the closed-loop matrix written out:
     [[A_p + B_p D_k C_p, B_p C_k], [B_k C_p, A_k]] (strictly proper plant)."""
@@ -172,6 +173,7 @@ def test_closed_loop_poles_are_the_block_formula(bundled_loops):
         assert a.verdict == "stable"  # the bundled designs, nominal: |z| < 1
 
 
+@pytest.mark.slow
 def test_disk_margins_respect_the_classical_ones(bundled_loops):
     """A disk margin guarantees stability for every gain in its range and every phase in
     its cone: the classical crossings must lie outside them (an invariant of any loop)."""
@@ -186,6 +188,7 @@ def test_disk_margins_respect_the_classical_ones(bundled_loops):
         assert a.multiloop_input.alpha <= min(c.disk.alpha for c in a.inputs) * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_loop_at_a_time_disk_margin_is_python_controls(bundled_loops):
     """S_jj - 1/2 of the full loop and python-control's disk margin of the broken loop's
     own SISO model agree (two routes: the identity S_jj = 1 / (1 + l_j), and a broken
@@ -290,6 +293,7 @@ def test_unstable_loop_is_called_so(r1):
     assert a.smallest_disk_margin == 0.0
 
 
+@pytest.mark.slow
 def test_design_on_the_other_reading(r1, reading_b):
     """The R1 glide PID closed on reading B's plant (whose turn gain is 3.3x R1's): still
     stable, with the heading loop's input gain margin above 6 dB, as its 16 dB target was
@@ -348,6 +352,7 @@ def test_measured_closed_loop_response_of_the_linear_model(r1):
     assert np.max(np.abs(np.degrees(np.angle(ratio)))) < 0.1
 
 
+@pytest.mark.slow
 def test_nonlinear_response_at_small_amplitude_where_the_linearisation_holds(r1):
     """Where the validity check says the step response of delta_h is linear to 10 %, a
     sinusoid of a tenth of that amplitude measures the linear Bode within 2 %; the
@@ -424,6 +429,7 @@ def test_review_flags_an_undetectable_disturbance_model(r1):
     assert f and f[0].value < bad.A.shape[0] + bad.E.shape[1]
 
 
+@pytest.mark.slow
 def test_review_flags_an_unstable_estimator(r1):
     from petrel_ctrl.control.mpc import kalman
     from petrel_ctrl.loops import review_mpc
@@ -486,6 +492,7 @@ def test_envelope_margins_mark_a_missing_trim_incomplete(r1):
         envelope_margins(r1, sc, "pid", [9.0])
 
 
+@pytest.mark.slow
 def test_review_flags_a_speed_the_fixed_mpc_is_unstable_at(r1):
     """A slow-down from 1.5 to 0.8 m/s with the MPC unscheduled: its 1.5 m/s model closed on
     the 0.8 m/s plant is unstable (the nonlinear run's heading oscillation grows); the PID's

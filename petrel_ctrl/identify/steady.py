@@ -23,6 +23,8 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError, TrimError
+from ..frames import R_nb, T_euler
+from ..hydrodynamics import flow_angles
 from ..model import N_STATES, symbolic_rhs
 from ..params import Vehicle
 from ..simulate import Segment, simulate
@@ -76,15 +78,16 @@ def symbolic_vehicle(vehicle: Vehicle, keys: Sequence[str]) -> tuple[Vehicle, ca
 
 
 def _quantities(s: ca.SX) -> dict[str, ca.SX]:
-    """Observable quantities of the steady state s = (u, v, w, p, q, r, phi, theta) (signed)."""
-    u, v, w, q, r, phi, theta = s[0], s[1], s[2], s[4], s[5], s[6], s[7]
-    V = ca.sqrt(u**2 + v**2 + w**2)
-    vz = -u * ca.sin(theta) + v * ca.sin(phi) * ca.cos(theta) + w * ca.cos(phi) * ca.cos(theta)  # NED down
-    Vh = ca.sqrt(ca.fmax(V**2 - vz**2, 1e-12))
-    psi_dot = (q * ca.sin(phi) + r * ca.cos(phi)) / ca.cos(theta)
+    """Observable quantities of the steady state s = (u, v, w, p, q, r, phi, theta) (signed),
+    from the model's own kinematics (heading 0: none of them depends on it)."""
+    phi, theta = s[6], s[7]
+    V, alpha, _ = flow_angles(s[0:3])
+    v_n = ca.mtimes(R_nb(phi, theta, 0.0), s[0:3])            # NED velocity, z down
+    psi_dot = ca.mtimes(T_euler(phi, theta), s[3:6])[2]
+    Vh = ca.sqrt(v_n[0] ** 2 + v_n[1] ** 2 + 1e-12)
     return {"speed": V, "pitch_deg": theta * 180 / math.pi, "roll_deg": phi * 180 / math.pi,
-            "attack_deg": ca.atan2(w, u) * 180 / math.pi, "path_angle_deg": ca.atan2(-vz, Vh) * 180 / math.pi,
-            "vertical_speed": vz, "turn_diameter": 2 * Vh / ca.sqrt(psi_dot**2 + 1e-30)}
+            "attack_deg": alpha * 180 / math.pi, "path_angle_deg": ca.atan2(-v_n[2], Vh) * 180 / math.pi,
+            "vertical_speed": v_n[2], "turn_diameter": 2 * Vh / ca.sqrt(psi_dot**2 + 1e-30)}
 
 
 def steady_functions(vehicle: Vehicle, keys: Sequence[str]) -> tuple[ca.Function, ca.Function]:

@@ -270,10 +270,8 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
         keep = [_FULL.index(s) for s in lin.state_labels]
         Ad, Bd = np.asarray(lin.A), np.asarray(lin.B)
         # deviations about the trim's own motion: a glide trim's depth moves at V sin(-gamma)
-        z_rate = -float(tp.outputs["speed"]) * math.sin(float(tp.outputs["path_angle"]))
-        iz = _FULL.index("z")
         drift = np.zeros(len(x_trim))
-        drift[iz] = z_rate * h
+        drift[_FULL.index("z")] = tp.depth_rate * h
 
         def step(x: np.ndarray, u: np.ndarray, k: int) -> np.ndarray:
             dev = x - (x_trim + k * drift)

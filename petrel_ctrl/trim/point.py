@@ -102,6 +102,13 @@ class TrimPoint:
         d["radius"] = v_h / abs(self.psi_dot) if abs(self.psi_dot) > 1e-12 else math.inf
         return d
 
+    @property
+    def depth_rate(self) -> float:
+        """z_dot [m/s, down positive]: 0 in level cruise, V sin(-gamma) in a glide (the one
+        state a steady motion does not hold; round-off below 1e-12 m/s is 0)."""
+        zd = float(dynamics(self.vehicle)(x=self.x, u=self.u)["xdot"][STATE_NAMES.index("z")])
+        return zd if abs(zd) > 1e-12 else 0.0
+
 
 @dataclass(frozen=True)
 class Family:

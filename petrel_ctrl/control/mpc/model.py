@@ -158,12 +158,11 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
     # as a 0.23 m/s depth-rate disturbance and the target calculation then asked the
     # vehicle to stop diving: m0 drifted 0.09 kg off its set point in the first 200 s of a
     # dive (0.36 kg in 1200 s).
-    z_rate = -float(tp.outputs["speed"]) * math.sin(float(tp.outputs["path_angle"]))
     return MPCModel(tp, h, As, Bs, tuple(keep), tuple(inputs),
                     rows(tracked) @ Sx, tuple(tracked), rows(measured) @ Sx, measured,
                     rows(list(constrained)) @ Sx, tuple(constrained), y_lo, y_hi,
                     (lo - tp.u[k]) / s_u, (hi - tp.u[k]) / s_u, np.array(v.actuators.rate)[k] * h / s_u,
-                    s_x, s_u, E, z_rate if abs(z_rate) > 1e-12 else 0.0)
+                    s_x, s_u, E, tp.depth_rate)
 
 
 def augmented_lqr(m: MPCModel, w: MPCWeights) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -86,8 +86,11 @@ def main() -> None:
         print(f"\nsurvivors in {mod}:")
         for n in names:
             print(f"  {n}")
+    # modules are run one set at a time (hours each): keep the scores of the modules not run now
+    kept = json.loads(args.out.read_text("utf-8")) if args.out.exists() else {}
+    kept = {m: v for m, v in kept.items() if m not in summary}
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(summary, indent=2), encoding="utf-8")
+    args.out.write_text(json.dumps(dict(sorted({**kept, **summary}.items())), indent=2), encoding="utf-8")
     print(f"\n(mutmut show NAME prints a mutant's diff)  wrote {args.out}", file=sys.stderr)
 
 

@@ -65,7 +65,7 @@ def test_bundled_campaigns_load(name):
     assert all(u.dist.endswith("offset") for u in c.uncertain if u.key in ("viscous.K_beta", "viscous.Y_p"))
 
 
-@pytest.mark.parametrize("sampler", ["lhs", "sobol", "random"])
+@pytest.mark.parametrize("sampler", ["lhs", "sobol", "random", "saltelli"])
 def test_sampling_is_reproducible_by_seed(sampler):
     a, b = cp.campaign_cases(small(8, sampler=sampler)), cp.campaign_cases(small(8, sampler=sampler))
     assert a == b
@@ -306,3 +306,81 @@ def test_cli_run_report_rerun(tmp_path):
     assert res.exit_code == 2 and "is not in" in res.output
     res = runner.invoke(main, ["campaign", "run", str(f), "--out", str(out), "--serial", "--workers", "2"])
     assert res.exit_code == 2 and "--serial runs in this process" in res.output
+
+
+# --- Sobol' indices ---------------------------------------------------------------------------
+
+
+def test_the_saltelli_design_gives_the_ishigami_indices():
+    """Ishigami's function, whose Sobol' indices are known in closed form (Saltelli et al.
+    2008, sec. 4.7: a = 7, b = 0.1)."""
+    from scipy.stats import sobol_indices
+    n, d, a, b = 4096, 3, 7.0, 0.1
+    X = -np.pi + 2 * np.pi * cp.cases.saltelli_design(n, d, 5)
+    f = np.sin(X[:, 0]) + a * np.sin(X[:, 1]) ** 2 + b * X[:, 2] ** 4 * np.sin(X[:, 0])
+    V = a**2 / 8 + b * np.pi**4 / 5 + b**2 * np.pi**8 / 18 + 0.5
+    V1 = 0.5 * (1 + b * np.pi**4 / 5) ** 2
+    V2 = a**2 / 8
+    V13 = b**2 * np.pi**8 * (1 / 18 - 1 / 50)
+    res = sobol_indices(func=cp.cases.sobol_design_values(f, n, d), n=n)
+    np.testing.assert_allclose(res.first_order, [V1 / V, V2 / V, 0.0], atol=0.03)
+    np.testing.assert_allclose(res.total_order, [(V1 + V13) / V, V2 / V, V13 / V], atol=0.03)
+    with pytest.raises(ValueError, match="expected 20 values"):
+        cp.cases.sobol_design_values(f[:19], 4, 3)
+
+
+def test_saltelli_cases_are_the_design_blocks():
+    c = small(4, sampler="saltelli")
+    dims = c.dimensions(0)
+    assert dims == ("v.depth_step", "v.heading_change_deg", "v.current_speed", "p.viscous.Z_alpha",
+                    "p.viscous.K_beta", "p.mass.z_w", "a.plant")
+    assert c.scenario_samples(0) == 4 * (7 + 2) and c.n_runs == 2 * 36
+    # one plant alternative (a factor applies to the alternative's own nominal value, so
+    # drawing the plant moves the factored parameters too): 6 dimensions, 32 samples
+    c = small(4, sampler="saltelli", **{'alternatives = ["petrel", "petrel_turn_calibrated"]': 'alternatives = ["petrel"]'})
+    dims = c.dimensions(0)
+    assert dims[-1] == "p.mass.z_w" and c.scenario_samples(0) == 32
+    pid = [x for x in cp.campaign_cases(c) if x.controller == "pid"]
+    assert len(pid) == 32
+
+    def row(case):
+        return [{**dict(case.variations), **dict(case.parameters)}[k[2:]] for k in dims]
+
+    A, B = [row(x) for x in pid[:4]], [row(x) for x in pid[4:8]]
+    assert all(a[m] != b[m] for a, b in zip(A, B) for m in range(6))
+    for k in range(6):  # block k: A with dimension k taken from B
+        ABk = [row(x) for x in pid[8 + 4 * k:12 + 4 * k]]
+        assert all(r[m] == (b[m] if m == k else a[m]) for r, a, b in zip(ABk, A, B) for m in range(6))
+    with pytest.raises(CampaignError, match=r"samples = 6: the saltelli sampler needs a power of 2 \(e.g. 4 or 8\)"):
+        small(6, sampler="saltelli")
+
+
+def test_sobol_sensitivity_apportions_a_known_additive_response():
+    """Runs whose 'depth RMS error' is depth_step + 100 current_speed: a linear response in two
+    independent uniform inputs, so S1 = ST = each term's share of the variance (30^2 / 12 and
+    20^2 / 12) and every other dimension 0 exactly; a diverged run leaves that output incomplete."""
+    from petrel_ctrl.campaign.report import sobol_sensitivity
+    n = 256
+    c = small(n, sampler="saltelli")
+    runs = []
+    for x in cp.campaign_cases(c):
+        v = dict(x.variations)
+        y = v["depth_step"] + 100.0 * v["current_speed"]
+        runs.append({"case_id": x.case_id, "controller": x.controller, "status": "ok", "meets_spec": y < 20.0,
+                     "m.depth_rmse_m": y, "m.pitch_max_deg": y if x.controller == "pid" else 5.0})
+    runs[2] = {**runs[2], "status": "diverged", "m.pitch_max_deg": None}  # sample 1, pid
+    s = sobol_sensitivity(c, runs)
+    share = {"v.depth_step": 75.0 / (75.0 + 100.0 / 3), "v.current_speed": (100.0 / 3) / (75.0 + 100.0 / 3)}
+    for ctrl in ("pid", "mpc"):
+        t = s["scenarios"][0]["by_controller"][ctrl]
+        ind = t["outputs"]["m.depth_rmse_m"]["indices"]
+        for d in c.dimensions(0):
+            assert ind[d]["first"] == pytest.approx(share.get(d, 0.0), abs=0.08 if d in share else 1e-12), d
+            assert ind[d]["total"] == pytest.approx(share.get(d, 0.0), abs=0.08 if d in share else 1e-12), d
+        assert ind["v.depth_step"]["total_ci"][0] < ind["v.depth_step"]["total"] < ind["v.depth_step"]["total_ci"][1]
+        assert "meets_spec" in t["outputs"]
+    # the diverged run has no pitch metric: incomplete; "diverged" varies for pid only
+    assert s["scenarios"][0]["by_controller"]["pid"]["incomplete"] == {"m.pitch_max_deg": 1}
+    assert "m.pitch_max_deg" not in s["scenarios"][0]["by_controller"]["mpc"]["outputs"]  # constant 5
+    assert "diverged" in s["scenarios"][0]["by_controller"]["pid"]["outputs"]
+    assert sobol_sensitivity(small(4), runs) is None  # a Latin hypercube has no Saltelli design

@@ -20,7 +20,7 @@ from ..params import Vehicle
 from ..scenario import Current, Scenario
 from .spec import Campaign, parameter_value
 
-__all__ = ["Case", "sample_cases", "perturbed_plant", "varied_scenario"]
+__all__ = ["Case", "sample_cases", "perturbed_plant", "varied_scenario", "saltelli_design", "sobol_design_values"]
 
 
 @dataclass(frozen=True)
@@ -59,15 +59,45 @@ def _unit_samples(campaign: Campaign, d: int, stream: int) -> np.ndarray:
     """(samples, d) points in [0, 1)^d from the campaign's sampler and seed."""
     n = campaign.samples
     if d == 0:
-        return np.zeros((n, 0))
+        return np.zeros((campaign.scenario_samples(stream), 0))
     seed = np.random.SeedSequence([campaign.seed, stream])
     if campaign.sampler == "lhs":
         return qmc.LatinHypercube(d, seed=np.random.default_rng(seed)).random(n)
+    if campaign.sampler == "saltelli":
+        return saltelli_design(n, d, seed)
     if campaign.sampler == "sobol":
         # scrambled Sobol; balance properties need n a power of 2 (else still a valid design)
         m = math.ceil(math.log2(max(n, 2)))
         return qmc.Sobol(d, scramble=True, seed=np.random.default_rng(seed)).random_base2(m)[:n]
     return np.random.default_rng(seed).random((n, d))
+
+
+def saltelli_design(n: int, d: int, seed: np.random.SeedSequence | int) -> np.ndarray:
+    """Saltelli's design, (n (d + 2), d) points in [0, 1)^d: the rows of A, of B, then for
+    each dimension k the rows of A with column k taken from B (A_B^(k)).
+
+    A and B are the two halves of one scrambled Sobol' sample in 2d dimensions, as
+    :func:`scipy.stats.sobol_indices` builds them; the runs' values in this order are
+    what :func:`sobol_design_values` splits back into f_A, f_B and f_AB.
+    """
+    AB = qmc.Sobol(2 * d, scramble=True, seed=np.random.default_rng(seed)).random(n)
+    A, B = AB[:, :d], AB[:, d:]
+    blocks = [A, B]
+    for k in range(d):
+        ABk = A.copy()
+        ABk[:, k] = B[:, k]
+        blocks.append(ABk)
+    return np.vstack(blocks)
+
+
+def sobol_design_values(values: np.ndarray, n: int, d: int) -> dict[str, np.ndarray]:
+    """Split a metric's values over a Saltelli design (in :func:`saltelli_design`'s order,
+    length n (d + 2)) into the f_A (n,), f_B (n,) and f_AB (d, n) that
+    :func:`scipy.stats.sobol_indices` takes."""
+    values = np.asarray(values, dtype=float)
+    if values.shape != (n * (d + 2),):
+        raise ValueError(f"values: expected {n * (d + 2)} values (n = {n}, d = {d}), got shape {values.shape}")
+    return {"f_A": values[:n], "f_B": values[n:2 * n], "f_AB": values[2 * n:].reshape(d, n)}
 
 
 def sample_cases(campaign: Campaign, nominal: dict[str, Vehicle]) -> list[Case]:
@@ -79,9 +109,8 @@ def sample_cases(campaign: Campaign, nominal: dict[str, Vehicle]) -> list[Case]:
     cases = []
     n_alt = len(campaign.alternatives)
     for j, sv in enumerate(campaign.scenarios):
-        dims = len(sv.vary) + len(campaign.uncertain) + (1 if n_alt > 1 else 0)
-        U = _unit_samples(campaign, dims, j)
-        for i in range(campaign.samples):
+        U = _unit_samples(campaign, len(campaign.dimensions(j)), j)
+        for i in range(campaign.scenario_samples(j)):
             u = U[i]
             var = tuple((k, lo + float(u[m]) * (hi - lo)) for m, (k, lo, hi) in enumerate(sv.vary))
             off = len(sv.vary)

@@ -4,12 +4,17 @@ figures), computed from the recorded runs alone.
 
 Sensitivity is Spearman's rank correlation of a metric with a parameter over the runs that
 completed, per controller; |rho| with a two-sided p-value below 0.01 is marked.  With a
-few hundred runs a |rho| below ~0.15 cannot be told from none.
+few hundred runs a |rho| below ~0.15 cannot be told from none.  A campaign sampled with
+the ``saltelli`` design also gets Sobol' indices (first order and total, Saltelli 2010, with
+bootstrap 95 % intervals) of each metric, and of the indicators "met the spec" and
+"diverged", per scenario and controller; a metric some run of the design lacks (a diverged
+run has none) has no indices and is listed as incomplete.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -20,11 +25,12 @@ from scipy import stats
 
 from .. import plotting
 from ..report import jsonable, render_html, write_json
+from .cases import sobol_design_values
 from .engine import campaign_cases, campaign_of_results
 from .runner import case_setup, meets_spec
 from .store import read_results, records
 
-__all__ = ["summarize", "write_campaign_report", "METRICS"]
+__all__ = ["summarize", "write_campaign_report", "sobol_sensitivity", "METRICS"]
 
 #: metrics shown (column, label, unit); a metric no run has is left out
 METRICS: tuple[tuple[str, str, str], ...] = (
@@ -134,6 +140,78 @@ def _sensitivity(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+#: bootstrap resamples for the Sobol' indices' confidence intervals
+_SOBOL_RESAMPLES = 300
+
+
+def _sobol_intervals(res: Any) -> tuple[list[list[float] | None], list[list[float] | None]]:
+    """Percentile bootstrap 95 % intervals of the first-order and total indices, one
+    [low, high] (or None) per dimension.
+
+    scipy's own interval is BCa, which is undefined (NaN, with a warning) for an index that is
+    0 in every resample (a dimension the output does not depend on); the percentile interval
+    of the same bootstrap distribution is not, and resamples whose output variance is zero
+    (an indicator true in one run) are left out of it.
+    """
+    with warnings.catch_warnings(), np.errstate(divide="ignore", invalid="ignore"):
+        warnings.simplefilter("ignore")
+        boot = res.bootstrap(confidence_level=0.95, n_resamples=_SOBOL_RESAMPLES)
+    out = []
+    for b in (boot.first_order, boot.total_order):
+        dist = np.atleast_2d(b.bootstrap_distribution)
+        cis: list[list[float] | None] = []
+        for row in dist:
+            row = row[np.isfinite(row)]
+            cis.append([float(np.percentile(row, 2.5)), float(np.percentile(row, 97.5))] if len(row) else None)
+        out.append(cis)
+    return out[0], out[1]
+
+
+def sobol_sensitivity(campaign: Any, runs: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """Sobol' indices of each metric to each sampled dimension, per scenario and controller,
+    from a saltelli design's runs (None for another sampler)."""
+    if campaign.sampler != "saltelli":
+        return None
+    n = campaign.samples
+    outputs = [("meets_spec", "met the spec (0/1)", ""), ("diverged", "diverged (0/1)", ""), *METRICS]
+    out: dict[str, Any] = {"base_samples": n, "scenarios": []}
+    for j, sv in enumerate(campaign.scenarios):
+        dims = campaign.dimensions(j)
+        N = campaign.scenario_samples(j)
+        entry: dict[str, Any] = {"scenario": sv.scenario.name, "dimensions": list(dims), "by_controller": {}}
+        for ctrl in campaign.controllers:
+            by_sample = {int(r["case_id"].split("-")[1]): r for r in runs
+                         if r["case_id"].startswith(f"{j}-") and r["controller"] == ctrl}
+            table: dict[str, Any] = {}
+            incomplete: dict[str, int] = {}
+            for col, label, unit in outputs:
+                vals = np.full(N, np.nan)
+                for i, r in by_sample.items():
+                    if i < N:
+                        v = (float(bool(r["meets_spec"])) if col == "meets_spec" else
+                             float(r["status"] == "diverged") if col == "diverged" else r.get(col))
+                        if col in ("meets_spec", "diverged") and r["status"] == "error":
+                            v = None  # an exception says nothing of the plant
+                        vals[i] = v if _finite(v) else np.nan
+                missing = int(np.sum(~np.isfinite(vals)))
+                if missing:
+                    if missing < N:
+                        incomplete[col] = missing
+                    continue
+                if np.ptp(vals) == 0.0:
+                    continue  # the same in every run: nothing to apportion
+                res = stats.sobol_indices(func=sobol_design_values(vals, n, len(dims)), n=n)
+                first, total = _sobol_intervals(res)
+                table[col] = {"label": label, "unit": unit, "variance": float(np.var(vals)), "indices": {
+                    d: {"first": float(res.first_order[k]), "total": float(res.total_order[k]),
+                        "first_ci": first[k], "total_ci": total[k]}
+                    for k, d in enumerate(dims)}}
+            entry["by_controller"][ctrl] = {"runs": len(by_sample), "expected": N, "outputs": table,
+                                            "incomplete": incomplete}
+        out["scenarios"].append(entry)
+    return out
+
+
 #: how far past the MPC's soft pitch bound a run may go and still count as holding it [deg]
 SOFT_BOUND_TOLERANCE_DEG = 1.0
 
@@ -221,6 +299,7 @@ def _summary(results_dir: Path, meta: dict[str, Any], campaign: Any, expected: i
         "distributions": _distributions(runs),
         "worst": _worst(runs, Path(results_dir)),
         "sensitivity": _sensitivity(runs),
+        "sobol": sobol_sensitivity(campaign, runs),
         "screen": _screen_agreement(runs),
         "soft_pitch_bound": _soft_bound(runs),
         "errors": sorted({(r["error_type"], r["error_where"]) for r in runs if r["status"] == "error"}),

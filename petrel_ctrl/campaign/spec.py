@@ -8,7 +8,10 @@ the key, its value and the valid range)::
     samples      samples per scenario; each sample (a plant and a scenario variation) is
                  flown by every controller, so the controllers are compared on the same cases
     seed         the sampler's and the measurement noise's seed
-    sampler      "lhs" (Latin hypercube) | "sobol" (scrambled) | "random"
+    sampler      "lhs" (Latin hypercube) | "sobol" (scrambled) | "random" |
+                 "saltelli": Saltelli's design for Sobol' sensitivity indices; ``samples``
+                 is then the base sample N (a power of 2) and a scenario with d sampled
+                 dimensions is flown N (d + 2) times
     controllers  ["pid", "mpc"]
     design       the design model: a bundled parameter set's name or a params file
     duration     [s], optional: overrides every scenario's duration
@@ -59,7 +62,7 @@ __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads
 
 BUNDLED_CAMPAIGNS = ("robust_cruise", "robust_glide")
 DISTRIBUTIONS = ("uniform_factor", "uniform_offset", "normal_factor", "normal_offset")
-SAMPLERS = ("lhs", "sobol", "random")
+SAMPLERS = ("lhs", "sobol", "random", "saltelli")
 CONTROLLERS = ("pid", "mpc")
 #: variation -> (unit, valid interval, modes it applies to)
 VARIATIONS: dict[str, tuple[str, tuple[float, float], tuple[str, ...]]] = {
@@ -149,13 +152,32 @@ class Campaign:
             raise CampaignError("a campaign needs at least one [[scenario]]")
         if not self.alternatives:
             raise CampaignError("plant.alternatives: expected at least one parameter set")
+        if self.sampler == "saltelli" and self.samples & (self.samples - 1):
+            # the balance of the Sobol' points the design is built on needs a power of 2
+            raise CampaignError(f"samples = {self.samples}: the saltelli sampler needs a power of 2 "
+                                f"(e.g. {1 << self.samples.bit_length() - 1} or {1 << self.samples.bit_length()})")
         if isinstance(self.duration, int):
             object.__setattr__(self, "duration", float(self.duration))
 
+    def dimensions(self, scenario: int) -> tuple[str, ...]:
+        """The sampled dimensions of scenario ``scenario`` (an index), in the sampler's order:
+        its variations (``v.<name>``), the uncertain parameters (``p.<key>``) and, with more
+        than one plant alternative, the alternative drawn (``a.plant``)."""
+        sv = self.scenarios[scenario]
+        return (tuple(f"v.{k}" for k, _, _ in sv.vary) + tuple(f"p.{u.key}" for u in self.uncertain)
+                + (("a.plant",) if len(self.alternatives) > 1 else ()))
+
+    def scenario_samples(self, scenario: int) -> int:
+        """Samples flown in scenario ``scenario`` by each controller: ``samples``, or for the
+        saltelli design N (d + 2) (the matrices A, B and the d matrices A with one column of B)."""
+        if self.sampler == "saltelli":
+            return self.samples * (len(self.dimensions(scenario)) + 2)
+        return self.samples
+
     @property
     def n_runs(self) -> int:
-        """Runs in the campaign: samples x scenarios x controllers."""
-        return self.samples * len(self.scenarios) * len(self.controllers)
+        """Runs in the campaign: samples flown per scenario x controllers, summed over the scenarios."""
+        return sum(self.scenario_samples(j) for j in range(len(self.scenarios))) * len(self.controllers)
 
 
 def load_vehicle(name_or_path: str) -> Vehicle:

@@ -203,8 +203,18 @@ def test_discrete_stability_is_abs_z_below_one(z, stable):
     (m,) = an.modes(sys)
     assert m.stable is stable
     assert m.label.startswith("UNSTABLE") is (not stable)
-    if z == 0.0:
-        assert m.eigenvalue.real == -math.inf and m.zeta == 1.0
+    if z == 0.0:  # deadbeat: a real mode infinitely fast, not an oscillation
+        assert m.eigenvalue.real == -math.inf and m.eigenvalue.imag == 0.0 and m.zeta == 1.0
+        assert m.period is None and m.time_constant == 0.0
+
+
+def test_a_discrete_integrator_is_z_one_and_not_deadbeat():
+    """z = 1 is ln(1) / dt = 0: an integrator (neither stable nor unstable), as a continuous one."""
+    sys = control.ss([[1.0, 0.0], [0.0, 0.5]], [[1.0], [1.0]], [[1.0, 0.0]], [[0.0]], dt=0.2, states=["z", "u"])
+    integ, fast = an.modes(sys)
+    assert integ.eigenvalue == 0 and integ.integrator and integ.label == "depth (integrator)"
+    assert not integ.stable and integ.time_constant == math.inf
+    assert fast.eigenvalue == pytest.approx(math.log(0.5) / 0.2, abs=1e-12) and fast.stable
 
 
 @pytest.mark.parametrize("lam", [1e-4, 1e-6])

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
+import pytest
+import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -52,3 +55,48 @@ def test_wind_frame_velocity(alpha, beta):
 def test_euler_rate_matrix_is_finite_at_90_deg_pitch():
     T = frames.T_euler(0.3, np.pi / 2)
     assert np.all(np.isfinite(T))
+
+
+def _skew(e):
+    """The matrix of b -> e x b, column by column from numpy's cross product."""
+    return np.column_stack([np.cross(e, b) for b in np.eye(3)])
+
+
+@given(angle)
+def test_elementary_rotations_are_matrix_exponentials(a):
+    """Rx, Ry, Rz = exp(a e_i^) (paper eq. 3), against scipy's matrix exponential."""
+    for R, e in ((frames.Rx, [1, 0, 0]), (frames.Ry, [0, 1, 0]), (frames.Rz, [0, 0, 1])):
+        np.testing.assert_allclose(R(a), scipy.linalg.expm(a * _skew(np.array(e, float))), atol=1e-12)
+
+
+@given(angle, pitch, angle)
+def test_R_nb_is_the_z_y_x_product(phi, theta, psi):
+    np.testing.assert_allclose(frames.R_nb(phi, theta, psi), frames.Rz(psi) @ frames.Ry(theta) @ frames.Rx(phi),
+                               atol=1e-12)
+
+
+@given(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5))
+def test_R_bw_is_a_pitch_down_by_alpha_after_a_yaw_by_beta(alpha, beta):
+    """R_bw = Ry(-alpha) Rz(beta), all nine entries (the velocity test sees the first column only)."""
+    expected = scipy.linalg.expm(-alpha * _skew(np.array([0.0, 1, 0]))) @ scipy.linalg.expm(
+        beta * _skew(np.array([0.0, 0, 1])))
+    np.testing.assert_allclose(frames.R_bw(alpha, beta), expected, atol=1e-12)
+
+
+@pytest.mark.parametrize("fn, args", [
+    (frames.Rx, (0.3,)), (frames.Ry, (0.3,)), (frames.Rz, (0.3,)), (frames.R_nb, (0.2, -0.4, 1.1)),
+    (frames.T_euler, (0.2, -0.4)), (frames.T_euler_inv, (0.2, -0.4)), (frames.R_bw, (0.1, -0.05)),
+    (frames.gravity_dir_b, (0.2, -0.4)), (frames.Smtrx, ([0.3, -0.2, 0.5],)),
+])
+def test_a_symbol_in_any_argument_gives_the_numeric_function(fn, args):
+    """The model is written once for numbers and CasADi symbols: a symbol in any one argument
+    gives an expression, and that expression at the point is the numeric result."""
+    ref = np.asarray(fn(*args), dtype=float)
+    for k, a in enumerate(args):
+        x = ca.SX.sym("x", 3) if isinstance(a, list) else ca.SX.sym("x")
+        sym_args = list(args)
+        sym_args[k] = x
+        expr = fn(*sym_args)
+        assert isinstance(expr, ca.SX), (fn.__name__, k)
+        val = np.array(ca.Function("f", [x], [expr])(ca.DM(a)), dtype=float)
+        np.testing.assert_allclose(val.reshape(ref.shape), ref, atol=1e-14)

@@ -321,6 +321,12 @@ def test_loop_analysis_rejects_a_mismatched_pair(r1):
         analyse_loop(sampled_plant(K.trim, 0.2, CONTROL_NAMES, MEAS), K)
     with pytest.raises(InputError, match="not a command"):
         broken_loop(sampled_plant(K.trim, K.h, CONTROL_NAMES, MEAS), K, "input", "lp")
+    P = sampled_plant(K.trim, K.h, CONTROL_NAMES, MEAS)
+    # no channel to break (the multi-loop margin over none was an argmax of nothing) or an unknown one
+    with pytest.raises(InputError, match=r"channels_out = \[\]: expected distinct names among"):
+        analyse_loop(P, K, channels_out=())
+    with pytest.raises(InputError, match=r"channels_in = \['lp'\]: expected distinct names among"):
+        analyse_loop(P, K, channels_in=("lp",))
 
 
 # --- measured frequency response --------------------------------------------------------------

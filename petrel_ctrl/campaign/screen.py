@@ -11,11 +11,16 @@ controller, for every sample in a fraction of a nonlinear run's time.
   closed): the smallest disk margin and phase margin over the loops.  The sample-and-hold's half-sample delay is
   neglected (h / 2 = 0.05 s in cruise, 0.25 s in glide, against crossovers below 1 rad/s:
   a few degrees of phase).
-* **MPC**: its unconstrained law (the LQR on xi = [x; u_prev] of the nominal design model,
-  which is what the QP returns while no constraint binds, its terminal cost being the
-  Riccati solution) closed on the perturbed plant's discrete model of the same structure;
-  perfect state knowledge (the Kalman estimator is not in the loop).  Judged in the
-  z-plane: stable when every |z| < 1.
+* **MPC**: the nominal controller as it runs while no constraint binds, as one discrete LTI
+  system (:func:`petrel_ctrl.loops.mpc_controller`: the Kalman disturbance estimator, the
+  target calculation and the QP's unconstrained optimum, with the last input as a state)
+  closed on the perturbed plant's sampled linearisation with the actuators
+  (``screen.max_abs_z``); and, for comparison, its state-feedback part alone (the LQR on
+  xi = [x; u_prev] of the nominal prediction model, which the QP returns while no constraint
+  binds, its terminal cost being the Riccati solution) on the perturbed plant's prediction
+  model (``screen.max_abs_z_state_feedback``: perfect state knowledge).  Judged in the
+  z-plane: stable when every |z| < 1.  No margins for the MPC here (the loop review,
+  ``petrel-ctrl loops``, has them: a second a design, too slow for every sample).
 
 What it cannot see: saturation, the constraints, the reference governor, mode switches,
 large-signal nonlinearity; the campaign report compares its verdict with the nonlinear runs.
@@ -35,6 +40,8 @@ from ..analysis import margins, siso
 from ..control.mpc import augmented_lqr
 from ..control.tuning import close_loop_on
 from ..linearization import linearize
+from ..loops import design_loops
+from ..loops.sensitivity import closed_loop
 from ..trim import trim_cruise, trim_glide
 from .cases import Case
 from .runner import TIMING_PREFIX, case_setup, fly_case
@@ -107,7 +114,7 @@ def _pid_screen(design_v, plant, sc) -> dict[str, Any]:
 def _mpc_screen(design_v, plant, sc) -> dict[str, Any]:
     w = autopilots.mpc_weights(sc)
     nominal, perturbed = autopilots.mpc_models(design_v, sc), autopilots.mpc_models(plant, sc)
-    worst = 0.0
+    state_feedback = 0.0
     for phase, m in nominal.items():
         mp = perturbed[phase]
         if mp.states != m.states or mp.inputs != m.inputs:
@@ -116,13 +123,23 @@ def _mpc_screen(design_v, plant, sc) -> dict[str, Any]:
         # symmetric to the last bit (python-control checks): C'QC + q I rounds unevenly
         K, _, _ = control.dlqr(A, B, 0.5 * (Q + Q.T), R)
         Ap, Bp, _, _, _ = augmented_lqr(mp, w)
-        worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(Ap - Bp @ K)))))
-    return {"stable": worst < 1.0, "max_abs_z": worst}
+        state_feedback = max(state_feedback, float(np.max(np.abs(np.linalg.eigvals(Ap - Bp @ K)))))
+    # the controller as it runs: the nominal design's Kalman disturbance estimator, target
+    # and unconstrained optimum (loops.mpc_controller) on the perturbed plant's full sampled
+    # linearisation with the actuators (the prediction model is a reduced one)
+    worst = 0.0
+    for loop in design_loops(design_v, sc, "mpc", plant_vehicle=plant):
+        A_cl = np.asarray(closed_loop(loop.plant, loop.controller).A)
+        if not np.all(np.isfinite(A_cl)):
+            raise ValueError(f"MPC screen: the {loop.phase} closed loop has non-finite entries")
+        worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(A_cl)))))
+    return {"stable": worst < 1.0, "max_abs_z": worst, "max_abs_z_state_feedback": state_feedback}
 
 
 def screen_case(campaign: Campaign, case: Case) -> dict[str, Any]:
     """The screen of one case's plant and controller: ``screen.stable``, ``screen.max_real``
-    [1/s] (PID) or ``screen.max_abs_z`` (MPC), the PID's smallest input margins; or
+    [1/s] (PID) or ``screen.max_abs_z`` and ``screen.max_abs_z_state_feedback`` (MPC, with
+    and without its estimator), the PID's smallest input margins; or
     ``screen.error`` when the plant has no trim or linearisation there."""
     out: dict[str, Any] = {"case_id": case.case_id}
     try:

@@ -481,6 +481,11 @@ def analyse_loop(plant: control.StateSpace, ctrl: ControllerLTI, *, omega: np.nd
     peaks = {k: float(np.max(v)) for k, v in sig.items()}
     cin = list(ctrl.commands) if channels_in is None else list(channels_in)
     cout = list(ctrl.measured) if channels_out is None else list(channels_out)
+    for name, chosen, valid in (("channels_in", cin, ctrl.commands), ("channels_out", cout, ctrl.measured)):
+        # no channel to break leaves no margin to compute (the multi-loop one included)
+        bad = [c for c in chosen if c not in valid]
+        if bad or not chosen or len(set(chosen)) != len(chosen):
+            raise InputError(f"{name} = {chosen}: expected distinct names among {list(valid)}, at least one")
     ins = tuple(_channel(Si, list(ctrl.commands).index(c), w, broken_loop(plant, ctrl, "input", c), "input", c, stable)
                 for c in cin)
     outs = tuple(_channel(So, list(ctrl.measured).index(m), w, broken_loop(plant, ctrl, "output", m), "output", m,

@@ -126,9 +126,9 @@ class MPCOptions:
     50 in glide) bound the predicted outputs, softly unless ``hard_bounds`` (a diagnostic:
     the QP can then be infeasible, and the controller runs on its fallback).  ``schedule``
     (cruise): one model per trim speed of ``schedule_speeds`` [m/s], the one nearest the
-    measured speed in use.  ``depth_leash`` [m] (cruise): the reference governor's largest
-    distance between the depth target and the estimated depth (see
-    :class:`petrel_ctrl.control.mpc.MPCAutopilot`).
+    measured speed in use.  ``depth_leash`` [m] and ``heading_leash_deg`` (cruise): the
+    reference governor's largest distance between the depth (heading) target and the
+    estimated depth (heading) (see :class:`petrel_ctrl.control.mpc.MPCAutopilot`).
     """
 
     depth_min: float = ranged("m", 0.0, 500.0, default=0.5)
@@ -140,6 +140,15 @@ class MPCOptions:
     #: reference governor (cruise): the depth target is kept within this distance [m] of the
     #: estimated depth, so the linear model is asked only for what it can predict
     depth_leash: float = ranged("m", 1.0, 100.0, default=8.0)
+    #: (cruise) the heading target is kept within this angle [deg] of the estimated heading
+    #: (180: never binds, a heading step is asked at once).  Measured on the robust_cruise
+    #: campaign's 36 cases (of 900) whose pitch went more than 1 deg past the soft bound, 30
+    #: of them on reading B (a heading step met in the 30 deg dive of a depth step), and 24
+    #: others: leash 180 / 20 / 10 / 5 deg, 36 / 29 / 7 / 0 of the 36 more than 1 deg past,
+    #: at most 7.6 / 4.8 / 1.7 / 0.5 deg; on the 24 others the median heading-step overshoot
+    #: 8.8 / 5.7 / 3.3 / 1.6 % and settling time 12 / 12 / 17 / 28 s.  5 deg holds the bound,
+    #: at the price of a slower turn (a 90 deg step at about 3.5 deg/s)
+    heading_leash_deg: float = ranged("deg", 1.0, 180.0, default=5.0)
 
     def __post_init__(self) -> None:
         validate_fields(self, "mpc", ScenarioError)

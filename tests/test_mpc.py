@@ -78,8 +78,11 @@ def test_unconstrained_first_input_is_the_lqr_law(r1, shortcut):
 
 def test_constrained_steps_match_a_second_solver(r1):
     """Along a closed loop with saturating steps: OSQP's applied input within 1e-3 of its
-    range (2 in the scaled inputs) of Clarabel's high-accuracy solution."""
-    a = autopilots.mpc_autopilot(r1, load_scenario("cruise_depth_heading"))
+    range (2 in the scaled inputs) of Clarabel's high-accuracy solution.  The heading step
+    is asked at once (the heading governor's leash at 180 deg never binds), so the rudder saturates."""
+    sc = load_scenario("cruise_depth_heading")
+    sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, heading_leash_deg=180.0))
+    a = autopilots.mpc_autopilot(r1, sc)
     M = a.mpcs["cruise"]
     seen = []
     solve = M.solve
@@ -91,7 +94,7 @@ def test_constrained_steps_match_a_second_solver(r1):
         return out
 
     M.solve = record
-    cl.run(r1, load_scenario("cruise_depth_heading"), a, duration=90.0)
+    cl.run(r1, sc, a, duration=90.0)
     checked = active = 0
     paths = {"osqp": 0, "unconstrained": 0}
     for x0, up, d, r, res in seen[::6]:

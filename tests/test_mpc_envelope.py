@@ -94,3 +94,34 @@ def test_the_dive_climb_switch_keeps_the_rate_limits(r1):
     assert res.events["switches"], "no switch in the run: the test would prove nothing"
     rate = np.array(r1.actuators.rate) * sc.dt
     assert np.all(np.abs(np.diff(res.u, axis=0)) <= rate * (1 + 1e-6) + 1e-9)
+
+
+
+@pytest.mark.parametrize("case_id", ["0-00419-mpc", "0-00421-mpc", "0-00714-mpc"])
+def test_a_turn_in_a_steep_dive_holds_the_soft_pitch_bound(case_id):
+    """The bundled robust_cruise campaign's (at 900 samples) three cases furthest past the soft pitch bound
+    before the heading governor (7.6, 5.4 and 5.3 deg: a 41-47 m depth step, then a 66-90
+    deg heading step met in the 30 deg dive, on perturbed plants): with the default leash of
+    5 deg the pitch stays within the bound plus 1 deg (the campaign report's tolerance) and
+    the heading arrives; with the leash at 180 deg (the step asked at once) each goes more
+    than 1 deg past again."""
+    import math
+
+    from petrel_ctrl import campaign as cp
+
+    c = dataclasses.replace(cp.load_campaign("robust_cruise"), samples=900)  # as the curated results ran
+    case = next(x for x in cp.campaign_cases(c) if x.case_id == case_id)
+    design, plant, sc = cp.case_setup(c, case)
+    sc = dataclasses.replace(sc, duration=150.0)
+    assert sc.mpc.heading_leash_deg == 5.0
+    res = cl.run(plant, sc, autopilots.mpc_autopilot(design, sc))
+    assert np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.u))
+    assert res.metrics["max_limit_violation"] == 0.0 and res.events["not_solved"] == 0
+    assert res.events["heading_governed"] > 0
+    assert np.degrees(np.max(np.abs(res["theta"]))) <= PITCH_BOUND_DEG + 1.0
+    assert abs(res.metrics["heading_final_error_deg"]) < 1.0
+    assert math.isfinite(res.metrics["heading_step"]["settling_time_s"])
+    sc0 = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, heading_leash_deg=180.0))
+    res0 = cl.run(plant, sc0, autopilots.mpc_autopilot(design, sc0))
+    assert res0.events["heading_governed"] == 0
+    assert np.degrees(np.max(np.abs(res0["theta"]))) > PITCH_BOUND_DEG + 1.0

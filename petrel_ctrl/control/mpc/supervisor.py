@@ -40,6 +40,8 @@ class MPCAutopilot:
     schedule: tuple[tuple[float, str], ...] = ()
     #: reference governor: largest distance of the depth target from the estimated depth [m]
     depth_leash: float = math.inf
+    #: reference governor: largest distance of the heading target from the estimated heading [rad]
+    heading_leash: float = math.inf
     log: list[dict] = field(default_factory=list)
     counts: dict[str, int] = field(default_factory=dict)
     solve_times: list[float] = field(default_factory=list)
@@ -53,7 +55,7 @@ class MPCAutopilot:
         self.z_ref = math.nan
         self.counts = {"steps": 0, "solved": 0, "solved_unconstrained": 0, "not_solved": 0,
                        "fallback_shifted": 0, "fallback_hold": 0, "reference_clipped": 0,
-                       "reference_governed": 0, "soft_bound_planned_past": 0}
+                       "reference_governed": 0, "heading_governed": 0, "soft_bound_planned_past": 0}
         self.switches: list[dict[str, float]] = []
         self.max_clip = 0.0
 
@@ -179,6 +181,15 @@ class MPCAutopilot:
             if abs(r[i] - z_hat) > self.depth_leash:
                 self.counts["reference_governed"] += 1
                 r[i] = z_hat + math.copysign(self.depth_leash, r[i] - z_hat)
+        if "psi" in m.tracked and math.isfinite(self.heading_leash):
+            # The same for the heading: a large heading step asked at once puts the rudder
+            # hard over and rolls the vehicle, which the model linearised wings-level does
+            # not predict; on a steep dive the roll then pitched it past the soft pitch bound.
+            i, j = m.tracked.index("psi"), m.states.index("psi")
+            psi_hat = float(x_hat[j] * m.s_x[j])
+            if abs(r[i] - psi_hat) > self.heading_leash:
+                self.counts["heading_governed"] += 1
+                r[i] = psi_hat + math.copysign(self.heading_leash, r[i] - psi_hat)
         return r
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:

@@ -100,3 +100,13 @@ def test_a_symbol_in_any_argument_gives_the_numeric_function(fn, args):
         assert isinstance(expr, ca.SX), (fn.__name__, k)
         val = np.array(ca.Function("f", [x], [expr])(ca.DM(a)), dtype=float)
         np.testing.assert_allclose(val.reshape(ref.shape), ref, atol=1e-14)
+
+
+@pytest.mark.parametrize("theta", [np.pi / 2 - 1e-12, np.pi / 2 + 1e-12, -np.pi / 2 - 1e-12, -np.pi / 2 + 1e-12])
+def test_the_pitch_guard_bounds_cos_theta_on_both_sides_of_90_deg(theta):
+    """Either side of the singularity |cos theta| is held at 1e-9 with its own sign, so the
+    Euler rates are large (<= 1e9 per rad/s) but finite, and keep the sign of 1 / cos theta."""
+    T = frames.T_euler(0.0, theta)
+    assert np.all(np.isfinite(T))
+    assert np.max(np.abs(T)) <= 1.0000001e9
+    assert np.sign(T[2, 2]) == np.sign(np.cos(theta)) and abs(T[2, 2]) == pytest.approx(1e9, rel=1e-6)

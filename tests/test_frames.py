@@ -110,3 +110,26 @@ def test_the_pitch_guard_bounds_cos_theta_on_both_sides_of_90_deg(theta):
     assert np.all(np.isfinite(T))
     assert np.max(np.abs(T)) <= 1.0000001e9
     assert np.sign(T[2, 2]) == np.sign(np.cos(theta)) and abs(T[2, 2]) == pytest.approx(1e9, rel=1e-6)
+
+
+@given(st.floats(-1e4, 1e4))
+def test_wrap_angle_is_the_equivalent_in_the_half_open_interval(a):
+    w = frames.wrap_angle(a)
+    assert -np.pi <= w < np.pi
+    k = (a - w) / (2 * np.pi)
+    assert abs(k - round(k)) < 1e-9
+
+
+def test_wrap_angle_known_answers():
+    assert frames.wrap_angle(190.0, 360.0) == -170.0
+    assert frames.wrap_angle(180.0, 360.0) == -180.0 and frames.wrap_angle(-180.0, 360.0) == -180.0
+    assert frames.wrap_angle(-190.0, 360.0) == 170.0 and frames.wrap_angle(720.0 + 45.0, 360.0) == 45.0
+    np.testing.assert_allclose(frames.wrap_angle(np.array([3 * np.pi / 2, -3 * np.pi / 2])), [-np.pi / 2, np.pi / 2])
+
+
+def test_heading_setpoint_turns_the_short_way_from_an_unwrapped_heading():
+    # several turns done (psi is never wrapped): the reference's equivalent nearest psi
+    assert frames.heading_setpoint(7 * np.pi, 0.1) == pytest.approx(6 * np.pi + 0.1, abs=1e-12)
+    # 350 deg -> 10 deg is a 20 deg turn to starboard, not 340 to port
+    assert np.degrees(frames.heading_setpoint(np.radians(350.0), np.radians(10.0))) == pytest.approx(370.0)
+    assert np.degrees(frames.heading_setpoint(np.radians(10.0), np.radians(350.0))) == pytest.approx(-10.0)

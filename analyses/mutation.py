@@ -3,7 +3,7 @@ module and every surviving mutant that is not listed as equivalent.
 
     python3 -m pip install -e ".[test,mutation]"
     python analyses/mutation.py [--modules frames,stability_report.verdict,...] [--max-children 2]
-                                [--out reports/mutation/summary.json]
+                                [--out reports/mutation/summary.json] [--report-only]
 
 Not run in CI: a mutant runs the tests that reach its function, so a module the whole model
 goes through (frames, model) takes hours.  mutmut's settings are in pyproject.toml
@@ -48,11 +48,14 @@ def main() -> None:
                     help="petrel_ctrl modules or packages (dotted, without petrel_ctrl.), comma-separated")
     ap.add_argument("--max-children", type=int, default=2)
     ap.add_argument("--out", type=Path, default=Path("reports/mutation/summary.json"))
+    ap.add_argument("--report-only", action="store_true",
+                    help="score the results mutmut has recorded, without running it (after editing the equivalents)")
     args = ap.parse_args()
     modules = [m.strip() for m in args.modules.split(",") if m.strip()]
     patterns = [f"petrel_ctrl.{m}.*" for m in modules]
-    subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *patterns],
-                   cwd=ROOT, check=False)
+    if not args.report_only:
+        subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *patterns],
+                       cwd=ROOT, check=False)
     out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=ROOT,
                          capture_output=True, text=True, check=True).stdout
     equivalent = tomllib.loads((ROOT / "analyses" / "mutation_equivalent.toml").read_text("utf-8")).get(

@@ -249,3 +249,53 @@ def test_discrete_frequency_response_is_on_the_unit_circle():
 def test_siso_refuses_a_discrete_model(cruise):
     with pytest.raises(InputError, match="discrete"):
         an.siso(lin.linearize(cruise, dt=0.1), "delta_h", "theta")
+
+
+# --- mode labels: known answers (issue 16) -----------------------------------------------------
+
+
+def _osc(a: float, b: float) -> np.ndarray:
+    """A 2x2 block with eigenvalues a +- jb whose two states take part equally (0.5 each)."""
+    return np.array([[a, -b], [b, a]])
+
+
+def _mix(l1: float, l2: float, share: float) -> np.ndarray:
+    """A symmetric 2x2 block with real eigenvalues l1, l2: the first state takes part in l1
+    by ``share`` (cos^2 of the eigenvector's angle), the second by 1 - share."""
+    c, s = math.sqrt(share), math.sqrt(1 - share)
+    R = np.array([[c, -s], [s, c]])
+    return R @ np.diag([l1, l2]) @ R.T
+
+
+@pytest.mark.parametrize("states, A, expected", [
+    (("u",), [[-0.1]], {-0.1: "surge"}),
+    (("u",), [[0.01]], {0.01: "UNSTABLE surge"}),
+    (("w",), [[-0.5]], {-0.5: "heave-pitch"}),
+    (("q", "theta"), _osc(-0.1, 1.0), {-0.1: "pitch pendulum"}),
+    (("w", "theta"), _osc(-0.1, 1.0), {-0.1: "heave-pitch oscillation"}),
+    (("u", "theta"), _osc(-0.1, 1.0), {-0.1: "pitch-surge (phugoid-like)"}),
+    (("p", "phi"), _osc(-0.2, 2.0), {-0.2: "roll pendulum"}),
+    (("v", "r"), _osc(-0.2, 0.5), {-0.2: "sway-yaw (Dutch-roll-like)"}),
+    (("phi",), [[-1.0]], {-1.0: "roll"}),
+    (("v",), [[-0.05]], {-0.05: "sway-yaw"}),
+    # slow, some roll: the spiral; its partner (roll 0.7) is the roll subsidence
+    (("phi", "r"), _mix(-0.05, -2.0, 0.3), {-0.05: "spiral", -2.0: "roll"}),
+    # the same roll share, but not slow (|re| >= 0.15 1/s): sway-yaw
+    (("phi", "r"), _mix(-0.5, -2.0, 0.3), {-0.5: "sway-yaw", -2.0: "roll"}),
+    # surge 0.55 / sway 0.45 and the reverse: each named by the larger side, both coupled (> 0.25)
+    (("u", "v"), _mix(-0.3, -1.0, 0.55), {-0.3: "surge, coupled", -1.0: "sway-yaw, coupled"}),
+    # 0.8 / 0.2: not coupled
+    (("u", "v"), _mix(-0.3, -1.0, 0.8), {-0.3: "surge", -1.0: "sway-yaw"}),
+    # a decaying heading-only mode is lateral and not slow: sway-yaw
+    (("z", "psi"), [[0.0, 0.0], [0.0, -1.0]], {0.0: "depth (integrator)", -1.0: "sway-yaw"}),
+    (("psi",), [[0.0]], {0.0: "heading (integrator)"}),
+    (("u",), [[0.0]], {0.0: "neutral (integrator)"}),
+])
+def test_mode_labels_known_answers(states, A, expected):
+    """Each label of the rule in modes() on a system whose participations are set by
+    construction (one state, an equal-share oscillation, or a rotated symmetric pair)."""
+    A = np.asarray(A, dtype=float)
+    n = len(states)
+    sys = control.ss(A, np.zeros((n, 1)), np.zeros((1, n)), [[0.0]], states=list(states))
+    got = {round(m.eigenvalue.real, 9): m.label for m in an.modes(sys)}
+    assert got == {round(k, 9): v for k, v in expected.items()}

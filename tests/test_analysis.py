@@ -164,6 +164,23 @@ def test_controllability_rank_and_a_lost_direction(cruise, glide):
     assert o.full
 
 
+@pytest.mark.parametrize("scales", [(1e3, 1.0, 1.0), (1.0, 1e-3, 1.0), (1e-4, 1e4, 1e2)])
+def test_controllability_rank_is_invariant_to_input_scaling(glide, scales):
+    """rank [B AB ...] = rank [BD ADB ...] for any invertible diagonal D: inputs given in
+    other units (kN for N, mrad for rad) reach the same directions."""
+    base = lin.linearize(glide, drop=("x", "y"), inputs=("m0", "lp", "gamma_r"))
+    ref = an.controllability(base, glide)
+    scaled = control.ss(base.A, np.asarray(base.B) @ np.diag(scales), base.C, np.asarray(base.D) @ np.diag(scales),
+                        states=list(base.state_labels), inputs=list(base.input_labels),
+                        outputs=list(base.output_labels))
+    c = an.controllability(scaled, glide)
+    assert (c.rank, c.full) == (ref.rank, ref.full) == (len(base.state_labels), True)
+    only_lp = lin.linearize(glide, drop=("x", "y"), inputs=("lp",))
+    lp_scaled = control.ss(only_lp.A, np.asarray(only_lp.B) * scales[1], only_lp.C, np.asarray(only_lp.D) * scales[1],
+                           states=list(only_lp.state_labels), inputs=["lp"], outputs=list(only_lp.output_labels))
+    assert an.controllability(lp_scaled, glide).rank == 5
+
+
 def test_linear_validity_error_grows_with_the_step(cruise):
     v = an.linear_validity(cruise, "delta_h", ["theta", "z"], [0.005, 0.05, 0.3, 0.6], duration=60.0)
     e = v.errors[np.isfinite(v.errors)]

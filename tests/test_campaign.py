@@ -6,6 +6,7 @@ import dataclasses
 import math
 
 import control
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -412,3 +413,7 @@ def test_sobol_sensitivity_apportions_a_known_additive_response():
     assert "m.pitch_max_deg" not in s["scenarios"][0]["by_controller"]["mpc"]["outputs"]  # constant 5
     assert "diverged" in s["scenarios"][0]["by_controller"]["pid"]["outputs"]
     assert sobol_sensitivity(small(4), runs) is None  # a Latin hypercube has no Saltelli design
+    from petrel_ctrl.campaign.report import _sobol_figure
+    fig = _sobol_figure(s)  # one panel per scenario and controller, and the colour bar
+    assert len(fig.axes) == 3 and fig.axes[0].get_xticklabels()[0].get_text() == "depth_step"
+    plt.close(fig)

@@ -360,6 +360,24 @@ def _sensitivity_figure(sens: dict[str, Any]):
     return fig
 
 
+def _sobol_figure(sobol: dict[str, Any]):
+    """Total Sobol' index of each output to each dimension, one panel per scenario and
+    controller (blank: an output without indices)."""
+    panels = [(sc, ctrl, t) for sc in sobol["scenarios"] for ctrl, t in sc["by_controller"].items() if t["outputs"]]
+    width = max(6.0, 0.42 * max(len(sc["dimensions"]) for sc, _, _ in panels) + 3)
+    fig, axes = plt.subplots(1, len(panels), figsize=(width * len(panels) / 1.3, 4.8), layout="constrained",
+                             squeeze=False)
+    for ax, (sc, ctrl, t) in zip(axes.flat, panels):
+        rows, dims = list(t["outputs"]), sc["dimensions"]
+        M = np.array([[t["outputs"][o]["indices"][d]["total"] for d in dims] for o in rows])
+        im = ax.imshow(np.clip(M, 0.0, 1.0), cmap="viridis", vmin=0, vmax=1, aspect="auto")
+        ax.set_xticks(range(len(dims)), [d.split(".", 1)[1] for d in dims], rotation=70, fontsize=7)
+        ax.set_yticks(range(len(rows)), [t["outputs"][o]["label"] for o in rows], fontsize=7)
+        ax.set_title(f"{sc['scenario']}, {ctrl}: total Sobol' index ST (shown clipped to 0..1)", fontsize=9)
+    fig.colorbar(im, ax=list(axes.flat), shrink=0.8)
+    return fig
+
+
 def write_campaign_report(results_dir: Path, out_dir: Path | None = None) -> tuple[dict[str, Any], list[Path]]:
     """Write ``summary.json``, ``index.html`` and the figures (default: into the results
     folder's ``report/``); the summary and the files written."""
@@ -383,6 +401,13 @@ def write_campaign_report(results_dir: Path, out_dir: Path | None = None) -> tup
         plotting.close(fig)
         figs["sensitivity"] = "sensitivity.png"
         written.append(out / "sensitivity.png")
+    sob = summary["sobol"]
+    if sob and any(t["outputs"] for sc in sob["scenarios"] for t in sc["by_controller"].values()):
+        fig = _sobol_figure(sob)
+        fig.savefig(out / "sobol.png", dpi=90)
+        plotting.close(fig)
+        figs["sobol"] = "sobol.png"
+        written.append(out / "sobol.png")
     summary["figures"] = figs
     written.append(write_json(out / "summary.json", summary))
     html = render_html("campaign.html", jsonable(summary), out / "index.html", {

@@ -31,7 +31,8 @@ def campaign_group() -> None:
 @click.option("--resume", is_flag=True, help="Finish the campaign in --out: only the missing cases run.")
 @click.option("--limit", type=click.IntRange(min=1), default=None, help="Run at most this many missing cases.")
 @click.option("--samples", type=click.IntRange(min=1, max=1_000_000), default=None,
-              help="Override the file's samples per scenario (recorded with the results).")
+              help="Override the file's samples per scenario (for the saltelli sampler its base sample N, "
+                   "a power of 2; recorded with the results).")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, address: str | None, serial: bool,
             resume: bool, limit: int | None, samples: int | None, no_progress: bool) -> None:

@@ -242,9 +242,12 @@ def _manoeuvres(sc: Scenario, phase: str, mpcs: dict[str, LinearMPC]) -> list[tu
         out.append((f"depth step of the governor's {sc.mpc.depth_leash:g} m", np.zeros(nx), np.zeros(nu), r))
         steps = [abs(b - a) for (_, a), (_, b) in zip(sc.heading_ref_deg, sc.heading_ref_deg[1:])]
         if steps and max(steps) > 0:
+            # the heading governor hands the QP at most its leash of the step at once
+            step = min(max(steps), 180.0, sc.mpc.heading_leash_deg)
             r = np.zeros(len(m.tracked))
-            r[m.tracked.index("psi")] = math.radians(min(max(steps), 180.0))
-            out.append((f"heading step of {min(max(steps), 180.0):g} deg", np.zeros(nx), np.zeros(nu), r))
+            r[m.tracked.index("psi")] = math.radians(step)
+            governed = " (the governor's leash)" if step == sc.mpc.heading_leash_deg < min(max(steps), 180.0) else ""
+            out.append((f"heading step of {step:g} deg{governed}", np.zeros(nx), np.zeros(nu), r))
     if "theta" in m.constrained and "theta" in m.states:
         # recovering at the pitch bound nearer the trim: 1 deg inside it, pitching out at
         # 2 deg/s, and (cruise) a depth target of the governor's distance that asks for more

@@ -170,26 +170,21 @@ class MPCAutopilot:
                 if c != r[i]:
                     self.counts["reference_clipped"] += 1
                     r[i] = c
-        if "z" in m.tracked:
-            # Reference governor: the target stays within depth_leash of the estimated depth,
-            # so a large step is flown as a moving target the linear model can predict.
-            # Without it a 60 m step at 1.5 m/s asked for 75-109 deg of pitch and lost the
-            # vehicle: the soft pitch bound's exact penalty (rho_slack above the multipliers)
-            # fails when the depth error is that large.
-            i, j = m.tracked.index("z"), m.states.index("z")
-            z_hat = float(x_hat[j] * m.s_x[j])
-            if abs(r[i] - z_hat) > self.depth_leash:
-                self.counts["reference_governed"] += 1
-                r[i] = z_hat + math.copysign(self.depth_leash, r[i] - z_hat)
-        if "psi" in m.tracked and math.isfinite(self.heading_leash):
-            # The same for the heading: a large heading step asked at once puts the rudder
-            # hard over and rolls the vehicle, which the model linearised wings-level does
-            # not predict; on a steep dive the roll then pitched it past the soft pitch bound.
-            i, j = m.tracked.index("psi"), m.states.index("psi")
-            psi_hat = float(x_hat[j] * m.s_x[j])
-            if abs(r[i] - psi_hat) > self.heading_leash:
-                self.counts["heading_governed"] += 1
-                r[i] = psi_hat + math.copysign(self.heading_leash, r[i] - psi_hat)
+        # Reference governor: the depth and heading targets stay within their leash of the
+        # estimate, so a large step is flown as a moving target the linear model can predict.
+        # Depth: without it a 60 m step at 1.5 m/s asked for 75-109 deg of pitch and lost the
+        # vehicle (the soft pitch bound's exact penalty, rho_slack above the multipliers,
+        # fails when the depth error is that large).  Heading: a large step asked at once puts
+        # the rudder hard over and rolls the vehicle, which the model linearised wings-level
+        # does not predict; on a steep dive the roll then pitched it past the soft pitch bound.
+        for n, leash, key in (("z", self.depth_leash, "reference_governed"),
+                              ("psi", self.heading_leash, "heading_governed")):
+            if n in m.tracked:
+                i, j = m.tracked.index(n), m.states.index(n)
+                est = float(x_hat[j] * m.s_x[j])
+                if abs(r[i] - est) > leash:
+                    self.counts[key] += 1
+                    r[i] = est + math.copysign(leash, r[i] - est)
         return r
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:

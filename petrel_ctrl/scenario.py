@@ -147,7 +147,8 @@ class MPCOptions:
     #: others: leash 180 / 20 / 10 / 5 deg, 36 / 29 / 7 / 0 of the 36 more than 1 deg past,
     #: at most 7.6 / 4.8 / 1.7 / 0.5 deg; on the 24 others the median heading-step overshoot
     #: 8.8 / 5.7 / 3.3 / 1.6 % and settling time 12 / 12 / 17 / 28 s.  5 deg holds the bound,
-    #: at the price of a slower turn (a 90 deg step at about 3.5 deg/s)
+    #: at the price of a slower turn (cruise_heading_step's 90 deg at 1.5 m/s: about
+    #: 2.2 deg/s, rise 33 s)
     heading_leash_deg: float = ranged("deg", 1.0, 180.0, default=5.0)
 
     def __post_init__(self) -> None:

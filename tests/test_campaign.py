@@ -395,7 +395,8 @@ def test_sobol_sensitivity_apportions_a_known_additive_response():
     for x in cp.campaign_cases(c):
         v = dict(x.variations)
         y = v["depth_step"] + 100.0 * v["current_speed"]
-        runs.append({"case_id": x.case_id, "controller": x.controller, "status": "ok", "meets_spec": y < 20.0,
+        runs.append({"case_id": x.case_id, "scenario_index": x.scenario, "sample": x.sample,
+                     "controller": x.controller, "status": "ok", "meets_spec": y < 20.0,
                      "m.depth_rmse_m": y, "m.pitch_max_deg": y if x.controller == "pid" else 5.0})
     runs[2] = {**runs[2], "status": "diverged", "m.pitch_max_deg": None}  # sample 1, pid
     s = sobol_sensitivity(c, runs)

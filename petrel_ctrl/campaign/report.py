@@ -180,8 +180,7 @@ def sobol_sensitivity(campaign: Any, runs: list[dict[str, Any]]) -> dict[str, An
         N = campaign.scenario_samples(j)
         entry: dict[str, Any] = {"scenario": sv.scenario.name, "dimensions": list(dims), "by_controller": {}}
         for ctrl in campaign.controllers:
-            by_sample = {int(r["case_id"].split("-")[1]): r for r in runs
-                         if r["case_id"].startswith(f"{j}-") and r["controller"] == ctrl}
+            by_sample = {r["sample"]: r for r in runs if r["scenario_index"] == j and r["controller"] == ctrl}
             table: dict[str, Any] = {}
             incomplete: dict[str, int] = {}
             for col, label, unit in outputs:

@@ -7,6 +7,8 @@ import pytest
 
 from petrel_ctrl import mass
 
+import spec_model
+
 
 def test_neutral_mass_properties_match_model_md(r1):
     m_v, r_G, J = mass.mass_properties(r1, 0.0, 0.0, 0.0)
@@ -46,3 +48,57 @@ def test_mass_matrix_is_symmetric_positive_definite(r1, u):
                          for m, r, Jg in mass.bodies(r1, *u))
     )
     np.testing.assert_allclose(J, total, atol=1e-12)
+
+
+# -- against the independent evaluation of eq. 9, 37-39 in tests/spec_model.py, on a vehicle
+#    whose every mass field differs from the bundled one, so that a term dropped, a sign
+#    flipped or a field swapped in petrel_ctrl.mass shows.
+
+
+@pytest.fixture(scope="module")
+def odd_mass(r1):
+    """R1 with every mass field moved off its bundled value (asymmetric own inertias)."""
+    from dataclasses import replace
+    m = replace(r1.mass, m_h=97.0, m_w=19.5, m_p=8.0, m_r=4.0, l_b=1.1, lp0=0.42, l_rx=0.7, l_rr=0.06,
+                z_w=0.11, J_h=(1.1, 80.0, 81.0), J_w=(0.2, 0.5, 0.6), J_p=(0.03, 0.07, 0.09),
+                J_r=(0.011, 0.013, 0.017))
+    return replace(r1, mass=m)
+
+
+@pytest.mark.parametrize("roll_unit", ["r", "p+r"])
+@pytest.mark.parametrize("rotates", [True, False])
+@pytest.mark.parametrize("u", [(0.0, 0.0, 0.0), (0.8, 0.17, 1.1), (-0.6, -0.09, -0.7)])
+def test_mass_properties_equal_an_independent_evaluation(odd_mass, roll_unit, rotates, u):
+    from dataclasses import replace
+    v = replace(odd_mass, model=replace(odd_mass.model, roll_unit=roll_unit, roll_inertia_rotates=rotates))
+    m_ref, rG_ref, J_ref = spec_model.mass_properties(v, *u)
+    m_v, r_G, J = mass.mass_properties(v, *u)
+    assert float(m_v) == pytest.approx(m_ref, rel=1e-14)
+    np.testing.assert_allclose(r_G, rG_ref, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(J, J_ref, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("u", [(0.8, 0.17, 1.1), (-0.6, -0.09, -0.7)])
+def test_symbolic_mass_properties_evaluate_to_the_numeric_ones(odd_mass, u):
+    import casadi as ca
+    from dataclasses import replace
+    v = replace(odd_mass, model=replace(odd_mass.model, roll_unit="p+r", roll_inertia_rotates=True))
+    s = ca.SX.sym("s", 3)
+    m_v, r_G, J = mass.mass_properties(v, s[0], s[1], s[2])
+    f = ca.Function("f", [s], [m_v, r_G, J, mass.M_RB(m_v, r_G, J)])
+    m_n, rG_n, J_n = mass.mass_properties(v, *u)
+    out = [np.array(o) for o in f(np.array(u))]
+    assert out[0].item() == pytest.approx(float(m_n), rel=1e-14)
+    np.testing.assert_allclose(out[1].ravel(), rG_n, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(out[2], J_n, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(out[3], mass.M_RB(m_n, rG_n, J_n), rtol=1e-12, atol=1e-14)
+
+
+def test_rigid_body_mass_matrix_maps_velocities_to_momenta():
+    """M_RB [nu; Omega] = [m (nu + Omega x r_G); m r_G x nu + J Omega] (eq. 25-28)."""
+    m, r_G = 131.5, np.array([0.03, -0.02, 0.05])
+    J = np.array([[2.0, 0.1, 0.3], [0.1, 90.0, -0.2], [0.3, -0.2, 91.0]])
+    nu, om = np.array([1.2, -0.3, 0.4]), np.array([0.05, -0.1, 0.2])
+    M = np.asarray(mass.M_RB(m, r_G, J))
+    expected = np.concatenate([m * (nu + np.cross(om, r_G)), m * np.cross(r_G, nu) + J @ om])
+    np.testing.assert_allclose(M @ np.concatenate([nu, om]), expected, rtol=1e-13)

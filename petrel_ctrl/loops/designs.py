@@ -16,6 +16,7 @@ loses margin.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -85,12 +86,19 @@ def design_loops(vehicle: Vehicle, sc: Scenario, controller: str,
                 P = sampled_plant(tp, K.h, CONTROL_NAMES, _PID_GLIDE_OUTPUTS, drop=("x", "y", "z"))
             out.append(DesignLoop(ph, P, K))
         return out
-    ap = autopilots.mpc_autopilot(vehicle, sc)
-    for ph, mpc in ap.mpcs.items():
-        K = mpc_controller(mpc, ap.noise_meas, ph)
+    for ph, K in _mpc_controllers(vehicle, sc):
         tp = _plant_trim(pv, K.trim, sc)
         out.append(DesignLoop(ph, sampled_plant(tp, K.h, CONTROL_NAMES, K.measured), K))
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def _mpc_controllers(vehicle: Vehicle, sc: Scenario) -> tuple[tuple[str, ControllerLTI], ...]:
+    """(phase, controller) of the MPC designed on ``vehicle`` for ``sc``; cached: a robust
+    screen closes the one nominal design on every sampled plant, and building the autopilot
+    (its QP matrices) is two thirds of the MPC screen's time.  Immutable, so safe to share."""
+    ap = autopilots.mpc_autopilot(vehicle, sc)
+    return tuple((ph, mpc_controller(mpc, ap.noise_meas, ph)) for ph, mpc in ap.mpcs.items())
 
 
 def _at(sc: Scenario, value: float) -> Scenario:

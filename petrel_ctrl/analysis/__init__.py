@@ -11,7 +11,7 @@ frequency responses, margins), :mod:`.validity` (the linear model against the no
 
 from __future__ import annotations
 
-from .channels import CHANNELS, Channel, Margins, channels, frequency_response, margins, siso
+from .channels import CHANNELS, Channel, Margins, channels, disk_margin_curve, frequency_response, margins, siso
 from .modal import MODE_GROUPS, Mode, modes
 from .reachability import STATE_SCALES, Reachability, controllability, observability
 from .validity import Validity, linear_validity
@@ -19,5 +19,5 @@ from .validity import Validity, linear_validity
 __all__ = [
     "MODE_GROUPS", "STATE_SCALES", "Mode", "modes", "Reachability", "controllability",
     "observability", "Channel", "CHANNELS", "channels", "siso", "frequency_response",
-    "Margins", "margins", "Validity", "linear_validity"
+    "Margins", "margins", "disk_margin_curve", "Validity", "linear_validity"
 ]

@@ -14,7 +14,7 @@ from ..linearization import linearize
 from ..trim import TrimPoint
 from .modal import _sample_time
 
-__all__ = ["Channel", "CHANNELS", "channels", "siso", "frequency_response", "Margins", "margins"]
+__all__ = ["Channel", "CHANNELS", "channels", "siso", "frequency_response", "Margins", "margins", "disk_margin_curve"]
 
 
 #: Design channels (input, output) per operating mode (issue 4).
@@ -169,7 +169,7 @@ class Margins:
         return 20 * math.log10(self.gain_margin) if self.gain_margin > 0 else -math.inf
 
 
-def _disk_margin_curve(loop: control.LTI, omega: np.ndarray) -> np.ndarray:
+def disk_margin_curve(loop: control.LTI, omega: np.ndarray) -> np.ndarray:
     """Balanced (skew 0) disk margin of a SISO loop at each frequency [rad/s]:
     alpha(w) = 1 / |S - 1/2| = 2 |1 + L| / |1 - L|, as :func:`control.disk_margins` gives.
 
@@ -180,10 +180,10 @@ def _disk_margin_curve(loop: control.LTI, omega: np.ndarray) -> np.ndarray:
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     dt = _sample_time(loop)
     x = np.exp(1j * omega * dt) if dt else 1j * omega
-    if A.shape[0]:
-        L = (C @ np.linalg.solve(x[:, None, None] * np.eye(A.shape[0]) - A, B)[..., 0].T)[0] + D[0, 0]
-    else:
-        L = np.full(omega.shape, D[0, 0], dtype=complex)
+    L = np.full(x.shape, D[0, 0], dtype=complex)
+    for k in range(0, len(x) if A.shape[0] else 0, 256):  # blocks keep the (k, n, n) stack small
+        xs = x[k:k + 256]
+        L[k:k + 256] += (C @ np.linalg.solve(xs[:, None, None] * np.eye(A.shape[0]) - A, B))[:, 0, 0]
     with np.errstate(divide="ignore"):
         return 2 * np.abs(1 + L) / np.abs(1 - L)
 
@@ -197,7 +197,7 @@ def margins(loop: control.LTI) -> Margins:
     delay = math.radians(pm) / wgc if np.isfinite(wgc) and wgc > 0 and pm > 0 else math.inf
     dt = _sample_time(loop)
     omega = np.geomspace(1e-4, math.pi / dt if dt else 1e3, 4000)
-    dm = float(np.min(_disk_margin_curve(loop, omega)))
+    dm = float(np.min(disk_margin_curve(loop, omega)))
     lo, hi = (1 - dm / 2) / (1 + dm / 2), (1 + dm / 2) / (1 - dm / 2) if dm < 2 else math.inf
     return Margins(float(gm), pm, float(delay), wgc,
                    float(wpc) if np.isfinite(wpc) else math.nan, dm, (float(lo), float(hi)))

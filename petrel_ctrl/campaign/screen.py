@@ -19,8 +19,11 @@ controller, for every sample in a fraction of a nonlinear run's time.
   xi = [x; u_prev] of the nominal prediction model, which the QP returns while no constraint
   binds, its terminal cost being the Riccati solution) on the perturbed plant's prediction
   model (``screen.max_abs_z_state_feedback``: perfect state knowledge).  Judged in the
-  z-plane: stable when every |z| < 1.  No margins for the MPC here (the loop review,
-  ``petrel-ctrl loops``, has them: a second a design, too slow for every sample).
+  z-plane: stable when every |z| < 1.  Its margins are loop-at-a-time at the plant input
+  too (each command broken, the other loops and the estimator closed; the discrete loop
+  judged up to the Nyquist frequency), the smallest over the phases; 0 when a phase's
+  closed loop is unstable.  The loop review (``petrel-ctrl loops``) adds the multi-loop
+  and output margins.
 
 What it cannot see: saturation, the constraints, the reference governor, mode switches,
 large-signal nonlinearity; the campaign report compares its verdict with the nonlinear runs.
@@ -36,12 +39,12 @@ import control
 import numpy as np
 
 from .. import autopilots
-from ..analysis import margins, siso
+from ..analysis import disk_margin_curve, margins, siso
 from ..control.mpc import augmented_lqr
 from ..control.tuning import close_loop_on
 from ..linearization import linearize
 from ..loops import design_loops
-from ..loops.sensitivity import closed_loop
+from ..loops.sensitivity import broken_loop, classical_margins, closed_loop, frequency_grid
 from ..trim import trim_cruise, trim_glide
 from .cases import Case
 from .runner import TIMING_PREFIX, case_setup, fly_case
@@ -127,19 +130,32 @@ def _mpc_screen(design_v, plant, sc) -> dict[str, Any]:
     # the controller as it runs: the nominal design's Kalman disturbance estimator, target
     # and unconstrained optimum (loops.mpc_controller) on the perturbed plant's full sampled
     # linearisation with the actuators (the prediction model is a reduced one)
-    worst = 0.0
+    worst, dm_min, pm_min = 0.0, math.inf, math.inf
     for loop in design_loops(design_v, sc, "mpc", plant_vehicle=plant):
         A_cl = np.asarray(closed_loop(loop.plant, loop.controller).A)
         if not np.all(np.isfinite(A_cl)):
             raise ValueError(f"MPC screen: the {loop.phase} closed loop has non-finite entries")
-        worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(A_cl)))))
-    return {"stable": worst < 1.0, "max_abs_z": worst, "max_abs_z_state_feedback": state_feedback}
+        rho = float(np.max(np.abs(np.linalg.eigvals(A_cl))))
+        worst = max(worst, rho)
+        if rho >= 1.0:
+            dm_min = 0.0  # an unstable loop has no margin (as loops.analyse_loop says)
+            continue
+        w = frequency_grid(loop.controller.h)
+        for command in loop.controller.commands:
+            L = broken_loop(loop.plant, loop.controller, "input", command)
+            # the crossings refined on the discrete loop (control.stability_margins' polynomial
+            # method loses the phase of these 40-state loops)
+            pm = classical_margins(L)[1]
+            dm_min, pm_min = min(dm_min, float(np.min(disk_margin_curve(L, w)))), min(pm_min, pm)
+    return {"stable": worst < 1.0, "max_abs_z": worst, "max_abs_z_state_feedback": state_feedback,
+            "disk_margin": dm_min, "phase_margin_deg": pm_min}
 
 
 def screen_case(campaign: Campaign, case: Case) -> dict[str, Any]:
     """The screen of one case's plant and controller: ``screen.stable``, ``screen.max_real``
     [1/s] (PID) or ``screen.max_abs_z`` and ``screen.max_abs_z_state_feedback`` (MPC, with
-    and without its estimator), the PID's smallest input margins; or
+    and without its estimator), and the smallest input margins screen.disk_margin [-] and
+    ``screen.phase_margin_deg`` [deg]; or
     ``screen.error`` when the plant has no trim or linearisation there."""
     out: dict[str, Any] = {"case_id": case.case_id}
     try:

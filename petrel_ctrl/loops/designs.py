@@ -86,18 +86,36 @@ def design_loops(vehicle: Vehicle, sc: Scenario, controller: str,
                 P = sampled_plant(tp, K.h, CONTROL_NAMES, _PID_GLIDE_OUTPUTS, drop=("x", "y", "z"))
             out.append(DesignLoop(ph, P, K))
         return out
-    for ph, K in _mpc_controllers(vehicle, sc):
+    for ph, K in _mpc_controllers(_MPCDesign(vehicle, sc.mode, sc.dt, sc.initial_speed, sc.initial_depth, sc.glide,
+                                             sc.noise, sc.mpc, sc)):
         tp = _plant_trim(pv, K.trim, sc)
         out.append(DesignLoop(ph, sampled_plant(tp, K.h, CONTROL_NAMES, K.measured), K))
     return out
 
 
+@dataclass(frozen=True)
+class _MPCDesign:
+    """What the MPC's design reads from a scenario (autopilots.mpc_autopilot), as a cache
+    key: the references, currents and seeds a campaign varies between cases are not in it."""
+
+    vehicle: Vehicle
+    mode: str
+    dt: float
+    speed: float
+    depth: float
+    glide: object
+    noise: object
+    options: object
+    scenario: Scenario = dataclasses.field(compare=False, hash=False, repr=False)
+
+
 @functools.lru_cache(maxsize=16)
-def _mpc_controllers(vehicle: Vehicle, sc: Scenario) -> tuple[tuple[str, ControllerLTI], ...]:
-    """(phase, controller) of the MPC designed on ``vehicle`` for ``sc``; cached: a robust
-    screen closes the one nominal design on every sampled plant, and building the autopilot
-    (its QP matrices) is two thirds of the MPC screen's time.  Immutable, so safe to share."""
-    ap = autopilots.mpc_autopilot(vehicle, sc)
+def _mpc_controllers(key: _MPCDesign) -> tuple[tuple[str, ControllerLTI], ...]:
+    """(phase, controller) of the MPC designed on ``key.vehicle`` for ``key.scenario``;
+    cached: a robust screen closes the one nominal design on every sampled plant, and
+    building the autopilot (its QP matrices) was two thirds of the MPC screen's time.  The
+    controllers are immutable, so sharing them is safe."""
+    ap = autopilots.mpc_autopilot(key.vehicle, key.scenario)
     return tuple((ph, mpc_controller(mpc, ap.noise_meas, ph)) for ph, mpc in ap.mpcs.items())
 
 

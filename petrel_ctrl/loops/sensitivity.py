@@ -201,6 +201,10 @@ def evaluate(sys: control.StateSpace, omega: np.ndarray) -> np.ndarray:
     return Response(sys)(omega)
 
 
+#: frequencies per batched solve in :class:`Response`
+_BLOCK = 256
+
+
 class Response:
     """The frequency response of a state-space model, from one eigendecomposition of A
     (a solve per frequency where A's eigenvectors are ill-conditioned)."""
@@ -223,8 +227,14 @@ class Response:
             return np.broadcast_to(self.D.astype(complex), (len(w), *self.D.shape)).copy()
         if self.modal:
             return np.einsum("ok,fk,ki->foi", self.Ct, 1.0 / (x[:, None] - self.lam[None, :]), self.Bt) + self.D
+        # one batched solve per block of frequencies (a Python loop over them was most of a
+        # robust screen's time); blocks keep the (k, n, n) stack small
         eye = np.eye(self.A.shape[0])
-        return np.array([self.C @ np.linalg.solve(xk * eye - self.A, self.B) + self.D for xk in x])
+        out = np.empty((len(x), self.C.shape[0], self.B.shape[1]), dtype=complex)
+        for k in range(0, len(x), _BLOCK):
+            xs = x[k:k + _BLOCK]
+            out[k:k + _BLOCK] = self.C @ np.linalg.solve(xs[:, None, None] * eye - self.A, self.B) + self.D
+        return out
 
     def scalar(self, w: float) -> complex:
         """The (0, 0) entry at one frequency [rad/s]."""

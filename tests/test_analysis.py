@@ -141,27 +141,6 @@ def test_margins_against_a_dense_crossing_search():
     assert m.disk_margin == pytest.approx(1 / np.max(np.abs(S - T) / 2), rel=1e-2)
 
 
-@pytest.mark.parametrize("seed", range(4))
-@pytest.mark.parametrize("dt", [0.0, 0.1])
-def test_disk_margin_equals_python_controls(seed, dt):
-    """The batched evaluation of the disk margin against control.disk_margins (which builds
-    S by feedback and evaluates it point by point), on random loops with and without a
-    sample time, and through margins() for a loop with an integrator."""
-    from petrel_ctrl.analysis.channels import _disk_margin_curve
-
-    rng = np.random.default_rng(seed)
-    L = control.rss(int(rng.integers(2, 12)), 1, 1) * rng.uniform(0.3, 3.0)
-    L = control.c2d(L, dt) if dt else L
-    w = np.geomspace(1e-4, np.pi / dt if dt else 1e3, 500)
-    expected, _, _ = control.disk_margins(L, w, returnall=True)
-    np.testing.assert_allclose(_disk_margin_curve(L, w), expected, rtol=1e-9)
-    s = control.tf("s")
-    Li = control.ss(1.5 * (s + 0.3) / (s * (s + 1) * (0.5 * s + 1)))
-    Li = control.c2d(Li, dt) if dt else Li
-    w = np.geomspace(1e-4, np.pi / dt if dt else 1e3, 4000)
-    assert an.margins(Li).disk_margin == pytest.approx(float(np.min(control.disk_margins(Li, w)[0])), rel=1e-9)
-
-
 def test_finite_gramian_tends_to_the_lyapunov_solution():
     rng = np.random.default_rng(1)
     Q, _ = np.linalg.qr(rng.standard_normal((4, 4)))

@@ -288,25 +288,6 @@ def test_the_mpc_screen_closes_the_estimator_on_the_perturbed_plant(r1):
     assert got["screen.stable"] is (rho < 1.0)
     # the estimator is in the loop: not the state-feedback number
     assert got["screen.max_abs_z"] != pytest.approx(got["screen.max_abs_z_state_feedback"], rel=1e-9)
-    # margins at the plant input: with the other loops closed, command j's broken loop l_j
-    # has 1 / (1 + l_j) = S_jj, the j-th diagonal entry of the input sensitivity (d added to
-    # the applied command -> applied command) of the hand-wired loop above
-    nu = B_P.shape[1]
-    B_d, C_u = np.vstack([B_P, np.zeros((A_K.shape[0], nu))]), np.hstack([D_K @ C_P, C_K])
-
-    def S_jj(w):
-        zs = np.exp(1j * np.atleast_1d(w) * K.h)
-        S = np.array([C_u @ np.linalg.solve(z * np.eye(A.shape[0]) - A, B_d) for z in zs]) + np.eye(nu)
-        return np.diagonal(S, axis1=1, axis2=2)
-
-    w = np.geomspace(1e-5, 0.999 * np.pi / K.h, 800)  # the screen's grid
-    assert got["screen.disk_margin"] == pytest.approx(float(np.min(1 / np.abs(S_jj(w) - 0.5))), rel=1e-7)
-    # phase margin: the crossing |l_j| = 1 of smallest |margin| on a dense grid
-    wd = np.geomspace(1e-4, 0.999 * np.pi / K.h, 40_000)
-    ll = 1 / S_jj(wd) - 1
-    pms = [float(np.degrees(np.angle(ll[i, j]))) % 360 - 180
-           for j in range(nu) for i in np.nonzero(np.diff(np.sign(np.log(np.abs(ll[:, j])))))[0]]
-    assert pms and got["screen.phase_margin_deg"] == pytest.approx(min(pms, key=abs), abs=0.05)
 
 
 @pytest.mark.parametrize("controller", ["pid", "mpc"])

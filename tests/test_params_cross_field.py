@@ -1,0 +1,68 @@
+"""The cross-field conditions of a vehicle (params.Vehicle), each on both sides of its
+boundary, and the control limits against the vehicle."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from petrel_ctrl.errors import ParameterError
+from petrel_ctrl.signals import CONTROL_NAMES
+
+def _with(v, section, **changes):
+    return dataclasses.replace(v, **{section: dataclasses.replace(getattr(v, section), **changes)})
+
+
+def _limits(v, name, lo, hi):
+    i = CONTROL_NAMES.index(name)
+    lower, upper = list(v.limits.lower), list(v.limits.upper)
+    lower[i], upper[i] = lo, hi
+    return dataclasses.replace(v, limits=dataclasses.replace(v.limits, lower=tuple(lower), upper=tuple(upper)))
+
+
+# Each cross-field condition of a vehicle (params.Vehicle), on both sides of its boundary
+# for the bundled R1 (l = 3.19 m, A = 0.06 m^2, m = 130 kg, rho = 1000 kg/m^3): just inside
+# accepted, just outside refused with a message naming it.
+_CROSS = [
+    # (what, section, inside, outside, message)
+    ("ballast inside the hull", "mass", {"l_b": 1.59}, {"l_b": 1.6}, r"mass\.l_b = 1\.6 m: expected inside the hull"),
+    ("battery inside the hull", "mass", {"lp0": -1.39}, {"lp0": -1.6}, r"mass\.lp0 = -1\.6 m"),
+    ("roll mass inside the hull", "mass", {"l_rx": -1.59}, {"l_rx": -1.6}, r"mass\.l_rx = -1\.6 m"),
+    ("roll arm", "mass", {"l_rr": 0.79}, {"l_rr": 0.8}, r"mass\.l_rr = 0\.8 m: expected \|l_rr\| <= l / 4"),
+    ("keel mass", "mass", {"z_w": -0.79}, {"z_w": -0.8}, r"mass\.z_w = -0\.8 m"),
+    ("displacement against the hull", "geometry", {"A": 0.0041}, {"A": 0.00406},
+     r"mass\.m_displaced = 130 kg: 10 times rho l A"),
+    ("near-neutral", "mass", {"m_displaced": 144.4}, {"m_displaced": 144.5}, r"expected within 10 %"),
+    ("own inertia fits the hull", "mass", {"J_r": (30.4, 30.4, 30.4)}, {"J_r": (30.6, 30.6, 30.6)},
+     r"inertia\.J_r .* larger than its mass times l\^2 = 30\.53"),
+    ("propeller fits the hull", "geometry", {"D": 3.18}, {"D": 3.2}, r"geometry: A = 0\.06 m\^2 and D = 3\.2 m"),
+    ("added surge mass", "added_mass", {"l11": 1299.0}, {"l11": 1301.0}, r"added_mass\.l11 = 1301 kg: expected <= 10"),
+    ("added sway mass", "added_mass", {"l22": 1299.0}, {"l22": 1301.0}, r"added_mass\.l22 = 1301 kg"),
+    ("added heave mass", "added_mass", {"l33": 1299.0}, {"l33": 1301.0}, r"added_mass\.l33 = 1301 kg"),
+    ("added roll inertia", "added_mass", {"l44": 13228.0}, {"l44": 13230.0}, r"added_mass\.l44 = 13230 kg m\^2"),
+    ("added pitch inertia", "added_mass", {"l55": 13228.0}, {"l55": 13230.0}, r"added_mass\.l55 = 13230 kg m\^2"),
+    ("added yaw inertia", "added_mass", {"l66": 13228.0}, {"l66": 13230.0}, r"added_mass\.l66 = 13230 kg m\^2"),
+    ("sway-yaw coupling", "added_mass", {"l26": 145.7}, {"l26": 145.8}, r"added_mass\.l26 = 145\.8 kg m: expected l26\^2"),
+    ("heave-pitch coupling", "added_mass", {"l35": -145.7}, {"l35": -145.8}, r"added_mass\.l35 = -145\.8 kg m"),
+]
+
+
+@pytest.mark.parametrize("what, section, inside, outside, message", _CROSS, ids=[c[0] for c in _CROSS])
+def test_each_cross_field_condition_on_both_sides_of_its_boundary(r1, what, section, inside, outside, message):
+    ok = _with(r1, section, **inside)
+    assert all(getattr(getattr(ok, section), k) == val for k, val in inside.items())
+    with pytest.raises(ParameterError, match=message):
+        _with(r1, section, **outside)
+
+
+@pytest.mark.parametrize("name, inside, outside, message", [
+    ("lp", (-0.2, 1.09), (-0.2, 1.1), r"limits\.lp = \[-0\.2, 1\.1\] m: the battery at lp0 \+ lp leaves the hull"),
+    ("lp", (-2.09, 0.2), (-2.1, 0.2), r"limits\.lp = \[-2\.1, 0\.2\] m"),
+    ("m0", (-25.9, 0.7), (-26.1, 0.7), r"limits\.m0 = \[-26\.1, 0\.7\] kg: expected within \+-0\.2 m_displaced"),
+    ("m0", (-0.7, 25.9), (-0.7, 26.1), r"limits\.m0 = \[-0\.7, 26\.1\] kg"),
+])
+def test_control_limits_against_the_vehicle(r1, name, inside, outside, message):
+    assert _limits(r1, name, *inside).limits.bounds(name) == inside
+    with pytest.raises(ParameterError, match=message):
+        _limits(r1, name, *outside)

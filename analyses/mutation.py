@@ -12,6 +12,11 @@ analyses/mutation_equivalent.toml with the reason, and are left out of the score
 
 The score is killed / (killed + survived + timeout + no tests) per module; "no tests" (a
 mutant in code no fast test reaches) counts against it.
+
+mutmut keeps its verdicts between runs (mutants/).  Editing a test file resets every verdict
+of the functions that file's tests cover; a new test file resets only the survivors of the
+functions it reaches.  So a test written to kill survivors goes in a new file (or a file no
+cached module depends on), and the next run re-tries just those survivors.
 """
 
 from __future__ import annotations

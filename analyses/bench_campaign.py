@@ -65,12 +65,19 @@ def main() -> None:
     print(f"2 workers / 1 worker      {speedup:.2f}x (target >= 1.7x)")
     for ctrl, v in per.items():
         print(f"worker-s per {duration:g} s run, {ctrl}: mean {sum(v) / len(v):.2f} (design cached)")
+    scr = {ctrl: [r["time.screen_s"] for r in recs if r["controller"] == ctrl] for ctrl in ("pid", "mpc")}
+    for ctrl, v in scr.items():
+        # the screen's own cost against the run it screens (both measured here)
+        print(f"linear screen, {ctrl}: {sum(v) / len(v):.3f} s a sample, "
+              f"{sum(v) / sum(per[ctrl]):.2f} of the nonlinear run's time; 10^4 samples on 2 workers "
+              f"{1e4 * sum(v) / len(v) / 2 / 60:.1f} min")
     mpc_mean = sum(per["mpc"]) / len(per["mpc"])
     print(f"10^4 runs on 2 workers at this mix: {1e4 * timings[2][1] / n / 3600:.2f} h; "
           f"10^4 MPC-only runs: {1e4 * mpc_mean / 2 / 3600:.2f} h (target < 2 h)")
     print(json.dumps({"runs": n, "engine_overhead": t_serial / t_plain - 1, "speedup_2_workers": speedup,
                       "runs_per_min_1": 60 * n / timings[1][1], "runs_per_min_2": 60 * n / timings[2][1],
                       "worker_s_per_run": {k: sum(v) / len(v) for k, v in per.items()},
+                      "screen_s_per_sample": {k: sum(v) / len(v) for k, v in scr.items()},
                       "hours_1e4_mpc_2_workers": 1e4 * mpc_mean / 2 / 3600}))
 
 

@@ -25,3 +25,17 @@ def test_one_symbolic_argument_gives_a_symbolic_matrix(which):
     value = {"m_v": M_V, "r_G": R_G, "J_B": J_B}[which]
     got = np.array(ca.Function("M", [s], [M])(np.reshape(value, shape, order="F")))
     np.testing.assert_allclose(got, numeric, rtol=1e-14)
+
+
+@pytest.mark.parametrize("which", [0, 1, 2], ids=["m_b", "l_p", "gamma_r"])
+def test_one_symbolic_control_gives_symbolic_mass_properties(r1, which):
+    u = [0.4, 0.1, 0.6]
+    numeric = mass.mass_properties(r1, *u)
+    s = ca.SX.sym("s")
+    args = list(u)
+    args[which] = s
+    out = mass.mass_properties(r1, *args)
+    assert all(isinstance(o, ca.SX) for o in out[1:])
+    got = ca.Function("mp", [s], list(out))(u[which])
+    for g, n in zip(got, numeric):
+        np.testing.assert_allclose(np.array(g).reshape(np.shape(n)), n, rtol=1e-13, atol=1e-15)

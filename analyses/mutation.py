@@ -82,14 +82,16 @@ def main() -> None:
         if status in ("survived", "timeout", "no tests", "suspicious"):
             survivors[mod].append(f"{name} ({status})")
     summary = {}
-    print(f"{'module':32s} {'killed':>7s} {'survived':>9s} {'no tests':>9s} {'timeout':>8s} {'equiv.':>7s} {'score':>7s}")
+    # "not run": mutants of a module whose run was stopped; the score covers the others only
+    print(f"{'module':32s} {'killed':>7s} {'survived':>9s} {'no tests':>9s} {'timeout':>8s} {'equiv.':>7s} "
+          f"{'not run':>8s} {'score':>7s}")
     for mod in sorted(counts):
         c = counts[mod]
         denom = c["killed"] + c["survived"] + c["timeout"] + c["no tests"] + c["suspicious"]
         score = c["killed"] / denom if denom else float("nan")
         summary[mod] = {**c, "score": score, "survivors": survivors[mod]}
         print(f"{mod:32s} {c['killed']:7d} {c['survived']:9d} {c['no tests']:9d} {c['timeout']:8d} "
-              f"{c['equivalent']:7d} {100 * score:6.1f}%")
+              f"{c['equivalent']:7d} {c['not checked']:8d} {100 * score:6.1f}%")
     for mod, names in sorted(survivors.items()):
         print(f"\nsurvivors in {mod}:")
         for n in names:

@@ -14,7 +14,8 @@ from ..linearization import linearize
 from ..trim import TrimPoint
 from .modal import _sample_time
 
-__all__ = ["Channel", "CHANNELS", "channels", "siso", "frequency_response", "Margins", "margins", "disk_margin_curve"]
+__all__ = ["Channel", "CHANNELS", "channels", "siso", "frequency_response", "Margins", "margins", "disk_margin_curve",
+           "batched_response"]
 
 
 #: Design channels (input, output) per operating mode (issue 4).
@@ -169,6 +170,20 @@ class Margins:
         return 20 * math.log10(self.gain_margin) if self.gain_margin > 0 else -math.inf
 
 
+def batched_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """C (x I - A)^-1 B + D at each complex point of ``x`` (s = j w, or z = exp(j w dt)),
+    shape (len(x), n_outputs, n_inputs): batched solves, 256 points at a time (the stack of
+    (n, n) systems stays small)."""
+    out = np.empty((len(x), C.shape[0], B.shape[1]), dtype=complex)
+    out[:] = D
+    if A.shape[0]:
+        eye = np.eye(A.shape[0])
+        for k in range(0, len(x), 256):
+            xs = x[k:k + 256]
+            out[k:k + 256] += C @ np.linalg.solve(xs[:, None, None] * eye - A, B)
+    return out
+
+
 def disk_margin_curve(loop: control.LTI, omega: np.ndarray) -> np.ndarray:
     """Balanced (skew 0) disk margin of a SISO loop at each frequency [rad/s]:
     alpha(w) = 1 / |S - 1/2| = 2 |1 + L| / |1 - L|, as :func:`control.disk_margins` gives.
@@ -179,11 +194,7 @@ def disk_margin_curve(loop: control.LTI, omega: np.ndarray) -> np.ndarray:
     sys = control.ss(loop)
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     dt = _sample_time(loop)
-    x = np.exp(1j * omega * dt) if dt else 1j * omega
-    L = np.full(x.shape, D[0, 0], dtype=complex)
-    for k in range(0, len(x) if A.shape[0] else 0, 256):  # blocks keep the (k, n, n) stack small
-        xs = x[k:k + 256]
-        L[k:k + 256] += (C @ np.linalg.solve(xs[:, None, None] * np.eye(A.shape[0]) - A, B))[:, 0, 0]
+    L = batched_response(A, B, C, D, np.exp(1j * omega * dt) if dt else 1j * omega)[:, 0, 0]
     with np.errstate(divide="ignore"):
         return 2 * np.abs(1 + L) / np.abs(1 - L)
 

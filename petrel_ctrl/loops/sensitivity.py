@@ -37,6 +37,7 @@ import control
 import numpy as np
 import scipy.optimize
 
+from ..analysis.channels import batched_response
 from ..errors import InputError
 from .lti import ControllerLTI
 
@@ -201,10 +202,6 @@ def evaluate(sys: control.StateSpace, omega: np.ndarray) -> np.ndarray:
     return Response(sys)(omega)
 
 
-#: frequencies per batched solve in :class:`Response`
-_BLOCK = 256
-
-
 class Response:
     """The frequency response of a state-space model, from one eigendecomposition of A
     (a solve per frequency where A's eigenvectors are ill-conditioned)."""
@@ -227,14 +224,8 @@ class Response:
             return np.broadcast_to(self.D.astype(complex), (len(w), *self.D.shape)).copy()
         if self.modal:
             return np.einsum("ok,fk,ki->foi", self.Ct, 1.0 / (x[:, None] - self.lam[None, :]), self.Bt) + self.D
-        # one batched solve per block of frequencies (a Python loop over them was most of a
-        # robust screen's time); blocks keep the (k, n, n) stack small
-        eye = np.eye(self.A.shape[0])
-        out = np.empty((len(x), self.C.shape[0], self.B.shape[1]), dtype=complex)
-        for k in range(0, len(x), _BLOCK):
-            xs = x[k:k + _BLOCK]
-            out[k:k + _BLOCK] = self.C @ np.linalg.solve(xs[:, None, None] * eye - self.A, self.B) + self.D
-        return out
+        # batched solves (a Python loop over the frequencies was most of a robust screen's time)
+        return batched_response(self.A, self.B, self.C, self.D, x)
 
     def scalar(self, w: float) -> complex:
         """The (0, 0) entry at one frequency [rad/s]."""

@@ -60,8 +60,16 @@ _STATUS_MAP = {
 # the pitch bound is active (a 20 m depth step rides it for ~8 s): the mean, and the
 # 95th percentile (6.5 against 14 ms), matter more to a closed loop than the median.
 # Polishing cost ~0.7 ms a solve and bought no accuracy that the target needs.
+# On the constrained steps of the robust_cruise campaign (5 MPC runs of 300 s, ~430 QPs
+# past the unconstrained shortcut, ADMM iterations summed): primal warm start, OSQP's
+# default adaptive-rho tolerance 5: 208k; with the duals shifted too: 186k; and rho
+# re-tuned whenever the residuals' ratio is off by 2 (not 5): 156k, each solved.  On 3
+# robust_glide runs (5747 QPs) the tolerance of 2 left 0 unsolved against 4.  Re-tuning
+# every 10 iterations (151k) cost more in factorisations than it saved; 4 scaling passes
+# doubled the iterations.
 OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
-                 "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True}
+                 "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True,
+                 "adaptive_rho_tolerance": 2.0}
 #: The glide MPC's: OSQP's default Ruiz scaling, polished, unit slacks.  Measured on the
 #: glide sawtooth: with the cruise settings (one pass, slack unit 0.2) 52 of 2401 QPs in
 #: 1200 s went unsolved, 31 steps on the hold, 4.1 m past the yo band's bottom; with these,
@@ -161,9 +169,12 @@ class LinearMPC:
         self.prob = osqp.OSQP()
         self.prob.setup(self.H, self._q0, self.Acon, self._l0, self._u0, **self.settings)
         self.last_z: np.ndarray | None = None
+        #: the duals of the last OSQP solve, None when the last plan was not OSQP's
+        self.last_y: np.ndarray | None = None
         self._build_unconstrained()
         self._u_all = slice((N + 1) * nx, (N + 1) * nx + N * nu)
         self._shift_perm = self._warm_start_permutation()
+        self._dual_shift_perm = self._dual_warm_start_permutation()
 
     # assembly -----------------------------------------------------------------------------
     def _cost_matrix(self, P: np.ndarray) -> sp.csc_matrix:
@@ -256,6 +267,20 @@ class LinearMPC:
             o += n_steps * size
         return np.concatenate(blocks)
 
+    def _dual_warm_start_permutation(self) -> np.ndarray:
+        """The constraints' multipliers one step on, as :meth:`_warm_start_permutation` does
+        for the variables: each row block (initial state and dynamics, input bounds, rate
+        bounds, soft lower and upper outputs, slacks) shifted by a stage, its last repeated.
+        The initial state's multiplier becomes the first dynamics row's (the costate one
+        step on)."""
+        N, nx, nu, nc = self.N, self.nx, self.nu, self.nc
+        blocks, o = [], 0
+        for n_steps, size in ((N + 1, nx), (N, nu), (N, nu), (N, nc), (N, nc), (N, nc)):
+            idx = o + np.arange(n_steps * size).reshape(n_steps, size)
+            blocks.append(np.vstack([idx[1:], idx[-1:]]).ravel())
+            o += n_steps * size
+        return np.concatenate(blocks)
+
     # vectors ------------------------------------------------------------------------------
     def _linear(self, x_s: np.ndarray, u_s: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
         N = self.N
@@ -306,19 +331,24 @@ class LinearMPC:
         if self.shortcut:
             z = self._unconstrained(p_q, p_b, l, u)
             if z is not None:
-                self.last_z = z
+                self.last_z, self.last_y = z, None
                 return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
                                    time.perf_counter() - t0, "unconstrained")
         self.prob.update(q=self._q0 + self._Mq @ p_q, l=l, u=u)
         if self.last_z is not None:
-            self.prob.warm_start(x=self._shifted(self.last_z))
+            # primal and dual shifted a step: the duals cut the ADMM iterations by 12 % on
+            # the campaign's constrained steps (see OSQP_SETTINGS).  After an unconstrained
+            # plan no inequality is active: their multipliers start at 0, and the
+            # dynamics' with them
+            y = self.last_y[self._dual_shift_perm] if self.last_y is not None else np.zeros(self.Acon.shape[0])
+            self.prob.warm_start(x=self._shifted(self.last_z), y=y)
         res = self.prob.solve(raise_error=False)
         dt = time.perf_counter() - t0
         status = status_of(res.info.status)
         if status is not SolveStatus.SOLVED or res.x is None or not np.all(np.isfinite(res.x)):
             return SolveResult(status if status is not SolveStatus.SOLVED else SolveStatus.OTHER, None,
                                int(res.info.iter), dt, "osqp", res.info.status)
-        self.last_z = np.array(res.x)
+        self.last_z, self.last_y = np.array(res.x), np.array(res.y)
         plan = self.last_z[self._u_all].reshape(self.N, self.nu)
         # the largest planned soft-bound violation [rad of pitch, m of depth]
         # (0 when the bounds hold; > 0 when they cannot, or when the exact penalty is not)

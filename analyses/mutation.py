@@ -13,7 +13,9 @@ analyses/mutation_equivalent.toml with the reason, and are left out of the score
 The score is killed / (killed + survived + timeout + no tests) per module; "no tests" (a
 mutant in code no fast test reaches) counts against it.
 
-mutmut keeps its verdicts between runs (mutants/).  Editing a test file resets every verdict
+mutmut keeps its verdicts between runs (mutants/); this script hands it a module's
+undecided mutants by name (a pattern would re-run the decided ones too; --rerun-all does,
+after a module's source changed).  Editing a test file resets every verdict
 of the functions that file's tests cover; a new test file resets only the survivors of the
 functions it reaches.  So a test written to kill survivors goes in a new file (or a file no
 cached module depends on), and the next run re-tries just those survivors.
@@ -47,6 +49,39 @@ def _module_of(name: str) -> str:
     return ".".join(parts)
 
 
+def _results() -> str:
+    return subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=ROOT,
+                          capture_output=True, text=True, check=True).stdout
+
+
+def _targets(modules: list[str], rerun_all: bool) -> list[str]:
+    """What to hand ``mutmut run``: a module's undecided mutants by name, or the module's
+    pattern when mutmut has none of its mutants yet (or with ``rerun_all``).
+
+    A mutant named on mutmut's command line (a pattern too) is run again even when it has
+    a verdict, so the pattern would re-run every killed mutant of a module; names keep the
+    verdicts.  (mutmut itself re-tries the survivors a new test file may kill.)"""
+    if rerun_all or not (ROOT / "mutants").exists():
+        return [f"petrel_ctrl.{m}.*" for m in modules]
+    known: dict[str, list[str]] = defaultdict(list)
+    undecided: dict[str, list[str]] = defaultdict(list)
+    for line in _results().splitlines():
+        m = re.match(r"^\s*(\S+): (.+)$", line)
+        if m and m.group(1).startswith("petrel_ctrl."):
+            mod = _module_of(m.group(1))
+            known[mod].append(m.group(1))
+            if m.group(2).strip() == "not checked":
+                undecided[mod].append(m.group(1))
+    out: list[str] = []
+    for mod in modules:
+        inside = [k for k in known if k == mod or k.startswith(mod + ".")]
+        if not inside:
+            out.append(f"petrel_ctrl.{mod}.*")
+        for k in inside:
+            out += undecided[k]
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--modules", default=",".join(CORE),
@@ -55,14 +90,16 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("reports/mutation/summary.json"))
     ap.add_argument("--report-only", action="store_true",
                     help="score the results mutmut has recorded, without running it (after editing the equivalents)")
+    ap.add_argument("--rerun-all", action="store_true",
+                    help="run every mutant of the modules again, decided ones too (after editing their source)")
     args = ap.parse_args()
     modules = [m.strip() for m in args.modules.split(",") if m.strip()]
-    patterns = [f"petrel_ctrl.{m}.*" for m in modules]
     if not args.report_only:
-        subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *patterns],
-                       cwd=ROOT, check=False)
-    out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=ROOT,
-                         capture_output=True, text=True, check=True).stdout
+        targets = _targets(modules, args.rerun_all)
+        if targets:
+            subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *targets],
+                           cwd=ROOT, check=False)
+    out = _results()
     equivalent = tomllib.loads((ROOT / "analyses" / "mutation_equivalent.toml").read_text("utf-8")).get(
         "equivalent", {})
     counts: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))

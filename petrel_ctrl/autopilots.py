@@ -155,7 +155,9 @@ def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | Non
         schedule = tuple(zip(o.schedule_speeds, mpcs)) if o.schedule else ()
         return mpc.MPCAutopilot(mpcs, _noise_vector(sc.noise, first), "cruise", schedule=schedule,
                                 phase=next(iter(mpcs)), depth_leash=o.depth_leash,
-                                heading_leash=math.radians(o.heading_leash_deg))
+                                heading_leash=math.radians(o.heading_leash_deg),
+                                heading_leash_level=None if o.heading_leash_level_deg is None else
+                                math.radians(o.heading_leash_level_deg))
     g = sc.glide
     assert g is not None
     mpcs = {ph: mpc.LinearMPC(m, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,

@@ -128,7 +128,8 @@ class MPCOptions:
     (cruise): one model per trim speed of ``schedule_speeds`` [m/s], the one nearest the
     measured speed in use.  ``depth_leash`` [m] and ``heading_leash_deg`` (cruise): the
     reference governor's largest distance between the depth (heading) target and the
-    estimated depth (heading) (see :class:`petrel_ctrl.control.mpc.MPCAutopilot`).
+    estimated depth (heading) (see :class:`petrel_ctrl.control.mpc.MPCAutopilot`);
+    ``heading_leash_level_deg`` (optional) the heading's in level flight.
     """
 
     depth_min: float = ranged("m", 0.0, 500.0, default=0.5)
@@ -150,6 +151,15 @@ class MPCOptions:
     #: at the price of a slower turn (cruise_heading_step's 90 deg at 1.5 m/s: about
     #: 2.2 deg/s, rise 33 s)
     heading_leash_deg: float = ranged("deg", 1.0, 180.0, default=5.0)
+    #: (cruise) the heading leash [deg] in level flight (estimated |pitch| below 5 deg;
+    #: ``heading_leash_deg`` beyond 15 deg, linear in between); unset: ``heading_leash_deg``
+    #: at every pitch.  Measured on 110 robust_cruise cases (80 with the largest depth steps
+    #: and heading changes >= 30 deg, 30 level turns), 5 deg leash alone / level 12 / level
+    #: 20 deg: at most 0.45 deg past the pitch bound in each; level turns' median settling
+    #: 29 / 15.5 / 11.5 s; the spec met in 110 / 105 / 102 (the faster, more banked turn dips
+    #: the depth by up to 0.9 m against the spec's 0.5 m).  Unset by default: a trade-off
+    #: to choose, not a fix
+    heading_leash_level_deg: float | None = ranged("deg", 1.0, 180.0, default=None)
 
     def __post_init__(self) -> None:
         validate_fields(self, "mpc", ScenarioError)

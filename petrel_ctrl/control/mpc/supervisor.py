@@ -22,6 +22,9 @@ __all__ = ["MPCAutopilot"]
 
 #: how far inside its own bounds the MPC puts a clipped target [m for depth]
 _TARGET_MARGIN = {"z": 0.5}
+#: the estimated |pitch| [rad] up to which the level-flight heading leash applies, and from
+#: which the (tighter) heading leash does (MPCAutopilot.heading_leash_level)
+LEVEL_PITCH, DIVE_PITCH = math.radians(5.0), math.radians(15.0)
 
 
 @dataclass
@@ -42,6 +45,11 @@ class MPCAutopilot:
     depth_leash: float = math.inf
     #: reference governor: largest distance of the heading target from the estimated heading [rad]
     heading_leash: float = math.inf
+    #: the heading leash in level flight [rad] (None: ``heading_leash`` at every pitch).  It
+    #: applies while the estimated |pitch| is below LEVEL_PITCH, ``heading_leash`` beyond
+    #: DIVE_PITCH, linear in between: the wide leash turns faster where a turn cannot meet
+    #: a dive at its pitch bound
+    heading_leash_level: float | None = None
     log: list[dict] = field(default_factory=list)
     counts: dict[str, int] = field(default_factory=dict)
     solve_times: list[float] = field(default_factory=list)
@@ -178,7 +186,7 @@ class MPCAutopilot:
         # the rudder hard over and rolls the vehicle, which the model linearised wings-level
         # does not predict; on a steep dive the roll then pitched it past the soft pitch bound.
         for n, leash, key in (("z", self.depth_leash, "reference_governed"),
-                              ("psi", self.heading_leash, "heading_governed")):
+                              ("psi", self._heading_leash(m, x_hat), "heading_governed")):
             if n in m.tracked:
                 i, j = m.tracked.index(n), m.states.index(n)
                 est = float(x_hat[j] * m.s_x[j])
@@ -186,6 +194,15 @@ class MPCAutopilot:
                     self.counts[key] += 1
                     r[i] = est + math.copysign(leash, r[i] - est)
         return r
+
+    def _heading_leash(self, m: MPCModel, x_hat: np.ndarray) -> float:
+        """The heading leash [rad] at the estimated pitch (see ``heading_leash_level``)."""
+        if self.heading_leash_level is None or "theta" not in m.states:
+            return self.heading_leash
+        j = m.states.index("theta")
+        theta = abs(trim_value(m.trim, "theta") + float(x_hat[j] * m.s_x[j]))
+        f = min(max((theta - LEVEL_PITCH) / (DIVE_PITCH - LEVEL_PITCH), 0.0), 1.0)
+        return self.heading_leash_level + f * (self.heading_leash - self.heading_leash_level)
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         if self.mode == "glide":

@@ -52,9 +52,16 @@ class DaskExecutor:
         self._workers, self._address = workers, address
         self.client = None
         self.cluster = None
+        self._depth = 0  # nested entries share the outermost's cluster
 
     def __enter__(self) -> DaskExecutor:
         from dask.distributed import Client, LocalCluster
+
+        if self._depth > 0:
+            # already entered (run_campaign enters the executor it is handed): the same
+            # cluster, its workers' design caches warm, not a second cluster started
+            self._depth += 1
+            return self
 
         # the scheduler's and nannies' INFO lines (start, retire, close) are not the user's news
         logging.getLogger("distributed").setLevel(logging.ERROR)
@@ -69,13 +76,18 @@ class DaskExecutor:
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                         dashboard_address=":0", silence_logs=40)
             self.client = Client(self.cluster)
+        self._depth = 1
         return self
 
     def __exit__(self, *exc: Any) -> None:
+        self._depth -= 1
+        if self._depth > 0:
+            return
         if self.client is not None:
             self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+        self.client = self.cluster = None
 
     @property
     def workers(self) -> int:

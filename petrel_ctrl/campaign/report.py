@@ -30,7 +30,7 @@ from .engine import campaign_cases, campaign_of_results
 from .runner import case_setup, meets_spec
 from .store import read_results, records
 
-__all__ = ["summarize", "write_campaign_report", "sobol_sensitivity", "METRICS"]
+__all__ = ["summarize", "write_campaign_report", "sobol_sensitivity", "screen_margins", "METRICS"]
 
 #: metrics shown (column, label, unit); a metric no run has is left out
 METRICS: tuple[tuple[str, str, str], ...] = (
@@ -239,7 +239,33 @@ def _screen_agreement(runs: list[dict[str, Any]]) -> dict[str, Any]:
         div = [r for r in rs if r["status"] == "diverged"]
         out[ctrl] = {"table": table,
                      "diverged_flagged": sum(r.get("screen.stable") is False for r in div),
-                     "diverged": len(div)}
+                     "diverged": len(div), "margins": screen_margins(rs)}
+    return out
+
+
+def screen_margins(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The screen's input margins per plant alternative and over all (one controller's runs):
+    how many runs have them, the smallest, the 5th percentile and the median of the disk
+    margin alpha_max [-] and of the phase margin [deg]; and the fraction that met the spec
+    among the tenth of the runs with the smallest disk margin (at least one run) against
+    the rest: whether a small linear margin foretells a poor nonlinear run.  Rows with no
+    margin (the screen could not judge the plant) are left out and counted apart."""
+    out = []
+    for plant in sorted({r["plant"] for r in runs}) + ["all"]:
+        sel = runs if plant == "all" else [r for r in runs if r["plant"] == plant]
+        have = [r for r in sel if _finite(r.get("screen.disk_margin")) and _finite(r.get("screen.phase_margin_deg"))]
+        row: dict[str, Any] = {"plant": plant, "runs": len(have), "without_margins": len(sel) - len(have)}
+        if have:
+            dm = np.array([r["screen.disk_margin"] for r in have], float)
+            pm = np.array([r["screen.phase_margin_deg"] for r in have], float)
+            for key, v in (("disk_margin", dm), ("phase_margin_deg", pm)):
+                row[key] = {"min": float(np.min(v)), "p5": float(np.percentile(v, 5)), "median": float(np.median(v))}
+            order = np.argsort(dm, kind="stable")
+            k = max(1, len(have) // 10)
+            met = np.array([bool(r["meets_spec"]) for r in have])
+            row["met_spec_lowest_tenth"] = float(np.mean(met[order[:k]]))
+            row["met_spec_rest"] = float(np.mean(met[order[k:]])) if len(have) > k else None
+        out.append(row)
     return out
 
 

@@ -49,13 +49,18 @@ def _module_of(name: str) -> str:
     return ".".join(parts)
 
 
+def _equivalent() -> dict[str, str]:
+    return tomllib.loads((ROOT / "analyses" / "mutation_equivalent.toml").read_text("utf-8")).get("equivalent", {})
+
+
 def _results() -> str:
     return subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=ROOT,
                           capture_output=True, text=True, check=True).stdout
 
 
 def _targets(modules: list[str], rerun_all: bool) -> list[str]:
-    """What to hand ``mutmut run``: a module's undecided mutants by name, or the module's
+    """What to hand ``mutmut run``: a module's undecided mutants (not run yet, or survived
+    and not listed as equivalent: a new test may kill them) by name, or the module's
     pattern when mutmut has none of its mutants yet (or with ``rerun_all``).
 
     A mutant named on mutmut's command line (a pattern too) is run again even when it has
@@ -63,6 +68,7 @@ def _targets(modules: list[str], rerun_all: bool) -> list[str]:
     verdicts.  (mutmut itself re-tries the survivors a new test file may kill.)"""
     if rerun_all or not (ROOT / "mutants").exists():
         return [f"petrel_ctrl.{m}.*" for m in modules]
+    equivalent = _equivalent()
     known: dict[str, list[str]] = defaultdict(list)
     undecided: dict[str, list[str]] = defaultdict(list)
     for line in _results().splitlines():
@@ -70,7 +76,8 @@ def _targets(modules: list[str], rerun_all: bool) -> list[str]:
         if m and m.group(1).startswith("petrel_ctrl."):
             mod = _module_of(m.group(1))
             known[mod].append(m.group(1))
-            if m.group(2).strip() == "not checked":
+            if m.group(2).strip() == "not checked" or (m.group(2).strip() == "survived"
+                                                        and m.group(1) not in equivalent):
                 undecided[mod].append(m.group(1))
     out: list[str] = []
     for mod in modules:
@@ -100,8 +107,7 @@ def main() -> None:
             subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *targets],
                            cwd=ROOT, check=False)
     out = _results()
-    equivalent = tomllib.loads((ROOT / "analyses" / "mutation_equivalent.toml").read_text("utf-8")).get(
-        "equivalent", {})
+    equivalent = _equivalent()
     counts: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     survivors: dict[str, list[str]] = defaultdict(list)
     for line in out.splitlines():

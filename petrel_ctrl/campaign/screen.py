@@ -8,7 +8,8 @@ controller, for every sample in a fraction of a nonlinear run's time.
   (glide).  Stable: every eigenvalue Re < 0 (x, y, and in glide z, dropped: no loop feeds
   them back).  The
   margins are loop-at-a-time at the plant input (each actuator's loop broken, the others
-  closed): the smallest disk margin and phase margin over the loops.  The sample-and-hold's half-sample delay is
+  closed): the smallest disk margin and phase margin over the loops, both 0 when the closed
+  loop is unstable.  The sample-and-hold's half-sample delay is
   neglected (h / 2 = 0.05 s in cruise, 0.25 s in glide, against crossovers below 1 rad/s:
   a few degrees of phase).
 * **MPC**: the nominal controller as it runs while no constraint binds, as one discrete LTI
@@ -21,8 +22,8 @@ controller, for every sample in a fraction of a nonlinear run's time.
   model (``screen.max_abs_z_state_feedback``: perfect state knowledge).  Judged in the
   z-plane: stable when every |z| < 1.  Its margins are loop-at-a-time at the plant input
   too (each command broken, the other loops and the estimator closed; the discrete loop
-  judged up to the Nyquist frequency), the smallest over the phases; 0 when a phase's
-  closed loop is unstable.  The loop review (``petrel-ctrl loops``) adds the multi-loop
+  judged up to the Nyquist frequency), the smallest over the phases; both 0 when a
+  phase's closed loop is unstable.  The loop review (``petrel-ctrl loops``) adds the multi-loop
   and output margins.
 
 What it cannot see: saturation, the constraints, the reference governor, mode switches,
@@ -109,9 +110,11 @@ def _pid_screen(design_v, plant, sc) -> dict[str, Any]:
     sys = linearize(tp, drop=("x", "y") if sc.mode == "cruise" else ("x", "y", "z"), actuators=True)
     cl = pid_closed_loop(design, sys, sc.mode)
     ev = np.linalg.eigvals(np.asarray(cl.A))
-    dm, pm = _input_margins(design, sys, sc.mode)
-    return {"stable": bool(np.max(ev.real) < 0.0), "max_real": float(np.max(ev.real)),
-            "disk_margin": dm, "phase_margin_deg": pm}
+    stable = bool(np.max(ev.real) < 0.0)
+    # an unstable closed loop has no margin (as the MPC's below and loops.analyse_loop say):
+    # a loop-at-a-time margin of it describes nothing that flies
+    dm, pm = _input_margins(design, sys, sc.mode) if stable else (0.0, 0.0)
+    return {"stable": stable, "max_real": float(np.max(ev.real)), "disk_margin": dm, "phase_margin_deg": pm}
 
 
 def _mpc_screen(design_v, plant, sc) -> dict[str, Any]:
@@ -138,7 +141,7 @@ def _mpc_screen(design_v, plant, sc) -> dict[str, Any]:
         rho = float(np.max(np.abs(np.linalg.eigvals(A_cl))))
         worst = max(worst, rho)
         if rho >= 1.0:
-            dm_min = 0.0  # an unstable loop has no margin (as loops.analyse_loop says)
+            dm_min = pm_min = 0.0  # an unstable loop has no margin (as loops.analyse_loop says)
             continue
         w = frequency_grid(loop.controller.h)
         for command in loop.controller.commands:

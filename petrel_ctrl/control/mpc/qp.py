@@ -125,6 +125,17 @@ class SolveResult:
         return self.status is SolveStatus.SOLVED and self.plan is not None
 
 
+def _stage_shift(blocks: tuple[tuple[int, int], ...]) -> np.ndarray:
+    """Gather indices that move each consecutive block of (stages, size) entries one stage
+    on, its last stage repeated."""
+    out, o = [], 0
+    for n_steps, size in blocks:
+        idx = o + np.arange(n_steps * size).reshape(n_steps, size)
+        out.append(np.vstack([idx[1:], idx[-1:]]).ravel())
+        o += n_steps * size
+    return np.concatenate(out)
+
+
 @dataclass
 class LinearMPC:
     """The QP of one MPC model, built once; :meth:`solve` updates vectors and solves."""
@@ -260,12 +271,7 @@ class LinearMPC:
     def _warm_start_permutation(self) -> np.ndarray:
         """Each block of the previous solution (states, inputs, slacks) one step on, its
         last step repeated; one gather per step."""
-        blocks, o = [], 0
-        for n_steps, size in ((self.N + 1, self.nx), (self.N, self.nu), (self.N, self.nc)):
-            idx = o + np.arange(n_steps * size).reshape(n_steps, size)
-            blocks.append(np.vstack([idx[1:], idx[-1:]]).ravel())
-            o += n_steps * size
-        return np.concatenate(blocks)
+        return _stage_shift(((self.N + 1, self.nx), (self.N, self.nu), (self.N, self.nc)))
 
     def _dual_warm_start_permutation(self) -> np.ndarray:
         """The constraints' multipliers one step on, as :meth:`_warm_start_permutation` does
@@ -274,12 +280,7 @@ class LinearMPC:
         The initial state's multiplier becomes the first dynamics row's (the costate one
         step on)."""
         N, nx, nu, nc = self.N, self.nx, self.nu, self.nc
-        blocks, o = [], 0
-        for n_steps, size in ((N + 1, nx), (N, nu), (N, nu), (N, nc), (N, nc), (N, nc)):
-            idx = o + np.arange(n_steps * size).reshape(n_steps, size)
-            blocks.append(np.vstack([idx[1:], idx[-1:]]).ravel())
-            o += n_steps * size
-        return np.concatenate(blocks)
+        return _stage_shift(((N + 1, nx), (N, nu), (N, nu), (N, nc), (N, nc), (N, nc)))
 
     # vectors ------------------------------------------------------------------------------
     def _linear(self, x_s: np.ndarray, u_s: np.ndarray, u_prev: np.ndarray) -> np.ndarray:

@@ -53,9 +53,12 @@ def _equivalent() -> dict[str, str]:
     return tomllib.loads((ROOT / "analyses" / "mutation_equivalent.toml").read_text("utf-8")).get("equivalent", {})
 
 
-def _results() -> str:
-    return subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=ROOT,
-                          capture_output=True, text=True, check=True).stdout
+def _results() -> list[tuple[str, str]]:
+    """(mutant name, status) of every mutant mutmut has recorded."""
+    out = subprocess.run([sys.executable, "-m", "mutmut", "results", "--all", "true"], cwd=ROOT,
+                         capture_output=True, text=True, check=True).stdout
+    lines = (re.match(r"^\s*(\S+): (.+)$", line) for line in out.splitlines())
+    return [(m.group(1), m.group(2).strip()) for m in lines if m]
 
 
 def _targets(modules: list[str], rerun_all: bool) -> list[str]:
@@ -71,14 +74,12 @@ def _targets(modules: list[str], rerun_all: bool) -> list[str]:
     equivalent = _equivalent()
     known: dict[str, list[str]] = defaultdict(list)
     undecided: dict[str, list[str]] = defaultdict(list)
-    for line in _results().splitlines():
-        m = re.match(r"^\s*(\S+): (.+)$", line)
-        if m and m.group(1).startswith("petrel_ctrl."):
-            mod = _module_of(m.group(1))
-            known[mod].append(m.group(1))
-            if m.group(2).strip() == "not checked" or (m.group(2).strip() == "survived"
-                                                        and m.group(1) not in equivalent):
-                undecided[mod].append(m.group(1))
+    for name, status in _results():
+        if name.startswith("petrel_ctrl."):
+            mod = _module_of(name)
+            known[mod].append(name)
+            if status == "not checked" or (status == "survived" and name not in equivalent):
+                undecided[mod].append(name)
     out: list[str] = []
     for mod in modules:
         inside = [k for k in known if k == mod or k.startswith(mod + ".")]
@@ -106,15 +107,10 @@ def main() -> None:
         if targets:
             subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *targets],
                            cwd=ROOT, check=False)
-    out = _results()
     equivalent = _equivalent()
     counts: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     survivors: dict[str, list[str]] = defaultdict(list)
-    for line in out.splitlines():
-        m = re.match(r"^\s*(\S+): (.+)$", line)
-        if not m:
-            continue
-        name, status = m.group(1), m.group(2).strip()
+    for name, status in _results():
         mod = _module_of(name)
         if not any(mod == w or mod.startswith(w + ".") for w in modules):
             continue

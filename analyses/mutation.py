@@ -4,6 +4,7 @@ module and every surviving mutant that is not listed as equivalent.
     python3 -m pip install -e ".[test,mutation]"
     python analyses/mutation.py [--modules frames,stability_report.verdict,...] [--max-children 2]
                                 [--out reports/mutation/summary.json] [--report-only]
+                                [--sample N --seed S]
 
 Not run in CI: a mutant runs the tests that reach its function, so a module the whole model
 goes through (frames, model) takes hours.  mutmut's settings are in pyproject.toml
@@ -12,6 +13,11 @@ analyses/mutation_equivalent.toml with the reason, and are left out of the score
 
 The score is killed / (killed + survived + timeout + no tests) per module; "no tests" (a
 mutant in code no fast test reaches) counts against it.
+
+A module of thousands of mutants (trim, control) takes a day on two cores; ``--sample N``
+runs N of its undecided mutants drawn at random (seeded), and the score of a module whose
+mutants were not all run is an estimate from a simple random sample, printed with its 95 %
+Wilson interval.  Later runs with other seeds add to the sample.
 
 mutmut keeps its verdicts between runs (mutants/); this script hands it a module's
 undecided mutants by name (a pattern would re-run the decided ones too; --rerun-all does,
@@ -25,6 +31,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import random
 import re
 import subprocess
 import sys
@@ -61,32 +69,50 @@ def _results() -> list[tuple[str, str]]:
     return [(m.group(1), m.group(2).strip()) for m in lines if m]
 
 
-def _targets(modules: list[str], rerun_all: bool) -> list[str]:
+def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k / n (n > 0)."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, seed: int = 0) -> list[str]:
     """What to hand ``mutmut run``: a module's undecided mutants (not run yet, or survived
     and not listed as equivalent: a new test may kill them) by name, or the module's
     pattern when mutmut has none of its mutants yet (or with ``rerun_all``).
 
     A mutant named on mutmut's command line (a pattern too) is run again even when it has
     a verdict, so the pattern would re-run every killed mutant of a module; names keep the
-    verdicts.  (mutmut itself re-tries the survivors a new test file may kill.)"""
+    verdicts.  (mutmut itself re-tries the survivors a new test file may kill.)
+
+    With ``sample``, each module's not-yet-run mutants are thinned to ``sample`` drawn at
+    random with ``seed`` (the survivors are always re-tried).  The draw needs the mutants'
+    names: mutmut generates every module's mutants on any run, so only a first run on a
+    fresh checkout (no mutants/ yet) runs the whole pattern."""
     if rerun_all or not (ROOT / "mutants").exists():
         return [f"petrel_ctrl.{m}.*" for m in modules]
     equivalent = _equivalent()
     known: dict[str, list[str]] = defaultdict(list)
-    undecided: dict[str, list[str]] = defaultdict(list)
+    unrun: dict[str, list[str]] = defaultdict(list)
+    retry: dict[str, list[str]] = defaultdict(list)
     for name, status in _results():
         if name.startswith("petrel_ctrl."):
             mod = _module_of(name)
             known[mod].append(name)
-            if status == "not checked" or (status == "survived" and name not in equivalent):
-                undecided[mod].append(name)
+            if status == "not checked":
+                unrun[mod].append(name)
+            elif status == "survived" and name not in equivalent:
+                retry[mod].append(name)
     out: list[str] = []
     for mod in modules:
         inside = [k for k in known if k == mod or k.startswith(mod + ".")]
         if not inside:
             out.append(f"petrel_ctrl.{mod}.*")
-        for k in inside:
-            out += undecided[k]
+        pool = sorted(n for k in inside for n in unrun[k])
+        if sample is not None and len(pool) > sample:
+            pool = sorted(random.Random(f"{seed}:{mod}").sample(pool, sample))
+        out += pool + [n for k in inside for n in retry[k]]
     return out
 
 
@@ -100,10 +126,15 @@ def main() -> None:
                     help="score the results mutmut has recorded, without running it (after editing the equivalents)")
     ap.add_argument("--rerun-all", action="store_true",
                     help="run every mutant of the modules again, decided ones too (after editing their source)")
+    ap.add_argument("--sample", type=int, default=None,
+                    help="run only this many of each module's not-yet-run mutants, drawn at random; the score is then an estimate")
+    ap.add_argument("--seed", type=int, default=0, help="the sample's seed")
     args = ap.parse_args()
+    if args.sample is not None and args.sample < 1:
+        ap.error(f"--sample {args.sample}: expected an integer >= 1")
     modules = [m.strip() for m in args.modules.split(",") if m.strip()]
     if not args.report_only:
-        targets = _targets(modules, args.rerun_all)
+        targets = _targets(modules, args.rerun_all, args.sample, args.seed)
         if targets:
             subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *targets],
                            cwd=ROOT, check=False)
@@ -129,8 +160,14 @@ def main() -> None:
         denom = c["killed"] + c["survived"] + c["timeout"] + c["no tests"] + c["suspicious"]
         score = c["killed"] / denom if denom else float("nan")
         summary[mod] = {**c, "score": score, "survivors": survivors[mod]}
+        interval = ""
+        if c["not checked"] and denom:
+            # a sample of the module's mutants: the score is an estimate
+            lo, hi = _wilson(c["killed"], denom)
+            summary[mod]["sampled"] = {"run": denom, "of": denom + c["not checked"], "score_95ci": [lo, hi]}
+            interval = f"  (sample of {denom}/{denom + c['not checked']}: 95 % CI {100 * lo:.1f}-{100 * hi:.1f}%)"
         print(f"{mod:32s} {c['killed']:7d} {c['survived']:9d} {c['no tests']:9d} {c['timeout']:8d} "
-              f"{c['equivalent']:7d} {c['not checked']:8d} {100 * score:6.1f}%")
+              f"{c['equivalent']:7d} {c['not checked']:8d} {100 * score:6.1f}%{interval}")
     for mod, names in sorted(survivors.items()):
         print(f"\nsurvivors in {mod}:")
         for n in names:

@@ -195,6 +195,12 @@ def disk_margin_curve(loop: control.LTI, omega: np.ndarray) -> np.ndarray:
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     dt = _sample_time(loop)
     L = batched_response(A, B, C, D, np.exp(1j * omega * dt) if dt else 1j * omega)[:, 0, 0]
+    return disk_margin_of(L)
+
+
+def disk_margin_of(L: np.ndarray) -> np.ndarray:
+    """Balanced disk margin 2 |1 + L| / |1 - L| [-] of a SISO loop's frequency response
+    values ``L`` (inf where L = 1)."""
     with np.errstate(divide="ignore"):
         return 2 * np.abs(1 + L) / np.abs(1 - L)
 

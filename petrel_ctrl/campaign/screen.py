@@ -40,12 +40,12 @@ import control
 import numpy as np
 
 from .. import autopilots
-from ..analysis import disk_margin_curve, margins, siso
+from ..analysis import margins, siso
 from ..control.mpc import augmented_lqr
 from ..control.tuning import close_loop_on
 from ..linearization import linearize
 from ..loops import design_loops
-from ..loops.sensitivity import broken_loop, classical_margins, closed_loop, frequency_grid
+from ..loops.sensitivity import broken_loop, closed_loop, frequency_grid, phase_and_disk_margins
 from ..trim import trim_cruise, trim_glide
 from .cases import Case
 from .runner import TIMING_PREFIX, case_setup, fly_case
@@ -149,8 +149,8 @@ def _mpc_screen(design_v, plant, sc) -> dict[str, Any]:
             # the crossings bracketed on the 800-point grid and refined by Brent's method on the
             # discrete loop (control.stability_margins' polynomial method loses the phase of
             # these 40-state loops); the same margins to 1e-12 as on 4000 points, 6x faster
-            pm = classical_margins(L, w)[1]
-            dm_min, pm_min = min(dm_min, float(np.min(disk_margin_curve(L, w)))), min(pm_min, pm)
+            pm, dm = phase_and_disk_margins(L, w)
+            dm_min, pm_min = min(dm_min, dm), min(pm_min, pm)
     return {"stable": worst < 1.0, "max_abs_z": worst, "max_abs_z_state_feedback": state_feedback,
             "disk_margin": dm_min, "phase_margin_deg": pm_min}
 

@@ -37,7 +37,7 @@ import control
 import numpy as np
 import scipy.optimize
 
-from ..analysis.channels import batched_response
+from ..analysis.channels import batched_response, disk_margin_of
 from ..errors import InputError
 from .lti import ControllerLTI
 
@@ -321,7 +321,23 @@ def classical_margins(loop: control.StateSpace, omega: np.ndarray | None = None)
         raise InputError(f"classical_margins: a SISO loop is needed, got {loop.noutputs}x{loop.ninputs}")
     w = frequency_grid(float(loop.dt or 0.0), 4000) if omega is None else np.asarray(omega, dtype=float)
     resp = Response(loop)
+    return _classical(resp, w, resp(w)[:, 0, 0])
+
+
+def phase_and_disk_margins(loop: control.StateSpace, omega: np.ndarray) -> tuple[float, float]:
+    """(phase margin [deg], as :func:`classical_margins`; smallest balanced disk margin [-]
+    on the grid ``omega`` [rad/s]) of a SISO loop, from one evaluation of its frequency
+    response (a robust screen's per-sample cost)."""
+    if loop.ninputs != 1 or loop.noutputs != 1:
+        raise InputError(f"phase_and_disk_margins: a SISO loop is needed, got {loop.noutputs}x{loop.ninputs}")
+    w = np.asarray(omega, dtype=float)
+    resp = Response(loop)
     L = resp(w)[:, 0, 0]
+    return _classical(resp, w, L)[1], float(np.min(disk_margin_of(L)))
+
+
+def _classical(resp: Response, w: np.ndarray, L: np.ndarray) -> tuple[float, float, float, float]:
+    """classical_margins from the loop's response ``L`` on the grid ``w``."""
     at = resp.scalar
 
     def brackets(f: np.ndarray) -> list[int]:

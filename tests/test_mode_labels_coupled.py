@@ -1,0 +1,25 @@
+"""Mode labels of a mode shared between the longitudinal and lateral groups, on a model
+whose participation factors are known in closed form."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+from petrel_ctrl.analysis.modal import modes
+
+
+def test_a_heave_sway_mode_is_labelled_by_its_larger_share_and_coupled():
+    # symmetric A: the left and right eigenvectors coincide, so participation is v_k^2.
+    # A = [[-1, 0.6], [0.6, -1.5]] (states w, v): eigenvalues -0.6 and -1.9; for -0.6,
+    # v = (3, 2) / sqrt(13): heave 9/13, sway 4/13 (both > 0.25: coupled)
+    A = np.array([[-1.0, 0.6], [0.6, -1.5]])
+    sys = control.ss(A, np.zeros((2, 1)), np.eye(2), np.zeros((2, 1)), states=["w", "v"])
+    slow, fast = modes(sys)
+    assert slow.eigenvalue == pytest.approx(-0.6) and fast.eigenvalue == pytest.approx(-1.9)
+    assert slow.participation["w"] == pytest.approx(9 / 13) and slow.participation["v"] == pytest.approx(4 / 13)
+    # heave outweighs sway: a longitudinal, aperiodic mode whose surge share (0) is not the
+    # largest: heave-pitch; and the other way round for the fast mode
+    assert slow.label == "heave-pitch, coupled"
+    assert fast.label == "sway-yaw, coupled"

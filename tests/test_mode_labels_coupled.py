@@ -23,3 +23,21 @@ def test_a_heave_sway_mode_is_labelled_by_its_larger_share_and_coupled():
     # largest: heave-pitch; and the other way round for the fast mode
     assert slow.label == "heave-pitch, coupled"
     assert fast.label == "sway-yaw, coupled"
+
+
+def test_an_oscillation_more_sway_and_yaw_than_roll_is_dutch_roll_like():
+    # states phi, v, r; the oscillatory pair's participation (here from numpy's right
+    # eigenvectors and their inverse, not the left eigenvectors modes() uses): roll 0.36,
+    # sway 0.50, yaw 0.14 -- roll alone is the largest state group, but sway + yaw outweigh it
+    A = np.array([[-0.4, 0.6, -0.5], [-0.3, -0.2, 0.1], [-0.8, -0.2, -1.0]])
+    lam, V = np.linalg.eig(A)
+    P = np.abs(V * np.linalg.inv(V).T)
+    P /= P.sum(axis=0)
+    i = int(np.argmax(lam.imag))
+    roll, sway, yaw = P[:, i]
+    assert roll == pytest.approx(0.359, abs=1e-3) and sway == pytest.approx(0.5, abs=1e-3)
+    sys = control.ss(A, np.zeros((3, 1)), np.eye(3), np.zeros((3, 1)), states=["phi", "v", "r"])
+    (osc,) = [m for m in modes(sys) if m.period is not None]
+    assert osc.eigenvalue == pytest.approx(lam[i])
+    assert osc.participation["phi"] == pytest.approx(roll) and osc.participation["v"] == pytest.approx(sway)
+    assert osc.label == "sway-yaw (Dutch-roll-like)"

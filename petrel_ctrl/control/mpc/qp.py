@@ -189,23 +189,27 @@ class LinearMPC:
 
     # assembly -----------------------------------------------------------------------------
     def _cost_matrix(self, P: np.ndarray) -> sp.csc_matrix:
-        """The QP's Hessian: stage costs on x and u, the rate cost on du, the terminal P."""
+        """The QP's Hessian: stage costs on x and u, the rate cost on du, the terminal P.
+
+        Assembled dense, then compressed (keeps the nonzeros only): at ~800 variables the
+        dense array is 5 MB and its block writes are a twentieth of the time a sparse LIL
+        matrix took (its per-block __setitem__ was half of an MPC's build)."""
         N, nx, nc = self.N, self.nx, self.nc
         ix, iu, isl = self._ix, self._iu, self._is
         Qx, Ru, Rd = self.Qx, self.Ru, self.Rd
-        H = sp.lil_matrix((self.nz, self.nz))
+        H = np.zeros((self.nz, self.nz))
         for k in range(N):
             H[ix(k), ix(k)] = Qx
             if k >= 1:
-                H[iu(k - 1), iu(k - 1)] = H[iu(k - 1), iu(k - 1)].toarray() + Ru
+                H[iu(k - 1), iu(k - 1)] += Ru
             # du_k = u_k - u_{k-1}
-            H[iu(k), iu(k)] = H[iu(k), iu(k)].toarray() + Rd
+            H[iu(k), iu(k)] += Rd
             if k >= 1:
-                H[iu(k - 1), iu(k - 1)] = H[iu(k - 1), iu(k - 1)].toarray() + Rd
+                H[iu(k - 1), iu(k - 1)] += Rd
                 H[iu(k - 1), iu(k)] = -Rd
                 H[iu(k), iu(k - 1)] = -Rd
         H[ix(N), ix(N)] = P[:nx, :nx]
-        H[iu(N - 1), iu(N - 1)] = H[iu(N - 1), iu(N - 1)].toarray() + P[nx:, nx:]
+        H[iu(N - 1), iu(N - 1)] += P[nx:, nx:]
         H[ix(N), iu(N - 1)] = P[:nx, nx:]
         H[iu(N - 1), ix(N)] = P[nx:, :nx]
         for k in range(1, N + 1):
@@ -213,28 +217,26 @@ class LinearMPC:
         return sp.csc_matrix(2 * H)
 
     def _constraint_matrix(self) -> sp.csc_matrix:
-        """Dynamics (equalities), input bounds, rate bounds, soft outputs, slacks >= 0."""
+        """Dynamics (equalities), input bounds, rate bounds, soft outputs, slacks >= 0
+        (assembled dense, as :meth:`_cost_matrix`)."""
         m, N, nx, nu, nc = self.model, self.N, self.nx, self.nu, self.nc
         ix, iu, isl = self._ix, self._iu, self._is
-        rows = []
-        Aeq = sp.lil_matrix(((N + 1) * nx, self.nz))
+        Aeq = np.zeros(((N + 1) * nx, self.nz))
         Aeq[ix(0), ix(0)] = np.eye(nx)
         for k in range(N):
             Aeq[slice((k + 1) * nx, (k + 2) * nx), ix(k + 1)] = np.eye(nx)
             Aeq[slice((k + 1) * nx, (k + 2) * nx), ix(k)] = -m.A
             Aeq[slice((k + 1) * nx, (k + 2) * nx), iu(k)] = -m.B
-        rows.append(Aeq)
-        Ain = sp.lil_matrix((N * nu, self.nz))
-        Arate = sp.lil_matrix((N * nu, self.nz))
+        Ain = np.zeros((N * nu, self.nz))
+        Arate = np.zeros((N * nu, self.nz))
         for k in range(N):
             Ain[slice(k * nu, (k + 1) * nu), iu(k)] = np.eye(nu)
             Arate[slice(k * nu, (k + 1) * nu), iu(k)] = np.eye(nu)
             if k >= 1:
                 Arate[slice(k * nu, (k + 1) * nu), iu(k - 1)] = -np.eye(nu)
-        rows += [Ain, Arate]
-        Alo = sp.lil_matrix((N * nc, self.nz))
-        Ahi = sp.lil_matrix((N * nc, self.nz))
-        Asl = sp.lil_matrix((N * nc, self.nz))
+        Alo = np.zeros((N * nc, self.nz))
+        Ahi = np.zeros((N * nc, self.nz))
+        Asl = np.zeros((N * nc, self.nz))
         for k in range(1, N + 1):
             r = slice((k - 1) * nc, k * nc)
             Alo[r, ix(k)] = m.C_c
@@ -242,8 +244,7 @@ class LinearMPC:
             Ahi[r, ix(k)] = m.C_c
             Ahi[r, isl(k)] = -self.slack_unit * np.eye(nc)
             Asl[r, isl(k)] = self.slack_unit * np.eye(nc)
-        rows += [Alo, Ahi, Asl]
-        return sp.csc_matrix(sp.vstack(rows))
+        return sp.csc_matrix(np.vstack([Aeq, Ain, Arate, Alo, Ahi, Asl]))
 
     def _affine_maps(self) -> None:
         """q, l and u as affine maps of (x_s, u_s, u_prev) and (x_0, u_prev, d).

@@ -29,9 +29,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import control
 import numpy as np
@@ -49,7 +49,8 @@ from .control.interface import Controller, Measurement, References
 from .timeseries import TimeSeries
 from .trim import TrimPoint, trim_cruise, trim_glide
 
-__all__ = ["ClosedLoopResult", "Guard", "initial_trim", "limit_violation", "measure", "run", "step_metrics", "heading_step_metrics"]
+__all__ = ["ClosedLoopResult", "Guard", "Step", "initial_trim", "last_step", "limit_violation", "measure", "run", "step_metrics",
+           "heading_step_metrics"]
 
 _RK4_MAX_STEP = 0.025  # s: well below the 0.1 s rudder actuator time constant
 _REF_UNITS = {"depth": "m", "heading": "rad", "speed": "m/s"}
@@ -207,10 +208,37 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     return dataclasses.replace(res, metrics=metrics)
 
 
+class Step(NamedTuple):
+    """A change of a reference: at ``t`` [s] from ``v0`` to ``v1`` (the table's unit), of
+    ``size`` |v1 - v0| (a heading's the shorter way round, [deg])."""
+
+    t: float
+    v0: float
+    v1: float
+    size: float
+
+
+def last_step(table: Sequence[tuple[float, float]], t_end: float = math.inf, heading: bool = False) -> Step | None:
+    """The last change of a reference table ``[(time [s], value), ...]`` at a time before
+    ``t_end`` [s], or None.  An entry that repeats the value before it (a hold; for a
+    heading [deg], one whole turns from it) is no step: a step metric of it would divide by
+    a zero step."""
+    out = None
+    for (_, v0), (t1, v1) in zip(table, table[1:]):
+        if t1 >= t_end:
+            break
+        size = abs(wrap_angle(v1 - v0, 360.0)) if heading else abs(v1 - v0)
+        if size > 0.0:
+            out = Step(float(t1), float(v0), float(v1), float(size))
+    return out
+
+
 def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: float,
                  band: float, t_end: float | None = None) -> dict[str, float]:
     """Rise time (10-90 %), overshoot [% of the step], settling time and steady-state error of a
     response y(t) to a step from y0 to y1 at t_step, up to t_end (default the end)."""
+    if y1 == y0:
+        raise InputError(f"step_metrics: y0 = y1 = {y0!r}: a step needs two different values")
     t_end = t[-1] if t_end is None else t_end
     k = (t >= t_step) & (t <= t_end)
     tt, yy = t[k], y[k]
@@ -237,11 +265,11 @@ def heading_step_metrics(t: np.ndarray, psi_deg: np.ndarray, t_step: float, v0_d
     of ``v1_deg`` nearest the final heading: a 180 deg step taken the other way round ends
     360 deg from ``v1_deg`` and is still a 180 deg step, with no 360 deg error.
     """
+    if wrap_angle(v1_deg - v0_deg, 360.0) == 0.0:
+        raise InputError(f"heading_step_metrics: {v0_deg!r} -> {v1_deg!r} deg is no net turn, not a step")
     k0 = min(int(np.searchsorted(t, t_step)), len(t) - 1)
     v0 = psi_deg[k0] + wrap_angle(v0_deg - psi_deg[k0], 360.0)
     v1 = psi_deg[-1] + wrap_angle(v1_deg - psi_deg[-1], 360.0)
-    if v1 == v0:
-        v1 = v0 + wrap_angle(v1_deg - v0_deg, 360.0)  # no net turn: measure against the shorter way
     return step_metrics(t, psi_deg, t_step, v0, v1, band, t_end)
 
 
@@ -264,15 +292,13 @@ def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str,
     if sc.mode == "cruise":
         m["depth_rmse_m"] = float(np.sqrt(np.mean((z - res.refs["depth"]) ** 2)))
         # the last step of each reference that the run reaches (a shortened run may end
-        # before a step)
+        # before a step; a hold is no step)
         for key, table, y in (("depth_step", sc.depth_ref, z), ("heading_step", sc.heading_ref_deg, np.degrees(psi)),
                               ("speed_step", sc.speed_ref, res["u"])):
-            for (_, v0), (t1, v1) in zip(table, table[1:]):
-                if t1 < t[-1]:
-                    if key == "heading_step":
-                        m[key] = heading_step_metrics(t, y, t1, v0, v1, sc.spec.settle_band)
-                    else:
-                        m[key] = step_metrics(t, y, t1, v0, v1, sc.spec.settle_band)
+            st = last_step(table, t[-1], heading=key == "heading_step")
+            if st is not None:
+                metric = heading_step_metrics if key == "heading_step" else step_metrics
+                m[key] = metric(t, y, st.t, st.v0, st.v1, sc.spec.settle_band)
         if "heading_step" in m:
             m["heading_step"]["steady_state_error_deg"] = m["heading_step"].pop("steady_state_error")
         if len(sc.depth_ref) == 1:

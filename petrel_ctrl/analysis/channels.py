@@ -15,7 +15,7 @@ from ..trim import TrimPoint
 from .modal import _sample_time
 
 __all__ = ["Channel", "CHANNELS", "channels", "siso", "frequency_response", "Margins", "margins", "disk_margin_curve",
-           "batched_response"]
+           "batched_response", "disk_margin_of"]
 
 
 #: Design channels (input, output) per operating mode (issue 4).

@@ -24,6 +24,7 @@ import numpy as np
 from scipy import stats
 
 from .. import plotting
+from ..closed_loop import last_step
 from ..report import jsonable, render_html, write_json
 from .cases import sobol_design_values
 from .engine import campaign_cases, campaign_of_results
@@ -283,8 +284,9 @@ def _rejudged(campaign, cases, runs: list[dict[str, Any]]) -> list[dict[str, Any
             # overshoots in the reference's unit: a percentage of a near-zero step says nothing
             for key, table, unit in (("depth_step", sc.depth_ref, "m"), ("heading_step", sc.heading_ref_deg, "deg")):
                 pct = r.get(f"m.{key}.overshoot_pct")
-                if _finite(pct) and len(table) >= 2:
-                    r[f"m.{key}.overshoot_{unit}"] = pct / 100 * abs(table[-1][1] - table[-2][1])
+                last = last_step(table, r.get("m.sim_time_s", math.inf), heading=key == "heading_step")
+                if _finite(pct) and last is not None:
+                    r[f"m.{key}.overshoot_{unit}"] = pct / 100 * last.size
         out.append(r)
     return out
 

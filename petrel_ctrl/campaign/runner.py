@@ -91,8 +91,11 @@ def meets_spec(sc: Scenario, rec: dict[str, Any]) -> tuple[bool, str]:
         for key, table_name in _STEP_TABLE.items():
             if f"m.{key}.overshoot_pct" not in rec:
                 continue  # no step of this reference in the run
-            table = getattr(sc, table_name)
-            step = abs(table[-1][1] - table[-2][1]) if len(table) >= 2 else 0.0
+            # the step the metrics were taken on: the last change the run reached (a
+            # heading's the shorter way round)
+            last = closed_loop.last_step(getattr(sc, table_name), rec.get("m.sim_time_s", math.inf),
+                                         heading=key == "heading_step")
+            step = last.size if last is not None else 0.0
             settle = rec.get(f"m.{key}.settling_time_s")
             if settle is None or not math.isfinite(settle):
                 fails.append(f"{key} not settled")

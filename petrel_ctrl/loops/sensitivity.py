@@ -48,6 +48,7 @@ __all__ = [
     "Response",
     "analyse_loop",
     "broken_loop",
+    "phase_and_disk_margins",
     "classical_margins",
     "closed_loop",
     "disk_margin",

@@ -1,0 +1,51 @@
+"""The PID design at one crossover: which structure a needed controller phase takes, and
+|C G| = 1 with arg C G = -180 deg + PM, checked from the gains' own transfer function."""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import pytest
+
+from petrel_ctrl.control.tuning.design import _design
+from petrel_ctrl.control.tuning.loop import LoopTarget
+
+WC = 0.4  # rad/s
+
+
+def _plant_for(controller_phase_deg: float, pm_deg: float = 60.0, gain: float = 0.5) -> complex:
+    """G(j wc) that needs the controller phase given (phi = -180 + PM - arg G)."""
+    return gain * cmath.exp(1j * math.radians(-180.0 + pm_deg - controller_phase_deg))
+
+
+def _C(g, w):
+    """The controller's frequency response from its gains, written out: kp + ki/s + kd s/(t_f s + 1)."""
+    s = 1j * w
+    return g.kp + g.ki / s + g.kd * s / (g.t_f * s + 1)
+
+
+@pytest.mark.parametrize("phi_deg", [-10.0, -5.0, 0.0, 5.0, 40.0])
+def test_a_pid_where_the_phase_needs_it_has_its_integral_zero_at_wc_over_a(phi_deg):
+    # with a = 5 the PI branch takes phases below -atan(1/5) = -11.3 deg; above, a PID
+    target = LoopTarget(structure="PID", integral_ratio=5.0)
+    G = _plant_for(phi_deg)
+    g = _design(G, WC, target)
+    assert g is not None
+    assert g.kd > 0 and g.ki == pytest.approx(g.kp * WC / 5.0, rel=1e-12)
+    L = _C(g, WC) * G
+    assert abs(L) == pytest.approx(1.0, abs=1e-6)
+    assert math.degrees(cmath.phase(L)) == pytest.approx(-120.0, abs=1e-4)
+
+
+@pytest.mark.parametrize("phi_deg", [-12.0, -30.0, -80.0])
+def test_below_minus_atan_one_over_a_it_is_a_pi(phi_deg):
+    target = LoopTarget(structure="PID", integral_ratio=5.0)
+    G = _plant_for(phi_deg)
+    g = _design(G, WC, target)
+    assert g is not None and g.kd == 0.0 and g.kp > 0
+    # PI phase -atan(ki / (kp wc)) = phi
+    assert -math.degrees(math.atan(g.ki / (g.kp * WC))) == pytest.approx(phi_deg, abs=1e-9)
+    L = _C(g, WC) * G
+    assert abs(L) == pytest.approx(1.0, abs=1e-9)
+    assert math.degrees(cmath.phase(L)) == pytest.approx(-120.0, abs=1e-6)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import cmath
 import math
 
+import numpy as np
 import pytest
 
 from petrel_ctrl.control.tuning.design import _design
@@ -49,3 +50,20 @@ def test_below_minus_atan_one_over_a_it_is_a_pi(phi_deg):
     L = _C(g, WC) * G
     assert abs(L) == pytest.approx(1.0, abs=1e-9)
     assert math.degrees(cmath.phase(L)) == pytest.approx(-120.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("pm_deg, n_filter", [(45.0, 10.0), (60.0, 10.0), (60.0, 5.0), (70.0, 20.0)])
+def test_every_needed_phase_the_pid_branch_takes_gets_a_pid(pm_deg, n_filter):
+    # from -atan(1/a) up to 35 deg of lead (a filtered derivative's lead is bounded) a PID
+    # meets the crossover; fsolve started next to the
+    # root used to flag "not making good progress" at some phases (-4.3 deg at PM 60, N 10)
+    # and the design was refused
+    target = LoopTarget(structure="PID", integral_ratio=5.0, derivative_filter=n_filter, phase_margin_deg=pm_deg)
+    lo = -math.degrees(math.atan(1 / 5.0))
+    for phi_deg in np.linspace(lo + 1e-6, 35.0, 400):
+        G = _plant_for(phi_deg, pm_deg)
+        g = _design(G, WC, target)
+        assert g is not None, phi_deg
+        L = _C(g, WC) * G
+        assert abs(L) == pytest.approx(1.0, abs=1e-6)
+        assert math.degrees(cmath.phase(L)) == pytest.approx(-180.0 + pm_deg, abs=1e-4)

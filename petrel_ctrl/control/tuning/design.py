@@ -54,9 +54,12 @@ def _design(Gd: complex, wc: float, target: LoopTarget) -> PIDGains | None:
         d = _C(gains(z), wc) - target_c
         return [d.real / mag, d.imag / mag]
 
-    sol, info, ok, _ = scipy.optimize.fsolve(res, [kp0, max(kd0, 0.0)], full_output=True, xtol=1e-12)
+    sol = scipy.optimize.fsolve(res, [kp0, max(kd0, 0.0)], full_output=True, xtol=1e-12)[0]
     g = gains(sol)
-    if ok != 1 or g.kp <= 0 or g.kd < 0 or abs(_C(g, wc) - target_c) > 1e-6 * mag:
+    # judged by the residual, not by fsolve's flag: started next to the root it reports "not
+    # making good progress" (ier 5) once the residual is round-off, and that spuriously
+    # refused PIDs at some crossovers (at PM 60 deg, N 10: needed phases near -4.3 deg)
+    if g.kp <= 0 or g.kd < 0 or abs(_C(g, wc) - target_c) > 1e-6 * mag:
         return None
     return g
 

@@ -142,9 +142,12 @@ def main() -> None:
     counts: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     survivors: dict[str, list[str]] = defaultdict(list)
     for name, status in _results():
-        mod = _module_of(name)
-        if not any(mod == w or mod.startswith(w + ".") for w in modules):
+        # scored per module asked for: a package's submodules together (its mutants are
+        # sampled together, and the target is the package's)
+        inside = [w for w in modules if _module_of(name) == w or _module_of(name).startswith(w + ".")]
+        if not inside:
             continue
+        mod = inside[0]
         if name in equivalent:
             counts[mod]["equivalent"] += 1
             continue
@@ -168,7 +171,7 @@ def main() -> None:
             interval = f"  (sample of {denom}/{denom + c['not checked']}: 95 % CI {100 * lo:.1f}-{100 * hi:.1f}%)"
         print(f"{mod:32s} {c['killed']:7d} {c['survived']:9d} {c['no tests']:9d} {c['timeout']:8d} "
               f"{c['equivalent']:7d} {c['not checked']:8d} {100 * score:6.1f}%{interval}")
-    for mod, names in sorted(survivors.items()):
+    for mod, names in sorted((m, n) for m, n in survivors.items() if n):
         print(f"\nsurvivors in {mod}:")
         for n in names:
             print(f"  {n}")

@@ -82,14 +82,19 @@ def main() -> None:
               f"{sum(v) / sum(per[ctrl]):.2f} of the nonlinear run's time; 10^4 samples on 2 workers "
               f"{1e4 * sum(v) / len(v) / 2 / 60:.1f} min")
     mpc_mean = sum(per["mpc"]) / len(per["mpc"])
-    # a worker's MPC run as measured in the plain loop, on 2 workers at the measured speed-up
-    hours_mpc = 1e4 * mpc_mean / speedup / 3600
+    # an MPC run as measured in the plain loop, at the 2-worker campaign's measured pace
+    # against the plain loop on the same runs (the 1-worker speed-up alone would assume a
+    # worker runs as fast as the plain loop)
+    pace = timings[2][2] / t_plain
+    hours_mpc = 1e4 * mpc_mean * pace / 3600
     print(f"10^4 runs on 2 workers at this mix: {1e4 * timings[2][2] / n / 3600:.2f} h; "
-          f"10^4 MPC-only runs: {hours_mpc:.2f} h at the measured speed-up (target < 2 h)")
+          f"10^4 MPC-only runs: {hours_mpc:.2f} h (the plain loop's {mpc_mean:.2f} s a run x the 2-worker "
+          f"campaign's time over the plain loop's, {pace:.3f}; target < 2 h)")
     print(json.dumps({"runs": n, "engine_overhead": t_serial / t_plain - 1, "speedup_2_workers": speedup,
                       "runs_per_min_1": 60 * n / timings[1][2], "runs_per_min_2": 60 * n / timings[2][2],
                       "worker_s_per_run": {k: sum(v) / len(v) for k, v in per.items()},
                       "screen_s_per_sample": {k: sum(v) / len(v) for k, v in scr.items()},
+                      "pace_2_workers_over_plain": pace,
                       "hours_1e4_mpc_2_workers": hours_mpc}))
 
 

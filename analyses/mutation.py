@@ -11,8 +11,11 @@ goes through (frames, model) takes hours.  mutmut's settings are in pyproject.to
 ([tool.mutmut]); the equivalent mutants (no test can tell them from the original) are in
 analyses/mutation_equivalent.toml with the reason, and are left out of the score.
 
-The score is killed / (killed + survived + timeout + no tests) per module; "no tests" (a
-mutant in code no fast test reaches) counts against it.
+The score is killed / (killed + survived + timeout + no tests + suspicious) per module; "no
+tests" (a mutant in code no fast test reaches) counts against it.  mutmut calls a mutant
+"suspicious" when its worker fails outside the tests; one that makes importing the package
+raise (a module-level default that no longer validates) is caught by every test and counted
+as "killed at import" (checked here by importing every module with the mutant active).
 
 A module of thousands of mutants (trim, control) takes a day on two cores; ``--sample N``
 runs N of its undecided mutants drawn at random (seeded), and the score of a module whose
@@ -32,6 +35,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import random
 import re
 import subprocess
@@ -67,6 +71,17 @@ def _results() -> list[tuple[str, str]]:
                          capture_output=True, text=True, check=True).stdout
     lines = (re.match(r"^\s*(\S+): (.+)$", line) for line in out.splitlines())
     return [(m.group(1), m.group(2).strip()) for m in lines if m]
+
+
+def _breaks_import(name: str) -> bool:
+    """Whether importing the package with mutant ``name`` active raises (mutmut reports such
+    a mutant "suspicious": its worker fails before any test runs, as every user would)."""
+    code = ("import importlib, pkgutil, petrel_ctrl\n"
+            "for m in pkgutil.walk_packages(petrel_ctrl.__path__, 'petrel_ctrl.'):\n"
+            "    importlib.import_module(m.name)\n")
+    env = {**os.environ, "MUTANT_UNDER_TEST": name}
+    return subprocess.run([sys.executable, "-c", code], cwd=ROOT / "mutants", env=env, capture_output=True,
+                          timeout=300).returncode != 0
 
 
 def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -151,6 +166,8 @@ def main() -> None:
         if name in equivalent:
             counts[mod]["equivalent"] += 1
             continue
+        if status == "suspicious" and _breaks_import(name):
+            status = "killed at import"
         counts[mod][status] += 1
         if status in ("survived", "timeout", "no tests", "suspicious"):
             survivors[mod].append(f"{name} ({status})")
@@ -160,16 +177,17 @@ def main() -> None:
           f"{'not run':>8s} {'score':>7s}")
     for mod in sorted(counts):
         c = counts[mod]
-        denom = c["killed"] + c["survived"] + c["timeout"] + c["no tests"] + c["suspicious"]
-        score = c["killed"] / denom if denom else float("nan")
+        killed = c["killed"] + c["killed at import"]
+        denom = killed + c["survived"] + c["timeout"] + c["no tests"] + c["suspicious"]
+        score = killed / denom if denom else float("nan")
         summary[mod] = {**c, "score": score, "survivors": survivors[mod]}
         interval = ""
         if c["not checked"] and denom:
             # a sample of the module's mutants: the score is an estimate
-            lo, hi = _wilson(c["killed"], denom)
+            lo, hi = _wilson(killed, denom)
             summary[mod]["sampled"] = {"run": denom, "of": denom + c["not checked"], "score_95ci": [lo, hi]}
             interval = f"  (sample of {denom}/{denom + c['not checked']}: 95 % CI {100 * lo:.1f}-{100 * hi:.1f}%)"
-        print(f"{mod:32s} {c['killed']:7d} {c['survived']:9d} {c['no tests']:9d} {c['timeout']:8d} "
+        print(f"{mod:32s} {killed:7d} {c['survived']:9d} {c['no tests']:9d} {c['timeout']:8d} "
               f"{c['equivalent']:7d} {c['not checked']:8d} {100 * score:6.1f}%{interval}")
     for mod, names in sorted((m, n) for m, n in survivors.items() if n):
         print(f"\nsurvivors in {mod}:")

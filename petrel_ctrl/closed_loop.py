@@ -241,6 +241,9 @@ def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float, y0: float, y1: flo
         raise InputError(f"step_metrics: y0 = y1 = {y0!r}: a step needs two different values")
     t_end = t[-1] if t_end is None else t_end
     k = (t >= t_step) & (t <= t_end)
+    if not np.any(k):
+        raise InputError(f"step_metrics: no sample in [t_step, t_end] = [{float(t_step):g}, {float(t_end):g}] s "
+                         f"(the samples span [{float(t[0]):g}, {float(t[-1]):g}] s)")
     tt, yy = t[k], y[k]
     dy = y1 - y0
     s = (yy - y0) / dy  # 0 -> 1
@@ -267,7 +270,10 @@ def heading_step_metrics(t: np.ndarray, psi_deg: np.ndarray, t_step: float, v0_d
     """
     if wrap_angle(v1_deg - v0_deg, 360.0) == 0.0:
         raise InputError(f"heading_step_metrics: {v0_deg!r} -> {v1_deg!r} deg is no net turn, not a step")
-    k0 = min(int(np.searchsorted(t, t_step)), len(t) - 1)
+    if not t[0] <= t_step <= t[-1]:
+        raise InputError(f"heading_step_metrics: t_step = {float(t_step):g} s is outside the samples "
+                         f"[{float(t[0]):g}, {float(t[-1]):g}] s")
+    k0 = int(np.searchsorted(t, t_step))  # < len(t): t_step <= t[-1]
     v0 = psi_deg[k0] + wrap_angle(v0_deg - psi_deg[k0], 360.0)
     v1 = psi_deg[-1] + wrap_angle(v1_deg - psi_deg[-1], 360.0)
     return step_metrics(t, psi_deg, t_step, v0, v1, band, t_end)

@@ -87,3 +87,24 @@ def test_a_run_whose_depth_table_ends_on_a_hold_has_the_step_metrics(r1):
     b = cl.run(r1, sc, autopilots.pid_autopilot(r1, sc), duration=120.0).metrics["depth_step"]
     assert a == b
     assert math.isfinite(a["rise_time_s"]) and a["rise_time_s"] > 0
+
+
+def test_a_step_outside_the_samples_is_refused_by_name():
+    t = np.arange(0.0, 10.0, 0.1)
+    with pytest.raises(InputError, match=r"step_metrics: no sample in \[t_step, t_end\] = \[20, 9\.9\] s \(the samples span \[0, 9\.9\] s\)"):
+        cl.step_metrics(t, np.ones_like(t), 20.0, 0.0, 1.0, 0.02)
+    with pytest.raises(InputError, match=r"heading_step_metrics: t_step = 20 s is outside the samples \[0, 9\.9\] s"):
+        cl.heading_step_metrics(t, np.ones_like(t), 20.0, 0.0, 10.0, 0.02)
+
+
+def test_the_step_ends_on_the_equivalent_nearest_the_final_heading():
+    # a 0 -> 10 deg step whose heading runs away to 190.1 deg at the end (189.9 one sample
+    # before): the nearest equivalent of 10 deg to the final heading is 370 deg, so the
+    # heading never passed the target (no overshoot) and is 179.9 deg short of it
+    t = np.arange(0.0, 100.0, 1.0)
+    psi = np.where(t < 10.0, 0.0, np.minimum(189.9, 5.0 * (t - 10.0)))
+    psi[-1] = 190.1
+    m = cl.heading_step_metrics(t, psi, 10.0, 0.0, 10.0, 0.02)
+    assert m["overshoot_pct"] == 0.0
+    tail = psi[t >= t[-1] - 0.1 * (t[-1] - 10.0)]
+    assert m["steady_state_error"] == pytest.approx(float(np.mean(np.abs(tail - 370.0))))

@@ -61,6 +61,11 @@ def _module_of(name: str) -> str:
     return ".".join(parts)
 
 
+def _within(module: str, package: str) -> bool:
+    """Whether dotted ``module`` is ``package`` or inside it ('trim.kinds' in 'trim')."""
+    return module == package or module.startswith(package + ".")
+
+
 def _equivalent() -> dict[str, str]:
     return tomllib.loads((ROOT / "analyses" / "mutation_equivalent.toml").read_text("utf-8")).get("equivalent", {})
 
@@ -121,7 +126,7 @@ def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, see
                 retry[mod].append(name)
     out: list[str] = []
     for mod in modules:
-        inside = [k for k in known if k == mod or k.startswith(mod + ".")]
+        inside = [k for k in known if _within(k, mod)]
         if not inside:
             out.append(f"petrel_ctrl.{mod}.*")
         pool = sorted(n for k in inside for n in unrun[k])
@@ -159,7 +164,8 @@ def main() -> None:
     for name, status in _results():
         # scored per module asked for: a package's submodules together (its mutants are
         # sampled together, and the target is the package's)
-        inside = [w for w in modules if _module_of(name) == w or _module_of(name).startswith(w + ".")]
+        of = _module_of(name)
+        inside = [w for w in modules if _within(of, w)]
         if not inside:
             continue
         mod = inside[0]

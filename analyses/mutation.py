@@ -97,6 +97,15 @@ def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+def _run_before() -> set[str]:
+    """Mutants mutmut has run at some time (it keeps their durations when a change to their
+    function, or to a test file reaching it, resets the verdict)."""
+    out: set[str] = set()
+    for meta in (ROOT / "mutants").rglob("*.py.meta"):
+        out |= set(json.loads(meta.read_text("utf-8")).get("durations_by_key", {}))
+    return out
+
+
 def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, seed: int = 0) -> list[str]:
     """What to hand ``mutmut run``: a module's undecided mutants (not run yet, or survived
     and not listed as equivalent: a new test may kill them) by name, or the module's
@@ -107,7 +116,9 @@ def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, see
     verdicts.  (mutmut itself re-tries the survivors a new test file may kill.)
 
     With ``sample``, each module's not-yet-run mutants are thinned to ``sample`` drawn at
-    random with ``seed`` (the survivors are always re-tried).  The draw needs the mutants'
+    random with ``seed``; the survivors, and the mutants run before whose verdict mutmut
+    reset (their function or a test file reaching it changed), are always re-run: they
+    are the sample drawn so far.  The draw needs the mutants'
     names: mutmut generates every module's mutants on any run, so only a first run on a
     fresh checkout (no mutants/ yet) runs the whole pattern."""
     if rerun_all or not (ROOT / "mutants").exists():
@@ -116,13 +127,14 @@ def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, see
     known: dict[str, list[str]] = defaultdict(list)
     unrun: dict[str, list[str]] = defaultdict(list)
     retry: dict[str, list[str]] = defaultdict(list)
+    before = _run_before()
     for name, status in _results():
         if name.startswith("petrel_ctrl."):
             mod = _module_of(name)
             known[mod].append(name)
-            if status == "not checked":
+            if status == "not checked" and name not in before:
                 unrun[mod].append(name)
-            elif status == "survived" and name not in equivalent:
+            elif (status == "survived" and name not in equivalent) or (status == "not checked" and name in before):
                 retry[mod].append(name)
     out: list[str] = []
     for mod in modules:

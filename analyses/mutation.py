@@ -15,7 +15,8 @@ The score is killed / (killed + survived + timeout + no tests + suspicious) per 
 tests" (a mutant in code no fast test reaches) counts against it.  mutmut calls a mutant
 "suspicious" when its worker fails outside the tests; one that makes importing the package
 raise (a module-level default that no longer validates) is caught by every test and counted
-as "killed at import" (checked here by importing every module with the mutant active).
+as "killed at import" (checked here by importing every module with the mutant active), as is
+a "no tests" mutant in code only the import runs that breaks it.
 
 A module of thousands of mutants (trim, control) takes a day on two cores; ``--sample N``
 runs N of its undecided mutants drawn at random (seeded), and the score of a module whose
@@ -184,7 +185,8 @@ def main() -> None:
         if name in equivalent:
             counts[mod]["equivalent"] += 1
             continue
-        if status == "suspicious" and _breaks_import(name):
+        # "no tests": code only the import runs (a field's metadata), no test reaches it
+        if status in ("suspicious", "no tests") and _breaks_import(name):
             status = "killed at import"
         counts[mod][status] += 1
         if status in ("survived", "timeout", "no tests", "suspicious"):

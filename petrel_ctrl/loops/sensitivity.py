@@ -318,23 +318,25 @@ def classical_margins(loop: control.StateSpace, omega: np.ndarray | None = None)
     [rad/s]) of a SISO loop, with :func:`control.stability_margins`' definitions (module
     docstring), from a grid refined by Brent's method.  inf / nan where there is no
     crossing."""
-    if loop.ninputs != 1 or loop.noutputs != 1:
-        raise InputError(f"classical_margins: a SISO loop is needed, got {loop.noutputs}x{loop.ninputs}")
     w = frequency_grid(float(loop.dt or 0.0), 4000) if omega is None else np.asarray(omega, dtype=float)
-    resp = Response(loop)
-    return _classical(resp, w, resp(w)[:, 0, 0])
+    return _classical(*_siso_response(loop, w, "classical_margins"))
 
 
 def phase_and_disk_margins(loop: control.StateSpace, omega: np.ndarray) -> tuple[float, float]:
     """(phase margin [deg], as :func:`classical_margins`; smallest balanced disk margin [-]
     on the grid ``omega`` [rad/s]) of a SISO loop, from one evaluation of its frequency
     response (a robust screen's per-sample cost)."""
-    if loop.ninputs != 1 or loop.noutputs != 1:
-        raise InputError(f"phase_and_disk_margins: a SISO loop is needed, got {loop.noutputs}x{loop.ninputs}")
-    w = np.asarray(omega, dtype=float)
-    resp = Response(loop)
-    L = resp(w)[:, 0, 0]
+    resp, w, L = _siso_response(loop, np.asarray(omega, dtype=float), "phase_and_disk_margins")
     return _classical(resp, w, L)[1], float(np.min(disk_margin_of(L)))
+
+
+def _siso_response(loop: control.StateSpace, w: np.ndarray, who: str) -> tuple[Response, np.ndarray, np.ndarray]:
+    """A SISO loop's Response, the grid and its values on it (``who`` names the caller in
+    the error for a loop that is not SISO)."""
+    if loop.ninputs != 1 or loop.noutputs != 1:
+        raise InputError(f"{who}: a SISO loop is needed, got {loop.noutputs}x{loop.ninputs}")
+    resp = Response(loop)
+    return resp, w, resp(w)[:, 0, 0]
 
 
 def _classical(resp: Response, w: np.ndarray, L: np.ndarray) -> tuple[float, float, float, float]:

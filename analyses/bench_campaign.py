@@ -6,7 +6,11 @@ shared): the engine's overhead against a plain in-process loop of the same task 
 and 2 workers against 1.  The cluster's start-up and each worker's first designs (built
 once a worker, amortised over a long campaign) are timed apart.
 
-    python analyses/bench_campaign.py [--samples 8] [--duration 300] [--quick]
+    python analyses/bench_campaign.py [--samples 8] [--duration 300] [--controllers pid,mpc] [--quick]
+
+``--controllers mpc`` measures the target's own campaign (300 s cruise MPC runs only): its
+10^4-run time is then the 2-worker campaign's measured pace, with no extrapolation from a
+mix.
 """
 
 from __future__ import annotations
@@ -31,13 +35,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=8, help="samples (x 2 controllers) per measurement")
     ap.add_argument("--duration", type=float, default=300.0, help="run length [s]")
+    ap.add_argument("--controllers", default="pid,mpc", help="comma-separated, from pid and mpc")
     ap.add_argument("--quick", action="store_true", help="2 samples of 20 s: a smoke test")
     args = ap.parse_args()
     samples, duration = (2, 20.0) if args.quick else (args.samples, args.duration)
-    c = _campaign(samples, duration, ("pid", "mpc"))
+    controllers = tuple(args.controllers.split(","))
+    if not controllers or not set(controllers) <= {"pid", "mpc"}:
+        ap.error(f"--controllers {args.controllers!r}: expected a comma-separated subset of pid,mpc")
+    c = _campaign(samples, duration, controllers)
     cases = cp.campaign_cases(c)
     n = len(cases)
-    print(f"campaign: robust_cruise, {samples} samples x 2 controllers = {n} runs of {duration:g} s")
+    print(f"campaign: robust_cruise, {samples} samples x {len(controllers)} controller(s) = {n} runs of {duration:g} s")
 
     # a design is built once per scenario and controller (the plants do not change it)
     first_of_each = list({(k.scenario, k.controller): k for k in reversed(cases)}.values())
@@ -64,7 +72,7 @@ def main() -> None:
                 t1 = time.perf_counter()
                 cp.run_campaign(c, Path(tmp) / f"dask{workers}", ex, progress=False)
                 timings[workers] = (t_start, t_warm, time.perf_counter() - t1)
-    per = {ctrl: [r["time.wall_s"] for r in recs if r["controller"] == ctrl] for ctrl in ("pid", "mpc")}
+    per = {ctrl: [r["time.wall_s"] for r in recs if r["controller"] == ctrl] for ctrl in controllers}
     print(f"plain loop (baseline)     {t_plain:7.1f} s  {60 * n / t_plain:6.1f} runs/min")
     print(f"engine, serial            {t_serial:7.1f} s  overhead {100 * (t_serial / t_plain - 1):+5.1f} % "
           "of the plain loop (target <= 10 %)")
@@ -75,27 +83,36 @@ def main() -> None:
     print(f"2 workers / 1 worker      {speedup:.2f}x (target >= 1.7x)")
     for ctrl, v in per.items():
         print(f"worker-s per {duration:g} s run, {ctrl}: mean {sum(v) / len(v):.2f} (design cached)")
-    scr = {ctrl: [r["time.screen_s"] for r in recs if r["controller"] == ctrl] for ctrl in ("pid", "mpc")}
+    scr = {ctrl: [r["time.screen_s"] for r in recs if r["controller"] == ctrl] for ctrl in controllers}
     for ctrl, v in scr.items():
         # the screen's own cost against the run it screens (both measured here)
         print(f"linear screen, {ctrl}: {sum(v) / len(v):.3f} s a sample, "
               f"{sum(v) / sum(per[ctrl]):.2f} of the nonlinear run's time; 10^4 samples on 2 workers "
               f"{1e4 * sum(v) / len(v) / 2 / 60:.1f} min")
-    mpc_mean = sum(per["mpc"]) / len(per["mpc"])
-    # an MPC run as measured in the plain loop, at the 2-worker campaign's measured pace
-    # against the plain loop on the same runs (the 1-worker speed-up alone would assume a
-    # worker runs as fast as the plain loop)
-    pace = timings[2][2] / t_plain
-    hours_mpc = 1e4 * mpc_mean * pace / 3600
-    print(f"10^4 runs on 2 workers at this mix: {1e4 * timings[2][2] / n / 3600:.2f} h; "
-          f"10^4 MPC-only runs: {hours_mpc:.2f} h (the plain loop's {mpc_mean:.2f} s a run x the 2-worker "
-          f"campaign's time over the plain loop's, {pace:.3f}; target < 2 h)")
+    hours_mix = 1e4 * timings[2][2] / n / 3600
+    if controllers == ("mpc",):
+        # the target's own campaign: its measured 2-worker pace, nothing extrapolated
+        hours_mpc = hours_mix
+        print(f"10^4 MPC runs on 2 workers, at this campaign's measured pace: {hours_mpc:.2f} h (target < 2 h)")
+    elif "mpc" in controllers:
+        mpc_mean = sum(per["mpc"]) / len(per["mpc"])
+        # an MPC run as measured in the plain loop, at the 2-worker campaign's measured pace
+        # against the plain loop on the same runs (the 1-worker speed-up alone would assume a
+        # worker runs as fast as the plain loop)
+        pace = timings[2][2] / t_plain
+        hours_mpc = 1e4 * mpc_mean * pace / 3600
+        print(f"10^4 runs on 2 workers at this mix: {hours_mix:.2f} h; "
+              f"10^4 MPC-only runs: {hours_mpc:.2f} h (the plain loop's {mpc_mean:.2f} s a run x the 2-worker "
+              f"campaign's time over the plain loop's, {pace:.3f}; target < 2 h; --controllers mpc measures it)")
+    else:
+        hours_mpc = None
+        print(f"10^4 runs on 2 workers at this mix: {hours_mix:.2f} h")
     print(json.dumps({"runs": n, "engine_overhead": t_serial / t_plain - 1, "speedup_2_workers": speedup,
                       "runs_per_min_1": 60 * n / timings[1][2], "runs_per_min_2": 60 * n / timings[2][2],
                       "worker_s_per_run": {k: sum(v) / len(v) for k, v in per.items()},
                       "screen_s_per_sample": {k: sum(v) / len(v) for k, v in scr.items()},
-                      "pace_2_workers_over_plain": pace,
-                      "hours_1e4_mpc_2_workers": hours_mpc}))
+                      "pace_2_workers_over_plain": timings[2][2] / t_plain,
+                      "hours_1e4_2_workers": hours_mix, "hours_1e4_mpc_2_workers": hours_mpc}))
 
 
 if __name__ == "__main__":

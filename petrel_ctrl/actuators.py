@@ -58,14 +58,17 @@ def check_controls(vehicle: Vehicle, u: Any, where: str = "control") -> np.ndarr
     u = control_vector(u)
     lo, hi = np.array(vehicle.limits.lower), np.array(vehicle.limits.upper)
     tol = _LIMIT_RTOL * np.maximum(hi - lo, 1.0)
-    for i, name in enumerate(CONTROL_NAMES):
+    # one vector test (every closed-loop step calls this), naming the first bad control
+    bad = ~(np.isfinite(u) & (u >= lo - tol) & (u <= hi + tol))
+    if bad.any():
+        i = int(np.argmax(bad))
+        name = CONTROL_NAMES[i]
         if not np.isfinite(u[i]):
             raise ControlLimitError(f"{where} {name} = {u[i]}: expected a finite number")
-        if u[i] < lo[i] - tol[i] or u[i] > hi[i] + tol[i]:
-            raise ControlLimitError(
-                f"{where} {name} = {u[i]:.6g} {CONTROL_UNITS[i]} is outside its Table 3 range "
-                f"[{lo[i]:.6g}, {hi[i]:.6g}] {CONTROL_UNITS[i]}"
-            )
+        raise ControlLimitError(
+            f"{where} {name} = {u[i]:.6g} {CONTROL_UNITS[i]} is outside its Table 3 range "
+            f"[{lo[i]:.6g}, {hi[i]:.6g}] {CONTROL_UNITS[i]}"
+        )
     return u
 
 

@@ -44,7 +44,7 @@ from .model import outputs as model_outputs
 from .params import Vehicle
 from .scenario import Noise, Scenario
 from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_INDEX, STATE_NAMES
-from .simulate import zoh_step
+from .simulate import array_call, zoh_step
 from .control.interface import Controller, Measurement, References
 from .timeseries import TimeSeries
 from .trim import TrimPoint, trim_cruise, trim_glide
@@ -84,7 +84,7 @@ class Guard:
 
     def violation(self, x: np.ndarray) -> str | None:
         """Why the state x (SI, rad) is outside the domain, or None if it is inside."""
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             return "non-finite state"
         theta = x[STATE_INDEX["theta"]]
         if abs(theta) > math.radians(self.pitch_max_deg):
@@ -92,7 +92,7 @@ class Guard:
         z = x[STATE_INDEX["z"]]
         if not self.depth_min <= z <= self.depth_max:
             return f"depth {z:.1f} m outside [{self.depth_min:g}, {self.depth_max:g}] m"
-        speed = float(np.linalg.norm(x[:3]))
+        speed = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])  # |v_b|; np.linalg.norm was 4 us
         if speed > self.speed_max:
             return f"speed {speed:.2f} m/s > {self.speed_max:g} m/s"
         return None
@@ -171,7 +171,7 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     x[STATE_INDEX["psi"]] = math.radians(sc.initial_heading_deg)
     substeps = max(1, math.ceil(h / _RK4_MAX_STEP - 1e-9))
     current = sc.current.any
-    F = zoh_step(vehicle, h, actuators=True, substeps=substeps, current=current)
+    F = array_call(zoh_step(vehicle, h, actuators=True, substeps=substeps, current=current))
     c = np.array(sc.current.parameters())
     rng = np.random.default_rng(sc.seed)
     ts = np.arange(n_steps + 1) * h
@@ -192,7 +192,7 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
         U[k] = u
         if k == n_steps:
             break
-        x = np.array(F(x, u, c) if current else F(x, u)).ravel()
+        x = F(x, u, c) if current else F(x, u)
         why = guard.violation(x)
         if why is not None:
             state = ", ".join(f"{n}={v:.4g}" for n, v in zip(STATE_NAMES, x[:N_STATES]))

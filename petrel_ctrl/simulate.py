@@ -14,7 +14,7 @@ from __future__ import annotations
 import functools
 import math
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -22,14 +22,14 @@ import casadi as ca
 import numpy as np
 
 from .actuators import check_controls
-from .errors import SimulationError
+from .errors import InputError, SimulationError
 from .model import N_CONTROLS, N_STATES, dynamics, dynamics_in_current, dynamics_with_actuators
 from .model import outputs as model_outputs
 from .params import Vehicle
 from .signals import CONTROL_NAMES, OUTPUT_NAMES, OUTPUT_UNITS, STATE_NAMES
 from .timeseries import TimeSeries
 
-__all__ = ["Segment", "SimResult", "simulate", "zoh_step", "DEFAULT_X0"]
+__all__ = ["Segment", "SimResult", "simulate", "zoh_step", "array_call", "DEFAULT_X0"]
 
 #: The paper's initial state (sec. 4): u = 0.01 m/s, everything else zero.
 DEFAULT_X0 = np.r_[0.01, np.zeros(N_STATES - 1)]
@@ -282,3 +282,37 @@ def zoh_step(vehicle: Vehicle, h: float, actuators: bool = False, substeps: int 
     if current:
         return ca.Function("F", [x, u, c], [xk], ["x", "u", "c"], ["x_next"])
     return ca.Function("F", [x, u], [xk], ["x", "u"], ["x_next"])
+
+
+def array_call(F: ca.Function) -> Callable[..., np.ndarray]:
+    """``F``'s numeric evaluation on float arrays, ``f(*args) -> ndarray`` (its first output,
+    flattened, a new array each call), through CasADi's function buffer.
+
+    The same arithmetic as ``np.array(F(*args)).ravel()`` (bit for bit) without converting
+    each argument to a ``DM`` and the result back: on the closed loop's 18-state RK4 step
+    that conversion was half of the call's 100 us.  For dense inputs and output (an SX
+    function of dense symbols, as :func:`zoh_step` returns).
+    """
+    if not all(F.sparsity_in(i).is_dense() for i in range(F.n_in())) or not F.sparsity_out(0).is_dense():
+        raise InputError(f"array_call: {F.name()} has a sparse input or output; expected dense ones")
+    buf, f_eval = F.buffer()
+    args = [np.zeros(F.nnz_in(i)) for i in range(F.n_in())]
+    out = np.zeros(F.nnz_out(0))
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a))
+    buf.set_res(0, memoryview(out))
+
+    def call(*values: Any) -> np.ndarray:
+        if len(values) != len(args):
+            raise InputError(f"{F.name()}: {len(values)} argument(s) given, expected {len(args)}")
+        for i, (a, v) in enumerate(zip(args, values)):
+            v = np.ravel(v)
+            if v.size != a.size:
+                raise InputError(f"{F.name()}: argument {i} ({F.name_in(i)}) has {v.size} values, expected {a.size}")
+            a[:] = v
+        f_eval()
+        return out.copy()
+
+    call.buffer = buf  # type: ignore[attr-defined]  # keeps the buffer alive with the closure
+    return call
+

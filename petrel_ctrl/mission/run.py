@@ -33,7 +33,7 @@ from ..errors import DivergenceError, InputError
 from ..model import N_STATES, current_n
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
-from ..simulate import zoh_step
+from ..simulate import array_call, zoh_step
 from ..timeseries import TimeSeries
 from ..trim import trim_cruise, trim_glide
 from .energy import SUBSYSTEMS, energy_increments
@@ -157,7 +157,7 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
     plant = plant or vehicle
     h = mission.dt
     substeps = max(1, math.ceil(h / _RK4_MAX_STEP - 1e-9))
-    F = zoh_step(plant, h, actuators=True, substeps=substeps, current=True)
+    F = array_call(zoh_step(plant, h, actuators=True, substeps=substeps, current=True))
     c = np.array(mission.current.parameters())
     c_surface = np.array(current_n(ca.DM(0.0), ca.DM(c))).ravel()[:2]
     rng = np.random.default_rng(mission.seed)
@@ -187,7 +187,7 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
             break
         # the flight model's heave for dead reckoning: the glide trim's attack angle
         w_over_u = math.tan(_trim_alpha(sup)) if sup.state in ("dive", "climb") else 0.0
-        x_next = np.array(F(x, u, c)).ravel()
+        x_next = F(x, u, c)
         if sup.pinned:
             x_next = _pinned(x_next, x, c_surface, h)
         else:

@@ -67,9 +67,17 @@ _STATUS_MAP = {
 # robust_glide runs (5747 QPs) the tolerance of 2 left 0 unsolved against 4.  Re-tuning
 # every 10 iterations (151k) cost more in factorisations than it saved; 4 scaling passes
 # doubled the iterations.
+# OSQP 1.x also stops only when its duality gap is below the tolerance (check_dualgap), a
+# third test on top of the primal and dual residuals that the accuracy target does not
+# need.  Without it, on 8 robust_cruise MPC runs (470 QPs past the shortcut) against
+# Clarabel at 1e-10: ADMM iterations 172k -> 143k, largest applied-input error 1.3e-3 ->
+# 8.8e-4 of the range (99th percentile 5.3e-4 -> 6.8e-4), none unsolved either way; on 3
+# robust_glide runs (5750 QPs, the glide settings below) 783k -> 477k iterations and 40 %
+# less solve time, none unsolved, largest error 1.2e-3 -> 1.5e-3 (99th percentile 1.2e-4
+# -> 4.2e-4); every run's depth and heading RMS the same to 1e-4 relative.
 OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
                  "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True,
-                 "adaptive_rho_tolerance": 2.0}
+                 "adaptive_rho_tolerance": 2.0, "check_dualgap": False}
 #: The glide MPC's: OSQP's default Ruiz scaling, polished, unit slacks.  Measured on the
 #: glide sawtooth: with the cruise settings (one pass, slack unit 0.2) 52 of 2401 QPs in
 #: 1200 s went unsolved, 31 steps on the hold, 4.1 m past the yo band's bottom; with these,
@@ -324,8 +332,9 @@ class LinearMPC:
         (a glide's depth moving with the dive); the output bounds move the other way.  Only
         OSQP's ``solved`` (or the exact unconstrained optimum) gives a plan; anything else
         comes back with ``plan = None`` and the status that says why."""
-        if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(u_prev)) and np.all(np.isfinite(d))
-                and np.all(np.isfinite(r)) and (y_shift is None or np.all(np.isfinite(y_shift)))):
+        # (the arrays' own .all(): np.all's dispatch was 4 us a call, 7 calls a step)
+        if not (np.isfinite(x0).all() and np.isfinite(u_prev).all() and np.isfinite(d).all()
+                and np.isfinite(r).all() and (y_shift is None or np.isfinite(y_shift).all())):
             return SolveResult(SolveStatus.NON_FINITE_DATA, None, 0, 0.0, "none")
         t0 = time.perf_counter()
         p_q, p_b = self._data(x0, u_prev, d, r)
@@ -397,7 +406,7 @@ class LinearMPC:
         """
         n_eq = self._n_eq
         c = self._c0 + self._Cq @ p_q + self._Cb @ p_b
-        if not (np.all(c >= l[n_eq:]) and np.all(c <= u[n_eq:])):
+        if not ((c >= l[n_eq:]).all() and (c <= u[n_eq:]).all()):
             return None
         z = np.zeros(self.nz)
         z[: self._n0] = self._z0 + self._Zq @ p_q + self._Zb @ p_b

@@ -57,6 +57,7 @@ class MPCAutopilot:
 
     def __post_init__(self) -> None:
         self._filters = {k: kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
+        self._meas_layouts: dict[int, tuple] = {}
         #: the absolute depth [m] the model's depth deviation is measured from: the trim's in
         #: cruise (level: it stays); in glide the depth at engagement or at the last
         #: inflection, moving at the model's z_rate (see mpc_model)
@@ -74,10 +75,18 @@ class MPCAutopilot:
     def _meas_vector(self, meas: Measurement, m: MPCModel) -> np.ndarray:
         """Measured outputs less their trim values (the depth less ``z_ref``), in the order
         of ``m.measured``."""
-        y = np.empty(len(m.measured))
-        for i, n in enumerate(m.measured):
-            raw = meas.act[CONTROL_NAMES.index(n[: -len("_actual")])] if n.endswith("_actual") else meas[n]
-            y[i] = raw - (self.z_ref if n == "z" else trim_value(m.trim, n))
+        # the sources and trim values of m's outputs, found once a model (every step reads them)
+        layout = self._meas_layouts.get(id(m))
+        if layout is None or layout[0] is not m:
+            src = tuple((True, CONTROL_NAMES.index(n[: -len("_actual")])) if n.endswith("_actual") else (False, n)
+                        for n in m.measured)
+            trim = np.array([0.0 if n == "z" else trim_value(m.trim, n) for n in m.measured])
+            layout = self._meas_layouts[id(m)] = (m, src, trim, m.measured.index("z") if "z" in m.measured else None)
+        _, src, trim, iz = layout
+        act = meas.act
+        y = np.array([act[k] if is_act else getattr(meas, k) for is_act, k in src]) - trim
+        if iz is not None:
+            y[iz] -= self.z_ref
         return y
 
     def _y_shift(self, m: MPCModel) -> np.ndarray | None:

@@ -113,7 +113,7 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
     out = list(full.output_labels)
 
     def rows(names):
-        return np.array([C_all[out.index(n)] for n in names])
+        return np.array([C_all[out.index(n)] for n in names]).reshape(len(names), C_all.shape[1])
 
     measured = tuple(n for n in ("z", "phi", "theta", "psi", "u", "q", "r") if n in out) + \
         tuple(f"{n}_actual" for n in inputs if n not in fast)

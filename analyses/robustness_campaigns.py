@@ -8,6 +8,7 @@ spec on the R1 and B plant families, with the worst case and the command that re
 Not part of CI (hours at full size); ``--samples 2 --duration 30`` is a smoke run.
 
     python analyses/robustness_campaigns.py [--samples 500] [--workers 2] [--out reports/campaigns]
+        [--campaigns robust_cruise,robust_glide]
 """
 
 from __future__ import annotations
@@ -51,8 +52,14 @@ def main() -> None:
     ap.add_argument("--scheduler", default=None, help="a Dask scheduler address instead of a LocalCluster")
     ap.add_argument("--out", type=Path, default=Path("reports/campaigns"))
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--campaigns", default=",".join(cp.BUNDLED_CAMPAIGNS),
+                    help="comma-separated bundled campaigns (default: all)")
     args = ap.parse_args()
-    for name in cp.BUNDLED_CAMPAIGNS:
+    names = args.campaigns.split(",")
+    unknown = sorted(set(names) - set(cp.BUNDLED_CAMPAIGNS))
+    if unknown:
+        ap.error(f"--campaigns: unknown {unknown}; expected among {list(cp.BUNDLED_CAMPAIGNS)}")
+    for name in names:
         c = cp.load_campaign(name)
         if args.samples:
             c = dataclasses.replace(c, samples=args.samples)

@@ -47,6 +47,15 @@ METRICS: tuple[tuple[str, str, str], ...] = (
     ("m.energy_propeller_J", "propeller energy", "J"),
     ("m.energy_buoyancy_J", "buoyancy-engine energy", "J"),
 )
+#: metrics of the MPC alone (a PID run has no soft bound)
+_MPC_ONLY = frozenset({"m.pitch_past_soft_bound_deg"})
+
+
+def _metrics_of(controller: str) -> tuple[tuple[str, str, str], ...]:
+    """The METRICS a controller's runs are judged by (results recorded before the runner
+    left the MPC's own metrics out of PID runs carry them: they are not shown)."""
+    return tuple(m for m in METRICS if controller == "mpc" or m[0] not in _MPC_ONLY)
+
 _WORST = 5
 
 
@@ -80,6 +89,8 @@ def _distributions(runs: list[dict[str, Any]]) -> dict[str, Any]:
     for col, label, unit in METRICS:
         per = {}
         for ctrl in sorted({r["controller"] for r in runs}):
+            if (col, label, unit) not in _metrics_of(ctrl):
+                continue
             v = np.array([r[col] for r in runs if r["controller"] == ctrl and _finite(r.get(col))])
             if len(v) and np.any(v != 0.0):  # a metric that is 0 in every run (cruise buoyancy energy) says nothing
                 per[ctrl] = {"n": len(v), "median": float(np.median(v)), "p90": float(np.quantile(v, 0.9)),
@@ -124,7 +135,7 @@ def _sensitivity(runs: list[dict[str, Any]]) -> dict[str, Any]:
     for ctrl in sorted({r["controller"] for r in runs}):
         ok = [r for r in runs if r["controller"] == ctrl and r["status"] == "ok"]
         table = {}
-        for col, label, _ in METRICS:
+        for col, label, _ in _metrics_of(ctrl):
             y = [r.get(col) for r in ok]
             if sum(_finite(v) for v in y) < 8 or len({v for v in y if _finite(v)}) < 3:
                 continue  # too few runs, or a metric constant over them: no rank correlation
@@ -174,13 +185,14 @@ def sobol_sensitivity(campaign: Any, runs: list[dict[str, Any]]) -> dict[str, An
     if campaign.sampler != "saltelli":
         return None
     n = campaign.samples
-    outputs = [("meets_spec", "met the spec (0/1)", ""), ("diverged", "diverged (0/1)", ""), *METRICS]
     out: dict[str, Any] = {"base_samples": n, "scenarios": []}
     for j, sv in enumerate(campaign.scenarios):
         dims = campaign.dimensions(j)
         N = campaign.scenario_samples(j)
         entry: dict[str, Any] = {"scenario": sv.scenario.name, "dimensions": list(dims), "by_controller": {}}
         for ctrl in campaign.controllers:
+            outputs = [("meets_spec", "met the spec (0/1)", ""), ("diverged", "diverged (0/1)", ""),
+                       *_metrics_of(ctrl)]
             by_sample = {r["sample"]: r for r in runs if r["scenario_index"] == j and r["controller"] == ctrl}
             table: dict[str, Any] = {}
             incomplete: dict[str, int] = {}

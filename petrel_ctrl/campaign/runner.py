@@ -179,7 +179,8 @@ def fly_case(campaign: Campaign, case: Case) -> tuple[dict[str, Any], closed_loo
         pitch_max = float(np.degrees(np.max(np.abs(res["theta"]))))
         rec["m.pitch_max_deg"] = pitch_max
         rec["m.roll_max_deg"] = float(np.degrees(np.max(np.abs(res["phi"]))))
-        rec["m.pitch_past_soft_bound_deg"] = max(0.0, pitch_max - autopilots.pitch_bound_deg(sc))
+        if case.controller == "mpc":  # a PID has no soft bound to be past
+            rec["m.pitch_past_soft_bound_deg"] = max(0.0, pitch_max - autopilots.pitch_bound_deg(sc))
         metrics = {k: v for k, v in res.metrics.items() if k != "wall_time_s"}
         _flatten("m.", metrics, rec)
         events = {k: v for k, v in res.events.items() if k not in _TIMING_EVENTS}

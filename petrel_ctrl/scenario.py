@@ -234,14 +234,12 @@ def _mpc_options(origin: str, data: Any, mode: str) -> MPCOptions:
 _REF_RANGES = {"depth": (0.0, 500.0), "heading_deg": (-720.0, 720.0), "speed": _SPEED_RANGE}
 
 
-def _num(origin: str, key: str, v: Any, rng: tuple[float | None, float | None], integer: bool = False) -> Any:
-    """One value of the scenario's own range table, checked as a ranged field is."""
-    if integer and not isinstance(v, bool) and isinstance(v, float):
-        raise ScenarioError(f"{origin}: {key} = {v!r}: expected an integer")
+def _num(origin: str, key: str, v: Any, rng: tuple[float, float | None]) -> Any:
+    """One value of a reference table (lower bound, upper bound or None), checked as a
+    ranged field is."""
     lo, hi = rng
     try:
-        check_number(key, v, "", (-math.inf if lo is None else lo, math.inf if hi is None else hi, False, False),
-                     ScenarioError)
+        check_number(key, v, "", (lo, math.inf if hi is None else hi, False, False), ScenarioError)
     except ScenarioError as exc:
         raise ScenarioError(f"{origin}: {exc}") from None
     return v

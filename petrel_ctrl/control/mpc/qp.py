@@ -75,15 +75,19 @@ _STATUS_MAP = {
 # robust_glide runs (5750 QPs, the glide settings below) 783k -> 477k iterations and 40 %
 # less solve time, none unsolved, largest error 1.2e-3 -> 1.5e-3 (99th percentile 1.2e-4
 # -> 4.2e-4); every run's depth and heading RMS the same to 1e-4 relative.
+# Testing for termination every 10 iterations instead of 5: on the same 8 cruise runs 2.4 %
+# more iterations and 12 % less solve time (the tests cost more than the iterations they
+# save), largest applied-input error 9.6e-4 of the range; on the glide runs a wash (+4 %
+# iterations, -2 % time), so the glide keeps 5.
 OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
-                 "check_termination": 5, "verbose": False, "warm_starting": True, "adaptive_rho": True,
+                 "check_termination": 10, "verbose": False, "warm_starting": True, "adaptive_rho": True,
                  "adaptive_rho_tolerance": 2.0, "check_dualgap": False}
 #: The glide MPC's: OSQP's default Ruiz scaling, polished, unit slacks.  Measured on the
 #: glide sawtooth: with the cruise settings (one pass, slack unit 0.2) 52 of 2401 QPs in
 #: 1200 s went unsolved, 31 steps on the hold, 4.1 m past the yo band's bottom; with these,
 #: 1 of 4801 in 2400 s, 2.0 m (unpolished: 10, 2.3 m).  At its 0.5 s sample the polish is
 #: cheap.
-OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "scaling": 10, "polishing": True}
+OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "scaling": 10, "polishing": True, "check_termination": 5}
 SLACK_UNIT_GLIDE = 1.0
 
 

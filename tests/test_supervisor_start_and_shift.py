@@ -6,7 +6,6 @@ report's gains table."""
 
 from __future__ import annotations
 
-import math
 from types import SimpleNamespace
 
 import numpy as np

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -25,6 +26,16 @@ _TARGET_MARGIN = {"z": 0.5}
 #: the estimated |pitch| [rad] up to which the level-flight heading leash applies, and from
 #: which the (tighter) heading leash does (MPCAutopilot.heading_leash_level)
 LEVEL_PITCH, DIVE_PITCH = math.radians(5.0), math.radians(15.0)
+
+
+def _measurement_layout(m: MPCModel) -> tuple[tuple[tuple[bool, Any], ...], np.ndarray, int | None]:
+    """For each of ``m.measured``: (an actuator?, its index in ``Measurement.act`` or its
+    field name); their trim values (0 for the depth, measured from ``z_ref``); the depth's
+    position (None if not measured)."""
+    src = tuple((True, CONTROL_NAMES.index(n[: -len("_actual")])) if n.endswith("_actual") else (False, n)
+                for n in m.measured)
+    trim = np.array([0.0 if n == "z" else trim_value(m.trim, n) for n in m.measured])
+    return src, trim, (m.measured.index("z") if "z" in m.measured else None)
 
 
 @dataclass
@@ -57,7 +68,8 @@ class MPCAutopilot:
 
     def __post_init__(self) -> None:
         self._filters = {k: kalman(m.model, self.noise_meas) for k, m in self.mpcs.items()}
-        self._meas_layouts: dict[int, tuple] = {}
+        # where each model's measured outputs come from, and their trim values (read every step)
+        self._meas_layouts = {k: _measurement_layout(M.model) for k, M in self.mpcs.items()}
         #: the absolute depth [m] the model's depth deviation is measured from: the trim's in
         #: cruise (level: it stays); in glide the depth at engagement or at the last
         #: inflection, moving at the model's z_rate (see mpc_model)
@@ -72,17 +84,10 @@ class MPCAutopilot:
         mpc = self.mpcs[self.phase]
         return mpc, mpc.model, self._filters[self.phase]
 
-    def _meas_vector(self, meas: Measurement, m: MPCModel) -> np.ndarray:
-        """Measured outputs less their trim values (the depth less ``z_ref``), in the order
-        of ``m.measured``."""
-        # the sources and trim values of m's outputs, found once a model (every step reads them)
-        layout = self._meas_layouts.get(id(m))
-        if layout is None or layout[0] is not m:
-            src = tuple((True, CONTROL_NAMES.index(n[: -len("_actual")])) if n.endswith("_actual") else (False, n)
-                        for n in m.measured)
-            trim = np.array([0.0 if n == "z" else trim_value(m.trim, n) for n in m.measured])
-            layout = self._meas_layouts[id(m)] = (m, src, trim, m.measured.index("z") if "z" in m.measured else None)
-        _, src, trim, iz = layout
+    def _meas_vector(self, meas: Measurement) -> np.ndarray:
+        """The current model's measured outputs less their trim values (the depth less
+        ``z_ref``), in the order of its ``measured``."""
+        src, trim, iz = self._meas_layouts[self.phase]
         act = meas.act
         y = np.array([act[k] if is_act else getattr(meas, k) for is_act, k in src]) - trim
         if iz is not None:
@@ -111,7 +116,7 @@ class MPCAutopilot:
         # a glide's depth deviation starts at 0 where it engages or turns (its trim's depth is
         # a scenario's start, not where the vehicle is); a cruise keeps its trim's depth
         self.z_ref = float(meas.z) if m.z_rate else trim_value(m.trim, "z")
-        y = self._meas_vector(meas, m)
+        y = self._meas_vector(meas)
         # least-squares initial state from the measurements
         xa[:nx] = np.linalg.lstsq(m.C_m, y, rcond=None)[0]
         self.xa = xa
@@ -234,7 +239,7 @@ class MPCAutopilot:
         mpc, m, (A_a, C_a, L) = self._ctx()
         nx, nu = m.B.shape
         # correct the estimate with this sample's measurements
-        y = self._meas_vector(meas, m)
+        y = self._meas_vector(meas)
         self.xa = self.xa + L @ (y - C_a @ self.xa)
         x_hat, d_hat = self.xa[:nx], self.xa[nx:]
         res = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m, x_hat), self._y_shift(m))

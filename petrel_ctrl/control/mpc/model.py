@@ -117,9 +117,17 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
 
     measured = tuple(n for n in ("z", "phi", "theta", "psi", "u", "q", "r") if n in out) + \
         tuple(f"{n}_actual" for n in inputs if n not in fast)
-    y0 = {n: float(tp.x[STATE_NAMES.index(n)]) for n in ("z", "theta")}
-    y_lo = np.array([constrained[n][0] - y0.get(n, 0.0) for n in constrained])
-    y_hi = np.array([constrained[n][1] - y0.get(n, 0.0) for n in constrained])
+    for what, names in (("tracked", tracked), ("constrained", list(constrained))):
+        unknown = [n for n in names if n not in out]
+        if unknown:
+            raise InputError(f"{what}: {unknown} not among the MPC model's outputs {out}")
+    # The bounds are absolute; the model is in deviations from the trim, so each bound is
+    # taken from its own output's trim value (every output's: a steady turn trims at a bank
+    # angle, a speed bound is about the trim speed; only z and theta used to be shifted and
+    # a bound on any other output was read as a deviation).
+    y0 = {n: _trim_output(tp, n) for n in constrained}
+    y_lo = np.array([constrained[n][0] - y0[n] for n in constrained])
+    y_hi = np.array([constrained[n][1] - y0[n] for n in constrained])
     k = [CONTROL_NAMES.index(n) for n in inputs]
     lo, hi = np.array(v.limits.lower)[k], np.array(v.limits.upper)[k]
     if "n" in inputs:  # forward thrust only: reverse thrust leaves the model's domain
@@ -192,6 +200,16 @@ def trim_value(tp: TrimPoint, name: str) -> float:
     if name.endswith("_actual"):
         return float(tp.u[CONTROL_NAMES.index(name[: -len("_actual")])])
     return float(tp.x[STATE_NAMES.index(name)])
+
+
+def _trim_output(tp: TrimPoint, name: str) -> float:
+    """Physical trim value of any output of the MPC model: a state, an actuator position,
+    one of the model's named outputs or the depth rate."""
+    if name in STATE_NAMES or name.endswith("_actual"):
+        return trim_value(tp, name)
+    if name == "depth_rate":
+        return tp.depth_rate
+    return tp.outputs[name]
 
 
 def trim_values(m: MPCModel) -> np.ndarray:

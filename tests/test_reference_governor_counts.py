@@ -1,0 +1,59 @@
+"""The MPC's reference governor: a depth or heading target farther than its leash from the
+estimate is moved to the leash, and every step it does so is counted (the events a user
+reads to see how long a large step was flown as a moving target)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from petrel_ctrl import autopilots
+from petrel_ctrl import closed_loop as cl
+from petrel_ctrl.control.interface import References
+from petrel_ctrl.scenario import load_scenario
+
+
+@pytest.fixture(scope="module")
+def cruise(r1):
+    sc = load_scenario("cruise_depth_step")
+    a = autopilots.mpc_autopilot(r1, sc)
+    tp = cl.initial_trim(r1, sc)
+    meas = cl.measure(np.r_[tp.x, tp.u].astype(float), sc.noise, np.random.default_rng(0))
+    return a, meas
+
+
+def test_each_governed_step_is_counted_and_the_target_sits_on_the_leash(cruise):
+    a, meas = cruise
+    m = a.mpcs["cruise"]
+    model = m.model
+    x_hat = np.zeros(len(model.states))  # the estimate at the trim
+    z0, psi0 = model.trim.x_named["z"], model.trim.x_named["psi"]
+    leash = a.depth_leash
+    assert math.isfinite(leash) and leash < 40.0
+    before = dict(a.counts)
+    far = References(depth=z0 + 40.0, heading=psi0, speed=model.trim.x_named["u"])
+    for k in range(3):
+        r = a._refs(meas, far, model, x_hat)
+        assert r[model.tracked.index("z")] == pytest.approx(leash, abs=1e-9)
+    assert a.counts["reference_governed"] - before["reference_governed"] == 3
+    # a target within the leash is left alone and not counted
+    near = References(depth=z0 + 0.5 * leash, heading=psi0, speed=far.speed)
+    r = a._refs(meas, near, model, x_hat)
+    assert r[model.tracked.index("z")] == pytest.approx(0.5 * leash, abs=1e-9)
+    assert a.counts["reference_governed"] - before["reference_governed"] == 3
+
+
+def test_a_far_heading_is_governed_and_counted_each_step(cruise):
+    a, meas = cruise
+    model = a.mpcs["cruise"].model
+    x_hat = np.zeros(len(model.states))
+    z0, psi0 = model.trim.x_named["z"], model.trim.x_named["psi"]
+    before = a.counts["heading_governed"]
+    leash = a._heading_leash(model, x_hat)
+    refs = References(depth=z0, heading=psi0 + 3.0 * leash, speed=model.trim.x_named["u"])
+    for _ in range(2):
+        r = a._refs(meas, refs, model, x_hat)
+        assert r[model.tracked.index("psi")] == pytest.approx(leash, abs=1e-9)
+    assert a.counts["heading_governed"] - before == 2

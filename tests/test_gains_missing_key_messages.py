@@ -1,0 +1,46 @@
+"""A gains file's missing key is named by its full dotted path and what it should hold,
+at the top level as well as inside a table (the message is the whole error a user reads)."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from petrel_ctrl.control import autopilot as ap
+from petrel_ctrl.errors import GainsError
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory, r1):
+    path = tmp_path_factory.mktemp("gains") / "glide.json"
+    ap.save_gains(ap.design_glide(r1, 30.0, 0.5, 0.5).autopilot_gains(), str(path))
+    return json.loads(path.read_text())
+
+
+@pytest.mark.parametrize("path, what", [
+    (("mode",), "'cruise' or 'glide'"),
+    (("h",), "the sample time [s], a number > 0"),
+    (("trims",), "an object of trim specs"),
+    (("trims", "climb"), "a trim spec object"),
+])
+def test_the_message_is_the_dotted_key_and_what_it_holds(data, tmp_path, path, what):
+    d = json.loads(json.dumps(data))
+    node = d
+    for k in path[:-1]:
+        node = node[k]
+    del node[path[-1]]
+    f = tmp_path / "g.json"
+    f.write_text(json.dumps(d))
+    expected = f"gains file {str(f)!r}: missing key {'.'.join(path)!r} ({what})"
+    with pytest.raises(GainsError, match="^" + re.escape(expected) + "$"):
+        ap.load_gains(str(f))
+
+
+def test_a_file_that_is_not_an_object_says_so(tmp_path):
+    f = tmp_path / "g.json"
+    f.write_text("[1, 2]")
+    with pytest.raises(GainsError, match="^" + re.escape(f"gains file {str(f)!r}: the top level must be an object, "
+                                                        "got list") + "$"):
+        ap.load_gains(str(f))

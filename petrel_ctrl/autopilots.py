@@ -145,12 +145,38 @@ def mpc_models(vehicle: Vehicle, sc: Scenario) -> dict[str, mpc.MPCModel]:
                            bounds) for ph, sign in (("dive", -1.0), ("climb", 1.0))}
 
 
+def _linear_mpcs(vehicle: Vehicle, sc: Scenario, w: mpc.MPCWeights) -> dict[str, mpc.LinearMPC]:
+    """The scenario's QPs by phase, new, with the mode's solver settings and slack unit."""
+    o = sc.mpc
+    models = mpc_models(vehicle, sc)
+    if sc.mode == "cruise":
+        return {ph: mpc.LinearMPC(m, w, hard_bounds=o.hard_bounds) for ph, m in models.items()}
+    return {ph: mpc.LinearMPC(m, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,
+                              slack_unit=mpc.SLACK_UNIT_GLIDE) for ph, m in models.items()}
+
+
+# Built once per design and handed out as fresh() copies (a new solver on the same
+# matrices): a campaign worker flies thousands of runs on one design, and building the
+# QP's matrices and unconstrained maps was ~50 ms of each 1.4 s MPC run.
+_cached_linear_mpcs = functools.lru_cache(maxsize=16)(_linear_mpcs)
+
+
+def _hashable(x: object) -> bool:
+    try:
+        hash(x)
+    except TypeError:
+        return False
+    return True
+
+
 def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None) -> mpc.MPCAutopilot:
     o = sc.mpc
     w = mpc_weights(sc, weights)
-    models = mpc_models(vehicle, sc)
+    if _hashable(w):
+        mpcs = {ph: q.fresh() for ph, q in _cached_linear_mpcs(vehicle, sc, w).items()}
+    else:  # weights given as lists: built for this autopilot alone
+        mpcs = _linear_mpcs(vehicle, sc, w)
     if sc.mode == "cruise":
-        mpcs = {ph: mpc.LinearMPC(m, w, hard_bounds=o.hard_bounds) for ph, m in models.items()}
         first = next(iter(mpcs.values())).model
         schedule = tuple(zip(o.schedule_speeds, mpcs)) if o.schedule else ()
         return mpc.MPCAutopilot(mpcs, _noise_vector(sc.noise, first), "cruise", schedule=schedule,
@@ -160,7 +186,5 @@ def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | Non
                                 math.radians(o.heading_leash_level_deg))
     g = sc.glide
     assert g is not None
-    mpcs = {ph: mpc.LinearMPC(m, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,
-                              slack_unit=mpc.SLACK_UNIT_GLIDE) for ph, m in models.items()}
     nm = _noise_vector(sc.noise, mpcs["dive"].model)
     return mpc.MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))

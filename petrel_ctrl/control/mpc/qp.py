@@ -5,6 +5,7 @@ controller does with them.  See :mod:`petrel_ctrl.control.mpc` for the formulati
 
 from __future__ import annotations
 
+import copy
 import enum
 import time
 from dataclasses import dataclass, field
@@ -375,6 +376,18 @@ class LinearMPC:
         # (0 when the bounds hold; > 0 when they cannot, or when the exact penalty is not)
         slack = float(max(0.0, np.max(self.last_z[self._u_all.stop:], initial=0.0)) * self.slack_unit)
         return SolveResult(status, plan, int(res.info.iter), dt, "osqp", res.info.status, slack)
+
+    def fresh(self) -> LinearMPC:
+        """This QP as just built: the same matrices (shared, never written to), a new OSQP
+        solver set up on them and no warm start.  It solves exactly as a new ``LinearMPC``
+        of the same model, weights and options does, without the ~50 ms of building its
+        matrices and unconstrained maps again (a campaign flies thousands of runs on one
+        design)."""
+        new = copy.copy(self)
+        new.prob = osqp.OSQP()
+        new.prob.setup(self.H, self._q0, self.Acon, self._l0, self._u0, **self.settings)
+        new.last_z = new.last_y = None
+        return new
 
     def _build_unconstrained(self) -> None:
         """Affine maps from (x_s, u_s, u_prev) and (x0, u_prev, d) to the optimum of the QP

@@ -38,6 +38,7 @@ from typing import Any
 
 import control
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .. import autopilots
 from ..analysis import margins, siso
@@ -164,7 +165,11 @@ def screen_case(campaign: Campaign, case: Case) -> dict[str, Any]:
     out: dict[str, Any] = {"case_id": case.case_id}
     try:
         design_v, plant, sc = case_setup(campaign, case)
-        r = _pid_screen(design_v, plant, sc) if case.controller == "pid" else _mpc_screen(design_v, plant, sc)
+        # one BLAS thread, as the run itself and Dask's workers: a threaded BLAS sums in
+        # another order, and the serial executor's screen of a case differed from a
+        # worker's in the last bits (an MPC state-feedback radius, 1e-15)
+        with threadpool_limits(limits=1, user_api="blas"):
+            r = _pid_screen(design_v, plant, sc) if case.controller == "pid" else _mpc_screen(design_v, plant, sc)
         out.update({SCREEN_PREFIX + k: v for k, v in r.items()})
         out[SCREEN_PREFIX + "error"] = ""
     except Exception as exc:  # noqa: BLE001  a plant the screen cannot judge is recorded, not fatal

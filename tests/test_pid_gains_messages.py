@@ -16,7 +16,7 @@ from petrel_ctrl.errors import InputError
 @pytest.mark.parametrize("value", [math.nan, math.inf, "1.0", True])
 def test_a_gain_that_is_no_finite_number_is_named(name, value):
     with pytest.raises(InputError, match="^" + re.escape(f"PID gain {name} = {value!r}: expected a finite number") + "$"):
-        PIDGains(**{name: value})
+        PIDGains(**{"kp": 1.0, name: value})
 
 
 @pytest.mark.parametrize("b", [-0.1, 1.5])

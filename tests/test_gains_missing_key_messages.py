@@ -3,6 +3,7 @@ at the top level as well as inside a table (the message is the whole error a use
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 
@@ -27,10 +28,7 @@ def data(tmp_path_factory, r1):
 ])
 def test_the_message_is_the_dotted_key_and_what_it_holds(data, tmp_path, path, what):
     d = json.loads(json.dumps(data))
-    node = d
-    for k in path[:-1]:
-        node = node[k]
-    del node[path[-1]]
+    del functools.reduce(dict.__getitem__, path[:-1], d)[path[-1]]
     f = tmp_path / "g.json"
     f.write_text(json.dumps(d))
     expected = f"gains file {str(f)!r}: missing key {'.'.join(path)!r} ({what})"

@@ -30,11 +30,11 @@ feasible.
 Solver handling: only an OSQP ``solved`` status is applied.  Any other (inaccurate,
 maximum iterations, infeasible, non-finite data) is counted and logged with its step; the
 controller then applies the shifted previous plan while one is left, then a safe hold (the
-last applied input).  OSQP tolerances 1e-5 absolute and 3e-6 relative (the glide's 3e-6
-both), without polishing in cruise, keep the applied input within about 1e-3 of its range
-of a high-accuracy solution (tested against Clarabel; see OSQP_SETTINGS for the measured
-trade-off).  The input and rate bounds then hold to that tolerance, and the controller
-clips the applied input onto them exactly, reporting the largest such clip.
+last applied input).  OSQP tolerances 3e-6 (absolute and relative), without polishing,
+keep the applied input within 1e-3 of its range of a high-accuracy solution (tested against
+Clarabel; see OSQP_SETTINGS for the measured trade-off).  The input and rate bounds then
+hold to that tolerance, and the controller clips the applied input onto them exactly,
+reporting the largest such clip.
 """
 
 from .estimator import kalman

@@ -80,13 +80,7 @@ _STATUS_MAP = {
 # more iterations and 12 % less solve time (the tests cost more than the iterations they
 # save), largest applied-input error 9.6e-4 of the range; on the glide runs a wash (+4 %
 # iterations, -2 % time), so the glide keeps 5.
-# The absolute tolerance 1e-5 with the relative one kept at 3e-6: on the 471 QPs past the
-# shortcut of 8 robust_cruise MPC runs (recorded, re-solved with each setting from the same
-# warm starts), against OSQP polished at 1e-10: ADMM iterations 147k -> 130k (-12 %), the
-# largest first-input error 1.04e-3 -> 1.06e-3 of the range (95th percentile 3.5e-4 ->
-# 4.1e-4), none unsolved.  Both at 1e-5 halved the iterations but doubled the error
-# (2.2e-3); 3e-5 absolute: -26 %, 1.4e-3.  The glide keeps 3e-6 (not measured).
-OSQP_SETTINGS = {"eps_abs": 1e-5, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
+OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
                  "check_termination": 10, "verbose": False, "warm_starting": True, "adaptive_rho": True,
                  "adaptive_rho_tolerance": 2.0, "check_dualgap": False}
 #: The glide MPC's: OSQP's default Ruiz scaling, polished, unit slacks.  Measured on the
@@ -94,7 +88,7 @@ OSQP_SETTINGS = {"eps_abs": 1e-5, "eps_rel": 3e-6, "polishing": False, "scaling"
 #: 1200 s went unsolved, 31 steps on the hold, 4.1 m past the yo band's bottom; with these,
 #: 1 of 4801 in 2400 s, 2.0 m (unpolished: 10, 2.3 m).  At its 0.5 s sample the polish is
 #: cheap.
-OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "eps_abs": 3e-6, "scaling": 10, "polishing": True, "check_termination": 5}
+OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "scaling": 10, "polishing": True, "check_termination": 5}
 SLACK_UNIT_GLIDE = 1.0
 
 

@@ -45,3 +45,12 @@ def mplcleanup():
     with matplotlib.rc_context():
         yield
     plt.close("all")
+
+
+@pytest.fixture(scope="session")
+def glide_design_r1(r1):
+    """The bundled glide design on R1 (30 deg, m0 0.5 kg, h 0.5 s), built once: several
+    gains-file and PID tests read it, and each design takes seconds."""
+    from petrel_ctrl.control import autopilot as ap
+
+    return ap.design_glide(r1, 30.0, 0.5, 0.5)

@@ -14,9 +14,9 @@ from petrel_ctrl.errors import GainsError
 
 
 @pytest.fixture(scope="module")
-def data(tmp_path_factory, r1):
+def data(tmp_path_factory, glide_design_r1):
     path = tmp_path_factory.mktemp("gains") / "glide.json"
-    ap.save_gains(ap.design_glide(r1, 30.0, 0.5, 0.5).autopilot_gains(), str(path))
+    ap.save_gains(glide_design_r1.autopilot_gains(), str(path))
     return json.loads(path.read_text())
 
 

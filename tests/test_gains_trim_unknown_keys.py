@@ -11,9 +11,9 @@ from petrel_ctrl.control import autopilot as ap
 from petrel_ctrl.errors import GainsError
 
 
-def test_an_unknown_trim_key_is_named_with_the_expected_ones(tmp_path, r1):
+def test_an_unknown_trim_key_is_named_with_the_expected_ones(tmp_path, glide_design_r1):
     path = tmp_path / "glide.json"
-    ap.save_gains(ap.design_glide(r1, 30.0, 0.5, 0.5).autopilot_gains(), str(path))
+    ap.save_gains(glide_design_r1.autopilot_gains(), str(path))
     d = json.loads(path.read_text())
     d["trims"]["dive"]["speed"] = 1.0
     path.write_text(json.dumps(d))

@@ -114,8 +114,8 @@ def test_cruise_loops_meet_their_targets_independently(r1):
 
 @_FULL_ORDER[0]
 @_FULL_ORDER[1]
-def test_glide_loops_meet_their_targets_independently(r1):
-    d = ap.design_glide(r1, 30.0, 0.5, 0.5)
+def test_glide_loops_meet_their_targets_independently(r1, glide_design_r1):
+    d = glide_design_r1
     for ph, tp in (("dive", d.dive), ("climb", d.climb)):
         for loop, inp, out in (("pitch", "lp", "theta"), ("heading", "gamma_r", "psi")):
             drop = ("x", "y", "z") if out == "psi" else ("x", "y", "z", "psi")
@@ -181,10 +181,10 @@ def test_the_noise_gain_is_the_discrete_pid_s_noise_amplification():
     assert noise_gain(PIDGains(kp=3.0, ki=0.1, t_y=5.0), 0.01, h) == noise_gain(PIDGains(kp=3.0, t_y=5.0), 0.01, h)
 
 
-def test_the_glide_heading_loop_keeps_heading_noise_off_the_roll_mass(r1):
+def test_the_glide_heading_loop_keeps_heading_noise_off_the_roll_mass(r1, glide_design_r1):
     """The glide heading loops meet their 2 rad/rad noise-gain limit (the PID with its
     derivative had 36), measured on the PID class with the scenario's 0.5 deg noise."""
-    d = ap.design_glide(r1, 30.0, 0.5, 0.5)
+    d = glide_design_r1
     rng = np.random.default_rng(3)
     noise = math.radians(0.5) * rng.standard_normal(50_000)
     for ph in ("dive", "climb"):
@@ -194,14 +194,14 @@ def test_the_glide_heading_loop_keeps_heading_noise_off_the_roll_mass(r1):
         assert np.std(u[500:]) / np.std(noise) <= 2.0 * 1.1, (ph, g)
 
 
-def test_the_glide_heading_loop_designed_on_r1_is_stable_on_reading_b(r1, reading_b):
+def test_the_glide_heading_loop_designed_on_r1_is_stable_on_reading_b(r1, reading_b, glide_design_r1):
     """The readings disagree 3.3x on gamma_r -> psi; the R1 design's gain margin covers it,
     checked independently: the R1 controller closed on B's linearisation, with the ZOH
     delay as a Pade approximant, by python-control's own margins and closed-loop poles."""
     from petrel_ctrl.analysis import siso
     from petrel_ctrl.trim import trim_glide
 
-    d = ap.design_glide(r1, 30.0, 0.5, 0.5)
+    d = glide_design_r1
     C = d.loops["heading dive"].controller
     num, den = control.pade(0.25, 3)
     gains = []

@@ -128,37 +128,41 @@ def pitch_bound_deg(sc: Scenario) -> float:
     return 30.0 if sc.mode == "cruise" else 50.0
 
 
-def mpc_models(vehicle: Vehicle, sc: Scenario) -> dict[str, mpc.MPCModel]:
-    """The MPC's prediction models for a scenario, by phase ('cruise', 'cruise@<speed>' when
-    scheduled; 'dive' and 'climb' in glide), with its ``[mpc]`` output bounds."""
+def _model_specs(sc: Scenario) -> dict[str, tuple]:
+    """The arguments of each phase's prediction model after the vehicle (mode, trim spec,
+    sample time, output bounds): all a model, and its QP, depend on in a scenario."""
     d2r = math.radians
     o = sc.mpc
     pitch = d2r(pitch_bound_deg(sc))
     bounds = (("theta", (-pitch, pitch)), ("z", (o.depth_min, o.depth_max)))
     if sc.mode == "cruise":
         speeds = o.schedule_speeds if o.schedule else (sc.initial_speed,)
-        return {f"cruise@{v:g}" if o.schedule else "cruise":
-                _mpc_model(vehicle, "cruise", (v, sc.initial_depth, 0.0), sc.dt, bounds) for v in speeds}
+        return {f"cruise@{v:g}" if o.schedule else "cruise": ("cruise", (v, sc.initial_depth, 0.0), sc.dt, bounds)
+                for v in speeds}
     g = sc.glide
     assert g is not None
-    return {ph: _mpc_model(vehicle, "glide", (sign * d2r(g.path_angle_deg), g.m0, sc.initial_depth), sc.dt,
-                           bounds) for ph, sign in (("dive", -1.0), ("climb", 1.0))}
+    return {ph: ("glide", (sign * d2r(g.path_angle_deg), g.m0, sc.initial_depth), sc.dt, bounds)
+            for ph, sign in (("dive", -1.0), ("climb", 1.0))}
 
 
-def _linear_mpcs(vehicle: Vehicle, sc: Scenario, w: mpc.MPCWeights) -> dict[str, mpc.LinearMPC]:
-    """The scenario's QPs by phase, new, with the mode's solver settings and slack unit."""
-    o = sc.mpc
-    models = mpc_models(vehicle, sc)
-    if sc.mode == "cruise":
-        return {ph: mpc.LinearMPC(m, w, hard_bounds=o.hard_bounds) for ph, m in models.items()}
-    return {ph: mpc.LinearMPC(m, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=o.hard_bounds,
-                              slack_unit=mpc.SLACK_UNIT_GLIDE) for ph, m in models.items()}
+def mpc_models(vehicle: Vehicle, sc: Scenario) -> dict[str, mpc.MPCModel]:
+    """The MPC's prediction models for a scenario, by phase ('cruise', 'cruise@<speed>' when
+    scheduled; 'dive' and 'climb' in glide), with its ``[mpc]`` output bounds."""
+    return {ph: _mpc_model(vehicle, *spec) for ph, spec in _model_specs(sc).items()}
 
 
-# Built once per design and handed out as fresh() copies (a new solver on the same
-# matrices): a campaign worker flies thousands of runs on one design, and building the
-# QP's matrices and unconstrained maps was ~50 ms of each 1.4 s MPC run.
-_cached_linear_mpcs = functools.lru_cache(maxsize=16)(_linear_mpcs)
+# Built once per model, weights and bound option, and handed out as fresh() copies (a new
+# solver on the same matrices): a campaign worker flies thousands of runs on one design, each
+# case its own scenario (steps, current, seed), and building the QP's matrices and
+# unconstrained maps was ~50 ms of each 1.4 s MPC run.
+@functools.lru_cache(maxsize=32)
+def _linear_mpc(vehicle: Vehicle, spec: tuple, w: mpc.MPCWeights, hard_bounds: bool) -> mpc.LinearMPC:
+    """A phase's QP with its mode's solver settings and slack unit (``spec``: see _model_specs)."""
+    m = _mpc_model(vehicle, *spec)
+    if spec[0] == "cruise":
+        return mpc.LinearMPC(m, w, hard_bounds=hard_bounds)
+    return mpc.LinearMPC(m, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=hard_bounds,
+                         slack_unit=mpc.SLACK_UNIT_GLIDE)
 
 
 def _hashable(x: object) -> bool:
@@ -172,10 +176,9 @@ def _hashable(x: object) -> bool:
 def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None) -> mpc.MPCAutopilot:
     o = sc.mpc
     w = mpc_weights(sc, weights)
-    if _hashable(w):
-        mpcs = {ph: q.fresh() for ph, q in _cached_linear_mpcs(vehicle, sc, w).items()}
-    else:  # weights given as lists: built for this autopilot alone
-        mpcs = _linear_mpcs(vehicle, sc, w)
+    # weights given as lists are not hashable: their QPs are built for this autopilot alone
+    build = (lambda *a: _linear_mpc(*a).fresh()) if _hashable(w) else _linear_mpc.__wrapped__
+    mpcs = {ph: build(vehicle, spec, w, o.hard_bounds) for ph, spec in _model_specs(sc).items()}
     if sc.mode == "cruise":
         first = next(iter(mpcs.values())).model
         schedule = tuple(zip(o.schedule_speeds, mpcs)) if o.schedule else ()

@@ -4,6 +4,8 @@ run to the bit (no solver state, warm start or matrix is carried from one run to
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from threadpoolctl import threadpool_limits
 
@@ -33,3 +35,15 @@ def test_copies_fly_as_a_qp_built_anew(r1):
         np.testing.assert_array_equal(res.u, runs[0].u)
     # the shared matrices were not written to
     assert (q1.H != H).nnz == 0 and (q1.Acon != A).nnz == 0
+
+
+def test_scenarios_that_differ_only_in_what_they_fly_share_the_qp(r1):
+    # a campaign's cases: the same design, each with its own references, seed and duration
+    sc = load_scenario("cruise_depth_heading")
+    other = dataclasses.replace(sc, seed=sc.seed + 1, duration=sc.duration / 2,
+                                depth_ref=tuple((t, z + 7.0) for t, z in sc.depth_ref))
+    a, b = autopilots.mpc_autopilot(r1, sc), autopilots.mpc_autopilot(r1, other)
+    assert a.mpcs["cruise"].H is b.mpcs["cruise"].H and a.mpcs["cruise"].prob is not b.mpcs["cruise"].prob
+    # a different output bound is another QP
+    bounded = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, depth_max=sc.mpc.depth_max - 10.0))
+    assert autopilots.mpc_autopilot(r1, bounded).mpcs["cruise"].H is not a.mpcs["cruise"].H

@@ -125,7 +125,7 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
     # taken from its own output's trim value (every output's: a steady turn trims at a bank
     # angle, a speed bound is about the trim speed; only z and theta used to be shifted and
     # a bound on any other output was read as a deviation).
-    y0 = {n: _trim_output(tp, n) for n in constrained}
+    y0 = {n: trim_value(tp, n) for n in constrained}
     y_lo = np.array([constrained[n][0] - y0[n] for n in constrained])
     y_hi = np.array([constrained[n][1] - y0[n] for n in constrained])
     k = [CONTROL_NAMES.index(n) for n in inputs]
@@ -196,17 +196,13 @@ def unconstrained_poles(m: MPCModel, w: MPCWeights) -> np.ndarray:
 
 
 def trim_value(tp: TrimPoint, name: str) -> float:
-    """Physical trim value of a vehicle state or of an actuator position (``<control>_actual``)."""
+    """Physical trim value of any output of the MPC model: a vehicle state, an actuator
+    position (``<control>_actual``), one of the model's named outputs (speed, alpha, beta,
+    path_angle) or the depth rate."""
     if name.endswith("_actual"):
         return float(tp.u[CONTROL_NAMES.index(name[: -len("_actual")])])
-    return float(tp.x[STATE_NAMES.index(name)])
-
-
-def _trim_output(tp: TrimPoint, name: str) -> float:
-    """Physical trim value of any output of the MPC model: a state, an actuator position,
-    one of the model's named outputs or the depth rate."""
-    if name in STATE_NAMES or name.endswith("_actual"):
-        return trim_value(tp, name)
+    if name in STATE_NAMES:
+        return float(tp.x[STATE_NAMES.index(name)])
     if name == "depth_rate":
         return tp.depth_rate
     return tp.outputs[name]

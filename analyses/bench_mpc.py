@@ -198,10 +198,12 @@ def main(argv: list[str] | None = None) -> dict:
             out[f"n{N}{suffix}"] = {"median_ms": float(np.median(st)), "p95_ms": float(np.percentile(st, 95)),
                                     "max_ms": float(st.max()), "median_iterations": float(np.median(it)),
                                     "not_solved": a.counts["not_solved"],
-                                    "unconstrained_steps": a.counts["solved_unconstrained"], "steps": a.counts["steps"]}
+                                    "unconstrained_steps": a.counts["solved_unconstrained"],
+                                    "active_set_steps": a.counts["solved_active_set"], "steps": a.counts["steps"]}
             print(f"  horizon {N}: solve median {np.median(st):.3f} ms, p95 {np.percentile(st, 95):.2f}, "
                   f"max {st.max():.1f}; OSQP iterations median {np.median(it):.0f}; "
-                  f"unconstrained optimum {a.counts['solved_unconstrained']} of {a.counts['steps']} steps; "
+                  f"unconstrained optimum {a.counts['solved_unconstrained']}, active set "
+                  f"{a.counts['solved_active_set']} of {a.counts['steps']} steps; "
                   f"not solved {a.counts['not_solved']}")
             if N == 40 and shortcut:
                 M40, seen40 = M, seen

@@ -76,14 +76,18 @@ def test_unconstrained_first_input_is_the_lqr_law(r1, shortcut):
         np.testing.assert_allclose(res.plan[0], u_lqr, atol=1e-6 if not shortcut else 1e-9)
 
 
-def test_constrained_steps_match_a_second_solver(r1):
+@pytest.mark.parametrize("active_set", [True, False], ids=["active-set", "osqp-only"])
+def test_constrained_steps_match_a_second_solver(r1, active_set):
     """Along a closed loop with saturating steps: OSQP's applied input within 1e-3 of its
-    range (2 in the scaled inputs) of Clarabel's high-accuracy solution.  The heading step
-    is asked at once (the heading governor's leash at 180 deg never binds), so the rudder saturates."""
+    range (2 in the scaled inputs) of Clarabel's high-accuracy solution, the exact paths
+    (unconstrained optimum, active set) to Clarabel's own accuracy (~1e-7 here).  The
+    heading step is asked at once (the heading governor's leash at 180 deg never binds), so
+    the rudder saturates.  Without the active set, OSQP solves the constrained steps."""
     sc = load_scenario("cruise_depth_heading")
     sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, heading_leash_deg=180.0))
     a = autopilots.mpc_autopilot(r1, sc)
     M = a.mpcs["cruise"]
+    M.active_set = active_set
     seen = []
     solve = M.solve
 
@@ -96,7 +100,7 @@ def test_constrained_steps_match_a_second_solver(r1):
     M.solve = record
     cl.run(r1, sc, a, duration=90.0)
     checked = active = 0
-    paths = {"osqp": 0, "unconstrained": 0}
+    paths = {"osqp": 0, "unconstrained": 0, "active set": 0}
     for x0, up, d, r, res in seen[::6]:
         plan = res.plan
         if plan is None:
@@ -107,11 +111,17 @@ def test_constrained_steps_match_a_second_solver(r1):
             np.any(np.abs(u0 - M.model.u_hi) < 1e-6) or np.any(np.abs(u0 - M.model.u_lo) < 1e-6)
         active += int(at_bound)
         paths[res.path] += 1
-        # the unconstrained-optimum path is exact; OSQP's within its documented tolerance
-        assert np.max(np.abs(plan[0] - u0)) / 2 < (1e-7 if res.path == "unconstrained" else 1e-3)
+        # the unconstrained-optimum and active-set paths are exact; OSQP's within its
+        # documented tolerance
+        tol = {"unconstrained": 1e-7, "active set": 1e-6, "osqp": 1e-3}[res.path]
+        assert np.max(np.abs(plan[0] - u0)) / 2 < tol
         checked += 1
     assert checked > 100 and active > 10  # constrained steps were among them
-    assert paths["osqp"] > 20 and paths["unconstrained"] > 20
+    assert paths["unconstrained"] > 20
+    if active_set:
+        assert paths["active set"] > 20
+    else:
+        assert paths["osqp"] > 20 and paths["active set"] == 0
 
 
 def test_closed_loop_respects_input_and_rate_limits(r1, cruise_mpc):

@@ -55,7 +55,7 @@ def test_osqp_is_warm_started_from_the_shifted_primal_and_dual(model):
     from the previous x and y one stage on; after the unconstrained plan, from that plan
     and zero multipliers (no inequality is active at it)."""
     w = mpc.MPCWeights(horizon=8)
-    q = mpc.LinearMPC(model, w)
+    q = mpc.LinearMPC(model, w, active_set=False)  # OSQP on every constrained step
     N, nx, nu, nc = q.N, q.nx, q.nu, q.nc
     seen = []
     warm = q.prob.warm_start
@@ -106,7 +106,7 @@ def test_shifted_duals_solve_the_next_step_in_fewer_iterations(model):
     r = np.zeros(3)
 
     def sequence(shift_duals):
-        q = mpc.LinearMPC(model, w)
+        q = mpc.LinearMPC(model, w, active_set=False)
         d = np.zeros(q.nd)
         if not shift_duals:
             warm = q.prob.warm_start

@@ -23,7 +23,11 @@ def test_an_mpc_without_output_bounds_solves_as_the_unconstrained_optimum(r1):
     assert a.path == "osqp" and b.path == "unconstrained" and a.solved and b.solved
     assert a.max_slack == 0.0
     np.testing.assert_allclose(a.plan, b.plan, atol=1e-4)
-    # a 100 m step saturates the rate bounds: no shortcut, and still no slack
-    big = exact.solve(x0, u_prev, d, np.array([100.0, 0.0, 0.0]))
-    assert big.path == "osqp" and big.solved and big.max_slack == 0.0
-    assert np.all(np.abs(big.plan[0] - u_prev) <= m.du_max + 1e-5)
+    # a 100 m step saturates the rate bounds: not the unconstrained optimum but the active
+    # set's (OSQP's to its tolerance), and still no slack
+    r_big = np.array([100.0, 0.0, 0.0])
+    big, big_osqp = exact.solve(x0, u_prev, d, r_big), by_osqp.solve(x0, u_prev, d, r_big)
+    assert big.path == "active set" and big.solved and big.max_slack == 0.0
+    assert big_osqp.path == "osqp" and big_osqp.solved
+    assert np.all(np.abs(big.plan[0] - u_prev) <= m.du_max + 1e-9)
+    np.testing.assert_allclose(big.plan, big_osqp.plan, atol=2e-3)

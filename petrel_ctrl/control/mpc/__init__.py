@@ -23,7 +23,11 @@ built once (fixed sparsity); each step updates q, l and u and warm-starts from t
 previous solution.  Before OSQP, each step evaluates the QP's optimum without its
 inequalities (affine in the step's data, from one KKT factorisation made at build time);
 when that point meets every bound it is the QP's exact optimum, and OSQP is not called
-(in steady cruise, most steps).  The linear penalty rho per unit of slack is exact (the soft constraints
+(in steady cruise, most steps).  When it breaks a bound, a few active-set iterations from
+the previous step's active bounds (shifted a stage) look for the exact optimum with the
+same factorisation: each imposes some bounds as equalities (a small dense solve) and checks
+the KKT conditions, slacks included; OSQP solves only the steps where that does not
+converge (on the robust_cruise runs, 1 constrained step in 350).  The linear penalty rho per unit of slack is exact (the soft constraints
 hold whenever they can) as long as rho exceeds their multipliers, and keeps the QP always
 feasible.
 

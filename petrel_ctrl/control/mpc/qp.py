@@ -103,6 +103,14 @@ SLACK_UNIT_GLIDE = 1.0
 # already violated); 0.2 takes most of the first and little of the second.
 SLACK_UNIT = 0.2  # the cruise MPC's (the glide MPC's: SLACK_UNIT_GLIDE)
 
+# The active-set shortcut (LinearMPC._active_set): its iterations before it leaves the
+# step to OSQP, and its round-off allowance in the scaled variables.
+_ACTIVE_SET_ITERATIONS = 24
+_ACTIVE_SET_TOL = 1e-9
+# how near its bound (relative) a row of an OSQP solution counts as held there, for the
+# next step's guess: OSQP's 3e-6 tolerances, with a margin
+_GUESS_TOL = 1e-5
+
 
 @dataclass(frozen=True)
 class SolveResult:
@@ -117,8 +125,10 @@ class SolveResult:
         OSQP's ADMM iterations (0 on the unconstrained-optimum path).
     solve_time_s : float
         Wall time of the step's solve [s].
-    path : {'unconstrained', 'osqp', 'none'}
-        How it was solved ('none': non-finite data, no solve).
+    path : {'unconstrained', 'active set', 'osqp', 'none'}
+        How it was solved ('none': non-finite data, no solve; 'unconstrained' and 'active
+        set' are the exact optima of :meth:`LinearMPC._unconstrained` and
+        :meth:`LinearMPC._active_set`).
     osqp_status : str
         OSQP's own status string ('' when OSQP did not run).
     max_slack : float
@@ -164,6 +174,9 @@ class LinearMPC:
     shortcut: bool = True
     #: the QP's slack variables are s / slack_unit (see SLACK_UNIT)
     slack_unit: float = SLACK_UNIT
+    #: when the unconstrained optimum breaks a bound, look for the exact optimum by a few
+    #: active-set iterations (see :meth:`_active_set`) before OSQP; needs ``shortcut``
+    active_set: bool = True
 
     def __post_init__(self) -> None:
         m, w = self.model, self.weights
@@ -199,6 +212,11 @@ class LinearMPC:
         self._u_all = slice((N + 1) * nx, (N + 1) * nx + N * nu)
         self._shift_perm = self._warm_start_permutation()
         self._dual_shift_perm = self._dual_warm_start_permutation()
+        # the inequality rows' shift (each row a stage on), for the active-set guess
+        self._side_shift = self._dual_shift_perm[self._n_eq: self._n_eq + self._n_g] - self._n_eq
+        #: the last plan's active bounds, over the input, rate and output rows: +1 at an
+        #: upper bound, -1 at a lower, 0 free (the next step's active-set guess, shifted)
+        self.last_side = np.zeros(self._n_g, dtype=np.int8)
 
     # assembly -----------------------------------------------------------------------------
     def _cost_matrix(self, P: np.ndarray) -> sp.csc_matrix:
@@ -348,8 +366,15 @@ class LinearMPC:
             z = self._unconstrained(p_q, p_b, l, u)
             if z is not None:
                 self.last_z, self.last_y = z, None
+                self.last_side[:] = 0
                 return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
                                    time.perf_counter() - t0, "unconstrained")
+            found = self._active_set(p_q, p_b, l, u, self.last_side[self._side_shift]) if self.active_set else None
+            if found is not None:
+                z, self.last_side = found
+                self.last_z, self.last_y = z, None
+                return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
+                                   time.perf_counter() - t0, "active set", max_slack=self._max_slack(z))
         self.prob.update(q=self._q0 + self._Mq @ p_q, l=l, u=u)
         if self.last_z is not None:
             # primal and dual shifted a step: the duals cut the ADMM iterations by 12 % on
@@ -365,11 +390,21 @@ class LinearMPC:
             return SolveResult(status if status is not SolveStatus.SOLVED else SolveStatus.OTHER, None,
                                int(res.info.iter), dt, "osqp", res.info.status)
         self.last_z, self.last_y = np.array(res.x), np.array(res.y)
+        # the rows OSQP holds at a bound: the next step's active-set guess
+        g = self.Acon[self._n_eq: self._n_eq + self._n_g] @ self.last_z
+        yg = self.last_y[self._n_eq: self._n_eq + self._n_g]
+        near = _GUESS_TOL * (1.0 + np.abs(g))
+        side = np.where((yg > 0) & (g >= u[self._n_eq: self._n_eq + self._n_g] - near), 1,
+                        np.where((yg < 0) & (g <= l[self._n_eq: self._n_eq + self._n_g] + near), -1, 0))
+        on_slack = self._soft & (self.last_z[self._slack_of] * self.slack_unit > _GUESS_TOL)
+        self.last_side = np.where(on_slack & (side != 0), 2 * side, side).astype(np.int8)
         plan = self.last_z[self._u_all].reshape(self.N, self.nu)
-        # the largest planned soft-bound violation [rad of pitch, m of depth]
-        # (0 when the bounds hold; > 0 when they cannot, or when the exact penalty is not)
-        slack = float(max(0.0, np.max(self.last_z[self._u_all.stop:], initial=0.0)) * self.slack_unit)
-        return SolveResult(status, plan, int(res.info.iter), dt, "osqp", res.info.status, slack)
+        return SolveResult(status, plan, int(res.info.iter), dt, "osqp", res.info.status, self._max_slack(self.last_z))
+
+    def _max_slack(self, z: np.ndarray) -> float:
+        """The largest planned soft-bound violation [rad of pitch, m of depth] (0 when the
+        bounds hold; > 0 when they cannot, or when the exact penalty is not)."""
+        return float(max(0.0, np.max(z[self._u_all.stop:], initial=0.0)) * self.slack_unit)
 
     def fresh(self) -> LinearMPC:
         """This QP as just built: the same matrices (shared, never written to), a new OSQP
@@ -381,27 +416,50 @@ class LinearMPC:
         new.prob = osqp.OSQP()
         new.prob.setup(self.H, self._q0, self.Acon, self._l0, self._u0, **self.settings)
         new.last_z = new.last_y = None
+        new.last_side = np.zeros(self._n_g, dtype=np.int8)
         return new
 
     def _build_unconstrained(self) -> None:
         """Affine maps from (x_s, u_s, u_prev) and (x0, u_prev, d) to the optimum of the QP
         with its inequalities dropped and the slacks at zero (the dynamics alone: one KKT
-        system, solved once), and to that optimum's inequality rows."""
+        system, solved once), and to that optimum's inequality rows; and, from the same
+        factorisation, how imposing some of those rows as equalities moves it (for
+        :meth:`_active_set`)."""
+        N, nu, nc = self.N, self.nu, self.nc
         n0, n_eq = (self.N + 1) * self.nx + self.N * self.nu, self._n_eq
         K = self.kkt_matrix()
-        # right-hand sides: -q (x and u parts) and the equalities' b, both affine
+        # the input, rate and output rows (not the slacks' own s >= 0), over x and u
+        n_g = 2 * N * nu + 2 * N * nc
+        G = self.Acon[n_eq: n_eq + n_g, :n0]
+        # right-hand sides: -q (x and u parts) and the equalities' b, both affine; and G'
         rhs_q = np.vstack([-np.column_stack([self._q0[:n0], self._Mq[:n0]]), np.zeros((n_eq, 1 + self._Mq.shape[1]))])
         rhs_b = np.vstack([np.zeros((n0, 1 + self._Ml.shape[1])), np.column_stack([self._l0[:n_eq], self._Ml[:n_eq]])])
+        rhs_g = np.vstack([G.T.toarray(), np.zeros((n_eq, n_g))])
         # K is ~1 % dense (1022 x 1022 at horizon 40): a sparse LU takes ~10 ms on one core,
         # where the dense symmetric solve took 0.1-0.2 s quiet and 6-15 s when its
         # multithreaded BLAS competed for the two cores with other processes.
-        sol = _solve_kkt(K, np.hstack([rhs_q, rhs_b]))[:n0]
-        kq = 1 + self._Mq.shape[1]
+        sol = _solve_kkt(K, np.hstack([rhs_q, rhs_b, rhs_g]))[:n0]
+        kq, kb = 1 + self._Mq.shape[1], 1 + self._Ml.shape[1]
         self._z0 = sol[:, 0] + sol[:, kq]
-        self._Zq, self._Zb = sol[:, 1:kq], sol[:, kq + 1:]
+        self._Zq, self._Zb = sol[:, 1:kq], sol[:, kq + 1: kq + kb]
         A_in = self.Acon[n_eq:, :n0]
         self._c0, self._Cq, self._Cb = A_in @ self._z0, A_in @ self._Zq, A_in @ self._Zb
         self._n0 = n0
+        # imposing rows W of G at their bounds with multipliers lam moves the optimum by
+        # -T[:, W] lam and the rows by -S[:, W] lam (T = K^-1 G' restricted to z, S = G T)
+        self._n_g = n_g
+        self._T = sol[:, kq + kb:]
+        self._S = np.asarray(G @ self._T)
+        # the first stage's input and rate rows are the same row of G (u_0 against its
+        # bounds, and against u_prev +- the rate); at most one of each pair is imposed
+        self._twins = np.c_[np.arange(nu), N * nu + np.arange(nu)]
+        self._twin_of = {int(i): int(j) for a, b in self._twins for i, j in ((a, b), (b, a))}
+        self._soft = np.zeros(n_g, dtype=bool)
+        self._soft[2 * N * nu:] = not self.hard_bounds
+        # each output row's slack variable (the lower and the upper row of a stage share it)
+        first_slack = (N + 1) * self.nx + N * nu
+        self._slack_of = np.zeros(n_g, dtype=int)
+        self._slack_of[2 * N * nu:] = first_slack + np.tile(np.arange(N * nc), 2)
 
     def kkt_matrix(self) -> sp.csc_matrix:
         """KKT matrix [[H, A_eq'], [A_eq, 0]] of the QP with its inequalities dropped and the
@@ -425,9 +483,86 @@ class LinearMPC:
         c = self._c0 + self._Cq @ p_q + self._Cb @ p_b
         if not ((c >= l[n_eq:]).all() and (c <= u[n_eq:]).all()):
             return None
+        return self._z_unconstrained(p_q, p_b)
+
+    def _z_unconstrained(self, p_q: np.ndarray, p_b: np.ndarray) -> np.ndarray:
         z = np.zeros(self.nz)
         z[: self._n0] = self._z0 + self._Zq @ p_q + self._Zb @ p_b
         return z
+
+    def _active_set(self, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray,
+                    guess: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The QP's exact optimum, found by an active-set iteration from ``guess`` (over the
+        input, rate and output rows: +-1 held at the upper/lower bound, +-2 an output row
+        past it on a slack, 0 free); (z, the final sides) or None when it does not converge
+        in a few iterations (then OSQP).
+
+        Each iteration imposes the rows of the working set W: with the unconstrained
+        optimum's rows c_u, every row moves to c = c_u - S_:W lam (S = G K^-1 G', built
+        once), and a row held at its bound b has c = b; one on its slack has
+        c = b + (lam - sign rho)/2 (the slack s = (|lam| - rho)/2 of the cost s^2 + rho s),
+        so (S_WW + D/2) lam = c_u,W - b_W + D sign rho/2 with D marking the slack rows.
+        The row whose multiplier is most wrong changes (a held row's of the wrong sign
+        leaves W; a soft row held with |lam| > rho goes onto its slack, one on its slack
+        with |lam| < rho comes back); when none is wrong, the row furthest past a bound
+        joins W (one at a time: the output rows of consecutive stages are nearly parallel,
+        and imposing them together is ill-conditioned).  When neither happens the point
+        meets the KKT conditions of the QP, whose strictly convex objective makes it the
+        unique optimum.  The tests allow 1e-9 in the scaled variables, round-off against
+        OSQP's 3e-6 tolerances.
+        """
+        n_eq, n_g, tol = self._n_eq, self._n_g, _ACTIVE_SET_TOL
+        rho = self.weights.rho_slack
+        c_u = (self._c0 + self._Cq @ p_q + self._Cb @ p_b)[:n_g]
+        lo, hi = l[n_eq: n_eq + n_g], u[n_eq: n_eq + n_g]
+        # the guess, kept only where its row has that bound (and a slack for +-2), and not
+        # for both of a twin pair
+        side = np.where((guess > 0) & np.isfinite(hi), guess, np.where((guess < 0) & np.isfinite(lo), guess, 0))
+        side = np.where(self._soft, side, np.clip(side, -1, 1)).astype(np.int8)
+        tw = self._twins
+        side[tw[(side[tw[:, 0]] != 0) & (side[tw[:, 1]] != 0), 1]] = 0
+        for _ in range(_ACTIVE_SET_ITERATIONS):
+            idx = np.flatnonzero(side)
+            sw = side[idx]
+            sgn = np.sign(sw)
+            b_w = np.where(sw > 0, hi[idx], lo[idx])
+            on_slack = np.abs(sw) == 2
+            if idx.size:
+                S_ww = self._S[np.ix_(idx, idx)] + np.diag(0.5 * on_slack)
+                try:
+                    lam = np.linalg.solve(S_ww, c_u[idx] - b_w + 0.5 * rho * sgn * on_slack)
+                except np.linalg.LinAlgError:
+                    return None
+                c = c_u - self._S[:, idx] @ lam
+                if not np.isfinite(c).all():
+                    return None
+                mu = sgn * lam  # >= 0 held; >= rho on a slack, <= rho held on a soft row
+                wrong = np.where(on_slack, rho - mu, np.maximum(-mu, np.where(self._soft[idx], mu - rho, -np.inf)))
+                k = int(np.argmax(wrong))
+                if wrong[k] > tol:
+                    row = idx[k]
+                    side[row] = sgn[k] if on_slack[k] else (0 if mu[k] < 0 else 2 * sgn[k])
+                    continue
+            else:
+                lam, c, mu = np.zeros(0), c_u, np.zeros(0)
+            past = np.maximum(c - hi, lo - c)
+            past[idx] = 0.0
+            j = int(np.argmax(past))
+            if past[j] > tol:
+                twin = self._twin_of.get(j)
+                if twin is not None and side[twin] != 0:
+                    # u_0 past both its bound and its rate: the tighter row is the one past
+                    side[twin] = 0
+                side[j] = 1 if c[j] > hi[j] else -1
+                continue
+            if (np.abs(c[idx] - b_w - 0.5 * sgn * on_slack * (mu - rho)) > tol).any():
+                return None  # an ill-conditioned S_WW: leave it to OSQP
+            z = self._z_unconstrained(p_q, p_b)
+            z[: self._n0] -= self._T[:, idx] @ lam
+            # the slacks (true units s = (|lam| - rho)/2, carried as s / slack_unit)
+            z[self._slack_of[idx[on_slack]]] = 0.5 * (mu[on_slack] - rho) / self.slack_unit
+            return z, side
+        return None
 
     def _shifted(self, z: np.ndarray) -> np.ndarray:
         """The previous solution one step on (each block's last step repeated)."""

@@ -74,7 +74,8 @@ class MPCAutopilot:
         #: cruise (level: it stays); in glide the depth at engagement or at the last
         #: inflection, moving at the model's z_rate (see mpc_model)
         self.z_ref = math.nan
-        self.counts = {"steps": 0, "solved": 0, "solved_unconstrained": 0, "not_solved": 0,
+        self.counts = {"steps": 0, "solved": 0, "solved_unconstrained": 0, "solved_active_set": 0,
+                       "not_solved": 0,
                        "fallback_shifted": 0, "fallback_hold": 0, "reference_clipped": 0,
                        "reference_governed": 0, "heading_governed": 0, "soft_bound_planned_past": 0}
         self.switches: list[dict[str, float]] = []
@@ -244,13 +245,14 @@ class MPCAutopilot:
         x_hat, d_hat = self.xa[:nx], self.xa[nx:]
         res = mpc.solve(x_hat, self.u_prev, d_hat, self._refs(meas, refs, m, x_hat), self._y_shift(m))
         self.counts["steps"] += 1
-        self.iters.append(res.iterations)  # 0 where the unconstrained optimum needed no OSQP
+        self.iters.append(res.iterations)  # 0 where OSQP was not needed (unconstrained optimum, active set)
         if res.max_slack > 1e-3:  # a plan that gives up a soft bound
             self.counts["soft_bound_planned_past"] += 1
         self.solve_times.append(res.solve_time_s)
         if res.solved:
             self.counts["solved"] += 1
             self.counts["solved_unconstrained"] += res.path == "unconstrained"
+            self.counts["solved_active_set"] += res.path == "active set"
             self.plan, self.plan_age = res.plan, 0
             du = res.plan[0]
         else:

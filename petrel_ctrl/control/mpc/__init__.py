@@ -27,7 +27,8 @@ when that point meets every bound it is the QP's exact optimum, and OSQP is not 
 the previous step's active bounds (shifted a stage) look for the exact optimum with the
 same factorisation: each imposes some bounds as equalities (a small dense solve) and checks
 the KKT conditions, slacks included; OSQP solves only the steps where that does not
-converge (on the robust_cruise runs, 1 constrained step in 350).  The linear penalty rho per unit of slack is exact (the soft constraints
+converge (on 3 robust_cruise MPC runs none of the 347 constrained steps; on the 2400 s
+glide sawtooth 7 of 3516).  The linear penalty rho per unit of slack is exact (the soft constraints
 hold whenever they can) as long as rho exceeds their multipliers, and keeps the QP always
 feasible.
 

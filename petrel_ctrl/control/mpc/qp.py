@@ -450,6 +450,7 @@ class LinearMPC:
         self._n_g = n_g
         self._T = sol[:, kq + kb:]
         self._S = np.asarray(G @ self._T)
+        self._S_diag = np.diag(self._S).copy()
         # the first stage's input and rate rows are the same row of G (u_0 against its
         # bounds, and against u_prev +- the rate); at most one of each pair is imposed
         self._twins = np.c_[np.arange(nu), N * nu + np.arange(nu)]
@@ -506,7 +507,8 @@ class LinearMPC:
         leaves W; a soft row held with |lam| > rho goes onto its slack, one on its slack
         with |lam| < rho comes back); when none is wrong, the row furthest past a bound
         joins W (one at a time: the output rows of consecutive stages are nearly parallel,
-        and imposing them together is ill-conditioned).  When neither happens the point
+        and holding them together is ill-conditioned; except soft rows that would need a
+        slack, which join on it together).  When neither happens the point
         meets the KKT conditions of the QP, whose strictly convex objective makes it the
         unique optimum.  The tests allow 1e-9 in the scaled variables, round-off against
         OSQP's 3e-6 tolerances.
@@ -549,6 +551,14 @@ class LinearMPC:
             past[idx] = 0.0
             j = int(np.argmax(past))
             if past[j] > tol:
+                # a soft row that, held alone, would need a multiplier over rho goes onto
+                # its slack at once, and with it every other such row: their system is
+                # S_WW + I/2, well conditioned however parallel the rows (a recovery from
+                # far past a bound has one a stage)
+                slack_rows = self._soft & (past > tol) & (past > rho * self._S_diag)
+                if slack_rows[j]:
+                    side[slack_rows] = np.where(c[slack_rows] > hi[slack_rows], 2, -2)
+                    continue
                 twin = self._twin_of.get(j)
                 if twin is not None and side[twin] != 0:
                     # u_0 past both its bound and its rate: the tighter row is the one past

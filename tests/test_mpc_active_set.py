@@ -1,0 +1,170 @@
+"""The MPC's active-set step (LinearMPC._active_set): where it answers, its plan is the QP's
+optimum, checked against OSQP polished at 1e-9 from a cold start (the full variable vector:
+states, inputs and slacks) and against the QP's own bounds; whatever guess it starts from,
+it answers the optimum or leaves the step to OSQP, never anything else."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import osqp
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from petrel_ctrl import autopilots
+from petrel_ctrl import closed_loop as cl
+from petrel_ctrl import trim
+from petrel_ctrl.control import mpc
+from petrel_ctrl.control.mpc import qp as qp_module
+from petrel_ctrl.scenario import load_scenario
+
+
+def _tight(P, q, A, l, u):
+    """The QP's optimum by OSQP, cold, at 1e-9 and polished (the polish solves the KKT
+    system of the active set OSQP found: round-off accuracy when it succeeds): the
+    reference."""
+    s = osqp.OSQP()
+    s.setup(P, q, A, l, u, eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=400000, verbose=False)
+    res = s.solve(raise_error=False)
+    assert res.info.status == "solved" and res.info.status_polish == 1
+    return np.array(res.x)
+
+
+def _within_bounds(A, z, l, u, tol):
+    c = A @ z
+    return bool(np.all(c >= l - tol) and np.all(c <= u + tol))
+
+
+@pytest.fixture(scope="module")
+def small(r1):
+    """A horizon-8 cruise QP with a 45-55 m depth band about a 50 m trim (pitch bounded too)."""
+    tp = trim.trim_cruise(r1, 1.5, depth=50.0)
+    m = mpc.mpc_model(tp, 0.1, ("delta_h", "delta_v", "n"), ("z", "psi", "u"),
+                      {"z": (45.0, 55.0), "theta": (-0.35, 0.35)})
+    return m, mpc.MPCWeights(horizon=8)
+
+
+def _qp_with_osqp_reference(m, w, x0, u_prev, r, y_shift=None):
+    q = mpc.LinearMPC(m, w)
+    d = np.zeros(q.nd)
+    res = q.solve(x0, u_prev, d, r, y_shift)
+    P, qv, A, _, _ = q.qp_matrices(x0, u_prev, d, r)
+    l, u = q._bound_vectors(q._data(x0, u_prev, d, r)[1], y_shift)
+    return q, res, (P, qv, A, l, u)
+
+
+def test_active_set_plans_along_a_saturating_closed_loop_are_the_optimum(r1):
+    """Along the depth-and-heading run with the heading asked at once (rudder and rates
+    saturate): every active-set plan, states, inputs and slacks, equals the tight OSQP
+    optimum of the same QP to 1e-7, and meets the QP's bounds to 1e-9."""
+    sc = load_scenario("cruise_depth_heading")
+    sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, heading_leash_deg=180.0))
+    a = autopilots.mpc_autopilot(r1, sc)
+    M = a.mpcs["cruise"]
+    seen = []
+    solve = M.solve
+
+    def record(x0, up, d, r, y_shift=None):
+        out = solve(x0, up, d, r, y_shift)
+        if out.path == "active set":
+            seen.append((M.qp_matrices(x0, up, d, r), M.last_z.copy(), M.last_side.copy()))
+        return out
+
+    M.solve = record
+    cl.run(r1, sc, a, duration=120.0)
+    assert len(seen) > 20
+    held = 0
+    for (P, q, A, l, u), z, side in seen[::2]:
+        np.testing.assert_allclose(z, _tight(P, q, A, l, u), atol=1e-7)
+        assert _within_bounds(A, z, l, u, 1e-9)
+        held += int(np.count_nonzero(side) > 0)
+    assert held == len(seen[::2])  # each held some bound (else the unconstrained optimum)
+
+
+def test_a_plan_past_a_soft_bound_carries_its_slack(small):
+    """From 8 m below a 55 m floor with a short horizon the optimum gives up the floor for
+    a while: the active set's plan has the slack OSQP's has, and the same inputs."""
+    m, w = small
+    x0 = np.zeros(m.A.shape[0])
+    iz = m.states.index("z")
+    x0[iz] = 13.0 / m.s_x[iz]  # 63 m: 8 m past the floor (the state is scaled)
+    q, res, qp = _qp_with_osqp_reference(m, w, x0, np.zeros(3), np.zeros(3))
+    assert res.path == "active set" and res.max_slack > 1.0
+    z_ref = _tight(*qp)
+    np.testing.assert_allclose(q.last_z, z_ref, atol=1e-7)
+    assert res.max_slack == pytest.approx(float(np.max(z_ref[q._u_all.stop:])) * q.slack_unit, abs=1e-7)
+    assert np.any(np.abs(q.last_side) == 2)  # rows on their slack
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(seed=st.integers(0, 2**31 - 1), scale=st.floats(0.5, 6.0), shift=st.floats(-8.0, 8.0))
+def test_from_any_guess_the_answer_is_the_optimum_or_none(small, seed, scale, shift):
+    """Random states and depth-origin shifts, each tried from a random guess (any mix of
+    held, on-slack and free rows, bounds the row lacks included): the active set answers
+    the tight OSQP optimum (1e-7) or None."""
+    m, w = small
+    rng = np.random.default_rng(seed)
+    q = mpc.LinearMPC(m, w)
+    x0 = scale * rng.standard_normal(q.nx)
+    u_prev = rng.uniform(m.u_lo, m.u_hi)
+    d, r = np.zeros(q.nd), np.zeros(3)
+    y_shift = np.full(q.nc, 0.0)
+    y_shift[list(m.constrained).index("z")] = shift
+    p_q, p_b = q._data(x0, u_prev, d, r)
+    l, u = q._bound_vectors(p_b, y_shift)
+    z_ref = _tight(q.H, q._q0 + q._Mq @ p_q, q.Acon, l, u)
+    for guess in (np.zeros(q._n_g, dtype=np.int8), rng.integers(-2, 3, q._n_g).astype(np.int8)):
+        found = q._active_set(p_q, p_b, l, u, guess)
+        if found is not None:
+            z, side = found
+            np.testing.assert_allclose(z, z_ref, atol=1e-7)
+            assert _within_bounds(q.Acon, z, l, u, 1e-9)
+            assert set(np.unique(side)) <= {-2, -1, 0, 1, 2}
+
+
+def test_steps_it_does_not_settle_go_to_osqp(small, monkeypatch):
+    """With no iterations allowed, a constrained step is OSQP's (and solved); the
+    unconstrained optimum is still taken without either."""
+    m, w = small
+    monkeypatch.setattr(qp_module, "_ACTIVE_SET_ITERATIONS", 0)
+    q = mpc.LinearMPC(m, w)
+    d, r = np.zeros(q.nd), np.zeros(3)
+    far = q.solve(np.full(q.nx, 3.0), np.zeros(3), d, r)
+    assert far.path == "osqp" and far.solved and far.iterations > 0
+    assert q.solve(np.zeros(q.nx), np.zeros(3), d, r).path == "unconstrained"
+
+
+def test_the_guess_is_the_last_plans_bounds_a_stage_on(small):
+    """After a constrained plan, the rows held are remembered; the next step's guess has
+    each one a stage earlier (the first stage's dropped, the last stage's repeated), and a
+    fresh copy of the QP starts with no guess."""
+    m, w = small
+    q = mpc.LinearMPC(m, w, active_set=False)
+    N, nu, nc = q.N, q.nu, q.nc
+    side = np.zeros(q._n_g, dtype=np.int8)
+    side[0 * nu + 1] = 1           # input 1 at its upper bound at stage 0
+    side[3 * nu + 2] = -1          # input 2 at its lower bound at stage 3
+    side[N * nu + 5 * nu] = 1      # input 0's rate at stage 5
+    out_hi = 2 * N * nu + N * nc   # first upper output row
+    side[out_hi + (N - 1) * nc] = 2  # last stage's first output on its slack
+    shifted = side[q._side_shift]
+    expect = np.zeros_like(side)
+    expect[2 * nu + 2] = -1
+    expect[N * nu + 4 * nu] = 1
+    expect[out_hi + (N - 2) * nc] = 2
+    expect[out_hi + (N - 1) * nc] = 2
+    np.testing.assert_array_equal(shifted, expect)
+    # OSQP's solution sets the guess from the rows it holds at a bound
+    d, r = np.zeros(q.nd), np.zeros(3)
+    res = q.solve(np.full(q.nx, 3.0), np.zeros(3), d, r)
+    assert res.path == "osqp" and res.solved and np.count_nonzero(q.last_side) > 0
+    n_eq = q._n_eq
+    l, u = q._bound_vectors(q._data(np.full(q.nx, 3.0), np.zeros(3), d, r)[1])
+    g = (q.Acon @ q.last_z)[n_eq: n_eq + q._n_g]
+    lo, hi = l[n_eq: n_eq + q._n_g], u[n_eq: n_eq + q._n_g]
+    held_hi, held_lo = q.last_side > 0, q.last_side < 0
+    assert np.all(np.abs(g[held_hi] - hi[held_hi]) < 1e-4) and np.all(np.abs(g[held_lo] - lo[held_lo]) < 1e-4)
+    fresh = q.fresh()
+    assert not np.any(fresh.last_side) and fresh.last_side is not q.last_side

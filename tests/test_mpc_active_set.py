@@ -168,3 +168,19 @@ def test_the_guess_is_the_last_plans_bounds_a_stage_on(small):
     assert np.all(np.abs(g[held_hi] - hi[held_hi]) < 1e-4) and np.all(np.abs(g[held_lo] - lo[held_lo]) < 1e-4)
     fresh = q.fresh()
     assert not np.any(fresh.last_side) and fresh.last_side is not q.last_side
+
+
+def test_a_guess_on_the_opposite_bound_is_unlearnt(r1):
+    """A depth band left for the opposite one (the origin moved 15 m one way, then the
+    other): the guess is every stage's row of the wrong side on its slack; the step still
+    ends on the active set, at the plan a fresh QP finds."""
+    tp = trim.trim_cruise(r1, 1.5, depth=50.0)
+    m = mpc.mpc_model(tp, 0.1, ("delta_h", "delta_v", "n"), ("z", "psi", "u"), {"z": (40.0, 60.0)})
+    q = mpc.LinearMPC(m, mpc.MPCWeights(horizon=20))
+    x0, u_prev, d, r = np.zeros(q.nx), np.zeros(q.nu), np.zeros(q.nd), np.zeros(3)
+    for dz in (15.0, -15.0):
+        res = q.solve(x0, u_prev, d, r, np.array([dz]))
+        ref = q.fresh().solve(x0, u_prev, d, r, np.array([dz]))
+        assert res.path == ref.path == "active set"
+        np.testing.assert_allclose(res.plan, ref.plan, atol=1e-9)
+        assert np.all(q.last_side[q.N * q.nu * 2:] * np.sign(dz) >= 0)  # the side the origin moved to

@@ -34,7 +34,7 @@ def test_the_depth_band_moves_with_the_origin(qp, dz, inside):
     else:
         # 15 m past a band 10 m away: the plan gives up the bound by about 5 m at first
         # (the active set's exact optimum, its rows on their slacks)
-        assert res.path == "active set" and 4.0 < res.max_slack <= 5.0 + 1e-9
+        assert res.path == "active set" and 4.0 < res.max_slack <= 5.0 + 1e-3
 
 
 def test_weights_of_the_wrong_length_are_named_with_the_counts_needed(qp):

@@ -369,7 +369,14 @@ class LinearMPC:
                 self.last_side[:] = 0
                 return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
                                    time.perf_counter() - t0, "unconstrained")
-            found = self._active_set(p_q, p_b, l, u, self.last_side[self._side_shift]) if self.active_set else None
+            found = None
+            if self.active_set:
+                guess = self.last_side[self._side_shift]
+                found = self._active_set(p_q, p_b, l, u, guess)
+                if found is None and guess.any():
+                    # a guess far off (a bound left for the opposite one) can take longer
+                    # to unlearn than to start afresh from the rows the optimum breaks
+                    found = self._active_set(p_q, p_b, l, u, np.zeros_like(guess))
             if found is not None:
                 z, self.last_side = found
                 self.last_z, self.last_y = z, None
@@ -503,9 +510,9 @@ class LinearMPC:
         once), and a row held at its bound b has c = b; one on its slack has
         c = b + (lam - sign rho)/2 (the slack s = (|lam| - rho)/2 of the cost s^2 + rho s),
         so (S_WW + D/2) lam = c_u,W - b_W + D sign rho/2 with D marking the slack rows.
-        The row whose multiplier is most wrong changes (a held row's of the wrong sign
-        leaves W; a soft row held with |lam| > rho goes onto its slack, one on its slack
-        with |lam| < rho comes back); when none is wrong, the row furthest past a bound
+        Rows whose multipliers are wrong change: those of the wrong sign leave W, soft rows
+        held with |lam| > rho go onto their slacks, and the one on its slack furthest under
+        rho comes back to its bound; when none is wrong, the row furthest past a bound
         joins W (one at a time: the output rows of consecutive stages are nearly parallel,
         and holding them together is ill-conditioned; except soft rows that would need a
         slack, which join on it together).  When neither happens the point
@@ -539,11 +546,21 @@ class LinearMPC:
                 if not np.isfinite(c).all():
                     return None
                 mu = sgn * lam  # >= 0 held; >= rho on a slack, <= rho held on a soft row
-                wrong = np.where(on_slack, rho - mu, np.maximum(-mu, np.where(self._soft[idx], mu - rho, -np.inf)))
-                k = int(np.argmax(wrong))
-                if wrong[k] > tol:
-                    row = idx[k]
-                    side[row] = sgn[k] if on_slack[k] else (0 if mu[k] < 0 else 2 * sgn[k])
+                # rows pulled the wrong way leave together, soft rows held past rho go
+                # onto their slacks together (both keep the system well conditioned);
+                # slack rows under rho come back to their bounds one at a time
+                leave = mu < -tol
+                if leave.any():
+                    side[idx[leave]] = 0
+                    continue
+                onto = self._soft[idx] & ~on_slack & (mu > rho + tol)
+                if onto.any():
+                    side[idx[onto]] = 2 * sgn[onto]
+                    continue
+                back = np.where(on_slack, rho - mu, -np.inf)
+                k = int(np.argmax(back))
+                if back[k] > tol:
+                    side[idx[k]] = sgn[k]
                     continue
             else:
                 lam, c, mu = np.zeros(0), c_u, np.zeros(0)

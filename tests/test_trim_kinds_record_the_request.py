@@ -58,3 +58,44 @@ def test_a_radius_given_spiral_converges_by_newton_from_its_guess(r1, m0, lp, ra
     tp = trim.trim_spiral(r1, m0=m0, lp=lp, radius=radius)
     assert tp.outputs["radius"] * math.copysign(1.0, tp.psi_dot) == pytest.approx(radius, rel=1e-8)
     assert tp.iterations <= 12, tp.iterations
+
+
+# (kind, arguments, the spec recorded, the variables solved for): from each kind's docstring
+_D = math.radians
+RECORDS = [
+    ("cruise", dict(speed=1.5), {"speed": 1.5, "m0": 0.0},
+     {"u", "v", "w", "phi", "theta", "n", "delta_h", "delta_v"}),
+    ("cruise", dict(n=13.3), {"n": 13.3, "m0": 0.0},
+     {"u", "v", "w", "phi", "theta", "delta_h", "delta_v"}),
+    ("cruise", dict(speed=1.0, m0=0.3), {"speed": 1.0, "m0": 0.3},
+     {"u", "v", "w", "phi", "theta", "n", "delta_h", "delta_v"}),
+    ("glide", dict(path_angle=_D(-30), speed=0.4), {"path_angle": _D(-30), "speed": 0.4},
+     {"u", "v", "w", "phi", "theta", "m0", "lp", "gamma_r"}),
+    # m0 is given as a magnitude; a climb is light: recorded with its sign
+    ("glide", dict(path_angle=_D(35), m0=0.5), {"path_angle": _D(35), "m0": -0.5},
+     {"u", "v", "w", "phi", "theta", "lp", "gamma_r"}),
+    ("turn", dict(n=10.0, radius=-25.0), {"n": 10.0, "radius": -25.0},
+     {"u", "v", "w", "phi", "theta", "psi_dot", "delta_h", "delta_v"}),
+    ("turn", dict(n=13.3, delta_v=0.35, level=False, delta_h=-0.09),
+     {"n": 13.3, "delta_h": -0.09, "delta_v": 0.35}, {"u", "v", "w", "phi", "theta", "psi_dot"}),
+    ("spiral", dict(m0=0.5, lp=0.01, gamma_r=0.35), {"m0": 0.5, "lp": 0.01, "gamma_r": 0.35},
+     {"u", "v", "w", "phi", "theta", "psi_dot"}),
+    ("spiral", dict(m0=-0.4, lp=-0.03, radius=300.0), {"m0": -0.4, "lp": -0.03, "radius": 300.0},
+     {"u", "v", "w", "phi", "theta", "psi_dot", "gamma_r"}),
+]
+
+
+@pytest.mark.parametrize("kind, kw, spec, free", RECORDS)
+def test_each_kind_records_its_spec_and_unknowns_cold_and_from_a_guess(r1, kind, kw, spec, free):
+    cold = trim.solve(r1, kind, **dict(kw))
+    warm = trim.solve(r1, kind, **dict(kw), guess=cold)
+    for tp in (cold, warm):
+        assert tp.kind == kind
+        assert tp.spec == pytest.approx(spec, abs=0) and set(tp.spec) == set(spec)
+        assert set(tp.free) == free
+        assert set(tp.fixed) == set(trim.TRIM_VARIABLES) - free
+        assert tp.residual < trim.RESIDUAL_TOL
+    # from the answer itself Newton stays on it
+    np.testing.assert_allclose(warm.x, cold.x, atol=1e-10)
+    np.testing.assert_allclose(warm.u, cold.u, atol=1e-10)
+    assert warm.iterations <= 3

@@ -1,0 +1,86 @@
+"""A trim family's bookkeeping: each point belongs to its value, the skipped values come
+first, the stop reason names the value it stopped at (in degrees for an angle sweep), and
+every kind's sweep reaches its trim function with the swept argument."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from petrel_ctrl import trim
+from petrel_ctrl.errors import TrimError
+
+
+def test_a_glide_family_skips_then_solves_then_stops_in_degrees(r1):
+    vals = np.radians(np.arange(-10, -62, -2))
+    fam = trim.family(r1, "glide", "path_angle", vals, speed=0.4)
+    k, n = len(fam.skipped), len(fam.points)
+    assert k > 0 and n > 0
+    np.testing.assert_array_equal([v for v, _ in fam.skipped], vals[:k])
+    assert all("no equilibrium found for glide trim" in why for _, why in fam.skipped)
+    np.testing.assert_array_equal(fam.values, vals[k:k + n])
+    for v, tp in zip(fam.values, fam.points):
+        assert tp.spec == {"path_angle": v, "speed": 0.4}
+        assert tp.outputs["path_angle"] == pytest.approx(v, abs=1e-9)
+    stop = math.degrees(vals[k + n])
+    assert fam.stop_reason.startswith(f"stopped at path_angle = {stop:.4g} deg: no equilibrium found "
+                                      f"for glide trim (path_angle={stop:.4g} deg, speed=0.4)")
+
+
+def test_a_speed_family_stops_at_the_value_in_its_own_unit(r1):
+    vals = np.linspace(0.5, 2.6, 22)
+    fam = trim.family(r1, "cruise", "speed", vals)
+    n = len(fam.points)
+    assert fam.skipped == ()
+    assert fam.stop_reason.startswith(f"stopped at speed = {vals[n]:.6g}: no equilibrium found for cruise trim")
+
+
+def test_a_sweep_that_runs_through_has_no_stop_reason(r1):
+    vals = np.linspace(0.1, 1.5, 8)
+    fam = trim.family(r1, "spiral", "gamma_r", vals, m0=0.5, lp=0.01)
+    assert fam.stop_reason is None and fam.skipped == ()
+    np.testing.assert_array_equal(fam.values, vals)
+    assert [tp.u_named["gamma_r"] for tp in fam.points] == list(vals)
+    assert all(tp.kind == "spiral" for tp in fam.points)
+
+
+def test_a_rudder_sweep_stops_at_the_rudder_limit_in_degrees(r1):
+    vals = np.linspace(0.1, 0.9, 9)
+    fam = trim.family(r1, "turn", "delta_v", vals, n=13.3)
+    n = len(fam.points)
+    assert [tp.u_named["delta_v"] for tp in fam.points] == list(vals[:n])
+    lo, hi = r1.limits.bounds("delta_v")
+    assert vals[n - 1] <= hi < vals[n]
+    assert fam.stop_reason == (f"stopped at delta_v = {math.degrees(vals[n]):.4g} deg: turn trim: "
+                               f"delta_v = {vals[n]:.6g} rad is outside [{lo:.6g}, {hi:.6g}] rad")
+
+
+@pytest.mark.parametrize("kind, sweep, vals, fixed", [
+    ("turn", "radius", [100.0, 50.0, 20.0], dict(n=13.3)),
+    ("spiral", "radius", [1000.0, 600.0, 400.0], dict(m0=0.5, lp=0.01)),
+    ("cruise", "n", [8.0, 10.0, 12.0], {}),
+])
+def test_each_sweep_sets_its_argument(r1, kind, sweep, vals, fixed):
+    fam = trim.family(r1, kind, sweep, vals, **fixed)
+    assert fam.stop_reason is None and len(fam.points) == len(vals)
+    for v, tp in zip(vals, fam.points):
+        assert tp.spec[sweep] == v
+        if sweep == "radius":
+            assert tp.outputs["radius"] == pytest.approx(abs(v), rel=1e-8)
+        else:
+            assert tp.u_named[sweep] == v
+
+
+@pytest.mark.parametrize("args, message", [
+    (("hover", "speed", [1.0]), "family: kind = 'hover'; expected one of ['cruise', 'glide', 'spiral', 'turn']"),
+    (("glide", "speed", [1.0]), "family: a glide family sweeps one of ['path_angle'], not 'speed'"),
+    (("cruise", "speed", []), "family: values = []: expected a non-empty list of finite numbers"),
+    (("cruise", "speed", [1.0, math.nan]), "family: values = [1.0, nan]: expected a non-empty list of finite numbers"),
+    (("cruise", "speed", [[1.0, 2.0]]), "family: values = [[1.0, 2.0]]: expected a non-empty list of finite numbers"),
+])
+def test_a_bad_family_request_is_refused_whole(r1, args, message):
+    with pytest.raises(TrimError) as err:
+        trim.family(r1, *args)
+    assert str(err.value) == message

@@ -1,0 +1,136 @@
+"""Controllability and observability Gramians against independent computations: the
+finite-horizon integral from the Lyapunov solution, the discrete sum written out, and the
+scaled measures of a trim point's model rebuilt by hand."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.linalg
+
+from petrel_ctrl import analysis as an
+from petrel_ctrl import trim
+from petrel_ctrl.analysis import reachability
+from petrel_ctrl.errors import InputError
+from petrel_ctrl.linearization import linearize
+
+
+def _stable(n, seed):
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    A = Q @ np.diag(-np.linspace(0.2, 3.0, n)) @ Q.T
+    return A, rng.standard_normal((n, 2))
+
+
+@pytest.mark.parametrize("T", [0.3, 2.0, 7.5])
+def test_the_finite_horizon_gramian_before_it_converges(T):
+    # W(T) = W_inf - Phi(T) W_inf Phi(T)' with A W_inf + W_inf A' + B B' = 0
+    A, B = _stable(4, 3)
+    W_inf = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+    Phi = scipy.linalg.expm(A * T)
+    ref = W_inf - Phi @ W_inf @ Phi.T
+    W = reachability._finite_gramian(A, B @ B.T, T)
+    np.testing.assert_allclose(W, ref, rtol=1e-9, atol=1e-12)
+    np.testing.assert_array_equal(W, W.T)
+
+
+@pytest.mark.parametrize("steps", [1, 2, 3, 4, 5, 7, 8, 13, 64, 100])
+def test_the_discrete_gramian_is_the_sum_written_out(steps):
+    rng = np.random.default_rng(steps)
+    A = 0.9 * np.linalg.qr(rng.standard_normal((3, 3)))[0] + 0.05 * rng.standard_normal((3, 3))
+    B = rng.standard_normal((3, 2))
+    ref = np.zeros((3, 3))
+    Ak = np.eye(3)
+    for _ in range(steps):
+        ref += Ak @ B @ B.T @ Ak.T
+        Ak = Ak @ A
+    W = reachability._finite_gramian_discrete(A, B @ B.T, steps)
+    np.testing.assert_allclose(W, ref, rtol=1e-10, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def glide_model(r1):
+    tp = trim.trim_glide(r1, np.radians(-30), speed=0.4)
+    return tp, linearize(tp, drop=("x", "y"), inputs=("m0", "lp", "gamma_r"))
+
+
+def _scaled(sys, tp):
+    # 1 m/s, 0.1 rad/s, 0.1 rad, 10 m; inputs by half their range (from the limits table)
+    unit_scale = {"u": 1, "v": 1, "w": 1, "p": 0.1, "q": 0.1, "r": 0.1, "phi": 0.1,
+                  "theta": 0.1, "psi": 0.1, "z": 10.0}
+    sx = np.array([unit_scale[n] for n in sys.state_labels], dtype=float)
+    lim = {n: tp.vehicle.limits.bounds(n) for n in sys.input_labels}
+    si = np.array([(lim[n][1] - lim[n][0]) / 2 for n in sys.input_labels])
+    A = np.asarray(sys.A) / sx[:, None] * sx[None, :]
+    B = np.asarray(sys.B) / sx[:, None] * si[None, :]
+    C = np.asarray(sys.C) * sx[None, :]
+    return A, B, C
+
+
+def test_controllability_measures_are_those_of_the_scaled_gramian(glide_model):
+    tp, sys = glide_model
+    c = an.controllability(sys, tp, horizon=20.0)
+    A, B, _ = _scaled(sys, tp)
+    # the 20 s Gramian by quadrature of exp(A t) B B' exp(A' t) (Simpson, 2001 nodes)
+    t = np.linspace(0.0, 20.0, 2001)
+    F = np.array([scipy.linalg.expm(A * s) @ B for s in t])
+    W = scipy.integrate.simpson(np.einsum("kij,klj->kil", F, F), x=t, axis=0)
+    ev, vec = np.linalg.eigh(0.5 * (W + W.T))
+    assert c.horizon == 20.0 and c.n == len(sys.state_labels) and c.tol == 1e-9
+    assert c.gramian_max == pytest.approx(ev[-1], rel=1e-6)
+    assert c.gramian_min == pytest.approx(max(ev[0], 0.0), rel=1e-4, abs=1e-12 * ev[-1])
+    assert c.weakness == pytest.approx(c.gramian_min / c.gramian_max)
+    # the weakest direction: the least eigenvector, largest entry +-1
+    w = np.array([c.weakest[n] for n in sys.state_labels])
+    assert np.max(np.abs(w)) == pytest.approx(1.0)
+    v0 = vec[:, 0] / vec[np.argmax(np.abs(vec[:, 0])), 0]
+    np.testing.assert_allclose(w * np.sign(w[np.argmax(np.abs(w))]), v0, atol=1e-3)
+
+
+def test_observability_is_the_dual_of_the_scaled_model(glide_model):
+    tp, sys = glide_model
+    outs = ["z", "theta"]
+    o = an.observability(sys, tp, outs, horizon=15.0)
+    A, _, C = _scaled(sys, tp)
+    rows = [list(sys.output_labels).index(n) for n in outs]
+    Cr = C[rows]
+    K = control.obsv(A, Cr)
+    s = np.linalg.svd(K, compute_uv=False)
+    assert o.rank == int(np.sum(s > 1e-9 * s[0]))
+    W = reachability._finite_gramian(A.T, Cr.T @ Cr, 15.0)
+    ev = np.linalg.eigvalsh(W)
+    assert o.gramian_max == pytest.approx(ev[-1], rel=1e-9)
+
+
+def test_no_input_reaches_nothing(glide_model):
+    tp, sys = glide_model
+    zero = control.ss(sys.A, np.zeros_like(np.asarray(sys.B)), sys.C, sys.D,
+                      states=list(sys.state_labels), inputs=list(sys.input_labels),
+                      outputs=list(sys.output_labels))
+    c = an.controllability(zero, tp)
+    assert c.rank == 0 and not c.full
+    assert c.gramian_max == 0.0 and c.weakness == 0.0
+
+
+def test_an_unknown_output_is_refused_naming_the_model_outputs(glide_model):
+    tp, sys = glide_model
+    with pytest.raises(InputError) as err:
+        an.observability(sys, tp, ["z", "pitch"])
+    assert str(err.value) == (f"observability: outputs ['pitch'] are not outputs of the model "
+                              f"(it has {list(sys.output_labels)})")
+
+
+def test_a_discrete_model_uses_the_discrete_sum_over_the_horizon(r1):
+    tp = trim.trim_glide(r1, np.radians(-30), speed=0.4)
+    dt = 0.5
+    d = linearize(tp, drop=("x", "y"), inputs=("m0", "lp"), dt=dt)
+    c = an.controllability(d, tp, horizon=10.0)
+    A, B, _ = _scaled(d, tp)
+    ref = np.zeros_like(A)
+    Ak = np.eye(A.shape[0])
+    for _ in range(20):  # 10 s / 0.5 s
+        ref += Ak @ B @ B.T @ Ak.T
+        Ak = Ak @ A
+    assert c.gramian_max == pytest.approx(np.linalg.eigvalsh(ref / dt)[-1], rel=1e-9)

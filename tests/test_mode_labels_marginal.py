@@ -47,3 +47,21 @@ def test_the_modes_of_a_trim_point_are_those_without_the_ignorable_states(r1):
     assert not any(m.integrator for m in got)
     for m in got:
         assert set(m.participation) == {"u", "v", "w", "p", "q", "r", "phi", "theta"}
+
+
+def test_modes_come_slowest_first_with_their_time_constants_and_periods():
+    # block diagonal: -3, -0.5 +- 2j, -0.1, and -0.5 +- 1j (ties on |re| broken by wn)
+    A = np.zeros((6, 6))
+    A[0, 0] = -3.0
+    A[1:3, 1:3] = [[-0.5, 2.0], [-2.0, -0.5]]
+    A[3, 3] = -0.1
+    A[4:6, 4:6] = [[-0.5, 1.0], [-1.0, -0.5]]
+    sys = control.ss(A, np.zeros((6, 1)), np.eye(6), np.zeros((6, 1)),
+                     states=["u", "w", "q", "v", "p", "r"])
+    ms = modes(sys)
+    assert [m.eigenvalue for m in ms] == pytest.approx([-0.1, -0.5 + 1j, -0.5 + 2j, -3.0])
+    assert [m.time_constant for m in ms] == pytest.approx([10.0, 2.0, 2.0, 1 / 3])
+    assert ms[0].period is None and ms[3].period is None
+    assert ms[1].period == pytest.approx(2 * np.pi) and ms[2].period == pytest.approx(np.pi)
+    assert ms[2].wn == pytest.approx(np.hypot(0.5, 2.0))
+    assert ms[2].zeta == pytest.approx(0.5 / np.hypot(0.5, 2.0))

@@ -84,3 +84,46 @@ def test_a_bad_family_request_is_refused_whole(r1, args, message):
     with pytest.raises(TrimError) as err:
         trim.family(r1, *args)
     assert str(err.value) == message
+
+
+def test_a_control_fixed_at_its_limit_does_not_stop_the_family(r1):
+    # m0 = 0.7 kg is Table 3's maximum: every point has m0=max, as asked; lp is what is solved
+    vals = np.radians([-30.0, -35.0, -40.0])
+    fam = trim.family(r1, "glide", "path_angle", vals, m0=0.7)
+    assert fam.stop_reason is None and len(fam.points) == 3
+    assert all(tp.active_limits == ("m0=max",) for tp in fam.points)
+
+
+def _marking_lp_at_max(monkeypatch, from_deg):
+    """The glide trim, but a point at or beyond ``from_deg`` reports lp at its maximum (as a
+    trim found on the bound would)."""
+    import dataclasses
+
+    from petrel_ctrl.trim import families
+
+    real = families._FAMILY_KINDS["glide"]
+
+    def marked(vehicle, path_angle, *args, **kwargs):
+        tp = real[0](vehicle, path_angle, *args, **kwargs)
+        if math.degrees(path_angle) <= from_deg:
+            tp = dataclasses.replace(tp, active_limits=("lp=max",))
+        return tp
+
+    monkeypatch.setitem(families._FAMILY_KINDS, "glide", (marked, real[1]))
+
+
+def test_a_solved_control_reaching_its_limit_stops_the_family_there(r1, monkeypatch):
+    _marking_lp_at_max(monkeypatch, -39.9)
+    vals = np.radians([-30.0, -35.0, -40.0, -45.0])
+    fam = trim.family(r1, "glide", "path_angle", vals, speed=0.4)
+    assert len(fam.points) == 2
+    np.testing.assert_array_equal(fam.values, vals[:2])
+    assert fam.stop_reason == "stopped at path_angle = -40 deg: control limit reached (lp=max)"
+
+
+def test_a_family_on_its_limit_from_the_first_value_is_an_error_saying_so(r1, monkeypatch):
+    _marking_lp_at_max(monkeypatch, -29.9)
+    with pytest.raises(TrimError) as err:
+        trim.family(r1, "glide", "path_angle", np.radians([-30.0, -35.0]), speed=0.4)
+    assert str(err.value).endswith("first failure: stopped at path_angle = -30 deg: control limit reached (lp=max)")
+    assert str(err.value).startswith("family: no glide equilibrium for any path_angle in [")

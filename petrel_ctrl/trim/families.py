@@ -49,8 +49,9 @@ def family(
     -------
     Family
         Values with no equilibrium before the first solvable one are ``skipped`` (with the
-        reason); the sweep stops at the first value after that where a control reaches its
-        limit or no equilibrium exists, with ``stop_reason`` saying which.  Raises
+        reason); the sweep stops at the first value after that where a control the trim
+        solves for reaches its limit (one fixed at a limit by the arguments does not stop it)
+        or no equilibrium exists, with ``stop_reason`` saying which (an angle in degrees).  Raises
         :class:`TrimError` only if no value can be trimmed.
     """
     if kind not in _FAMILY_KINDS:
@@ -64,6 +65,12 @@ def family(
     points: list[TrimPoint] = []
     skipped: list[tuple[float, str]] = []
     reason = None
+
+    def where(val: float) -> str:  # the stopping value, an angle in degrees
+        if sweep in _ANGLE_SWEEPS:
+            return f"{sweep} = {math.degrees(val):.4g} deg"
+        return f"{sweep} = {val:.6g}"
+
     for val in vals:
         kwargs = dict(fixed, **{sweep: float(val)})
         if kind == "cruise" and sweep == "speed":
@@ -83,21 +90,21 @@ def family(
             if not points:
                 skipped.append((float(val), str(exc)))
                 continue
-            reason = f"stopped at {sweep} = {val:.6g}: {exc}"
+            reason = f"stopped at {where(val)}: {exc}"
             break
-        if tp.active_limits:
-            reason = f"stopped at {sweep} = {val:.6g}: control limit reached ({', '.join(tp.active_limits)})"
+        # The envelope's edge is a control the trim solves for reaching its limit; one the
+        # caller fixed there (a glide at m0 = its maximum) is as asked, on every point.
+        at_limit = [a for a in tp.active_limits if a.split("=")[0] in tp.free]
+        if at_limit:
+            reason = f"stopped at {where(val)}: control limit reached ({', '.join(at_limit)})"
             break
         points.append(tp)
     if not points:
         raise TrimError(
             f"family: no {kind} equilibrium for any {sweep} in {vals.tolist()} with {fixed}; "
-            f"first failure: {skipped[0][1]}"
+            f"first failure: {skipped[0][1] if skipped else reason}"
         )
     done = vals[len(skipped): len(skipped) + len(points)]
-    if reason is not None and sweep in _ANGLE_SWEEPS:
-        reason = reason.replace(f"{sweep} = {vals[len(skipped) + len(points)]:.6g}",
-                                f"{sweep} = {math.degrees(vals[len(skipped) + len(points)]):.4g} deg", 1)
     return Family(kind=kind, sweep=sweep, values=done, points=tuple(points),
                   skipped=tuple(skipped), stop_reason=reason)
 

@@ -127,3 +127,24 @@ def test_a_family_on_its_limit_from_the_first_value_is_an_error_saying_so(r1, mo
         trim.family(r1, "glide", "path_angle", np.radians([-30.0, -35.0]), speed=0.4)
     assert str(err.value).endswith("first failure: stopped at path_angle = -30 deg: control limit reached (lp=max)")
     assert str(err.value).startswith("family: no glide equilibrium for any path_angle in [")
+
+
+def test_a_neighbour_guess_that_fails_is_retried_cold(r1, monkeypatch):
+    from petrel_ctrl.trim import families
+
+    real, sweeps = families._FAMILY_KINDS["cruise"]
+    calls = []
+
+    def misled(vehicle, *args, guess=None, **kwargs):
+        calls.append(guess is not None)
+        if guess is not None:
+            raise TrimError("misled by the neighbour")
+        return real(vehicle, *args, **kwargs)
+
+    monkeypatch.setitem(families._FAMILY_KINDS, "cruise", (misled, sweeps))
+    fam = trim.family(r1, "cruise", "speed", [0.8, 1.0, 1.2])
+    assert len(fam.points) == 3 and fam.stop_reason is None
+    # the first point cold; each later one warm (refused), then cold
+    assert calls == [False, True, False, True, False]
+    ref = trim.trim_cruise(r1, 1.2)
+    np.testing.assert_allclose(fam.points[-1].x, ref.x, atol=1e-10)

@@ -33,7 +33,9 @@ def test_the_residual_is_the_scaled_momentum_and_condition_error(r1, seed):
     fixed = ("m0", "lp", "gamma_r", "n")
     free = tuple(n for n in TRIM_VARIABLES if n not in fixed)
     conditions = ("path_angle", "radius")
-    _, _, resid = _solvers(r1, free, conditions)
+    # built afresh (not from the solver cache another test filled), so that this test
+    # evaluates the residual's construction itself
+    _, _, resid = _solvers.__wrapped__(r1, free, conditions)
     z = np.array([1.2, 0.05, 0.08, 0.1, -0.05, 0.06, 0.2, 0.01, 0.3, 12.0, -0.1, 0.2])
     z = z * (1 + 0.2 * rng.standard_normal(z.size))
     targets = np.array([math.radians(-3.0), 30.0])

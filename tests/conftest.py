@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import sys
 import tomllib
 from pathlib import Path
 
@@ -13,6 +15,23 @@ matplotlib.use("Agg")
 from petrel_ctrl import params  # noqa: E402
 
 REFERENCE = Path(__file__).parent / "reference"
+
+
+@pytest.fixture(autouse=True)
+def _uncached_for_mutmut_stats():
+    """In mutmut's stats run only (it records which functions each test reaches), empty
+    the package's function caches before every test.  The compiled CasADi functions and
+    designs are cached (functools.lru_cache): through a cache only the first test to build
+    one reaches the builder, so mutmut would run only that test against the builder's
+    mutants and miss every later test that would have caught them.  A no-op otherwise."""
+    if os.environ.get("MUTANT_UNDER_TEST") == "stats":
+        for name, mod in list(sys.modules.items()):
+            if name.startswith("petrel_ctrl"):
+                for obj in list(vars(mod).values()):
+                    clear = getattr(obj, "cache_clear", None)
+                    if callable(clear):
+                        clear()
+    yield
 
 
 @pytest.fixture(scope="session")

@@ -29,6 +29,12 @@ after a module's source changed).  Editing a test file resets every verdict
 of the functions that file's tests cover; a new test file resets only the survivors of the
 functions it reaches.  So a test written to kill survivors goes in a new file (or a file no
 cached module depends on), and the next run re-tries just those survivors.
+
+mutmut runs against a mutant only the tests its stats run saw reaching the mutated
+function.  The package caches its compiled CasADi functions (functools.lru_cache), so
+through a cache only the first test to build one reaches the builder; tests/conftest.py
+therefore empties those caches before every test of the stats run (and only there).  After
+that fix, delete mutants/mutmut-stats.json once to have the stats collected afresh.
 """
 
 from __future__ import annotations

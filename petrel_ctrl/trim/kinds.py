@@ -155,14 +155,13 @@ def equilibrium(
         raise TrimError(f"equilibrium: unknown control(s) {unknown}; expected {list(CONTROL_NAMES)}")
     u = {n: _check_control(vehicle, n, float(controls.get(n, 0.0)), "equilibrium") for n in CONTROL_NAMES}
     spec = dict(u)
+    if u["n"] < 0:
+        raise TrimError(f"equilibrium: n = {u['n']:.6g} rev/s: reverse thrust is outside the "
+                        "model's forward-flight domain (body-axis drag, docs/model.md sec. 8)")
     if guess is not None:
         return _solve(vehicle, "equilibrium", spec, u, {}, _guess_from(guess), depth)
-    if u["n"] != 0.0:
-        V = _cruise_speed_of(vehicle, u["n"])
-        g = {"u": V if u["n"] > 0 else -V}
-        if u["n"] < 0:
-            raise TrimError(f"equilibrium: n = {u['n']:.6g} rev/s: reverse thrust is outside the "
-                            "model's forward-flight domain (body-axis drag, docs/model.md sec. 8)")
+    if u["n"] > 0:
+        g = {"u": _cruise_speed_of(vehicle, u["n"])}
     elif u["m0"] != 0.0:
         _needs_gravity(vehicle, "equilibrium")
         s = -1.0 if u["m0"] > 0 else 1.0

@@ -32,6 +32,11 @@ def _pick(phase: str, speed: float) -> str:
     ("cruise@2.5", 3.0, "cruise@2.5"),
     ("cruise@1", 1.40, "cruise@1.5"),
     ("cruise@2.5", 2.10, "cruise@2"),
+    # from the second entry down to the first: 1.5 - 0.35 = 1.15 m/s
+    ("cruise@1.5", 1.16, "cruise@1.5"),
+    ("cruise@1.5", 1.14, "cruise@1"),
+    ("cruise@1.5", 1.84, "cruise@1.5"),
+    ("cruise@1.5", 1.86, "cruise@2"),
 ])
 def test_the_neighbour_is_taken_past_the_hysteresis_point(phase, speed, expected):
     assert _pick(phase, speed) == expected

@@ -50,9 +50,9 @@ def family(
     Family
         Values with no equilibrium before the first solvable one are ``skipped`` (with the
         reason); the sweep stops at the first value after that where a control the trim
-        solves for reaches its limit (one fixed at a limit by the arguments does not stop it)
-        or no equilibrium exists, with ``stop_reason`` saying which (an angle in degrees).  Raises
-        :class:`TrimError` only if no value can be trimmed.
+        solves for reaches its limit (one fixed at a limit by the arguments does not stop
+        it) or no equilibrium exists, with ``stop_reason`` saying which (an angle sweep's
+        value in degrees).  Raises :class:`TrimError` only if no value can be trimmed.
     """
     if kind not in _FAMILY_KINDS:
         raise TrimError(f"family: kind = {kind!r}; expected one of {sorted(_FAMILY_KINDS)}")

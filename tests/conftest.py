@@ -34,6 +34,36 @@ def _uncached_for_mutmut_stats():
     yield
 
 
+class _CountingCalls:
+    """A solver wrapper that records each call (and passes ``stats()`` through)."""
+
+    def __init__(self, f, calls):
+        self.f, self.calls = f, calls
+
+    def __call__(self, *a, **k):
+        self.calls.append(1)
+        return self.f(*a, **k)
+
+    def stats(self):
+        return self.f.stats()
+
+
+@pytest.fixture
+def ipopt_calls(monkeypatch) -> list:
+    """The trim solver's IPOPT calls during the test (one entry each): Newton alone from a
+    good guess leaves it empty."""
+    from petrel_ctrl.trim import solver
+
+    make, calls = solver._solvers, []
+
+    def counting(*args):
+        ipopt, newton, resid = make(*args)
+        return _CountingCalls(ipopt, calls), newton, resid
+
+    monkeypatch.setattr(solver, "_solvers", counting)
+    return calls
+
+
 @pytest.fixture(scope="session")
 def r1() -> params.Vehicle:
     """Bundled reading R1 (the default set)."""

@@ -10,7 +10,6 @@ import math
 import pytest
 
 from petrel_ctrl import trim
-from petrel_ctrl.trim import solver
 
 _D = math.radians
 CASES = [
@@ -28,29 +27,10 @@ CASES = [
 ]
 
 
-class _Counting:
-    def __init__(self, f, calls):
-        self.f, self.calls = f, calls
-
-    def __call__(self, *a, **k):
-        self.calls.append(1)
-        return self.f(*a, **k)
-
-    def stats(self):
-        return self.f.stats()
-
-
 @pytest.mark.parametrize("kind, spec", CASES)
-def test_a_cold_trim_is_found_by_newton_from_its_first_guess(r1, kind, spec, monkeypatch):
-    make, calls = solver._solvers, []
-
-    def counting(*args):
-        ipopt, newton, resid = make(*args)
-        return _Counting(ipopt, calls), newton, resid
-
-    monkeypatch.setattr(solver, "_solvers", counting)
+def test_a_cold_trim_is_found_by_newton_from_its_first_guess(r1, kind, spec, ipopt_calls):
     tp = trim.solve(r1, kind, **dict(spec))
-    assert calls == [], f"IPOPT was needed for {kind} {spec}"
+    assert ipopt_calls == [], f"IPOPT was needed for {kind} {spec}"
     assert tp.residual < trim.RESIDUAL_TOL
     # Newton converges quadratically from a good start: a handful of iterations (of the
     # last solve, for the kinds that continue from a simpler motion)

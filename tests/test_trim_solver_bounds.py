@@ -23,26 +23,8 @@ def test_a_root_past_a_lower_bound_is_no_trim(r1, gamma_deg, kw, limit):
         trim.trim_glide(r1, math.radians(gamma_deg), **kw)
 
 
-class _Counting:
-    def __init__(self, f, calls):
-        self.f, self.calls = f, calls
-
-    def __call__(self, *a, **k):
-        self.calls.append(1)
-        return self.f(*a, **k)
-
-    def stats(self):
-        return self.f.stats()
-
-
-def test_a_good_guess_needs_newton_only(r1, monkeypatch):
+def test_a_good_guess_needs_newton_only(r1, ipopt_calls):
     tp = trim.trim_cruise(r1, 1.2)
-    make, calls = solver._solvers, []
-
-    def counting(*args):
-        ipopt, newton, resid = make(*args)
-        return _Counting(ipopt, calls), newton, resid
-
-    monkeypatch.setattr(solver, "_solvers", counting)
+    ipopt_calls.clear()
     again = trim.trim_cruise(r1, 1.2, guess=tp)
-    assert calls == [] and again.residual < solver.RESIDUAL_TOL
+    assert ipopt_calls == [] and again.residual < solver.RESIDUAL_TOL

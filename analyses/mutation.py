@@ -113,6 +113,20 @@ def _run_before() -> set[str]:
     return out
 
 
+def _generate(max_children: int) -> None:
+    """Have mutmut generate every mutant (and collect its test stats) without running any.
+
+    mutmut has no command that only generates: ``mutmut run`` with a name that matches no
+    mutant generates them, collects the stats and then stops on its assertion that nothing
+    matched.  A sampled first run on a fresh checkout needs this, or it would draw from an
+    empty list and run a whole module's pattern (days) instead."""
+    subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(max_children),
+                    "petrel_ctrl.no_such_module.x_none__mutmut_0"], cwd=ROOT, check=False,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if not (ROOT / "mutants").exists():
+        sys.exit("mutmut did not generate the mutants (mutants/ missing): run `python -m mutmut run` to see why")
+
+
 def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, seed: int = 0) -> list[str]:
     """What to hand ``mutmut run``: a module's undecided mutants (not run yet, or survived
     and not listed as equivalent: a new test may kill them) by name, or the module's
@@ -125,9 +139,9 @@ def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, see
     With ``sample``, each module's not-yet-run mutants are thinned to ``sample`` drawn at
     random with ``seed``; the survivors, and the mutants run before whose verdict mutmut
     reset (their function or a test file reaching it changed), are always re-run: they
-    are the sample drawn so far.  The draw needs the mutants'
-    names: mutmut generates every module's mutants on any run, so only a first run on a
-    fresh checkout (no mutants/ yet) runs the whole pattern."""
+    are the sample drawn so far.  The draw needs the mutants' names, which exist once
+    mutmut has generated them (:func:`_generate`); without a sample a first run on a fresh
+    checkout (no mutants/ yet) runs the whole pattern."""
     if rerun_all or not (ROOT / "mutants").exists():
         return [f"petrel_ctrl.{m}.*" for m in modules]
     equivalent = _equivalent()
@@ -173,6 +187,8 @@ def main() -> None:
         ap.error(f"--sample {args.sample}: expected an integer >= 1")
     modules = [m.strip() for m in args.modules.split(",") if m.strip()]
     if not args.report_only:
+        if args.sample is not None and not (ROOT / "mutants").exists():
+            _generate(args.max_children)
         targets = _targets(modules, args.rerun_all, args.sample, args.seed)
         if targets:
             subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *targets],

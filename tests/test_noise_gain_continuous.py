@@ -1,5 +1,6 @@
-"""The continuous-time noise gain (h = 0): the RMS of |C(jw)| over [wc / 10, 1e3 wc] with the
-integral left out, against its closed form for P and PD controllers."""
+"""The continuous (h = 0) noise gain against its closed form: with the integral left out
+and no low-pass, |C(jw)|^2 = (kp^2 + (kp t_f + kd)^2 w^2) / (1 + t_f^2 w^2), whose mean
+over wc/10 .. 1e3 wc integrates with an arctangent."""
 
 from __future__ import annotations
 
@@ -8,23 +9,23 @@ import math
 import pytest
 
 from petrel_ctrl.control.pid import PIDGains
-from petrel_ctrl.control.tuning import noise_gain
+from petrel_ctrl.control.tuning.loop import noise_gain
 
 
-def test_a_proportional_gain_passes_noise_at_its_own_gain():
-    wc = 0.5
-    # |C| = kp everywhere: sqrt(kp^2 (w_hi - wc / 10) / w_hi), the trapezoid exact on a constant
-    assert noise_gain(PIDGains(kp=3.0, ki=0.7), wc, 0.0) == pytest.approx(3.0 * math.sqrt(1.0 - 1e-4), rel=1e-12)
+def _closed_form(kp, kd, t_f, wc):
+    a, b, c = kp**2, (kp * t_f + kd) ** 2, t_f**2
+    w1, w2 = wc / 10, 1e3 * wc
+    integral = (b / c) * (w2 - w1) + (a - b / c) / math.sqrt(c) * (math.atan(math.sqrt(c) * w2)
+                                                                   - math.atan(math.sqrt(c) * w1))
+    return math.sqrt(integral / w2)
 
 
-def test_a_filtered_derivative_against_its_integral_written_out():
-    wc, kp, kd, t_f = 0.5, 1.0, 2.0, 0.1
-    lo, hi = wc / 10, 1e3 * wc
+@pytest.mark.parametrize("kp, kd, t_f, wc", [(1.0, 0.5, 0.05, 1.0), (1.0, 2.0, 0.5, 1.0), (0.5, 1.0, 0.02, 2.0)])
+def test_the_continuous_noise_gain_is_the_closed_form(kp, kd, t_f, wc):
+    g = PIDGains(kp=kp, ki=0.3, kd=kd, t_f=t_f)  # ki is left out: it cannot change the answer
+    assert noise_gain(g, wc, 0.0) == pytest.approx(_closed_form(kp, kd, t_f, wc), rel=1e-6)
 
-    # |kp + kd jw / (t_f jw + 1)|^2 = kp^2 + (2 kp kd t_f + kd^2) w^2 / (1 + t_f^2 w^2), and
-    # the integral of w^2 / (1 + t_f^2 w^2) is (w - atan(t_f w) / t_f) / t_f^2
-    def F(w):
-        return kp**2 * w + (2 * kp * kd * t_f + kd**2) * (w - math.atan(t_f * w) / t_f) / t_f**2
 
-    expected = math.sqrt((F(hi) - F(lo)) / hi)
-    assert noise_gain(PIDGains(kp=kp, ki=0.3, kd=kd, t_f=t_f), wc, 0.0) == pytest.approx(expected, rel=1e-4)
+def test_a_unit_p_controller_passes_noise_at_unit_gain():
+    # |C| = 1 everywhere: the mean over the band is 1 less the band's missing bottom tenth of wc
+    assert noise_gain(PIDGains(kp=1.0), 1.0, 0.0) == pytest.approx(math.sqrt(1 - 1e-4), rel=1e-12)

@@ -1,5 +1,6 @@
 """Mode labels of a mode shared between the longitudinal and lateral groups, on a model
-whose participation factors are known in closed form."""
+whose participation factors are known in closed form, and lateral oscillations named by
+whether roll or sway + yaw moves more."""
 
 from __future__ import annotations
 
@@ -25,19 +26,37 @@ def test_a_heave_sway_mode_is_labelled_by_its_larger_share_and_coupled():
     assert fast.label == "sway-yaw, coupled"
 
 
-def test_an_oscillation_more_sway_and_yaw_than_roll_is_dutch_roll_like():
-    # states phi, v, r; the oscillatory pair's participation (here from numpy's right
-    # eigenvectors and their inverse, not the left eigenvectors modes() uses): roll 0.36,
-    # sway 0.50, yaw 0.14 -- roll alone is the largest state group, but sway + yaw outweigh it
-    A = np.array([[-0.4, 0.6, -0.5], [-0.3, -0.2, 0.1], [-0.8, -0.2, -1.0]])
+def _lateral_oscillation(A):
+    """(eigenvalue, roll, sway, yaw shares, the mode modes() reports) of the oscillatory pair
+    of a phi, v, r model; the shares from numpy's right eigenvectors and their inverse, not
+    the left eigenvectors modes() uses."""
     lam, V = np.linalg.eig(A)
     P = np.abs(V * np.linalg.inv(V).T)
     P /= P.sum(axis=0)
     i = int(np.argmax(lam.imag))
-    roll, sway, yaw = P[:, i]
-    assert roll == pytest.approx(0.359, abs=1e-3) and sway == pytest.approx(0.5, abs=1e-3)
     sys = control.ss(A, np.zeros((3, 1)), np.eye(3), np.zeros((3, 1)), states=["phi", "v", "r"])
     (osc,) = [m for m in modes(sys) if m.period is not None]
-    assert osc.eigenvalue == pytest.approx(lam[i])
+    return lam[i], *P[:, i], osc
+
+
+def test_an_oscillation_more_sway_and_yaw_than_roll_is_dutch_roll_like():
+    # roll 0.36, sway 0.50, yaw 0.14 -- roll alone is the largest state group, but sway +
+    # yaw outweigh it
+    lam, roll, sway, yaw, osc = _lateral_oscillation(
+        np.array([[-0.4, 0.6, -0.5], [-0.3, -0.2, 0.1], [-0.8, -0.2, -1.0]]))
+    assert roll == pytest.approx(0.359, abs=1e-3) and sway == pytest.approx(0.5, abs=1e-3)
+    assert osc.eigenvalue == pytest.approx(lam)
     assert osc.participation["phi"] == pytest.approx(roll) and osc.participation["v"] == pytest.approx(sway)
+    assert osc.label == "sway-yaw (Dutch-roll-like)"
+
+
+def test_a_yaw_heavy_oscillation_with_more_roll_than_sway_is_dutch_roll_like():
+    # roll 0.39, sway 0.20, yaw 0.41 -- roll outweighs sway alone, sway + yaw (0.61) outweigh
+    # roll: the yaw share, not the sway share, decides it
+    lam, roll, sway, yaw, osc = _lateral_oscillation(
+        np.array([[-0.8, 0.2, -0.7], [0.5, -0.9, -0.3], [0.7, -0.3, -0.9]]))
+    assert roll == pytest.approx(0.391, abs=1e-3) and sway == pytest.approx(0.202, abs=1e-3)
+    assert yaw == pytest.approx(0.407, abs=1e-3)
+    assert osc.eigenvalue == pytest.approx(lam)
+    assert osc.participation["r"] == pytest.approx(yaw) and osc.participation["phi"] == pytest.approx(roll)
     assert osc.label == "sway-yaw (Dutch-roll-like)"

@@ -1,6 +1,7 @@
-"""The continuous (h = 0) noise gain against its closed form: with the integral left out
-and no low-pass, |C(jw)|^2 = (kp^2 + (kp t_f + kd)^2 w^2) / (1 + t_f^2 w^2), whose mean
-over wc/10 .. 1e3 wc integrates with an arctangent."""
+"""The continuous-time noise gain (h = 0): the RMS of |C(jw)| over [wc / 10, 1e3 wc] with the
+integral left out, against its closed form for P and PD controllers: with no low-pass,
+|C(jw)|^2 = (kp^2 + (kp t_f + kd)^2 w^2) / (1 + t_f^2 w^2), whose mean integrates with an
+arctangent (to 1e-6: a coarse quadrature grid misses that)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import math
 import pytest
 
 from petrel_ctrl.control.pid import PIDGains
-from petrel_ctrl.control.tuning.loop import noise_gain
+from petrel_ctrl.control.tuning import noise_gain
 
 
 def _closed_form(kp, kd, t_f, wc):
@@ -26,6 +27,7 @@ def test_the_continuous_noise_gain_is_the_closed_form(kp, kd, t_f, wc):
     assert noise_gain(g, wc, 0.0) == pytest.approx(_closed_form(kp, kd, t_f, wc), rel=1e-6)
 
 
-def test_a_unit_p_controller_passes_noise_at_unit_gain():
-    # |C| = 1 everywhere: the mean over the band is 1 less the band's missing bottom tenth of wc
-    assert noise_gain(PIDGains(kp=1.0), 1.0, 0.0) == pytest.approx(math.sqrt(1 - 1e-4), rel=1e-12)
+def test_a_proportional_gain_passes_noise_at_its_own_gain():
+    wc = 0.5
+    # |C| = kp everywhere: sqrt(kp^2 (w_hi - wc / 10) / w_hi), the trapezoid exact on a constant
+    assert noise_gain(PIDGains(kp=3.0, ki=0.7), wc, 0.0) == pytest.approx(3.0 * math.sqrt(1.0 - 1e-4), rel=1e-12)

@@ -35,33 +35,49 @@ def _uncached_for_mutmut_stats():
 
 
 class _CountingCalls:
-    """A solver wrapper that records each call (and passes ``stats()`` through)."""
+    """A solver wrapper that records each call as (name, CasADi's iter_count for it), and
+    passes ``stats()`` through."""
 
-    def __init__(self, f, calls):
-        self.f, self.calls = f, calls
+    def __init__(self, f, calls, name):
+        self.f, self.calls, self.name = f, calls, name
 
     def __call__(self, *a, **k):
-        self.calls.append(1)
-        return self.f(*a, **k)
+        try:
+            return self.f(*a, **k)
+        finally:
+            self.calls.append((self.name, int(self.f.stats().get("iter_count", 0))))
 
     def stats(self):
         return self.f.stats()
+
+
+def _spy_on_trim_solvers(monkeypatch, names: tuple[str, ...]) -> list:
+    """Wrap the trim solver's solvers named in ``names`` ('ipopt', 'newton'); their calls
+    land in the list returned, in order."""
+    from petrel_ctrl.trim import solver
+
+    make, calls = solver._solvers, []
+
+    def spying(*args):
+        ipopt, newton, resid = make(*args)
+        wrap = {n: _CountingCalls(f, calls, n) if n in names else f for n, f in (("ipopt", ipopt), ("newton", newton))}
+        return wrap["ipopt"], wrap["newton"], resid
+
+    monkeypatch.setattr(solver, "_solvers", spying)
+    return calls
 
 
 @pytest.fixture
 def ipopt_calls(monkeypatch) -> list:
     """The trim solver's IPOPT calls during the test (one entry each): Newton alone from a
     good guess leaves it empty."""
-    from petrel_ctrl.trim import solver
+    return _spy_on_trim_solvers(monkeypatch, ("ipopt",))
 
-    make, calls = solver._solvers, []
 
-    def counting(*args):
-        ipopt, newton, resid = make(*args)
-        return _CountingCalls(ipopt, calls), newton, resid
-
-    monkeypatch.setattr(solver, "_solvers", counting)
-    return calls
+@pytest.fixture
+def solver_calls(monkeypatch) -> list:
+    """Every call of the trim solver's Newton and IPOPT during the test, as (name, iterations)."""
+    return _spy_on_trim_solvers(monkeypatch, ("ipopt", "newton"))
 
 
 @pytest.fixture(scope="session")

@@ -36,16 +36,22 @@ def test_the_finite_horizon_gramian_before_it_converges(T):
     np.testing.assert_array_equal(W, W.T)
 
 
+def _sum_written_out(A, B, steps):
+    """sum_k A^k B B' A'^k over k = 0 .. steps - 1, term by term."""
+    ref = np.zeros_like(A)
+    Ak = np.eye(A.shape[0])
+    for _ in range(steps):
+        ref += Ak @ B @ B.T @ Ak.T
+        Ak = Ak @ A
+    return ref
+
+
 @pytest.mark.parametrize("steps", [1, 2, 3, 4, 5, 7, 8, 13, 64, 100])
 def test_the_discrete_gramian_is_the_sum_written_out(steps):
     rng = np.random.default_rng(steps)
     A = 0.9 * np.linalg.qr(rng.standard_normal((3, 3)))[0] + 0.05 * rng.standard_normal((3, 3))
     B = rng.standard_normal((3, 2))
-    ref = np.zeros((3, 3))
-    Ak = np.eye(3)
-    for _ in range(steps):
-        ref += Ak @ B @ B.T @ Ak.T
-        Ak = Ak @ A
+    ref = _sum_written_out(A, B, steps)
     W = reachability._finite_gramian_discrete(A, B @ B.T, steps)
     np.testing.assert_allclose(W, ref, rtol=1e-10, atol=1e-12)
 
@@ -128,9 +134,19 @@ def test_a_discrete_model_uses_the_discrete_sum_over_the_horizon(r1):
     d = linearize(tp, drop=("x", "y"), inputs=("m0", "lp"), dt=dt)
     c = an.controllability(d, tp, horizon=10.0)
     A, B, _ = _scaled(d, tp)
-    ref = np.zeros_like(A)
-    Ak = np.eye(A.shape[0])
-    for _ in range(20):  # 10 s / 0.5 s
-        ref += Ak @ B @ B.T @ Ak.T
-        Ak = Ak @ A
+    ref = _sum_written_out(A, B, 20)  # 10 s / 0.5 s
     assert c.gramian_max == pytest.approx(np.linalg.eigvalsh(ref / dt)[-1], rel=1e-9)
+
+
+def test_a_discrete_models_observability_is_the_discrete_sum(r1):
+    # the dual: sum_k A'^k C' C A^k, the sum of (A', C') written out
+    tp = trim.trim_glide(r1, np.radians(-30), speed=0.4)
+    dt = 0.5
+    d = linearize(tp, drop=("x", "y"), inputs=("m0", "lp"), dt=dt)
+    outs = ["z", "theta"]
+    o = an.observability(d, tp, outs, horizon=10.0)
+    A, _, C = _scaled(d, tp)
+    Cr = C[[list(d.output_labels).index(n) for n in outs]]
+    ev = np.linalg.eigvalsh(_sum_written_out(A.T, Cr.T, 20) / dt)
+    assert o.gramian_max == pytest.approx(ev[-1], rel=1e-9)
+    assert o.gramian_min == pytest.approx(max(ev[0], 0.0), rel=1e-6, abs=1e-12 * ev[-1])

@@ -273,9 +273,19 @@ def _damping_derivative(Gs: control.TransferFunction, h: float,
     base = control.tf(s / (t_f * s + 1) * Gs * delay)
     k0 = 1.0 / (w_r * abs(complex(frequency_response(Gs, np.array([w_r]))[0])))
     k_gm = 10 ** (target.gain_margin_db / 20)
+    # A plant integrator stays at the origin under rate feedback (the derivative's s cancels
+    # its 1/s, and the product keeps both: an exact zero root of the inner loop's
+    # polynomial); the outer PID moves it, so the inner loop is judged on its other poles.
+    # One s cancels one integrator: a second stays in the sum and must move.
+    n_int = min(1, int(sum(abs(p) < 1e-9 for p in Gs.poles())))
+
+    def stable(poles: np.ndarray) -> bool:
+        rest = sorted(poles, key=abs)[n_int:]
+        return bool(np.all(np.real(rest) < 0))
+
     best = None
     for kd in k0 * np.geomspace(1e-3, 1e2, 151):
-        if not np.all(control.feedback(kd * k_gm * base, 1).poles().real < 0):
+        if not stable(control.feedback(kd * k_gm * base, 1).poles()):
             break  # more gain only gets closer to instability
         z = dominant_damping(control.feedback(kd * base, 1).poles(), h)
         if best is None or z > best[1]:

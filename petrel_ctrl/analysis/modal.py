@@ -81,10 +81,12 @@ class Mode:
         return abs(self.eigenvalue) < _ZERO
 
 
-def _label(lam: complex, group: Mapping[str, float], unstable: bool | None = None) -> str:
+def _label(lam: complex, group: Mapping[str, float], *, unstable: bool) -> str:
     """Name a mode by what its eigenvector moves (participation per state group).
 
-    ``unstable`` overrides the sign test on ``lam`` (a discrete mode is judged by |z|).
+    ``unstable`` is the caller's verdict, made on the eigenvalue actually analysed (a
+    continuous one's sign, a discrete one's |z|); ``lam``, its continuous equivalent, only
+    names the mode.
     """
     g = dict(group)
     if abs(lam) < _ZERO:
@@ -121,8 +123,6 @@ def _label(lam: complex, group: Mapping[str, float], unstable: bool | None = Non
                 name = "sway-yaw"
     if lon > 0.25 and lat > 0.25:
         name += ", coupled"
-    if unstable is None:
-        unstable = lam.real > 0
     return ("UNSTABLE " + name) if unstable else name
 
 

@@ -317,7 +317,7 @@ def _metrics(vehicle: Vehicle, sc: Scenario, res: ClosedLoopResult) -> dict[str,
         m["depth_overshoot_bottom_m"] = float(max(0.0, np.max(z) - g.depth_bottom))
         sw = res.events.get("switches", [])
         m["yos_completed"] = sum(1 for s in sw if s["to"] == "dive")
-        # glide path angle over the water on the steady parts (no switch in the last 60 s)
+        # glide path angle over the water on the steady parts (no switch in the last 150 s)
         # the model's path angle of the velocity over the water (exact, with roll)
         h_out = model_outputs().map(len(t))(res.x[:, :N_STATES].T)
         path = np.degrees(np.array(h_out[3]).ravel())

@@ -127,7 +127,8 @@ def _generate(max_children: int) -> None:
         sys.exit("mutmut did not generate the mutants (mutants/ missing): run `python -m mutmut run` to see why")
 
 
-def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, seed: int = 0) -> list[str]:
+def _targets(modules: list[str], rerun_all: bool, sample: int | None = None,
+             seed: int = 0) -> tuple[list[str], dict[str, list[str]]]:
     """What to hand ``mutmut run``: a module's undecided mutants (not run yet, or survived
     and not listed as equivalent: a new test may kill them) by name, or the module's
     pattern when mutmut has none of its mutants yet (or with ``rerun_all``).
@@ -141,9 +142,12 @@ def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, see
     reset (their function or a test file reaching it changed), are always re-run: they
     are the sample drawn so far.  The draw needs the mutants' names, which exist once
     mutmut has generated them (:func:`_generate`); without a sample a first run on a fresh
-    checkout (no mutants/ yet) runs the whole pattern."""
+    checkout (no mutants/ yet) runs the whole pattern.
+
+    Returns the targets and, per module, the names freshly drawn (empty without a sample):
+    the run's own estimate is on those alone, as the re-runs were decided before."""
     if rerun_all or not (ROOT / "mutants").exists():
-        return [f"petrel_ctrl.{m}.*" for m in modules]
+        return [f"petrel_ctrl.{m}.*" for m in modules], {}
     equivalent = _equivalent()
     known: dict[str, list[str]] = defaultdict(list)
     unrun: dict[str, list[str]] = defaultdict(list)
@@ -158,6 +162,7 @@ def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, see
             elif (status == "survived" and name not in equivalent) or (status == "not checked" and name in before):
                 retry[mod].append(name)
     out: list[str] = []
+    drawn: dict[str, list[str]] = {}
     for mod in modules:
         inside = [k for k in known if _within(k, mod)]
         if not inside:
@@ -165,8 +170,10 @@ def _targets(modules: list[str], rerun_all: bool, sample: int | None = None, see
         pool = sorted(n for k in inside for n in unrun[k])
         if sample is not None and len(pool) > sample:
             pool = sorted(random.Random(f"{seed}:{mod}").sample(pool, sample))
+        if sample is not None:
+            drawn[mod] = pool
         out += pool + [n for k in inside for n in retry[k]]
-    return out
+    return out, drawn
 
 
 def main() -> None:
@@ -186,16 +193,19 @@ def main() -> None:
     if args.sample is not None and args.sample < 1:
         ap.error(f"--sample {args.sample}: expected an integer >= 1")
     modules = [m.strip() for m in args.modules.split(",") if m.strip()]
+    drawn: dict[str, list[str]] = {}
     if not args.report_only:
         if args.sample is not None and not (ROOT / "mutants").exists():
             _generate(args.max_children)
-        targets = _targets(modules, args.rerun_all, args.sample, args.seed)
+        targets, drawn = _targets(modules, args.rerun_all, args.sample, args.seed)
         if targets:
             subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children), *targets],
                            cwd=ROOT, check=False)
     equivalent = _equivalent()
     counts: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     survivors: dict[str, list[str]] = defaultdict(list)
+    fresh = {n: m for m, names in drawn.items() for n in names}
+    this_run: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     for name, status in _results():
         # scored per module asked for: a package's submodules together (its mutants are
         # sampled together, and the target is the package's)
@@ -206,11 +216,15 @@ def main() -> None:
         mod = inside[0]
         if name in equivalent:
             counts[mod]["equivalent"] += 1
+            if name in fresh:
+                this_run[mod]["equivalent"] += 1
             continue
         # "no tests": code only the import runs (a field's metadata), no test reaches it
         if status in ("suspicious", "no tests") and _breaks_import(name):
             status = "killed at import"
         counts[mod][status] += 1
+        if name in fresh:
+            this_run[mod][status] += 1
         if status in ("survived", "timeout", "no tests", "suspicious"):
             survivors[mod].append(f"{name} ({status})")
     summary = {}
@@ -231,6 +245,19 @@ def main() -> None:
             interval = f"  (sample of {denom}/{denom + c['not checked']}: 95 % CI {100 * lo:.1f}-{100 * hi:.1f}%)"
         print(f"{mod:32s} {killed:7d} {c['survived']:9d} {c['no tests']:9d} {c['timeout']:8d} "
               f"{c['equivalent']:7d} {c['not checked']:8d} {100 * score:6.1f}%{interval}")
+    if this_run:
+        # the fresh draw alone: the suite's score on mutants no test was written against
+        print(f"\nthis sample (seed {args.seed}, the fresh draw only):")
+        for mod in sorted(this_run):
+            c = this_run[mod]
+            killed = c["killed"] + c["killed at import"]
+            denom = killed + c["survived"] + c["timeout"] + c["no tests"] + c["suspicious"]
+            if denom:
+                lo, hi = _wilson(killed, denom)
+                summary[mod]["this_sample"] = {"seed": args.seed, "killed": killed, "scored": denom,
+                                               "equivalent": c["equivalent"], "score_95ci": [lo, hi]}
+                print(f"  {mod:30s} {killed} of {denom} killed ({100 * killed / denom:.1f} %, 95 % CI "
+                      f"{100 * lo:.1f}-{100 * hi:.1f} %), {c['equivalent']} equivalent")
     for mod, names in sorted((m, n) for m, n in survivors.items() if n):
         print(f"\nsurvivors in {mod}:")
         for n in names:

@@ -25,9 +25,9 @@ def _paths(d, prefix=()):
             yield from _paths(v, prefix + (k,))
 
 
-def test_round_trip_is_exact(glide_file, r1):
+def test_round_trip_is_exact(glide_file, glide_design_r1):
     g = ap.load_gains(str(glide_file))
-    again = ap.design_glide(r1, 30.0, 0.5, 0.5).autopilot_gains()
+    again = glide_design_r1.autopilot_gains()
     assert g.gains == again.gains and g.trims == again.trims and g.h == again.h
     assert any(x.t_y > 0 for x in g.gains.values())  # the heading low-pass survives the file
 

@@ -13,7 +13,6 @@ import pytest
 
 from petrel_ctrl import autopilots
 from petrel_ctrl import closed_loop as cl
-from petrel_ctrl.control import autopilot as ap
 from petrel_ctrl.control.interface import Measurement
 from petrel_ctrl.control.mpc.supervisor import MPCAutopilot
 from petrel_ctrl.scenario import bundled_scenario_text, load_scenario, loads_scenario
@@ -79,8 +78,8 @@ def test_the_glide_depth_bounds_stay_at_the_vehicles_absolute_range(r1):
     assert a._y_shift(m) is None
 
 
-def test_the_glide_pid_loops_are_named_by_their_input_and_output(r1):
-    d = ap.design_glide(r1, 30.0, 0.5, 0.5)
+def test_the_glide_pid_loops_are_named_by_their_input_and_output(glide_design_r1):
+    d = glide_design_r1
     names = {k: loop.name for k, loop in d.loops.items()}
     assert names == {"pitch dive": "pitch, dive (lp <- theta)", "heading dive": "heading, dive (gamma_r <- psi)",
                      "pitch climb": "pitch, climb (lp <- theta)", "heading climb": "heading, climb (gamma_r <- psi)"}

@@ -176,6 +176,13 @@ def _targets(modules: list[str], rerun_all: bool, sample: int | None = None,
     return out, drawn
 
 
+def _tally(c: dict[str, int]) -> tuple[int, int]:
+    """(killed, scored) of a module's verdict counts: equivalents and unrun mutants left out,
+    a mutant that broke the import counted as killed."""
+    killed = c["killed"] + c["killed at import"]
+    return killed, killed + c["survived"] + c["timeout"] + c["no tests"] + c["suspicious"]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--modules", default=",".join(CORE),
@@ -204,7 +211,7 @@ def main() -> None:
     equivalent = _equivalent()
     counts: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     survivors: dict[str, list[str]] = defaultdict(list)
-    fresh = {n: m for m, names in drawn.items() for n in names}
+    fresh = {n for names in drawn.values() for n in names}
     this_run: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     for name, status in _results():
         # scored per module asked for: a package's submodules together (its mutants are
@@ -233,8 +240,7 @@ def main() -> None:
           f"{'not run':>8s} {'score':>7s}")
     for mod in sorted(counts):
         c = counts[mod]
-        killed = c["killed"] + c["killed at import"]
-        denom = killed + c["survived"] + c["timeout"] + c["no tests"] + c["suspicious"]
+        killed, denom = _tally(c)
         score = killed / denom if denom else float("nan")
         summary[mod] = {**c, "score": score, "survivors": survivors[mod]}
         interval = ""
@@ -250,8 +256,7 @@ def main() -> None:
         print(f"\nthis sample (seed {args.seed}, the fresh draw only):")
         for mod in sorted(this_run):
             c = this_run[mod]
-            killed = c["killed"] + c["killed at import"]
-            denom = killed + c["survived"] + c["timeout"] + c["no tests"] + c["suspicious"]
+            killed, denom = _tally(c)
             if denom:
                 lo, hi = _wilson(killed, denom)
                 summary[mod]["this_sample"] = {"seed": args.seed, "killed": killed, "scored": denom,

@@ -86,32 +86,33 @@ def _label(lam: complex, group: Mapping[str, float], *, unstable: bool) -> str:
 
     ``unstable`` is the caller's verdict, made on the eigenvalue actually analysed (a
     continuous one's sign, a discrete one's |z|); ``lam``, its continuous equivalent, only
-    names the mode.
+    names the mode.  ``group`` holds every key of :data:`MODE_GROUPS` (0 for a group whose
+    states the model lacks), as :func:`modes` builds it.
     """
-    g = dict(group)
+    g = group
     if abs(lam) < _ZERO:
-        top = max(("heading", "depth"), key=lambda k: g.get(k, 0.0))
-        name = f"{top} (integrator)" if g.get(top, 0.0) > 0.5 else "neutral (integrator)"
+        top = max(("heading", "depth"), key=g.__getitem__)
+        name = f"{top} (integrator)" if g[top] > 0.5 else "neutral (integrator)"
         return name
-    lon = g.get("surge", 0) + g.get("heave", 0) + g.get("pitch", 0)
-    lat = g.get("roll", 0) + g.get("sway", 0) + g.get("yaw", 0) + g.get("heading", 0)
+    lon = g["surge"] + g["heave"] + g["pitch"]
+    lat = g["roll"] + g["sway"] + g["yaw"] + g["heading"]
     osc = abs(lam.imag) > 1e-9
     if lon >= lat:
         if osc:
-            if g.get("surge", 0) > 0.15 and g.get("pitch", 0) > 0.15:
+            if g["surge"] > 0.15 and g["pitch"] > 0.15:
                 name = "pitch-surge (phugoid-like)"
-            elif g.get("heave", 0) > 0.3:
+            elif g["heave"] > 0.3:
                 name = "heave-pitch oscillation"
             else:
                 name = "pitch pendulum"
         else:
-            if g.get("surge", 0) >= max(g.get("heave", 0), g.get("pitch", 0)):
+            if g["surge"] >= max(g["heave"], g["pitch"]):
                 name = "surge"
             else:
                 name = "heave-pitch"
     else:
-        roll = g.get("roll", 0)
-        swy = g.get("sway", 0) + g.get("yaw", 0)
+        roll = g["roll"]
+        swy = g["sway"] + g["yaw"]
         if osc:
             name = "roll pendulum" if roll > swy else "sway-yaw (Dutch-roll-like)"
         else:

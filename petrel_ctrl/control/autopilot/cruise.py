@@ -151,8 +151,8 @@ class CruiseAutopilot:
         p = self.pids
         p["depth"].reset(float(meas.theta), refs.depth, meas.z)
         p["pitch"].reset(float(u0[_U["delta_h"]]), meas.theta, meas.theta)
-        p["heading"].reset(None, y=meas.psi, u_prev=float(u0[_U["delta_v"]]))
-        p["speed"].reset(None, y=meas.u, u_prev=float(u0[_U["n"]]))
+        p["heading"].reset(y=meas.psi, u_prev=float(u0[_U["delta_v"]]))
+        p["speed"].reset(y=meas.u, u_prev=float(u0[_U["n"]]))
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         """Commands (6,) from measurements and references (SI, radians)."""

@@ -148,7 +148,7 @@ class GlideAutopilot:
         self.pids[f"pitch {self.phase}"].reset(float(u0[_U["lp"]]), tp.x_named["theta"], meas.theta)
         # a heading reference that differs at engagement is flown, not absorbed (see
         # CruiseAutopilot.start): empty integral, the command leaves u0 at the rate limit
-        self.pids[f"heading {self.phase}"].reset(None, y=meas.psi, u_prev=float(u0[_U["gamma_r"]]))
+        self.pids[f"heading {self.phase}"].reset(y=meas.psi, u_prev=float(u0[_U["gamma_r"]]))
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         z = meas.z
@@ -159,8 +159,8 @@ class GlideAutopilot:
             last_g = self.pids[f"heading {self.phase}"].u_prev
             self.phase = new
             # new trim feed-forward, approached at the actuators' rate limits
-            self.pids[f"pitch {new}"].reset(None, y=meas.theta, u_prev=last_lp)
-            self.pids[f"heading {new}"].reset(None, y=meas.psi, u_prev=last_g)
+            self.pids[f"pitch {new}"].reset(y=meas.theta, u_prev=last_lp)
+            self.pids[f"heading {new}"].reset(y=meas.psi, u_prev=last_g)
             self.switches.append({"t": t, "depth": z, "to": new})
         tp = self._trim()
         lp = self.pids[f"pitch {self.phase}"].step(tp.x_named["theta"], meas.theta, meas.q)

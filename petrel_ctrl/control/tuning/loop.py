@@ -194,7 +194,7 @@ def noise_gain(g: PIDGains, wc: float, h: float) -> float:
         pd = dataclasses.replace(g, ki=0.0)
         return float(math.sqrt(np.trapezoid([abs(_C(pd, x)) ** 2 for x in w], w) / w_hi))
     pid = PID(dataclasses.replace(g, ki=0.0), PIDLimits(anti_windup="none"), h)
-    pid.reset(None, y=0.0)
+    pid.reset(y=0.0)
     n = int(20 * (max(g.t_y, g.t_f) + h) / h) + 2
     u = [pid.step(0.0, 1.0 if k == 0 else 0.0) for k in range(n)]
     return float(math.sqrt(sum(x * x for x in u)))

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..errors import SimulationError
+from ..errors import InputError, SimulationError
 from ..linearization import linearize
 from ..signals import CONTROL_NAMES
 from ..simulate import Segment, simulate
@@ -46,6 +46,31 @@ def _sim_channels(res, outputs: Sequence[str]) -> np.ndarray:
                      for o in outputs])
 
 
+def _check_arguments(sys: control.StateSpace, inp: str, outputs: Sequence[str],
+                     amplitudes: Sequence[float], duration: float, dt: float, threshold: float) -> None:
+    """InputError naming the first argument of :func:`linear_validity` that is out of range."""
+    if inp not in sys.input_labels:
+        raise InputError(f"linear_validity: input {inp!r} is not an input of the model; "
+                         f"expected one of {list(sys.input_labels)}")
+    if isinstance(outputs, str) or not len(outputs):
+        raise InputError(f"linear_validity: outputs = {outputs!r}; expected a non-empty sequence of "
+                         f"output names from {list(sys.output_labels)}")
+    unknown = [o for o in outputs if o not in sys.output_labels]
+    if unknown:
+        raise InputError(f"linear_validity: outputs {unknown} are not outputs of the model; "
+                         f"expected names from {list(sys.output_labels)}")
+    amps = np.asarray(amplitudes, dtype=float)
+    if amps.ndim != 1 or not amps.size or not np.all(np.isfinite(amps)):
+        raise InputError(f"linear_validity: amplitudes = {np.atleast_1d(amps).tolist()}; expected a "
+                         "non-empty sequence of finite step sizes [the input's unit]")
+    for name, value in (("duration", duration), ("dt", dt), ("threshold", threshold)):
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(f"linear_validity: {name} = {value!r}; expected a finite number > 0")
+    if dt > duration:
+        raise InputError(f"linear_validity: dt = {dt!r} s is longer than duration = {duration!r} s; "
+                         "expected 0 < dt <= duration")
+
+
 def linear_validity(
     tp: TrimPoint,
     inp: str,
@@ -63,9 +88,15 @@ def linear_validity(
     output scaled by its largest nonlinear excursion s_k, the error is
     max_t ||(y_nl - y_lin) / s|| / max_t ||y_nl / s|| (deviations from the trim).  A step
     that would leave Table 3 is skipped (error nan); one that drives the vehicle out of the
-    model's domain (pitch past 85 deg) has error inf.
+    model's domain (pitch past 85 deg) has error inf and counts as past the threshold:
+    the limit is then at most the last amplitude below it (the crossing lies between).
+
+    Raises :class:`InputError` for an input or output the linearisation lacks, no outputs
+    or amplitudes, a non-finite amplitude, or a duration, dt or threshold that is not a
+    finite number > 0 (dt at most the duration).
     """
     sys = linearize(tp, drop=("x", "y"))
+    _check_arguments(sys, inp, outputs, amplitudes, duration, dt, threshold)
     rows = [list(sys.output_labels).index(o) for o in outputs]
     i = list(sys.input_labels).index(inp)
     T = np.arange(0.0, duration + dt / 2, dt)
@@ -97,7 +128,7 @@ def linear_validity(
         responses.append((y_nl, a * y_unit))
     e = np.array(errs)
     amps = np.asarray(amplitudes, dtype=float)
-    ok = np.isfinite(e)
+    ok = ~np.isnan(e)  # skipped steps say nothing; a step out of the domain (inf) is past it
     order = np.argsort(np.abs(amps[ok]))
     a_ok, e_ok = np.abs(amps[ok])[order], e[ok][order]
     limit = None
@@ -108,5 +139,5 @@ def linear_validity(
             limit = float(a_ok[0])
         else:  # interpolate between the last amplitude below and the first above
             a0, a1, e0, e1 = a_ok[k - 1], a_ok[k], e_ok[k - 1], e_ok[k]
-            limit = float(a0 + (threshold - e0) * (a1 - a0) / (e1 - e0))
+            limit = float(a0 if math.isinf(e1) else a0 + (threshold - e0) * (a1 - a0) / (e1 - e0))
     return Validity(inp, tuple(outputs), amps, e, threshold, limit, duration, T, tuple(responses))

@@ -3,6 +3,7 @@ the scaled system (continuous or discrete)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -108,13 +109,29 @@ def _reach(A: np.ndarray, B: np.ndarray, names: Sequence[str], tol: float, horiz
 STATE_SCALES = {"m/s": 1.0, "rad/s": 0.1, "rad": 0.1, "m": 10.0}
 
 
-def _scales(sys: control.StateSpace, tp: TrimPoint) -> tuple[np.ndarray, np.ndarray]:
-    """State scales by :data:`STATE_SCALES`; inputs by half their Table 3 range."""
+def _check(what: str, tol: float, horizon: float) -> None:
+    """InputError for a rank tolerance outside (0, 1) or a horizon that is not finite > 0."""
+    if not (math.isfinite(tol) and 0.0 < tol < 1.0):
+        raise InputError(f"{what}: tol = {tol!r}; expected a number in (0, 1) (relative to the "
+                         "largest singular value)")
+    if not (math.isfinite(horizon) and horizon > 0.0):
+        raise InputError(f"{what}: horizon = {horizon!r} s; expected a finite number > 0")
+
+
+def _state_scales(sys: control.StateSpace) -> np.ndarray:
+    """State scales by unit, :data:`STATE_SCALES` (1 for a state that is not PETREL's)."""
     su = dict(zip(STATE_NAMES, STATE_UNITS))
-    sx = np.array([STATE_SCALES[su[n]] if n in su else 1.0 for n in sys.state_labels])
+    return np.array([STATE_SCALES[su[n]] if n in su else 1.0 for n in sys.state_labels])
+
+
+def _input_scales(sys: control.StateSpace, tp: TrimPoint) -> np.ndarray:
+    """Input scales: half their Table 3 range."""
+    unknown = [n for n in sys.input_labels if n not in CONTROL_NAMES]
+    if unknown:
+        raise InputError(f"controllability: the model's inputs {unknown} are not PETREL controls "
+                         f"{list(CONTROL_NAMES)}, whose Table 3 ranges scale the Gramian")
     lim = dict(zip(CONTROL_NAMES, zip(tp.vehicle.limits.lower, tp.vehicle.limits.upper)))
-    si = np.array([(lim[n][1] - lim[n][0]) / 2 for n in sys.input_labels])
-    return sx, si
+    return np.array([(lim[n][1] - lim[n][0]) / 2 for n in sys.input_labels])
 
 
 def controllability(sys: control.StateSpace, tp: TrimPoint, *, tol: float = 1e-9,
@@ -126,8 +143,10 @@ def controllability(sys: control.StateSpace, tp: TrimPoint, *, tol: float = 1e-9
     ``tol`` is relative to the largest singular value of the Kalman matrix.  A discrete
     model (``sys.dt`` > 0) gets the discrete Gramian sum_k A^k B B' A'^k / dt over
     ``horizon`` / dt samples (B ~ B_c dt for a zero-order hold: the continuous Gramian's units).
+    ``tol`` must lie in (0, 1) and ``horizon`` [s] be finite and > 0 (else :class:`InputError`).
     """
-    sx, si = _scales(sys, tp)
+    _check("controllability", tol, horizon)
+    sx, si = _state_scales(sys), _input_scales(sys, tp)
     A = np.diag(1 / sx) @ np.asarray(sys.A) @ np.diag(sx)
     B = np.diag(1 / sx) @ np.asarray(sys.B) @ np.diag(si)
     return _reach(A, B, list(sys.state_labels), tol, horizon, _sample_time(sys))
@@ -135,13 +154,17 @@ def controllability(sys: control.StateSpace, tp: TrimPoint, *, tol: float = 1e-9
 
 def observability(sys: control.StateSpace, tp: TrimPoint, outputs: Sequence[str], *,
                   tol: float = 1e-9, horizon: float = 60.0) -> Reachability:
-    """Observability of ``sys`` from the named outputs (duality: controllability of A', C')."""
+    """Observability of ``sys`` from the named outputs (duality: controllability of A', C').
+
+    ``tol`` and ``horizon`` [s] as in :func:`controllability`.
+    """
+    _check("observability", tol, horizon)
     unknown = [o for o in outputs if o not in sys.output_labels]
     if unknown:
         raise InputError(f"observability: outputs {unknown} are not outputs of the model "
                          f"(it has {list(sys.output_labels)})")
     rows = [list(sys.output_labels).index(o) for o in outputs]
-    sx, _ = _scales(sys, tp)
+    sx = _state_scales(sys)
     A = np.diag(1 / sx) @ np.asarray(sys.A) @ np.diag(sx)
     C = np.asarray(sys.C)[rows] @ np.diag(sx)
     return _reach(A.T, C.T, list(sys.state_labels), tol, horizon, _sample_time(sys))

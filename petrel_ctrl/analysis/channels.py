@@ -132,13 +132,29 @@ def channels(tp: TrimPoint, mode: str | None = None) -> list[Channel]:
     return out
 
 
+def _check_siso(what: str, sys: control.LTI) -> None:
+    if (sys.ninputs, sys.noutputs) != (1, 1):
+        raise InputError(f"{what}: the system has {sys.ninputs} inputs and {sys.noutputs} outputs; "
+                         "expected a single-input single-output loop")
+
+
+def _checked_omega(what: str, omega: np.ndarray) -> np.ndarray:
+    w = np.atleast_1d(np.asarray(omega, dtype=float))  # a scalar frequency too
+    if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise InputError(f"{what}: omega = {np.array2string(w, threshold=8)}; expected a frequency or a 1-D "
+                         "array of finite frequencies >= 0 [rad/s]")
+    return w
+
+
 def frequency_response(sys: control.LTI, omega: np.ndarray) -> np.ndarray:
     """Complex response of a SISO system at omega [rad/s], shape (len(omega),).
 
     G(j omega) for a continuous system, G(exp(j omega dt)) for a discrete one (whose
     response is defined up to the Nyquist frequency pi / dt; beyond it is an error).
+    A system that is not SISO, or an omega that is not finite and >= 0, is an :class:`InputError`.
     """
-    w = np.asarray(omega, dtype=float)
+    _check_siso("frequency_response", sys)
+    w = _checked_omega("frequency_response", omega)
     dt = _sample_time(sys)
     if dt:
         if np.any(w > math.pi / dt * (1 + 1e-12)):
@@ -190,11 +206,20 @@ def disk_margin_curve(loop: control.LTI, omega: np.ndarray) -> np.ndarray:
 
     L is evaluated with one batched solve over the grid (python-control evaluates the closed
     loop point by point in Python: 0.2 s for 4000 points, 90 % of a robust screen's time).
+    A loop that is not SISO, an omega that is not finite and >= 0, or a pole of L on the
+    grid is an :class:`InputError`.
     """
+    _check_siso("disk_margin_curve", loop)
+    w = _checked_omega("disk_margin_curve", omega)
     sys = control.ss(loop)
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     dt = _sample_time(loop)
-    L = batched_response(A, B, C, D, np.exp(1j * omega * dt) if dt else 1j * omega)[:, 0, 0]
+    try:
+        L = batched_response(A, B, C, D, np.exp(1j * w * dt) if dt else 1j * w)[:, 0, 0]
+    except np.linalg.LinAlgError:
+        raise InputError("disk_margin_curve: the loop has a pole on the frequency grid (an integrator "
+                         "at omega = 0, or an undamped mode); evaluate it at frequencies away from "
+                         "its poles") from None
     return disk_margin_of(L)
 
 
@@ -208,6 +233,7 @@ def disk_margin_of(L: np.ndarray) -> np.ndarray:
 def margins(loop: control.LTI) -> Margins:
     """Gain, phase, delay and disk margins of a SISO loop transfer function L (continuous, or
     discrete with its sample time: then judged on the unit circle, up to pi / dt)."""
+    _check_siso("margins", loop)
     gm, pm, _, wpc, wgc, _ = control.stability_margins(loop)
     wgc = float(wgc) if np.isfinite(wgc) else math.nan
     pm = float(pm)

@@ -150,7 +150,7 @@ def modes(sys: control.StateSpace | TrimPoint) -> list[Mode]:
     """
     if isinstance(sys, TrimPoint):
         sys = linearize(sys, drop=("x", "y", "z", "psi"))
-    A = np.asarray(sys.A)
+    A = _state_matrix(sys)
     names = list(sys.state_labels)
     dt = _sample_time(sys)
     ev, W, V = scipy.linalg.eig(A, left=True, right=True)
@@ -174,6 +174,18 @@ def modes(sys: control.StateSpace | TrimPoint) -> list[Mode]:
                         _label(complex(l), group, unstable=not stable and abs(l) >= _ZERO), part,
                         complex(e) if dt else None, dt))
     return sorted(out, key=lambda m: (abs(m.eigenvalue.real), m.wn))
+
+
+def _state_matrix(sys: object) -> np.ndarray:
+    """The finite A matrix of a state-space model, or an InputError saying what it got."""
+    if not isinstance(sys, control.StateSpace):
+        raise InputError(f"modes: expected a control.StateSpace with named states or a TrimPoint, got "
+                         f"{type(sys).__name__} (the labels are read from the state names)")
+    A = np.asarray(sys.A, dtype=float)
+    if not np.all(np.isfinite(A)):
+        raise InputError(f"modes: the model's A matrix has non-finite entries at "
+                         f"{[tuple(map(int, i)) for i in np.argwhere(~np.isfinite(A))][:5]}")
+    return A
 
 
 def _sample_time(sys: control.LTI) -> float:

@@ -56,7 +56,7 @@ def _invariant_zeros(A: np.ndarray, b: np.ndarray, c: np.ndarray, d: float) -> n
     return z[np.isfinite(z) & (np.abs(z) < 1e8)]
 
 
-def _cancel(poles: np.ndarray, zeros: np.ndarray, tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+def _cancel(poles: np.ndarray, zeros: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
     """Remove pole-zero pairs closer than tol * max(1, |p|) (uncontrollable/unobservable modes)."""
     p, z = list(poles), list(zeros)
     for zz in list(z):
@@ -212,7 +212,7 @@ def disk_margin_curve(loop: control.LTI, omega: np.ndarray) -> np.ndarray:
     _check_siso("disk_margin_curve", loop)
     w = _checked_omega("disk_margin_curve", omega)
     sys = control.ss(loop)
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    A, B, C, D = sys.A, sys.B, sys.C, sys.D  # control.ss holds them as float64 arrays
     dt = _sample_time(loop)
     try:
         L = batched_response(A, B, C, D, np.exp(1j * w * dt) if dt else 1j * w)[:, 0, 0]

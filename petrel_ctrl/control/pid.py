@@ -150,8 +150,13 @@ class PID:
         """One sample: set point r, measurement y (loop units) -> actuator command.
 
         ``y_rate``: a measured rate of y (a gyro) to take the derivative from, instead of
-        differencing y, which amplifies the angle sensors' noise by 1/h.
+        differencing y, which amplifies the angle sensors' noise by 1/h.  A set point,
+        measurement or rate that is not finite is an :class:`InputError` (a NaN would
+        otherwise come out as the command and stay in the integral).
         """
+        if not (math.isfinite(r) and math.isfinite(y) and (y_rate is None or math.isfinite(y_rate))):
+            raise InputError(f"PID.step: r = {r!r}, y = {y!r}, y_rate = {y_rate!r}: expected finite "
+                             "numbers (the loop's units)")
         g, lim, h = self.gains, self.limits, self.h
         if g.t_y > 0:  # measurement low-pass, backward Euler
             self.y_filt = y if self.y_filt is None else (g.t_y * self.y_filt + h * y) / (g.t_y + h)

@@ -21,7 +21,7 @@ __all__ = ["tune_pid"]
 def _design(Gd: complex, wc: float, target: LoopTarget) -> PIDGains | None:
     """Gains meeting |C G| = 1, arg C G = -180 + PM at wc, or None if the structure cannot."""
     phi = math.radians(-180.0 + target.phase_margin_deg) - np.angle(Gd)
-    phi = (phi + math.pi) % (2 * math.pi) - math.pi  # controller phase needed, in (-pi, pi]
+    phi = (phi + math.pi) % (2 * math.pi) - math.pi  # controller phase needed, in [-pi, pi)
     mag = 1.0 / abs(Gd)
     a, N, st = target.integral_ratio, target.derivative_filter, target.structure
     if st == "P":

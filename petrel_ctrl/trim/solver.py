@@ -103,7 +103,7 @@ def _solvers(vehicle: Vehicle, free: tuple[str, ...], conditions: tuple[str, ...
 def _fmt_spec(kind: str, spec: Mapping[str, float]) -> str:
     parts = []
     for k, v in spec.items():
-        if k in ("path_angle", "theta", "gamma_r", "delta_h", "delta_v", "phi"):
+        if k in ("path_angle", "gamma_r", "delta_h", "delta_v"):  # the specs' angles [rad]
             parts.append(f"{k}={math.degrees(v):.4g} deg")
         else:
             parts.append(f"{k}={v:.6g}")

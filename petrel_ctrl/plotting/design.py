@@ -59,8 +59,9 @@ def validity_steps(title: str, validities: Sequence[Validity], units: Mapping[st
     results; ``units[input] = (unit label, scale from SI)``, e.g. ('deg', 180 / pi)).
 
     Left columns: the responses of the step whose error is nearest the threshold (solid
-    nonlinear, dashed linear); right: the prediction error against the step amplitude.
-    Inputs whose every step was skipped are left out.
+    nonlinear, dashed linear); right: the prediction error against the step amplitude,
+    with the threshold (dashed), the limit (solid) and, as red crosses along the top, the
+    steps that left the model's domain.  Inputs whose every step was skipped are left out.
     """
     rows = []
     for v in validities:
@@ -70,10 +71,11 @@ def validity_steps(title: str, validities: Sequence[Validity], units: Mapping[st
         j = min(shown, key=lambda k: abs(v.errors[k] - v.threshold) if np.isfinite(v.errors[k]) else np.inf)
         unit, s = units[v.input]
         rows.append((v.input, list(v.outputs), v.t, v.responses[j][0], v.responses[j][1], v.amplitudes[j] * s,
-                     np.abs(v.amplitudes) * s, v.errors, None if v.limit is None else v.limit * s, unit))
+                     np.abs(v.amplitudes) * s, v.errors, None if v.limit is None else v.limit * s, unit,
+                     v.threshold))
     n = max(len(rows), 1)
     fig, axes = plt.subplots(n, 3, figsize=(14, 2.6 * n + 0.8), layout="constrained", squeeze=False)
-    for row, (inp, outs, t, y_nl, y_lin, amp, amps, errs, limit, unit) in enumerate(rows):
+    for row, (inp, outs, t, y_nl, y_lin, amp, amps, errs, limit, unit, threshold) in enumerate(rows):
         for j, o in enumerate(outs[:2]):
             scale, u = (_DEG, "deg") if o in ("theta", "phi", "psi", "alpha", "beta", "path_angle") else \
                 ((_DEG, "deg/s") if o in ("p", "q", "r") else (1.0, "m/s" if o in ("u", "v", "w", "depth_rate") else "m"))
@@ -88,12 +90,17 @@ def validity_steps(title: str, validities: Sequence[Validity], units: Mapping[st
         ax = axes[row, 2]
         ok = np.isfinite(errs)
         ax.loglog(np.abs(amps[ok]), np.maximum(errs[ok], 1e-6), "o-")
-        ax.axhline(0.1, color="r", lw=0.8, ls="--")
+        ax.axhline(threshold, color="r", lw=0.8, ls="--")
+        out = np.isinf(errs)
+        if out.any():  # no error to plot: marked at the top, at their amplitudes
+            ax.plot(np.abs(amps[out]), np.full(int(out.sum()), 0.95), "x", color="r", ms=7,
+                    transform=ax.get_xaxis_transform(), label="left the model's domain")
+            ax.legend(fontsize=7, loc="lower right")
         if limit is not None:
             ax.axvline(limit, color="r", lw=0.8)
             x0, x1 = np.log(np.abs(amps[ok]).min()), np.log(np.abs(amps[ok]).max())
             right = x1 > x0 and (np.log(limit) - x0) / (x1 - x0) > 0.6
-            ax.text(limit, 0.14, f" {limit:.3g} {unit} ", color="r", fontsize=8,
+            ax.text(limit, 1.4 * threshold, f" {limit:.3g} {unit} ", color="r", fontsize=8,
                     ha="right" if right else "left", va="bottom",
                     bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
         ax.set_xlabel(f"|step of {inp}| [{unit}]")

@@ -59,7 +59,10 @@ def family(
     fn, sweeps = _FAMILY_KINDS[kind]
     if sweep not in sweeps:
         raise TrimError(f"family: a {kind} family sweeps one of {list(sweeps)}, not {sweep!r}")
-    vals = np.asarray(values, dtype=float)
+    try:
+        vals = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):  # e.g. a string among the values
+        vals = np.array([np.nan])
     if vals.ndim != 1 or len(vals) == 0 or not np.all(np.isfinite(vals)):
         raise TrimError(f"family: values = {values!r}: expected a non-empty list of finite numbers")
     points: list[TrimPoint] = []

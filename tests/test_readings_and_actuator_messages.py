@@ -1,19 +1,15 @@
 """Model readings and actuator rates at their edges: a whole number for a fractional
 reading (rate_nd = 1) is that reading, the rudder factor's range ends at 2, and a bad
-actuator rate is named with its unit; a closed loop whose controller reports no
-saturation has an empty table of saturation times."""
+actuator rate is named with its unit."""
 
 from __future__ import annotations
 
 import dataclasses
 import re
 
-import numpy as np
 import pytest
 
-from petrel_ctrl import closed_loop as cl
 from petrel_ctrl.errors import ParameterError
-from petrel_ctrl.scenario import load_scenario
 
 
 def test_an_integer_rate_nd_is_the_float_reading(r1):
@@ -36,21 +32,3 @@ def test_a_bad_rate_is_named_with_its_unit(r1):
     rate[4] = -1.0  # delta_h [rad/s]
     with pytest.raises(ParameterError, match=re.escape("actuators.delta_h.rate = -1.0 rad/s: expected")):
         dataclasses.replace(a, rate=tuple(rate))
-
-
-def test_the_closed_loop_saturation_times_are_empty_without_saturation_events(r1):
-    class Held:  # a stub controller that reports no events
-        name, mode = "held", "cruise"
-
-        def start(self, meas, refs, u0):
-            self.u0 = np.asarray(u0, dtype=float).copy()
-
-        def step(self, t, meas, refs):
-            return self.u0
-
-        @property
-        def events(self):
-            return {}
-
-    res = cl.run(r1, load_scenario("cruise_depth_step"), Held(), duration=1.0)
-    assert res.metrics["saturation_time_s"] == {}

@@ -1,5 +1,6 @@
 """closed_loop.run accepts a duration anywhere in its closed range, one sample up to
-MAX_DURATION inclusive; and a heading step at the first sample itself is measured."""
+MAX_DURATION inclusive; a heading step at the first sample itself is measured; and a
+controller that reports no saturation leaves an empty table of saturation times."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from petrel_ctrl.scenario import load_scenario
 
 
 class Held:
-    """A stub controller: the trim's commands."""
+    """A stub controller: the trim's commands, and no events."""
 
     name, mode = "held", "cruise"
 
@@ -45,3 +46,8 @@ def test_a_heading_step_at_the_first_sample_is_measured():
     assert m["overshoot_pct"] == 0.0 and m["steady_state_error"] == 0.0
     with pytest.raises(InputError, match=r"t_step = -0\.1 s is outside the samples \[0, 20\] s"):
         cl.heading_step_metrics(t, psi, -0.1, 0.0, 90.0, band=0.02)
+
+
+def test_the_saturation_times_are_empty_without_saturation_events(r1):
+    res = cl.run(r1, load_scenario("cruise_depth_step"), Held(), duration=1.0)
+    assert res.metrics["saturation_time_s"] == {}

@@ -1,5 +1,6 @@
-"""closed_loop.run at its edges: the duration it accepts, the RK4 substeps per sample, the
-divergence report (time, state, commands), and a glide's references."""
+"""closed_loop.run at its edges: the duration it accepts (one sample up to MAX_DURATION
+inclusive), the RK4 substeps per sample, the divergence report (time, state, commands), a
+glide's references, and the empty saturation table of a controller that reports none."""
 
 from __future__ import annotations
 
@@ -90,3 +91,18 @@ def test_a_glide_run_holds_the_scenario_heading_and_no_depth_or_speed_reference(
     res = cl.run(r1, sc, autopilots.pid_autopilot(r1, sc), duration=5.0)
     np.testing.assert_array_equal(res.refs["heading"], math.radians(sc.glide.heading_deg))
     assert np.all(np.isnan(res.refs["depth"])) and np.all(np.isnan(res.refs["speed"]))
+
+
+def test_max_duration_itself_is_accepted(r1, monkeypatch):
+    sc = load_scenario("cruise_depth_step")
+    # a short ceiling, so that running up to it is quick; run() reads it when called
+    monkeypatch.setattr(cl, "MAX_DURATION", 5 * sc.dt)
+    res = cl.run(r1, sc, Held(0.0), duration=5 * sc.dt)
+    assert res.t[-1] == pytest.approx(5 * sc.dt)
+    with pytest.raises(InputError, match=r"expected a number in \[0\.1 \(one sample\), 0\.5\] s$"):
+        cl.run(r1, sc, Held(0.0), duration=5 * sc.dt * (1 + 1e-12))
+
+
+def test_the_saturation_times_are_empty_without_saturation_events(r1):
+    res = cl.run(r1, load_scenario("cruise_depth_step"), Held(0.0), duration=1.0)
+    assert res.metrics["saturation_time_s"] == {}

@@ -4,7 +4,9 @@ mode) against an independent search: the inner loop 1 + kd s / (t_f s + 1) G(s) 
 500 gains from 1e-4 to 1e3 times 1 / (w_r |G(j w_r)|) with the gain margin kept; the
 tuner's kd gives the damping that scan finds best (to the grids' resolution), below
 that nominal gain when a long sample leaves room only there, and it damps the
-least-damped of several oscillatory modes."""
+least-damped of several oscillatory modes.  Where the best gain lies near the gain-margin
+bound (a short sample, a fast derivative filter: above half the bound, so a margin check
+6 dB too strict would miss it), the tuner finds it there."""
 
 from __future__ import annotations
 
@@ -24,17 +26,22 @@ def _zeta(poles, h):
     return min((-p.real / abs(p) for p in osc), default=1.0)
 
 
-def _scan(Gs, h, t_f, w_r, gain_margin_db):
+def _scan(Gs, h, t_f, w_r, gain_margin_db, lo=1e-4, hi=1e3, n=500):
+    """Over n gains from lo to hi times k0 = 1 / (w_r |G(j w_r)|), up to the first that
+    loses the gain margin: (best damping, its kd, the last kd that keeps the margin, k0)."""
     s = control.tf("s")
     base = control.tf(s / (t_f * s + 1) * Gs * control.tf(*control.pade(h / 2, 3)))
     k0 = 1.0 / (w_r * abs(Gs(1j * w_r)))
     k_gm = 10 ** (gain_margin_db / 20)
-    best = -math.inf
-    for kd in k0 * np.geomspace(1e-4, 1e3, 500):
+    best, kd_best, kd_last = -math.inf, None, None
+    for kd in k0 * np.geomspace(lo, hi, n):
         if not np.all(control.feedback(kd * k_gm * base, 1).poles().real < 0):
             break
-        best = max(best, _zeta(control.feedback(kd * base, 1).poles(), h))
-    return best, k0
+        kd_last = kd
+        z = _zeta(control.feedback(kd * base, 1).poles(), h)
+        if z > best:
+            best, kd_best = z, kd
+    return best, kd_best, kd_last, k0
 
 
 @pytest.mark.parametrize("zeta, h", [(0.05, 2.0), (0.1, 2.0)])
@@ -44,7 +51,7 @@ def test_the_derivative_gives_the_best_damping_an_independent_scan_finds(zeta, h
     kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(Gs, h, target)
     assert w_r == pytest.approx(1.0) and zeta_r == pytest.approx(zeta)
     assert t_f == pytest.approx(1.0 / (2.0 * w_r))
-    best, k0 = _scan(Gs, h, t_f, w_r, target.gain_margin_db)
+    best, _, _, k0 = _scan(Gs, h, t_f, w_r, target.gain_margin_db)
     assert zeta_r < zeta_in
     # the two grids differ: each finds the other's best to a tenth of the improvement
     assert zeta_in == pytest.approx(best, abs=0.1 * (best - zeta_r) + 1e-4)
@@ -57,3 +64,17 @@ def test_of_two_oscillatory_modes_the_least_damped_is_damped():
     kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(Gs, 0.1, LoopTarget(derivative_filter=10.0))
     assert w_r == pytest.approx(1.0) and zeta_r == pytest.approx(0.02)
     assert t_f == pytest.approx(1.0 / (10.0 * w_r)) and zeta_in > 0.02 and kd > 0
+
+
+@pytest.mark.parametrize("zeta", [0.02, 0.05])
+def test_the_derivative_reaches_the_gain_margin_bound(zeta):
+    Gs = control.tf([1.0], [1.0, 2 * zeta, 1.0])
+    h, target = 1.0, LoopTarget(derivative_filter=10.0)
+    kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(Gs, h, target)
+    best, kd_best, kd_last, _ = _scan(Gs, h, t_f, w_r, target.gain_margin_db, 1e-3, 1e2, 1000)
+    # the scan's best is past half the bound (0.71 and 0.68 of it) ...
+    assert kd_best > 0.6 * kd_last
+    # ... and the tuner's kd (8 % steps) is within one of its steps of it, with the damping
+    # the scan finds to a twentieth of the improvement
+    assert kd_best / 1.09 < kd < kd_best * 1.09 and kd <= kd_last
+    assert zeta_in == pytest.approx(best, abs=0.05 * (best - zeta_r))

@@ -53,7 +53,8 @@ class TrimPoint:
     free, fixed : tuple of str
         Trim variables solved for, and those held at given values.
     active_limits : tuple of str
-        Controls at a Table 3 limit, as ``'name=min'`` or ``'name=max'``.
+        Controls at a Table 3 limit, as ``'name=min'`` or ``'name=max'`` (a control
+        whose limits are equal, one the vehicle lacks, as ``'name=min'``).
     iterations : int
         Solver iterations (IPOPT plus Newton).
     vehicle : Vehicle

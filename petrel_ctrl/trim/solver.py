@@ -163,7 +163,9 @@ def _solve(
     for n, val in zip(CONTROL_NAMES, u):
         lo, hi = vehicle.limits.bounds(n)
         tol = 1e-7 * (hi - lo)
-        if val <= lo + tol:
+        # a control without a range (min = max: the vehicle lacks it) is at its min, not
+        # at whichever end the solver's round-off leaves it
+        if val <= lo + tol or lo == hi:
             active.append(f"{n}=min")
         elif val >= hi - tol:
             active.append(f"{n}=max")

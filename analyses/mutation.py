@@ -184,7 +184,7 @@ def _tally(c: dict[str, int]) -> tuple[int, int]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     ap.add_argument("--modules", default=",".join(CORE),
                     help="petrel_ctrl modules or packages (dotted, without petrel_ctrl.), comma-separated")
     ap.add_argument("--max-children", type=int, default=2)

@@ -16,6 +16,24 @@ from petrel_ctrl import params  # noqa: E402
 
 REFERENCE = Path(__file__).parent / "reference"
 
+if os.environ.get("MUTANT_UNDER_TEST") == "stats":
+    # mutmut's stats run records which functions each test reaches; a module- or
+    # session-scoped fixture is built in its first test only, so mutmut would run only that
+    # test against the mutants of what the fixture builds (a scaling test that the design
+    # fixture reaches went unrun).  There, every fixture is built per test; a no-op otherwise.
+    from hypothesis import HealthCheck, settings as _hypothesis_settings
+
+    _fixture = pytest.fixture
+
+    def _per_test_fixture(*args, **kwargs):
+        kwargs.pop("scope", None)
+        return _fixture(*args, **kwargs)
+
+    pytest.fixture = _per_test_fixture
+    _hypothesis_settings.register_profile(
+        "mutmut-stats", suppress_health_check=[HealthCheck.function_scoped_fixture])
+    _hypothesis_settings.load_profile("mutmut-stats")
+
 
 @pytest.fixture(autouse=True)
 def _uncached_for_mutmut_stats():

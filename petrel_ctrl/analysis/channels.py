@@ -169,7 +169,8 @@ class Margins:
     """Stability margins of a loop transfer function L (negative feedback).
 
     gain_margin [-] (inf if the phase never crosses -180 deg), phase_margin [deg],
-    delay_margin [s], and the disk margin alpha_max [-] with its gain range [-].
+    delay_margin [s] (0 when the phase margin is not positive, inf without a gain
+    crossover), and the disk margin alpha_max [-] with its gain range [-].
     Crossover frequencies in rad/s (nan where there is none).
     """
 
@@ -237,7 +238,10 @@ def margins(loop: control.LTI) -> Margins:
     gm, pm, _, wpc, wgc, _ = control.stability_margins(loop)
     wgc = float(wgc) if np.isfinite(wgc) else math.nan
     pm = float(pm)
-    delay = math.radians(pm) / wgc if np.isfinite(wgc) and wgc > 0 and pm > 0 else math.inf
+    # the delay that closes the phase margin at the crossover: 0 when there is none to close
+    # (pm <= 0: the loop tolerates no delay; it had been reported as infinite), infinite
+    # only without a gain crossover
+    delay = math.radians(max(pm, 0.0)) / wgc if np.isfinite(wgc) and wgc > 0 else math.inf
     dt = _sample_time(loop)
     omega = np.geomspace(1e-4, math.pi / dt if dt else 1e3, 4000)
     dm = float(np.min(disk_margin_curve(loop, omega)))

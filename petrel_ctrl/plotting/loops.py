@@ -10,6 +10,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..loops import LoopAnalysis, MeasuredResponse
+from ..loops.review import DISK_FLOOR
 
 __all__ = ["margin_envelope", "measured_bode", "sensitivity_sigma"]
 
@@ -61,9 +62,11 @@ def margin_envelope(title: str, xlabel: str, designs: Mapping[str, Sequence[Mapp
         bad = [x for x in xs if any(r["verdict"] != "stable" for r in by_value[x])]
         if bad:
             ax.plot(bad, [0.0] * len(bad), "x", color=c, ms=9, mew=2, label=f"{label}: unstable / not analysed")
-    ax.axhline(0.5, color="0.4", lw=0.8, ls=":")
-    ax.axhline(0.3, color="0.6", lw=0.8, ls=":")
-    ax.text(1.0, 0.5, " review floor 0.5", transform=ax.get_yaxis_transform(), fontsize=7, va="bottom", ha="right")
+    # the design review's disk-margin floors: pass at or above the first, warn above the second
+    for floor, word, grey in zip(DISK_FLOOR, ("pass", "warn"), ("0.4", "0.6")):
+        ax.axhline(floor, color=grey, lw=0.8, ls=":")
+        ax.text(1.0, floor, f" review {word} >= {floor:g}", transform=ax.get_yaxis_transform(), fontsize=7,
+                va="bottom", ha="right")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("disk margin alpha at the plant inputs [-]")
     ax.set_ylim(bottom=-0.05)

@@ -185,3 +185,36 @@ def test_a_guess_on_the_opposite_bound_is_unlearnt(r1):
         assert res.path == ref.path == "active set"
         np.testing.assert_allclose(res.plan, ref.plan, atol=1e-9)
         assert np.all(q.last_side[q.N * q.nu * 2:] * np.sign(dz) >= 0)  # the side the origin moved to
+
+
+@pytest.mark.parametrize("seed, held", [(5, "bound"), (79, "bound"), (45, "rate"), (64, "rate")])
+def test_a_guess_on_the_wrong_twin_swaps_to_the_other(small, seed, held):
+    """The active-set step's twin rows: u_0's own bound and its rate bound constrain the same
+    variable, so at most one of them may be held.  From a guess that holds one of them where
+    the optimum needs the other (the propeller command past both), the step swaps them and
+    answers the optimum; holding both would make its system singular and leave the step to
+    OSQP.  The states are random ones (seeded) that a search over seeds 0 to 89 found to take
+    that swap: the propeller row at stage 0 held on the side its unconstrained optimum is
+    past, its bound row (seeds 5, 79) or its rate row (seeds 45, 64)."""
+    m, w = small
+    q = mpc.LinearMPC(m, w)
+    rng = np.random.default_rng(seed)
+    x0 = rng.uniform(0.5, 6.0) * rng.standard_normal(q.nx)
+    u_prev = rng.uniform(m.u_lo, m.u_hi)
+    p_q, p_b = q._data(x0, u_prev, np.zeros(q.nd), np.zeros(3))
+    l, u = q._bound_vectors(p_b)
+    n_eq, n_g = q._n_eq, q._n_g
+    hi = u[n_eq: n_eq + n_g]
+    i_bound, i_rate = 2, q.N * q.nu + 2  # the propeller's stage-0 bound row and its rate twin
+    i = i_bound if held == "bound" else i_rate
+    c_u = (q._c0 + q._Cq @ p_q + q._Cb @ p_b)[:n_g]
+    assert c_u[i] > hi[i]  # the unconstrained optimum is past the row's upper side
+    guess = np.zeros(n_g, dtype=np.int8)
+    guess[i] = 1
+
+    found = q._active_set(p_q, p_b, l, u, guess)
+    assert found is not None, "the step left a twin swap to OSQP"
+    z, side = found
+    np.testing.assert_allclose(z, _tight(q.H, q._q0 + q._Mq @ p_q, q.Acon, l, u), atol=1e-7)
+    assert side[i_bound] == 0 or side[i_rate] == 0
+    assert _within_bounds(q.Acon, z, l, u, 1e-9)

@@ -1,10 +1,12 @@
-"""The cruise autopilot engages its heading and speed loops at the actuators' rates: with
-the references far from the measurements and the rudder and propeller commands away from
-trim, the first rudder and propeller commands move from the ones the actuators already
-had by exactly one sample of their rate limits, towards the error (an unlimited first
-step would jump by the loops' proportional terms, many samples of rate); and engaged on
-its references at trim, off heading 0, its first commands are the trim's, the loops
-starting from the measured heading and speed."""
+"""The cruise autopilot's engagement.  Bumpless in depth and pitch: engaged off its trim
+(pitch, depth and elevator all away from the trim values), its first elevator command is
+the one the actuator already had, and the depth loop's pitch command is the pitch it
+measured.  Heading and speed at the actuators' rates: with the references far from the
+measurements and the rudder and propeller commands away from trim, the first rudder and
+propeller commands move from the ones the actuators already had by exactly one sample of
+their rate limits (an unlimited first step would jump by the loops' proportional terms,
+many samples of rate); and engaged on its references at trim, off heading 0, its first
+commands are the trim's, the loops starting from the measured heading and speed."""
 
 from __future__ import annotations
 
@@ -22,6 +24,23 @@ from petrel_ctrl.signals import CONTROL_NAMES
 @pytest.fixture(scope="module")
 def design(r1):
     return ap.design_cruise(r1, 1.5, 0.1)
+
+
+@pytest.mark.parametrize("dtheta, dz, ddh", [(0.1, 3.0, 0.05), (-0.15, -2.0, -0.1)])
+def test_the_first_elevator_command_is_the_current_one(design, dtheta, dz, ddh):
+    a = ap.CruiseAutopilot(design.autopilot_gains(), design.trim)
+    x = design.trim.x_named
+    i = CONTROL_NAMES.index("delta_h")
+    u0 = np.array(design.trim.u)
+    u0[i] += ddh
+    meas = Measurement(z=x["z"] + dz, phi=0.0, theta=x["theta"] + dtheta, psi=x["psi"], u=x["u"],
+                       q=0.0, r=0.0, act=u0)
+    refs = References(depth=x["z"], heading=x["psi"], speed=x["u"])
+    a.start(meas, refs, u0)
+    u = a.step(0.0, meas, refs)
+    # kp * dtheta (about 0.1 rad of elevator here) if the pitch loop forgot its measurement
+    assert u[i] == pytest.approx(u0[i], abs=1e-12)
+    assert a.pids["pitch"].y_prev == meas.theta
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])

@@ -12,13 +12,11 @@ import pytest
 
 from petrel_ctrl.errors import ParameterError
 
-# section attribute of the Vehicle -> its table in a parameter file
-TABLES = {"environment": "environment", "mass": "mass", "geometry": "geometry",
-          "added_mass": "added_mass", "propeller": "propeller", "viscous": "viscous",
-          "energy": "energy"}
+# the Vehicle's sections whose scalars are read from a table of the same name
+TABLES = ("added_mass", "energy", "environment", "geometry", "mass", "propeller", "viscous")
 
 
-@pytest.mark.parametrize("section", sorted(TABLES))
+@pytest.mark.parametrize("section", TABLES)
 def test_a_value_out_of_range_is_named_by_its_table_and_key(r1, section):
     obj = getattr(r1, section)
     scalars = [f.name for f in dataclasses.fields(obj) if isinstance(getattr(obj, f.name), float)]
@@ -28,7 +26,7 @@ def test_a_value_out_of_range_is_named_by_its_table_and_key(r1, section):
             try:
                 dataclasses.replace(obj, **{name: bad})
             except ParameterError as exc:
-                assert re.match(rf"{TABLES[section]}\.{name} = ", str(exc)), str(exc)
+                assert re.match(rf"{section}\.{name} = ", str(exc)), str(exc)
                 refused += 1
     # every scalar has a finite bound on at least one side
     assert refused >= len(scalars) > 0

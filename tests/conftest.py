@@ -19,8 +19,8 @@ REFERENCE = Path(__file__).parent / "reference"
 if os.environ.get("MUTANT_UNDER_TEST") == "stats":
     # mutmut's stats run records which functions each test reaches; a module- or
     # session-scoped fixture is built in its first test only, so mutmut would run only that
-    # test against the mutants of what the fixture builds (a scaling test that the design
-    # fixture reaches went unrun).  There, every fixture is built per test; a no-op otherwise.
+    # test against the mutants of what the fixture builds (the MPC model's scaling test, a
+    # module's second, went unrun).  There, every fixture is built per test; a no-op otherwise.
     from hypothesis import HealthCheck, settings as _hypothesis_settings
 
     _fixture = pytest.fixture

@@ -62,7 +62,7 @@ def margin_envelope(title: str, xlabel: str, designs: Mapping[str, Sequence[Mapp
         bad = [x for x in xs if any(r["verdict"] != "stable" for r in by_value[x])]
         if bad:
             ax.plot(bad, [0.0] * len(bad), "x", color=c, ms=9, mew=2, label=f"{label}: unstable / not analysed")
-    # the design review's disk-margin floors: pass at or above the first, warn above the second
+    # the design review's disk-margin floors: pass at or above the first, warn at or above the second
     for floor, word, grey in zip(DISK_FLOOR, ("pass", "warn"), ("0.4", "0.6")):
         ax.axhline(floor, color=grey, lw=0.8, ls=":")
         ax.text(1.0, floor, f" review {word} >= {floor:g}", transform=ax.get_yaxis_transform(), fontsize=7,

@@ -4,6 +4,7 @@ dispatcher from a kind's name to its solver."""
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from typing import Any
 
@@ -26,6 +27,20 @@ _FAMILY_KINDS = {
     "turn": (trim_turn, ("radius", "delta_v")),
     "spiral": (trim_spiral, ("radius", "gamma_r")),
 }
+
+
+def _sweep_values(values: Any) -> np.ndarray:
+    """``values`` as a 1-D float array, or a TrimError naming them.  Each item must itself be
+    a finite real number: NumPy would read ``"0.3"`` or ``True`` as one, and a sweep given a
+    string or a flag is a caller's mistake to report, not to guess at."""
+    try:
+        items = list(values)
+    except TypeError:  # a bare number, None
+        items = []
+    if not items or not all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
+                            and math.isfinite(v) for v in items):
+        raise TrimError(f"family: values = {values!r}: expected a non-empty list of finite numbers")
+    return np.array(items, dtype=float)
 
 
 def family(
@@ -59,12 +74,7 @@ def family(
     fn, sweeps = _FAMILY_KINDS[kind]
     if sweep not in sweeps:
         raise TrimError(f"family: a {kind} family sweeps one of {list(sweeps)}, not {sweep!r}")
-    try:
-        vals = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):  # e.g. a string among the values
-        vals = np.array([np.nan])
-    if vals.ndim != 1 or len(vals) == 0 or not np.all(np.isfinite(vals)):
-        raise TrimError(f"family: values = {values!r}: expected a non-empty list of finite numbers")
+    vals = _sweep_values(values)
     points: list[TrimPoint] = []
     skipped: list[tuple[float, str]] = []
     reason = None

@@ -111,6 +111,23 @@ def reading_b() -> params.Vehicle:
 
 
 @pytest.fixture(scope="session")
+def with_control_range():
+    """A function ``(vehicle, control name, lo, hi)`` -> the vehicle with that control's
+    limits replaced by [lo, hi] (in the control's units), validated as any vehicle is."""
+    import dataclasses
+
+    from petrel_ctrl.signals import CONTROL_NAMES
+
+    def _replace(v: params.Vehicle, name: str, lo: float, hi: float) -> params.Vehicle:
+        i = CONTROL_NAMES.index(name)
+        lower, upper = list(v.limits.lower), list(v.limits.upper)
+        lower[i], upper[i] = lo, hi
+        return dataclasses.replace(v, limits=dataclasses.replace(v.limits, lower=tuple(lower), upper=tuple(upper)))
+
+    return _replace
+
+
+@pytest.fixture(scope="session")
 def reference():
     """Load a reference TOML from tests/reference by file name."""
 

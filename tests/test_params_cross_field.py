@@ -13,17 +13,9 @@ import dataclasses
 import pytest
 
 from petrel_ctrl.errors import ParameterError
-from petrel_ctrl.signals import CONTROL_NAMES
 
 def _with(v, section, **changes):
     return dataclasses.replace(v, **{section: dataclasses.replace(getattr(v, section), **changes)})
-
-
-def _limits(v, name, lo, hi):
-    i = CONTROL_NAMES.index(name)
-    lower, upper = list(v.limits.lower), list(v.limits.upper)
-    lower[i], upper[i] = lo, hi
-    return dataclasses.replace(v, limits=dataclasses.replace(v.limits, lower=tuple(lower), upper=tuple(upper)))
 
 
 # Each cross-field condition of a vehicle (params.Vehicle), on both sides of its boundary
@@ -67,10 +59,10 @@ def test_each_cross_field_condition_on_both_sides_of_its_boundary(r1, what, sect
     ("m0", (-25.9, 0.7), (-26.1, 0.7), r"limits\.m0 = \[-26\.1, 0\.7\] kg: expected within \+-0\.2 m_displaced"),
     ("m0", (-0.7, 25.9), (-0.7, 26.1), r"limits\.m0 = \[-0\.7, 26\.1\] kg"),
 ])
-def test_control_limits_against_the_vehicle(r1, name, inside, outside, message):
-    assert _limits(r1, name, *inside).limits.bounds(name) == inside
+def test_control_limits_against_the_vehicle(r1, with_control_range, name, inside, outside, message):
+    assert with_control_range(r1, name, *inside).limits.bounds(name) == inside
     with pytest.raises(ParameterError, match=message):
-        _limits(r1, name, *outside)
+        with_control_range(r1, name, *outside)
 
 
 @pytest.mark.parametrize("key, side", [("l_b", 1), ("l_b", -1), ("l_rx", 1), ("l_rx", -1)])
@@ -86,16 +78,16 @@ def test_an_offset_of_a_quarter_length_is_inside(r1, key):
     assert getattr(_with(r1, "mass", **{key: q}).mass, key) == q
 
 
-def test_the_batterys_travel_may_reach_the_hulls_end(r1):
+def test_the_batterys_travel_may_reach_the_hulls_end(r1, with_control_range):
     half, lp0 = r1.geometry.l / 2, r1.mass.lp0
     lo, hi = r1.limits.bounds("lp")[0], half - lp0
     assert lp0 + hi == half  # the boundary itself in floating point (0.5 + 1.095)
-    assert _limits(r1, "lp", lo, hi).limits.bounds("lp") == (lo, hi)
+    assert with_control_range(r1, "lp", lo, hi).limits.bounds("lp") == (lo, hi)
 
 
-def test_the_ballast_range_may_reach_a_fifth_of_the_displacement(r1):
+def test_the_ballast_range_may_reach_a_fifth_of_the_displacement(r1, with_control_range):
     b = 0.2 * r1.mass.m_displaced
-    assert _limits(r1, "m0", -b, b).limits.bounds("m0") == (-b, b)
+    assert with_control_range(r1, "m0", -b, b).limits.bounds("m0") == (-b, b)
 
 
 def test_a_propeller_of_the_hulls_length_and_an_inertia_of_mass_times_l_squared(r1):

@@ -5,25 +5,16 @@ leaves on it (it came back as 3e-24 rad on a glide, which is past a max of 0).""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import pytest
 
 from petrel_ctrl import trim
-from petrel_ctrl.signals import CONTROL_NAMES
-
-
-def _limits(v, name, lo, hi):
-    i = CONTROL_NAMES.index(name)
-    lower, upper = list(v.limits.lower), list(v.limits.upper)
-    lower[i], upper[i] = lo, hi
-    return dataclasses.replace(v, limits=dataclasses.replace(v.limits, lower=tuple(lower), upper=tuple(upper)))
 
 
 @pytest.mark.parametrize("path_deg", [-30.0, 30.0])
-def test_a_control_without_range_is_at_its_min(r1, path_deg):
-    v = _limits(r1, "gamma_r", 0.0, 0.0)
+def test_a_control_without_range_is_at_its_min(r1, with_control_range, path_deg):
+    v = with_control_range(r1, "gamma_r", 0.0, 0.0)
     tp = trim.trim_glide(v, math.radians(path_deg), 0.5)
     assert tp.active_limits == ("gamma_r=min",)
     assert trim.trim_glide(r1, math.radians(path_deg), 0.5).active_limits == ()

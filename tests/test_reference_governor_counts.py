@@ -57,3 +57,20 @@ def test_a_far_heading_is_governed_and_counted_each_step(cruise):
         r = a._refs(meas, refs, model, x_hat)
         assert r[model.tracked.index("psi")] == pytest.approx(leash, abs=1e-9)
     assert a.counts["heading_governed"] - before == 2
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_target_back_toward_the_trim_is_leashed_from_the_estimate_toward_it(cruise, side):
+    # The second step of a staircase: the vehicle is 2.2 leashes from the trim depth and the
+    # target lies between the two, 0.2 leash from the trim (depth deviations, m).  The
+    # governed target is one leash from the estimate, toward the target: 1.2 leashes out.
+    a, meas = cruise
+    model = a.mpcs["cruise"].model
+    z0, j = model.trim.x_named["z"], model.states.index("z")
+    leash = a.depth_leash
+    x_hat = np.zeros(len(model.states))
+    x_hat[j] = side * 2.2 * leash / model.s_x[j]  # scaled state: deviation / scale
+    refs = References(depth=z0 + side * 0.2 * leash, heading=model.trim.x_named["psi"],
+                      speed=model.trim.x_named["u"])
+    r = a._refs(meas, refs, model, x_hat)
+    assert r[model.tracked.index("z")] == pytest.approx(side * 1.2 * leash, abs=1e-9)

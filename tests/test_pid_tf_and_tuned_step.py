@@ -22,11 +22,17 @@ def test_the_pid_transfer_function_is_its_formula(g):
         assert complex(C(s)) == pytest.approx(want, rel=1e-12)
 
 
-def test_a_tuned_loops_step_metrics_are_its_step_response_read_off():
-    P = control.tf([1.0], [1.0, 0.1, 1.0])
-    loop = tune_pid(P, LoopTarget(max_crossover=2.0, min_damping=0.4, derivative_filter=5.0), h=0.5)
+@pytest.mark.parametrize("P, target, t_end", [
+    (control.tf([1.0], [1.0, 0.1, 1.0]), LoopTarget(max_crossover=2.0, min_damping=0.4, derivative_filter=5.0), 200.0),
+    # a 100 s lag crossing at 0.01 rad/s: a loop settling in minutes whose sample-delay
+    # poles are fast (|p| ~ 20 /s), from which python-control's default step horizon
+    # (2.3 s) never reaches the 10 % crossing
+    (control.tf([1.0], [100.0, 1.0]), LoopTarget(max_crossover=0.01), 5000.0),
+])
+def test_a_tuned_loops_step_metrics_are_its_step_response_read_off(P, target, t_end):
+    loop = tune_pid(P, target, h=0.5)
     T = control.feedback(loop.loop, 1)
-    t = np.linspace(0.0, 200.0, 200001)
+    t = np.linspace(0.0, t_end, 200001)
     _, y = control.step_response(T, t)
     yf = float(y[-1])
     outside = np.flatnonzero(np.abs(y - yf) > 0.02 * abs(yf))

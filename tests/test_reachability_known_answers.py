@@ -79,9 +79,14 @@ def test_controllability_measures_are_those_of_the_scaled_gramian(glide_model):
     tp, sys = glide_model
     c = an.controllability(sys, tp, horizon=20.0)
     A, B, _ = _scaled(sys, tp)
-    # the 20 s Gramian by quadrature of exp(A t) B B' exp(A' t) (Simpson, 2001 nodes)
+    # the 20 s Gramian by quadrature of exp(A t) B B' exp(A' t) (Simpson, 2001 nodes), with
+    # exp(A t_k) B stepped by one transition matrix (2001 matrix exponentials took 2.6 s)
     t = np.linspace(0.0, 20.0, 2001)
-    F = np.array([scipy.linalg.expm(A * s) @ B for s in t])
+    step = scipy.linalg.expm(A * (t[1] - t[0]))
+    F = [B]
+    for _ in t[1:]:
+        F.append(step @ F[-1])
+    F = np.array(F)
     W = scipy.integrate.simpson(np.einsum("kij,klj->kil", F, F), x=t, axis=0)
     ev, vec = np.linalg.eigh(0.5 * (W + W.T))
     assert c.horizon == 20.0 and c.n == len(sys.state_labels) and c.tol == 1e-9

@@ -4,7 +4,7 @@ mode) against an independent search: the inner loop 1 + kd s / (t_f s + 1) G(s) 
 500 gains from 1e-4 to 1e3 times 1 / (w_r |G(j w_r)|) with the gain margin kept; the
 tuner's kd gives the damping that scan finds best (to the grids' resolution), below
 that nominal gain when a long sample leaves room only there, and it damps the
-least-damped of several oscillatory modes.  Where the best gain lies near the gain-margin
+least-damped of several oscillatory modes, the slower or the faster.  Where the best gain lies near the gain-margin
 bound (a short sample, a fast derivative filter: above half the bound, so a margin check
 6 dB too strict would miss it), the tuner finds it there."""
 
@@ -64,6 +64,18 @@ def test_of_two_oscillatory_modes_the_least_damped_is_damped():
     kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(Gs, 0.1, LoopTarget(derivative_filter=10.0))
     assert w_r == pytest.approx(1.0) and zeta_r == pytest.approx(0.02)
     assert t_f == pytest.approx(1.0 / (10.0 * w_r)) and zeta_in > 0.02 and kd > 0
+
+
+def test_the_least_damped_mode_is_damped_when_it_is_the_faster():
+    # 1 rad/s at zeta 0.05 beside 0.1 rad/s at zeta 0.3 (a slow mode with the smaller |Re p|
+    # and |p|: the least damped is not the slowest, nor the one of least |Re p| |p|)
+    def mode(w, z):
+        return control.tf([w * w], [1.0, 2.0 * z * w, w * w])
+
+    Gs = mode(1.0, 0.05) + mode(0.1, 0.3)
+    kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(Gs, 0.5, LoopTarget(derivative_filter=10.0))
+    assert w_r == pytest.approx(1.0) and zeta_r == pytest.approx(0.05)
+    assert t_f == pytest.approx(0.1) and zeta_in > 0.05 and kd > 0
 
 
 @pytest.mark.parametrize("zeta", [0.02, 0.05])

@@ -78,6 +78,20 @@ def test_the_least_damped_mode_is_damped_when_it_is_the_faster():
     assert t_f == pytest.approx(0.1) and zeta_in > 0.05 and kd > 0
 
 
+def test_no_derivative_when_none_damps_the_mode_more():
+    # 1 rad/s at zeta 0.05 in series with 0.1 rad/s at zeta 0.3, a 0.5 s sample: the
+    # independent scan finds no gain (with the margin kept) that damps the 1 rad/s mode past
+    # its own 0.05, so the tuner proposes none
+    def mode(w, z):
+        return control.tf([w * w], [1.0, 2.0 * z * w, w * w])
+
+    Gs = mode(1.0, 0.05) * mode(0.1, 0.3)
+    target = LoopTarget(derivative_filter=10.0)
+    best, _, _, _ = _scan(Gs, 0.5, 1.0 / (10.0 * 1.0), 1.0, target.gain_margin_db, n=150)
+    assert best <= 0.05
+    assert _damping_derivative(Gs, 0.5, target) is None
+
+
 @pytest.mark.parametrize("zeta", [0.02, 0.05])
 def test_the_derivative_reaches_the_gain_margin_bound(zeta):
     Gs = control.tf([1.0], [1.0, 2 * zeta, 1.0])

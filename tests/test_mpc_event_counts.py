@@ -36,3 +36,6 @@ def test_each_step_is_counted_once_under_what_it_reported(r1):
     assert c["steps"] == c["solved"] == 10 and c["not_solved"] == 0
     assert c["soft_bound_planned_past"] == 2
     assert c["solved_active_set"] == 3 and c["solved_unconstrained"] == 3
+    # nothing else happened in the first second at the trim: those counts are still zero
+    assert all(c[k] == 0 for k in ("fallback_shifted", "fallback_hold", "reference_clipped",
+                                   "reference_governed", "heading_governed"))

@@ -128,6 +128,25 @@ def with_control_range():
 
 
 @pytest.fixture(scope="session")
+def at_trim(r1):
+    """A function ``(scenario name, seed)`` -> (the scenario, its initial trim on R1, its
+    references at t = 0, one noisy measurement of that trim): what a controller test
+    starts an autopilot from."""
+    import numpy as np
+
+    from petrel_ctrl import closed_loop as cl
+    from petrel_ctrl.scenario import load_scenario
+
+    def _at(name: str, seed: int = 0):
+        sc = load_scenario(name)
+        tp = cl.initial_trim(r1, sc)
+        meas = cl.measure(np.r_[tp.x, tp.u].astype(float), sc.noise, np.random.default_rng(seed))
+        return sc, tp, cl._refs(sc, 0.0), meas
+
+    return _at
+
+
+@pytest.fixture(scope="session")
 def reference():
     """Load a reference TOML from tests/reference by file name."""
 

@@ -11,8 +11,6 @@ import numpy as np
 import pytest
 
 from petrel_ctrl import autopilots
-from petrel_ctrl import closed_loop as cl
-from petrel_ctrl.scenario import load_scenario
 
 
 def _recording(mpc, calls):
@@ -25,12 +23,9 @@ def _recording(mpc, calls):
     return recorded
 
 
-def test_the_glide_qp_gets_the_depth_references_distance_from_the_trim(r1, monkeypatch):
-    sc = load_scenario("glide_sawtooth")
+def test_the_glide_qp_gets_the_depth_references_distance_from_the_trim(r1, at_trim, monkeypatch):
+    sc, tp, refs, meas = at_trim("glide_sawtooth", 1)
     a = autopilots.mpc_autopilot(r1, sc)
-    tp = cl.initial_trim(r1, sc)
-    refs = cl._refs(sc, 0.0)
-    meas = cl.measure(np.r_[tp.x, tp.u].astype(float), sc.noise, np.random.default_rng(1))
     meas = dataclasses.replace(meas, z=60.0)  # engaged 50 m below the trim's depth
     a.start(meas, refs, tp.u)
     dive = a.mpcs["dive"]
@@ -49,12 +44,9 @@ def test_the_glide_qp_gets_the_depth_references_distance_from_the_trim(r1, monke
     assert len(calls) == 3
 
 
-def test_a_cruise_qp_gets_no_shift(r1, monkeypatch):
-    sc = load_scenario("cruise_depth_step")
+def test_a_cruise_qp_gets_no_shift(r1, at_trim, monkeypatch):
+    sc, tp, refs, meas = at_trim("cruise_depth_step", 1)
     a = autopilots.mpc_autopilot(r1, sc)
-    tp = cl.initial_trim(r1, sc)
-    refs = cl._refs(sc, 0.0)
-    meas = cl.measure(np.r_[tp.x, tp.u].astype(float), sc.noise, np.random.default_rng(1))
     a.start(meas, refs, tp.u)
     mpc = a.mpcs[a.phase]
     calls: list = []

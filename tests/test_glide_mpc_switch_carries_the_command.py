@@ -12,18 +12,13 @@ import numpy as np
 import pytest
 
 from petrel_ctrl import autopilots
-from petrel_ctrl import closed_loop as cl
-from petrel_ctrl.scenario import load_scenario
 from petrel_ctrl.signals import CONTROL_NAMES
 
 
 @pytest.mark.parametrize("lag", [(-0.3, -0.05), (0.15, 0.04)])  # (m0 [kg], lp [m]) the actuators are off by
-def test_the_first_command_after_a_switch_is_one_rate_step_from_the_last(r1, lag):
-    sc = load_scenario("glide_sawtooth")
+def test_the_first_command_after_a_switch_is_one_rate_step_from_the_last(r1, at_trim, lag):
+    sc, tp, refs, meas = at_trim("glide_sawtooth")
     a = autopilots.mpc_autopilot(r1, sc)
-    tp = cl.initial_trim(r1, sc)
-    refs = cl._refs(sc, 0.0)
-    meas = cl.measure(np.r_[tp.x, tp.u].astype(float), sc.noise, np.random.default_rng(0))
     a.start(meas, refs, tp.u)
     assert a.phase == "dive"
     last = tp.u

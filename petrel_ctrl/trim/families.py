@@ -37,8 +37,9 @@ def _sweep_values(values: Any) -> np.ndarray:
         items = list(values)
     except TypeError:  # a bare number, None
         items = []
-    if not items or not all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
-                            and math.isfinite(v) for v in items):
+    # bool is a numbers.Real (NumPy's bool_ is not one)
+    if not items or not all(isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+                            for v in items):
         raise TrimError(f"family: values = {values!r}: expected a non-empty list of finite numbers")
     return np.array(items, dtype=float)
 

@@ -20,6 +20,11 @@ from petrel_ctrl.control.tuning import LoopTarget
 from petrel_ctrl.control.tuning.design import _damping_derivative
 
 
+def _mode(w, z):
+    """A unit-gain second-order mode at w [rad/s] with damping ratio z."""
+    return control.tf([w * w], [1.0, 2.0 * z * w, w * w])
+
+
 def _zeta(poles, h):
     w_max = math.pi / h if h > 0 else math.inf
     osc = [p for p in poles if p.imag > 1e-9 and abs(p) < w_max]
@@ -69,10 +74,7 @@ def test_of_two_oscillatory_modes_the_least_damped_is_damped():
 def test_the_least_damped_mode_is_damped_when_it_is_the_faster():
     # 1 rad/s at zeta 0.05 beside 0.1 rad/s at zeta 0.3 (a slow mode with the smaller |Re p|
     # and |p|: the least damped is not the slowest, nor the one of least |Re p| |p|)
-    def mode(w, z):
-        return control.tf([w * w], [1.0, 2.0 * z * w, w * w])
-
-    Gs = mode(1.0, 0.05) + mode(0.1, 0.3)
+    Gs = _mode(1.0, 0.05) + _mode(0.1, 0.3)
     kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(Gs, 0.5, LoopTarget(derivative_filter=10.0))
     assert w_r == pytest.approx(1.0) and zeta_r == pytest.approx(0.05)
     assert t_f == pytest.approx(0.1) and zeta_in > 0.05 and kd > 0
@@ -82,10 +84,7 @@ def test_no_derivative_when_none_damps_the_mode_more():
     # 1 rad/s at zeta 0.05 in series with 0.1 rad/s at zeta 0.3, a 0.5 s sample: the
     # independent scan finds no gain (with the margin kept) that damps the 1 rad/s mode past
     # its own 0.05, so the tuner proposes none
-    def mode(w, z):
-        return control.tf([w * w], [1.0, 2.0 * z * w, w * w])
-
-    Gs = mode(1.0, 0.05) * mode(0.1, 0.3)
+    Gs = _mode(1.0, 0.05) * _mode(0.1, 0.3)
     target = LoopTarget(derivative_filter=10.0)
     best, _, _, _ = _scan(Gs, 0.5, 1.0 / (10.0 * 1.0), 1.0, target.gain_margin_db, n=150)
     assert best <= 0.05

@@ -11,30 +11,26 @@ import numpy as np
 import pytest
 
 from petrel_ctrl import autopilots
-from petrel_ctrl import closed_loop as cl
-from petrel_ctrl.scenario import load_scenario
 from petrel_ctrl.signals import CONTROL_NAMES
 
 LOOPS = ("pitch", "depth", "heading", "speed")
 
 
-def _first_step_at(a, sc, speed, tp):
-    meas = cl.measure(np.r_[tp.x, tp.u].astype(float), sc.noise, np.random.default_rng(2))
-    refs = cl._refs(sc, 0.0)
+def _first_step_at(a, speed, tp, refs, meas):
+    """Engage ``a`` at the trim and take its first step at a measured speed [m/s]."""
     a.start(meas, refs, tp.u)
     a.step(0.0, dataclasses.replace(meas, u=speed), refs)
-    return refs
 
 
 @pytest.mark.parametrize("end", [0, -1])
-def test_each_loop_runs_the_schedule_ends_design_at_its_speed(r1, end):
-    sc = load_scenario("cruise_speed_step")
+def test_each_loop_runs_the_schedule_ends_design_at_its_speed(r1, at_trim, end):
+    sc, tp, refs, meas = at_trim("cruise_speed_step", 2)
     a = autopilots.pid_autopilot(r1, sc, schedule=True)
     assert a.schedule is not None
     design = a.schedule.designs[end]
     # the end's design is not the 1.2 m/s one the autopilot was built from
     assert any(design.loops[k].gains.kp != a.gains.gains[k].kp for k in LOOPS)
-    refs = _first_step_at(a, sc, float(a.schedule.speeds[end]), cl.initial_trim(r1, sc))
+    _first_step_at(a, float(a.schedule.speeds[end]), tp, refs, meas)
     for k in LOOPS:
         g, want = a.pids[k].gains, design.loops[k].gains
         assert (g.kp, g.ki, g.kd, g.t_f) == pytest.approx((want.kp, want.ki, want.kd, want.t_f), rel=1e-12)
@@ -43,10 +39,10 @@ def test_each_loop_runs_the_schedule_ends_design_at_its_speed(r1, end):
     assert a.pids["speed"].u_ff == pytest.approx(float(np.interp(refs.speed, a.schedule.speeds, n)), rel=1e-12)
 
 
-def test_without_a_schedule_the_gains_stay_the_designs(r1):
-    sc = load_scenario("cruise_speed_step")
+def test_without_a_schedule_the_gains_stay_the_designs(r1, at_trim):
+    sc, tp, refs, meas = at_trim("cruise_speed_step", 2)
     a = autopilots.pid_autopilot(r1, sc)
     assert a.schedule is None
     before = {k: a.pids[k].gains for k in LOOPS}
-    _first_step_at(a, sc, 2.0, cl.initial_trim(r1, sc))
+    _first_step_at(a, 2.0, tp, refs, meas)
     assert {k: a.pids[k].gains for k in LOOPS} == before

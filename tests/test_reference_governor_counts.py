@@ -10,17 +10,13 @@ import numpy as np
 import pytest
 
 from petrel_ctrl import autopilots
-from petrel_ctrl import closed_loop as cl
 from petrel_ctrl.control.interface import References
-from petrel_ctrl.scenario import load_scenario
 
 
 @pytest.fixture(scope="module")
-def cruise(r1):
-    sc = load_scenario("cruise_depth_step")
+def cruise(r1, at_trim):
+    sc, _, _, meas = at_trim("cruise_depth_step")
     a = autopilots.mpc_autopilot(r1, sc)
-    tp = cl.initial_trim(r1, sc)
-    meas = cl.measure(np.r_[tp.x, tp.u].astype(float), sc.noise, np.random.default_rng(0))
     return a, meas
 
 

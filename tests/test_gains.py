@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 
 import pytest
@@ -30,6 +31,19 @@ def test_round_trip_is_exact(glide_file, glide_design_r1):
     again = glide_design_r1.autopilot_gains()
     assert g.gains == again.gains and g.trims == again.trims and g.h == again.h
     assert any(x.t_y > 0 for x in g.gains.values())  # the heading low-pass survives the file
+
+
+def test_settings_off_their_defaults_survive_the_file(glide_design_r1, tmp_path):
+    """Every setting moved off its default (the bundled designs use the defaults, so a
+    loader that dropped the settings would still read them back 'right')."""
+    base = glide_design_r1.autopilot_gains()
+    settings = ap.AutopilotSettings(theta_max_deg=12.5, gamma_r_max_deg=35.0, anti_windup="conditional")
+    assert all(getattr(settings, f.name) != getattr(ap.AutopilotSettings(), f.name)
+               for f in dataclasses.fields(settings))
+    g = dataclasses.replace(base, settings=settings)
+    path = tmp_path / "g.json"
+    ap.save_gains(g, str(path))
+    assert ap.load_gains(str(path)) == g
 
 
 def test_every_missing_key_is_named(glide_file, tmp_path):

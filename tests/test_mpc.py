@@ -261,7 +261,9 @@ def test_scheduling_switches_models_and_carries_the_estimate(r1):
     x_before = mpc.model.trim_values(m_old) + m_old.s_x * a.xa[:nx]
     u_before = m_old.trim.u[[4, 5, 3]] + m_old.s_u * a.u_prev
     d_before = a.xa[nx:].copy()
+    a.mpcs["cruise@1.75"].last_z = np.ones(a.mpcs["cruise@1.75"].Acon.shape[1])  # its plan from an earlier visit
     a.transfer("cruise@1.75")
+    assert a.mpcs["cruise@1.75"].last_z is None  # the new QP starts cold, not from a stale plan
     np.testing.assert_allclose(mpc.model.trim_values(m_new) + m_new.s_x * a.xa[:nx], x_before, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(m_new.trim.u[[4, 5, 3]] + m_new.s_u * a.u_prev, u_before, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(a.xa[nx:], d_before)

@@ -2,7 +2,9 @@
 rate feedback leaves the integrator where it is (the derivative's s cancels its 1/s) and
 damps the mode, so the tuner's damping derivative exists, and the PID built around it is
 checked on the loop written out as polynomials: closed-loop roots, their damping and the
-phase margin from a dense scan of L(j w), none of it through python-control."""
+phase margin from a dense scan of L(j w), none of it through python-control.  With two
+integrators the second must move: rate feedback that leaves it in the right half-plane is
+no damping design."""
 
 from __future__ import annotations
 
@@ -62,3 +64,25 @@ def test_the_pid_around_it_meets_the_target_on_the_written_out_loop():
     assert len(i) >= 1
     pm = min(180.0 + math.degrees(np.angle(L[k])) for k in i)
     assert pm >= 60.0 - 1.0
+
+
+OSC = [1.0, 0.1, 1.0]
+
+
+def test_a_second_integrator_must_move_under_rate_feedback():
+    """Two integrators: the derivative's s cancels one, the other stays in the inner loop
+    1 + kd s / (t_f s + 1) G, whose roots are then 0 and those of
+    p(s) = (t_f s + 1) s (s^2 + 0.1 s + 1) + kd N(s).  With N = (s + 0.2)^2 rate feedback
+    moves the second integrator's root into the left half-plane and damps the mode; with
+    N = (s + 0.2)(s - 0.05), p(0) = -0.01 kd < 0 < p(+inf): a real root in the right
+    half-plane for every kd > 0, so there is no damping derivative to propose."""
+    target = LoopTarget()
+    num = np.polymul([1.0, 0.2], [1.0, 0.2])
+    kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(control.tf(num, np.polymul([1.0, 0.0, 0.0], OSC)), 0.0, target)
+    assert w_r == pytest.approx(1.0) and zeta_r == pytest.approx(0.05)
+    roots = np.roots(np.polyadd(np.polymul([t_f, 1.0], np.polymul([1.0, 0.0], OSC)), kd * num))
+    assert np.all(roots.real < 0)
+    assert zeta_in == pytest.approx(_least_damping(roots), abs=1e-9) and zeta_in > zeta_r
+    nmp = np.polymul([1.0, 0.2], [1.0, -0.05])
+    for h in (0.0, 0.5):
+        assert _damping_derivative(control.tf(nmp, np.polymul([1.0, 0.0, 0.0], OSC)), h, target) is None

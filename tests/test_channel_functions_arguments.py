@@ -35,12 +35,24 @@ def test_a_system_that_is_not_siso_is_named(call, what):
     ([math.nan], "[nan]"),
     ([1.0, math.inf], "[ 1. inf]"),
     (np.ones((2, 2)), "[[1. 1.]\n [1. 1.]]"),
+    ("fast", "['fast']"),
+    ("1.5", "['1.5']"),  # not read as a number
+    ([True, False], "[ True False]"),
+    ([1j], "[0.+1.j]"),
+    ([None], "[None]"),
+    ([[1.0], [1.0, 2.0]], "[[1.0], [1.0, 2.0]]"),  # ragged: shown as given
 ])
 @pytest.mark.parametrize("fn", [frequency_response, disk_margin_curve])
 def test_frequencies_must_be_finite_and_not_negative(fn, omega, shown):
     with pytest.raises(InputError, match="^" + re.escape(f"{fn.__name__}: omega = {shown}; expected a frequency "
                                                          "or a 1-D array of finite frequencies >= 0 [rad/s]")):
         fn(L, omega)
+
+
+@pytest.mark.parametrize("fn", [frequency_response, disk_margin_curve])
+def test_integer_frequencies_are_frequencies(fn):
+    np.testing.assert_array_equal(fn(L, [1, 2]), fn(L, np.array([1.0, 2.0])))
+    np.testing.assert_array_equal(fn(L, 3), fn(L, np.array([3.0])))
 
 
 def test_a_pole_on_the_grid_is_named_and_the_grid_beside_it_is_not():

@@ -244,6 +244,18 @@ def test_step_metrics_of_a_first_order_response():
     assert m["steady_state_error"] < 1e-9
 
 
+def test_step_metrics_of_a_response_that_stops_short():
+    """A first-order lag to half the step (y -> y0 + 0.5 dy): it passes 10 % but never 90 %,
+    so there is no rise time (NaN, not a number read off the first sample), nor settling
+    into the 2 % band; the steady-state error is the missing half, 10."""
+    t = np.arange(0.0, 200.0, 0.01)
+    y = _first_order(t, 10.0, 10.0, 20.0, 5.0)  # aims at 20 of a step to 30
+    m = cl.step_metrics(t, y, 10.0, 10.0, 30.0, 0.02)
+    assert math.isnan(m["rise_time_s"]) and math.isnan(m["settling_time_s"])
+    assert m["overshoot_pct"] == 0.0
+    assert m["steady_state_error"] == pytest.approx(10.0, abs=1e-6)
+
+
 def test_step_metrics_of_an_underdamped_response():
     """Second order, zeta = 0.3: overshoot exp(-pi zeta / sqrt(1 - zeta^2)) of the step."""
     zeta, wn = 0.3, 0.5

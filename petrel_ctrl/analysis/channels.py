@@ -139,10 +139,15 @@ def _check_siso(what: str, sys: control.LTI) -> None:
 
 
 def _checked_omega(what: str, omega: np.ndarray) -> np.ndarray:
-    w = np.atleast_1d(np.asarray(omega, dtype=float))  # a scalar frequency too
-    if w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
-        raise InputError(f"{what}: omega = {np.array2string(w, threshold=8)}; expected a frequency or a 1-D "
-                         "array of finite frequencies >= 0 [rad/s]")
+    expected = "expected a frequency or a 1-D array of finite frequencies >= 0 [rad/s]"
+    try:
+        w = np.atleast_1d(np.asarray(omega))  # a scalar frequency too
+    except (TypeError, ValueError):  # a ragged nesting
+        raise InputError(f"{what}: omega = {omega!r}; {expected}") from None
+    # integers or floats only: a float conversion would read '1.5' and True as numbers
+    real = np.issubdtype(w.dtype, np.integer) or np.issubdtype(w.dtype, np.floating)
+    if not real or w.ndim != 1 or not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise InputError(f"{what}: omega = {np.array2string(w, threshold=8)}; {expected}")
     return w
 
 

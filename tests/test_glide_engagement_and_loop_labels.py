@@ -39,3 +39,23 @@ def test_an_inner_loop_keeps_the_plants_state_names(r1):
     # python-control prefixes each subsystem's states with its name
     assert labels[: sys.nstates] == [f"plant_{s}" for s in sys.state_labels]
     assert labels[sys.nstates:] == ["controller_delta_h_pid0"]  # the PI's one state
+
+
+def test_the_glide_heading_loop_flies_the_same_from_any_heading(r1):
+    """A 0.3 rad heading step engaged at psi = 0 and at psi = 1.2 rad: the roll-mass
+    commands are the same (the loop sees only the heading error; its measurement low-pass
+    starts at the heading it engages at, not at 0)."""
+    sc = load_scenario("glide_sawtooth")
+    ig = CONTROL_NAMES.index("gamma_r")
+    runs = []
+    for psi0 in (0.0, 1.2):
+        a = autopilots.pid_autopilot(r1, sc)
+        tp = a._trim()
+        x = tp.x_named
+        refs = References(depth=float("nan"), heading=psi0 + 0.3, speed=float("nan"))
+        meas = Measurement(z=50.0, phi=x["phi"], theta=x["theta"], psi=psi0, u=x["u"], q=0.0, r=0.0,
+                           act=np.array(tp.u))
+        a.start(meas, refs, np.array(tp.u))
+        runs.append([a.step(0.5 * k, meas, refs)[ig] for k in range(5)])
+    assert runs[0][0] != tp.u[ig]  # the step is being flown
+    np.testing.assert_allclose(runs[1], runs[0], rtol=0, atol=1e-12)

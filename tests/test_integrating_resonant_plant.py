@@ -17,8 +17,9 @@ import pytest
 from petrel_ctrl.control.tuning import LoopTarget, tune_pid
 from petrel_ctrl.control.tuning.design import _damping_derivative
 
+OSC = [1.0, 0.1, 1.0]  # the lightly damped mode, s^2 + 0.1 s + 1
 NUM = np.array([1.0, 0.2])
-DEN = np.polymul([1.0, 0.0], [1.0, 0.1, 1.0])
+DEN = np.polymul([1.0, 0.0], OSC)
 
 
 def _plant():
@@ -35,13 +36,13 @@ def test_rate_feedback_damps_the_mode_and_leaves_the_integrator():
     kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(_plant(), 0.0, target)
     assert w_r == pytest.approx(1.0) and zeta_r == pytest.approx(0.05)
     # 1 + kd s / (t_f s + 1) G = 0  <=>  s [(t_f s + 1)(s^2 + 0.1 s + 1) + kd (s + 0.2)] = 0
-    inner = np.polyadd(np.polymul([t_f, 1.0], [1.0, 0.1, 1.0]), kd * NUM)
+    inner = np.polyadd(np.polymul([t_f, 1.0], OSC), kd * NUM)
     roots = np.roots(inner)
     assert np.all(roots.real < 0)
     assert zeta_in == pytest.approx(_least_damping(roots), abs=1e-9)
     assert zeta_in > 5 * zeta_r
     k_gm = 10 ** (target.gain_margin_db / 20)  # stable with the gain margin's extra gain too
-    assert np.all(np.roots(np.polyadd(np.polymul([t_f, 1.0], [1.0, 0.1, 1.0]), k_gm * kd * NUM)).real < 0)
+    assert np.all(np.roots(np.polyadd(np.polymul([t_f, 1.0], OSC), k_gm * kd * NUM)).real < 0)
 
 
 def test_the_pid_around_it_meets_the_target_on_the_written_out_loop():
@@ -66,9 +67,6 @@ def test_the_pid_around_it_meets_the_target_on_the_written_out_loop():
     assert pm >= 60.0 - 1.0
 
 
-OSC = [1.0, 0.1, 1.0]
-
-
 def test_a_second_integrator_must_move_under_rate_feedback():
     """Two integrators: the derivative's s cancels one, the other stays in the inner loop
     1 + kd s / (t_f s + 1) G, whose roots are then 0 and those of
@@ -77,12 +75,13 @@ def test_a_second_integrator_must_move_under_rate_feedback():
     N = (s + 0.2)(s - 0.05), p(0) = -0.01 kd < 0 < p(+inf): a real root in the right
     half-plane for every kd > 0, so there is no damping derivative to propose."""
     target = LoopTarget()
+    den = np.polymul([1.0, 0.0], DEN)  # s^2 (s^2 + 0.1 s + 1)
     num = np.polymul([1.0, 0.2], [1.0, 0.2])
-    kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(control.tf(num, np.polymul([1.0, 0.0, 0.0], OSC)), 0.0, target)
+    kd, t_f, zeta_r, w_r, zeta_in = _damping_derivative(control.tf(num, den), 0.0, target)
     assert w_r == pytest.approx(1.0) and zeta_r == pytest.approx(0.05)
-    roots = np.roots(np.polyadd(np.polymul([t_f, 1.0], np.polymul([1.0, 0.0], OSC)), kd * num))
+    roots = np.roots(np.polyadd(np.polymul([t_f, 1.0], DEN), kd * num))
     assert np.all(roots.real < 0)
     assert zeta_in == pytest.approx(_least_damping(roots), abs=1e-9) and zeta_in > zeta_r
     nmp = np.polymul([1.0, 0.2], [1.0, -0.05])
     for h in (0.0, 0.5):
-        assert _damping_derivative(control.tf(nmp, np.polymul([1.0, 0.0, 0.0], OSC)), h, target) is None
+        assert _damping_derivative(control.tf(nmp, den), h, target) is None

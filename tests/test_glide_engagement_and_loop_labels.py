@@ -16,13 +16,19 @@ from petrel_ctrl.scenario import load_scenario
 from petrel_ctrl.signals import CONTROL_NAMES
 
 
+def _at_trim(tp, psi):
+    """A noise-free measurement of the glide trim ``tp`` at 50 m, heading ``psi`` [rad]."""
+    x = tp.x_named
+    return Measurement(z=50.0, phi=x["phi"], theta=x["theta"], psi=psi, u=x["u"], q=0.0, r=0.0,
+                       act=np.array(tp.u))
+
+
 def test_the_glide_pid_engages_bumpless_off_its_trim_battery_position(r1):
     sc = load_scenario("glide_sawtooth")
     a = autopilots.pid_autopilot(r1, sc)
     tp = a._trim()
     x = tp.x_named
-    meas = Measurement(z=50.0, phi=x["phi"], theta=x["theta"], psi=x["psi"], u=x["u"], q=0.0, r=0.0,
-                       act=np.array(tp.u))
+    meas = _at_trim(tp, x["psi"])
     u0 = np.array(tp.u)
     ilp = CONTROL_NAMES.index("lp")
     u0[ilp] += 0.03  # the battery 3 cm forward of the trim's position
@@ -51,10 +57,8 @@ def test_the_glide_heading_loop_flies_the_same_from_any_heading(r1):
     for psi0 in (0.0, 1.2):
         a = autopilots.pid_autopilot(r1, sc)
         tp = a._trim()
-        x = tp.x_named
         refs = References(depth=float("nan"), heading=psi0 + 0.3, speed=float("nan"))
-        meas = Measurement(z=50.0, phi=x["phi"], theta=x["theta"], psi=psi0, u=x["u"], q=0.0, r=0.0,
-                           act=np.array(tp.u))
+        meas = _at_trim(tp, psi0)
         a.start(meas, refs, np.array(tp.u))
         runs.append([a.step(0.5 * k, meas, refs)[ig] for k in range(5)])
     assert runs[0][0] != tp.u[ig]  # the step is being flown

@@ -402,7 +402,7 @@ def test_review_of_the_bundled_pid_cruise_has_no_failure(r1):
 
 def test_review_flags_a_two_step_horizon(r1):
     from petrel_ctrl.control.mpc import MPCWeights
-    from petrel_ctrl.loops import review_mpc
+    from petrel_ctrl.kinds.mpc import review as review_mpc
     rev = review_mpc(r1, load_scenario("cruise_depth_heading"), weights=MPCWeights(horizon=2))
     bad = rev.failed("horizon against the slowest tracked mode")
     assert bad and bad[0].value < 0.2
@@ -412,7 +412,7 @@ def test_review_flags_a_two_step_horizon(r1):
 def test_review_flags_conflicting_hard_bounds(r1):
     """Hard depth bounds that exclude the trim's own depth (10 m, bounds from 20 m)."""
     import dataclasses
-    from petrel_ctrl.loops import review_mpc
+    from petrel_ctrl.kinds.mpc import review as review_mpc
     sc = load_scenario("cruise_depth_heading")
     sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, hard_bounds=True, depth_min=20.0))
     rev = review_mpc(r1, sc)
@@ -425,7 +425,7 @@ def test_review_flags_an_undetectable_disturbance_model(r1):
     no measurement can tell them apart."""
     import dataclasses
     from petrel_ctrl.control.mpc import LinearMPC
-    from petrel_ctrl.loops import review_mpc
+    from petrel_ctrl.kinds.mpc import review as review_mpc
     sc = load_scenario("cruise_depth_heading")
     ap = autopilots.mpc_autopilot(r1, sc)
     m = ap.mpcs["cruise"].model
@@ -438,7 +438,7 @@ def test_review_flags_an_undetectable_disturbance_model(r1):
 @pytest.mark.slow
 def test_review_flags_an_unstable_estimator(r1):
     from petrel_ctrl.control.mpc import kalman
-    from petrel_ctrl.loops import review_mpc
+    from petrel_ctrl.kinds.mpc import review as review_mpc
     sc = load_scenario("cruise_depth_heading")
     ap = autopilots.mpc_autopilot(r1, sc)
     _, _, L = kalman(ap.mpcs["cruise"].model, ap.noise_meas)

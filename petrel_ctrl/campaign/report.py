@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy import stats
 
-from .. import plotting
+from .. import kinds, plotting
 from ..closed_loop import last_step
 from ..report import jsonable, render_html, write_json
 from .cases import sobol_design_values
@@ -47,14 +47,20 @@ METRICS: tuple[tuple[str, str, str], ...] = (
     ("m.energy_propeller_J", "propeller energy", "J"),
     ("m.energy_buoyancy_J", "buoyancy-engine energy", "J"),
 )
-#: metrics of the MPC alone (a PID run has no soft bound)
-_MPC_ONLY = frozenset({"m.pitch_past_soft_bound_deg"})
+#: metrics of one kind alone (the MPC's soft bound: a PID run has none)
+_KIND_ONLY = frozenset().union(*(k.metrics for k in kinds.KINDS.values()))
+
+
+def _own(controller: str) -> frozenset[str]:
+    """The kind-only metrics of a controller's runs (none for a name no kind has)."""
+    k = kinds.KINDS.get(controller)
+    return k.metrics if k is not None else frozenset()
 
 
 def _metrics_of(controller: str) -> tuple[tuple[str, str, str], ...]:
     """The METRICS a controller's runs are judged by (results recorded before the runner
     left the MPC's own metrics out of PID runs carry them: they are not shown)."""
-    return tuple(m for m in METRICS if controller == "mpc" or m[0] not in _MPC_ONLY)
+    return tuple(m for m in METRICS if m[0] not in _KIND_ONLY or m[0] in _own(controller))
 
 _WORST = 5
 
@@ -230,7 +236,7 @@ SOFT_BOUND_TOLERANCE_DEG = 1.0
 
 def _soft_bound(runs: list[dict[str, Any]]) -> dict[str, Any]:
     """The MPC runs' largest |pitch| past the soft bound, and how many exceed the tolerance."""
-    v = [r.get("m.pitch_past_soft_bound_deg") for r in runs if r["controller"] == "mpc"]
+    v = [r.get("m.pitch_past_soft_bound_deg") for r in runs if "m.pitch_past_soft_bound_deg" in _own(r["controller"])]
     v = [x for x in v if _finite(x)]
     return {"runs": len(v), "tolerance_deg": SOFT_BOUND_TOLERANCE_DEG,
             "max_past_deg": max(v) if v else None,
@@ -351,7 +357,7 @@ def _ecdf_figure(runs: list[dict[str, Any]], dists: dict[str, Any]):
     ncol = min(3, max(n, 1))
     nrow = max(1, math.ceil(n / ncol))
     fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 3.4 * nrow), layout="constrained", squeeze=False)
-    styles = {"pid": "tab:blue", "mpc": "tab:orange"}
+    styles = {name: k.color for name, k in kinds.KINDS.items()}
     plants = sorted({r["plant"] for r in runs})
     dashes = ["-", "--", ":", "-."]
     for ax, col in zip(axes.flat, cols):

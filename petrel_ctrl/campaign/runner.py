@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .. import autopilots, closed_loop
+from .. import closed_loop, kinds
 from ..closed_loop import Guard
 from ..errors import DivergenceError
 from ..params import Vehicle
@@ -63,9 +63,7 @@ def case_setup(campaign: Campaign, case: Case) -> tuple[Vehicle, Vehicle, Scenar
 
 
 def _controller(design: Vehicle, sc: Scenario, name: str):
-    if name == "pid":
-        return autopilots.pid_autopilot(design, sc)
-    return autopilots.mpc_autopilot(design, sc)
+    return kinds.get(name).build(design, sc)
 
 
 #: a step smaller than this is judged as if it were this large (m, deg, m/s): the spec's
@@ -175,12 +173,11 @@ def fly_case(campaign: Campaign, case: Case) -> tuple[dict[str, Any], closed_loo
         rec.update(status="error", spec_failures="error", error_type=type(exc).__name__,
                    error_message=str(exc), error_where=_where(exc))
     else:
-        # the attitude envelope the run used [deg], and how far past the MPC's soft pitch bound
-        pitch_max = float(np.degrees(np.max(np.abs(res["theta"]))))
-        rec["m.pitch_max_deg"] = pitch_max
+        # the attitude envelope the run used [deg], and the kind's own metrics (the MPC's:
+        # how far past its soft pitch bound; a PID has no soft bound to be past)
+        rec["m.pitch_max_deg"] = float(np.degrees(np.max(np.abs(res["theta"]))))
         rec["m.roll_max_deg"] = float(np.degrees(np.max(np.abs(res["phi"]))))
-        if case.controller == "mpc":  # a PID has no soft bound to be past
-            rec["m.pitch_past_soft_bound_deg"] = max(0.0, pitch_max - autopilots.pitch_bound_deg(sc))
+        rec.update(kinds.get(case.controller).own_metrics(sc, res))
         metrics = {k: v for k, v in res.metrics.items() if k != "wall_time_s"}
         _flatten("m.", metrics, rec)
         events = {k: v for k, v in res.events.items() if k not in _TIMING_EVENTS}

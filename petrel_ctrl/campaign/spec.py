@@ -12,7 +12,7 @@ the key, its value and the valid range)::
                  "saltelli": Saltelli's design for Sobol' sensitivity indices; ``samples``
                  is then the base sample N (a power of 2) and a scenario with d sampled
                  dimensions is flown N (d + 2) times
-    controllers  ["pid", "mpc"]
+    controllers  ["pid", "mpc"]: registered controller kinds (default: every one)
     design       the design model: a bundled parameter set's name or a params file
     duration     [s], optional: overrides every scenario's duration
 
@@ -51,6 +51,7 @@ from typing import Any
 
 from scipy.stats import norm
 
+from .. import kinds
 from ..errors import CampaignError, ParameterError, ScenarioError
 from ..params import (
     BUNDLED_SETS, Vehicle, bundled, check_keys, check_number, load, named_toml, parse_toml, ranged, validate_fields,
@@ -63,7 +64,8 @@ __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads
 BUNDLED_CAMPAIGNS = ("robust_cruise", "robust_glide")
 DISTRIBUTIONS = ("uniform_factor", "uniform_offset", "normal_factor", "normal_offset")
 SAMPLERS = ("lhs", "sobol", "random", "saltelli")
-CONTROLLERS = ("pid", "mpc")
+#: the registered controller kinds (the default: every one)
+CONTROLLERS = kinds.NAMES
 #: variation -> (unit, valid interval, modes it applies to)
 VARIATIONS: dict[str, tuple[str, tuple[float, float], tuple[str, ...]]] = {
     "depth_step": ("m", (-400.0, 400.0), ("cruise",)),

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from .. import report
+from .. import kinds, report
 from ..mission import STATES, load_mission, run_mission
 from ..mission.planner import plan
 from .app import _PARAMS_HELP, _g, _load, _out_dir, main
@@ -19,7 +19,7 @@ __all__: list[str] = []
 
 @main.command("mission")
 @click.argument("mission_file")
-@click.option("--controller", type=click.Choice(["pid", "mpc"]), default=None,
+@click.option("--controller", type=click.Choice(kinds.NAMES), default=None,
               help="Fly every leg with this controller. Default: each leg's own (the file's).")
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
 @click.option("--plant-params", "plant_file", type=click.Path(path_type=Path),

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from .. import loops, report
+from .. import kinds, loops, report
 from ..scenario import load_scenario
 from .app import _PARAMS_HELP, _g, _load, _out_dir, main
 
@@ -21,7 +21,7 @@ _ENVELOPE = {"cruise": ((0.8, 1.0, 1.25, 1.5, 1.75, 2.0), "cruise speed [m/s]"),
 
 
 @main.command("review")
-@click.argument("controller", type=click.Choice(list(loops.CONTROLLERS)))
+@click.argument("controller", type=click.Choice(kinds.NAMES))
 @click.option("--mode", type=click.Choice(["cruise", "glide"]), default=None,
               help="The mode reviewed, on its bundled scenario (cruise_depth_heading, glide_sawtooth). "
                    "Default: the scenario's mode.")

@@ -10,7 +10,7 @@ from typing import Any
 
 import click
 
-from .. import report
+from .. import kinds, report
 from .app import _PARAMS_HELP, _g, _load, _number_list, _out_dir, _out_file, main
 
 __all__ = []
@@ -43,7 +43,8 @@ def _metrics_table(summary: dict[str, Any]) -> str:
 
 @main.command("sim")
 @click.argument("scenario")
-@click.option("--controller", type=click.Choice(["pid", "mpc"]), default="pid", show_default=True)
+@click.option("--controller", type=click.Choice(kinds.NAMES), default="pid", show_default=True,
+              help="The controller kind to design and fly.")
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
 @click.option("--plant-params", "plant_file", type=click.Path(path_type=Path),
               help="Fly a different plant: the controller is designed on --params, the run simulates this file.")
@@ -66,7 +67,7 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     Exit status 3 when an MPC run was carried by its fallbacks (some step had no plan to
     apply and held its input, or a tenth of the QPs or more were not solved).
     """
-    from .. import autopilots, closed_loop
+    from .. import closed_loop
     from ..control import autopilot
     from ..scenario import load_scenario
 
@@ -80,15 +81,8 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
                                  param_hint="--schedule")
     if duration is not None and not math.isfinite(duration):
         raise click.BadParameter(f"{duration!r}: expected a finite number of seconds", param_hint="--duration")
-    if controller == "pid":
-        gains = autopilot.load_gains(str(gains_file)) if gains_file else None
-        ctrl = autopilots.pid_autopilot(vehicle, sc, gains, schedule=schedule)
-    else:
-        import dataclasses
-
-        if schedule:
-            sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=True))
-        ctrl = autopilots.mpc_autopilot(vehicle, sc)
+    gains = autopilot.load_gains(str(gains_file)) if gains_file else None
+    ctrl = kinds.get(controller).build(vehicle, sc, gains=gains, schedule=schedule)
     if duration is not None:
         last_step = max((t for table in (sc.depth_ref, sc.heading_ref_deg, sc.speed_ref) for t, _ in table[1:]),
                         default=0.0)

@@ -7,17 +7,20 @@ poles, S and T at the plant inputs and outputs, loop-at-a-time classical and dis
 multi-loop disk margins).  :mod:`.frequency` measures the nonlinear vehicle's response to
 sinusoids beside the exact linear one, open or closed loop.  :mod:`.designs` builds a
 scenario's loops (per phase, on the design model or another plant) and their margins
-across the trim family; :mod:`.review` is the design review.
+across the trim family; :mod:`.checks` holds the review's vocabulary and the checks every
+closed loop gets, :mod:`.review` puts a kind's review together (the kinds themselves:
+:mod:`petrel_ctrl.kinds`).
 
 Units: SI and radians, deviations from the trim; frequencies in rad/s; discrete loops are
 judged in the z-plane.
 """
 
-from .designs import (CONTROLLERS, FREQUENCY_CHANNELS, DesignLoop, design_loops, envelope_margins,
+from .checks import DesignLoop
+from .designs import (FREQUENCY_CHANNELS, design_loops, envelope_margins,
                       fixed_phase_autopilot, measure_design_channels)
 from .frequency import HARMONICS, MeasuredResponse, disturbance_response, measure_response
 from .lti import REF_PREFIX, ControllerLTI, mpc_controller, pid_controller, pid_loop_lti, sampled_plant
-from .review import (DISK_FLOOR, STATUSES, Check, Review, noise_to_command, review, review_mpc, review_pid,
+from .review import (DISK_FLOOR, STATUSES, Check, Review, noise_to_command, review,
                      speed_range_checks)
 from .sensitivity import (ChannelMargins, DiskMargin, LoopAnalysis, Response, analyse_loop, broken_loop,
                           classical_margins, closed_loop, disk_margin, evaluate, frequency_grid, mu_upper)
@@ -26,7 +29,7 @@ __all__ = ["ControllerLTI", "pid_controller", "mpc_controller", "pid_loop_lti", 
            "ChannelMargins", "DiskMargin", "LoopAnalysis", "analyse_loop", "broken_loop", "classical_margins",
            "closed_loop", "disk_margin", "evaluate", "Response", "frequency_grid", "mu_upper",
            "HARMONICS", "MeasuredResponse", "disturbance_response", "measure_response",
-           "CONTROLLERS", "DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
+           "DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
            "FREQUENCY_CHANNELS", "measure_design_channels",
-           "DISK_FLOOR", "STATUSES", "Check", "Review", "noise_to_command", "review", "review_mpc", "review_pid",
+           "DISK_FLOOR", "STATUSES", "Check", "Review", "noise_to_command", "review",
            "speed_range_checks"]

@@ -1,6 +1,6 @@
 """A scenario's autopilot designs as linear loops, and their margins across the trim family.
 
-:func:`design_loops` gives, for a scenario and a controller ('pid' or 'mpc'), one
+:func:`design_loops` gives, for a scenario and a registered controller kind, one
 (plant, controller) pair per phase the autopilot runs: cruise (one per scheduled model for
 a speed-scheduled MPC), or the glide's dive and climb.  The controller is designed on
 ``vehicle``; the plant is ``plant_vehicle``'s sampled linearisation at the same trim
@@ -16,107 +16,35 @@ loses margin.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import control
 
-from .. import autopilots
-from ..errors import InputError
+from .. import kinds
+from ..control.interface import References
 from ..params import Vehicle
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES, STATE_INDEX
-from ..trim import TrimPoint, trim_cruise, trim_glide
+from ..trim import trim_cruise, trim_glide
+from .checks import DesignLoop, plant_trim
 from .frequency import MeasuredResponse, measure_response
-from .lti import ControllerLTI, mpc_controller, pid_controller, sampled_plant
+from .lti import ControllerLTI, sampled_plant
 from .sensitivity import LoopAnalysis, analyse_loop
 
-__all__ = ["CONTROLLERS", "DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
+__all__ = ["DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
            "FREQUENCY_CHANNELS", "measure_design_channels"]
 
-CONTROLLERS = ("pid", "mpc")
-_PID_GLIDE_OUTPUTS = ("phi", "theta", "psi", "u", "q", "r")
-_PID_CRUISE_OUTPUTS = ("z", "phi", "theta", "psi", "u", "q", "r")
-
-
-@dataclass(frozen=True)
-class DesignLoop:
-    """One phase's loop: the sampled plant and the LTI controller (see the module docstring)."""
-
-    phase: str
-    plant: control.StateSpace
-    controller: ControllerLTI
-
-    def analyse(self) -> LoopAnalysis:
-        return analyse_loop(self.plant, self.controller)
-
-
-def _plant_trim(plant_vehicle: Vehicle, tp: TrimPoint, sc: Scenario) -> TrimPoint:
-    """The plant's trim at the design trim's specification (speed and depth, or path angle,
-    m0 and depth)."""
-    depth = float(tp.x[STATE_INDEX["z"]])
-    if sc.mode == "cruise":
-        return trim_cruise(plant_vehicle, float(tp.outputs["speed"]), depth=depth)
-    return trim_glide(plant_vehicle, float(tp.outputs["path_angle"]), m0=abs(float(tp.u[0])), depth=depth)
-
+# the registry (petrel_ctrl.kinds) imports loops.checks and loops.lti, so this module reads
+# it only when called: at import time it may be half built
 
 def design_loops(vehicle: Vehicle, sc: Scenario, controller: str,
                  plant_vehicle: Vehicle | None = None) -> list[DesignLoop]:
-    """The loops of ``controller`` ('pid' or 'mpc') designed on ``vehicle`` for ``sc``,
-    closed on ``plant_vehicle`` (default ``vehicle``); one per phase (module docstring).
-
-    The glide PID's plant leaves out the depth (no loop feeds it back: the sawtooth
-    supervisor, not a loop, turns the dive); the MPC measures it and keeps it.
-    """
-    if controller not in CONTROLLERS:
-        raise InputError(f"controller = {controller!r}: expected one of {CONTROLLERS}")
-    pv = vehicle if plant_vehicle is None else plant_vehicle
-    out: list[DesignLoop] = []
-    if controller == "pid":
-        design = autopilots.pid_design(vehicle, sc)
-        phases = ("cruise",) if sc.mode == "cruise" else ("dive", "climb")
-        for ph in phases:
-            K = pid_controller(design, ph if sc.mode == "glide" else "dive")
-            tp = _plant_trim(pv, K.trim, sc)
-            if sc.mode == "cruise":
-                P = sampled_plant(tp, K.h, CONTROL_NAMES, _PID_CRUISE_OUTPUTS)
-            else:
-                P = sampled_plant(tp, K.h, CONTROL_NAMES, _PID_GLIDE_OUTPUTS, drop=("x", "y", "z"))
-            out.append(DesignLoop(ph, P, K))
-        return out
-    for ph, K in _mpc_controllers(_MPCDesign(vehicle, sc.mode, sc.dt, sc.initial_speed, sc.initial_depth, sc.glide,
-                                             sc.noise, sc.mpc, sc)):
-        tp = _plant_trim(pv, K.trim, sc)
-        out.append(DesignLoop(ph, sampled_plant(tp, K.h, CONTROL_NAMES, K.measured), K))
-    return out
-
-
-@dataclass(frozen=True)
-class _MPCDesign:
-    """What the MPC's design reads from a scenario (autopilots.mpc_autopilot), as a cache
-    key: the references, currents and seeds a campaign varies between cases are not in it."""
-
-    vehicle: Vehicle
-    mode: str
-    dt: float
-    speed: float
-    depth: float
-    glide: object
-    noise: object
-    options: object
-    scenario: Scenario = dataclasses.field(compare=False, hash=False, repr=False)
-
-
-@functools.lru_cache(maxsize=16)
-def _mpc_controllers(key: _MPCDesign) -> tuple[tuple[str, ControllerLTI], ...]:
-    """(phase, controller) of the MPC designed on ``key.vehicle`` for ``key.scenario``;
-    cached: a robust screen closes the one nominal design on every sampled plant, and
-    building the autopilot (its QP matrices) was two thirds of the MPC screen's time.  The
-    controllers are immutable, so sharing them is safe."""
-    ap = autopilots.mpc_autopilot(key.vehicle, key.scenario)
-    return tuple((ph, mpc_controller(mpc, ap.noise_meas, ph)) for ph, mpc in ap.mpcs.items())
+    """The loops of ``controller`` (a registered kind's name, :data:`petrel_ctrl.kinds.NAMES`)
+    designed on ``vehicle`` for ``sc``, closed on ``plant_vehicle`` (default ``vehicle``);
+    one per phase (module docstring)."""
+    kind = kinds.get(controller)
+    return kind.design_loops(vehicle, sc, vehicle if plant_vehicle is None else plant_vehicle)
 
 
 def _at(sc: Scenario, value: float) -> Scenario:
@@ -182,29 +110,12 @@ def _phase_plant(pv: Vehicle, sc: Scenario, d: DesignLoop) -> control.StateSpace
     return sampled_plant(tp, d.controller.h, CONTROL_NAMES, list(d.plant.output_labels), drop=drop)
 
 def fixed_phase_autopilot(vehicle: Vehicle, sc: Scenario, controller: str) -> tuple[object, ControllerLTI]:
-    """The scenario's autopilot (PID or MPC, designed on ``vehicle``) held in its first
-    phase (cruise, or the glide's dive: the sawtooth's depth band opened so that it never
-    switches to the climb), and that phase's LTI form: for measuring a closed-loop frequency
-    response over runs longer than a yo.  In glide the MPC's depth bounds are opened too
-    (0-1000 m, their widest): a dive of the length a slow heading sinusoid needs would
-    otherwise ride the soft bottom bound, a constraint and not the loop being measured."""
-    if controller not in CONTROLLERS:
-        raise InputError(f"controller = {controller!r}: expected one of {CONTROLLERS}")
-    if controller == "pid":
-        ap = autopilots.pid_autopilot(vehicle, sc)
-        if sc.mode == "glide":
-            ap.depth_top, ap.depth_bottom = -math.inf, math.inf
-        return ap, pid_controller(autopilots.pid_design(vehicle, sc), "dive")
-    if sc.mode == "glide":
-        sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, depth_min=0.0, depth_max=1000.0))
-    ap = autopilots.mpc_autopilot(vehicle, sc)
-    if sc.mode == "glide":
-        ap.depth_band = (-math.inf, math.inf)
-    phase = next(iter(ap.mpcs)) if sc.mode == "cruise" else "dive"
-    if ap.schedule:
-        raise InputError("fixed_phase_autopilot: a speed-scheduled MPC switches models; give a scenario without "
-                         "[mpc] schedule")
-    return ap, mpc_controller(ap.mpcs[phase], ap.noise_meas, phase)
+    """The scenario's autopilot (of the registered kind ``controller``, designed on
+    ``vehicle``) held in its first phase (cruise, or the glide's dive: the sawtooth's depth
+    band opened so that it never switches to the climb), and that phase's LTI form: for
+    measuring a closed-loop frequency response over runs longer than a yo (each kind's
+    ``fixed_phase`` says what else it opens)."""
+    return kinds.get(controller).fixed_phase(vehicle, sc)
 
 
 #: the design channels whose closed-loop response :func:`measure_design_channels` measures,
@@ -228,12 +139,11 @@ def measure_design_channels(vehicle: Vehicle, sc: Scenario, controller: str, ana
     Table 3 limit of the command."""
     ap, lti = fixed_phase_autopilot(vehicle, sc, controller)
     pv = vehicle if plant_vehicle is None else plant_vehicle
-    tp = _plant_trim(pv, lti.trim, sc)
+    tp = plant_trim(pv, lti.trim, sc)
     crossover = {c.channel: c.gain_crossover for c in analysis.inputs}
     out: dict[str, MeasuredResponse] = {}
     refs = None
     if sc.mode == "glide":
-        from ..control.interface import References
         refs = References(depth=math.nan, heading=float(tp.x[STATE_INDEX["psi"]]), speed=math.nan)
     for inp, outs in FREQUENCY_CHANNELS[sc.mode]:
         if channels is not None and inp not in channels:

@@ -9,7 +9,7 @@ north and east [m] of the launch point (NED); everything else SI.
 
 Layout::
 
-    name, description, dt [s], seed, controller = "pid" | "mpc", navigation = "dead_reckoning" | "exact"
+    name, description, dt [s], seed, controller = a registered kind ("pid", "mpc", ...), navigation = "dead_reckoning" | "exact"
     [initial]   mode = "glide" | "cruise", depth [m], heading_deg, speed [m/s] (cruise),
                 path_angle_deg, m0 [kg] (glide: the trimmed straight dive it starts in)
     [current]   as in a scenario file (petrel_ctrl.scenario.Current)
@@ -26,7 +26,7 @@ Layout::
                 kind = "waypoints": mode = "glide" | "cruise", points = [[north, east], ...],
                              acceptance_radius, and the keys of a leg of that mode (no heading,
                              yos, distance or duration): one leg per point
-                every leg: controller = "pid" | "mpc" (default: the mission's)
+                every leg: controller = a registered kind ("pid", "mpc", ...) (default: the mission's)
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .. import kinds
 from ..errors import ScenarioError
 from ..params import check_keys, check_number, named_toml, parse_toml, ranged, validate_fields
 from ..scenario import Current, Noise
@@ -46,7 +47,7 @@ __all__ = ["MissionError", "Mission", "Initial", "Guidance", "GlideLeg", "Cruise
            "load_mission", "loads_mission", "bundled_mission_text", "BUNDLED_MISSIONS"]
 
 BUNDLED_MISSIONS = ("survey_lawnmower", "transit_against_current", "glide_then_sprint")
-_CONTROLLERS = ("pid", "mpc")
+_CONTROLLERS = kinds.NAMES
 _NAVIGATION = ("dead_reckoning", "exact")
 
 
@@ -222,7 +223,7 @@ class Mission:
             raise MissionError("a mission needs at least one [[leg]]")
 
     def with_controller(self, controller: str) -> Mission:
-        """The mission with every leg flown by ``controller`` ('pid' or 'mpc')."""
+        """The mission with every leg flown by ``controller`` (a registered kind's name)."""
         _controller("", controller)
         return dataclasses.replace(self, legs=tuple(dataclasses.replace(leg, controller=controller)
                                                     for leg in self.legs))

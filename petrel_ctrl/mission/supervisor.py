@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import autopilots
+from .. import kinds
 from ..control.interface import Controller, Measurement, References
 from ..params import Vehicle
 from ..scenario import Glide, Scenario, Spec
@@ -106,7 +106,7 @@ def glide_turn_rate(vehicle: Vehicle, path_angle_deg: float, m0: float) -> float
 
 
 def _autopilot(vehicle: Vehicle, sc: Scenario, kind: str) -> Controller:
-    return autopilots.pid_autopilot(vehicle, sc) if kind == "pid" else autopilots.mpc_autopilot(vehicle, sc)
+    return kinds.get(kind).build(vehicle, sc)
 
 
 @dataclass

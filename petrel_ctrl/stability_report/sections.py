@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import analysis, autopilots, closed_loop, envelope, loops, paper, plotting, report, trim
+from .. import analysis, autopilots, closed_loop, envelope, kinds, loops, paper, plotting, report, trim
 from ..control import autopilot, mpc
 from ..linearization import linearize
 from ..scenario import load_scenario
@@ -266,7 +266,7 @@ def _closed_loops(c: _Context) -> None:
     for mode, name in (("cruise", "cruise_depth_heading"), ("glide", "glide_sawtooth")):
         sc = load_scenario(name)
         shown = {}
-        for ctrl in loops.CONTROLLERS:
+        for ctrl in kinds.NAMES:
             for d in loops.design_loops(vehicle, sc, ctrl):
                 a = d.analyse()
                 out["loops"].append(_loop_row(mode, ctrl, d.phase, a))
@@ -282,7 +282,7 @@ def _closed_loops(c: _Context) -> None:
             f"fig_loops_sigma_{mode}.png")
         values, label = family[mode]
         env = {}
-        for ctrl in loops.CONTROLLERS:
+        for ctrl in kinds.NAMES:
             env[f"{ctrl.upper()} fixed"] = loops.envelope_margins(vehicle, sc, ctrl, values)
             env[f"{ctrl.upper()} rescheduled"] = loops.envelope_margins(vehicle, sc, ctrl, values, scheduled=True)
         out["envelope"][mode] = {"label": label, "rows": [{"design": k, **r} for k, rows in env.items() for r in rows]}

@@ -1,0 +1,79 @@
+"""What a controller kind gives the workbench: one :class:`ControllerKind` per kind, read by
+every command that designs, flies, screens or reviews a controller (``sim``, ``campaign``,
+``mission``, ``review``, the stability report).  Code outside :mod:`petrel_ctrl.kinds` never
+compares a kind's name with a string: it asks the registry for the kind and calls its parts.
+
+Units and frames are those of the parts' own modules: SI and radians, deviations from the
+trim for the LTI forms, the body and NED frames of docs/model.md sec. 1.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from ..control.interface import Controller
+from ..loops.checks import DesignLoop, Review
+from ..loops.lti import ControllerLTI
+from ..params import Vehicle
+from ..scenario import Scenario
+
+__all__ = ["ControllerKind"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerKind:
+    """One kind of controller and what the workbench needs of it.
+
+    Attributes
+    ----------
+    name : str
+        The name users give (``--controller NAME``, ``controllers = [...]`` in a campaign,
+        ``controller = NAME`` in a mission leg).
+    summary : str
+        One line for help texts and reports.
+    build : callable
+        ``build(vehicle, sc, *, gains=None, schedule=False) -> Controller``: the controller
+        designed on ``vehicle`` for the scenario (its mode, trims, sample time, noise and
+        options), with fresh state.  ``gains`` (a loaded gains file) and ``schedule``
+        (cruise speed scheduling) are refused with an :class:`~petrel_ctrl.errors.InputError`
+        by a kind that has none.
+    design_loops : callable
+        ``design_loops(vehicle, sc, plant_vehicle) -> list[DesignLoop]``: one (sampled
+        plant, LTI controller) pair per phase the controller runs, designed on ``vehicle``
+        and closed on ``plant_vehicle``'s linearisation at the same trim specification.
+    review : callable
+        ``review(vehicle, sc, plant_vehicle) -> Review``: the closed-loop checks of every
+        phase and the kind's own design checks.
+    screen : callable
+        ``screen(design_vehicle, plant_vehicle, sc) -> dict``: the campaign's linear screen
+        of one sampled plant closed by the nominal design (``stable``, ``disk_margin`` [-],
+        ``phase_margin_deg`` and the kind's own figures).
+    fixed_phase : callable
+        ``fixed_phase(vehicle, sc) -> (Controller, ControllerLTI)``: the controller held in
+        its first phase (a glide never turning its dive), and that phase's LTI form, for a
+        frequency response measured over runs longer than a yo.
+    scheduled : callable
+        ``scheduled(sc) -> bool``: whether the controller switches its design with the
+        measured speed in this scenario (then no fixed-design speed check applies).
+    metrics : frozenset of str
+        Campaign metrics (``m.`` keys) only this kind reports.
+    own_metrics : callable
+        ``own_metrics(sc, result) -> dict``: those metrics of one closed-loop run (a
+        :class:`~petrel_ctrl.closed_loop.ClosedLoopResult`), keyed as in ``metrics``.
+    color : str
+        Its colour in the comparison figures (a matplotlib colour).
+    """
+
+    name: str
+    summary: str
+    build: Callable[..., Controller]
+    design_loops: Callable[[Vehicle, Scenario, Vehicle], list[DesignLoop]]
+    review: Callable[[Vehicle, Scenario, Vehicle | None], Review]
+    screen: Callable[[Vehicle, Vehicle, Scenario], dict[str, Any]]
+    fixed_phase: Callable[[Vehicle, Scenario], tuple[Controller, ControllerLTI]]
+    scheduled: Callable[[Scenario], bool]
+    metrics: frozenset[str] = frozenset()
+    own_metrics: Callable[[Scenario, Any], dict[str, float]] = lambda sc, result: {}
+    color: str = "k"

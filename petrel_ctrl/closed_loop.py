@@ -44,7 +44,7 @@ from .model import outputs as model_outputs
 from .params import Vehicle
 from .scenario import Noise, Scenario
 from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_INDEX, STATE_NAMES
-from .simulate import array_call, zoh_step
+from .simulate import array_call, flight_step
 from .control.interface import Controller, Measurement, References
 from .timeseries import TimeSeries
 from .trim import TrimPoint, trim_cruise, trim_glide
@@ -52,7 +52,6 @@ from .trim import TrimPoint, trim_cruise, trim_glide
 __all__ = ["ClosedLoopResult", "Guard", "Step", "initial_trim", "last_step", "limit_violation", "measure", "run", "step_metrics",
            "heading_step_metrics"]
 
-_RK4_MAX_STEP = 0.025  # s: well below the 0.1 s rudder actuator time constant
 _REF_UNITS = {"depth": "m", "heading": "rad", "speed": "m/s"}
 _UNIT_TAG = {"kg": "kg", "m": "m", "rad": "rad", "rev/s": "revps"}
 #: the longest run :func:`run` accepts [s] (a day: far beyond any scenario of this vehicle)
@@ -169,9 +168,8 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     tp = start or initial_trim(vehicle, sc)
     x = np.r_[tp.x, tp.u]
     x[STATE_INDEX["psi"]] = math.radians(sc.initial_heading_deg)
-    substeps = max(1, math.ceil(h / _RK4_MAX_STEP - 1e-9))
     current = sc.current.any
-    F = array_call(zoh_step(vehicle, h, actuators=True, substeps=substeps, current=current))
+    F = array_call(flight_step(vehicle, h, current=current))
     c = np.array(sc.current.parameters())
     rng = np.random.default_rng(sc.seed)
     ts = np.arange(n_steps + 1) * h

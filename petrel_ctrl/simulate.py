@@ -29,7 +29,7 @@ from .params import Vehicle
 from .signals import CONTROL_NAMES, OUTPUT_NAMES, OUTPUT_UNITS, STATE_NAMES
 from .timeseries import TimeSeries
 
-__all__ = ["Segment", "SimResult", "simulate", "zoh_step", "array_call", "DEFAULT_X0"]
+__all__ = ["Segment", "SimResult", "simulate", "zoh_step", "flight_step", "RK4_MAX_STEP", "array_call", "DEFAULT_X0"]
 
 #: The paper's initial state (sec. 4): u = 0.01 m/s, everything else zero.
 DEFAULT_X0 = np.r_[0.01, np.zeros(N_STATES - 1)]
@@ -282,6 +282,20 @@ def zoh_step(vehicle: Vehicle, h: float, actuators: bool = False, substeps: int 
     if current:
         return ca.Function("F", [x, u, c], [xk], ["x", "u", "c"], ["x_next"])
     return ca.Function("F", [x, u], [xk], ["x", "u"], ["x_next"])
+
+
+#: the longest RK4 substep of a closed-loop flight [s]: well below the 0.1 s rudder actuator
+#: time constant (and the 0.25 s roll rate), so the integration error is the controller's
+#: business, not the integrator's
+RK4_MAX_STEP = 0.025
+
+
+def flight_step(vehicle: Vehicle, h: float, *, current: bool = False) -> ca.Function:
+    """The zero-order-hold step every closed-loop flight integrates (``closed_loop.run``,
+    the mission runner, ``loops.measure_response``): :func:`zoh_step` over the sample time
+    ``h`` [s] with the actuators, in substeps of at most :data:`RK4_MAX_STEP`."""
+    return zoh_step(vehicle, h, actuators=True, substeps=max(1, math.ceil(h / RK4_MAX_STEP - 1e-9)),
+                    current=current)
 
 
 def array_call(F: ca.Function) -> Callable[..., np.ndarray]:

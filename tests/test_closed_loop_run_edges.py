@@ -11,7 +11,7 @@ import re
 import numpy as np
 import pytest
 
-from petrel_ctrl import autopilots
+from petrel_ctrl import autopilots, simulate
 from petrel_ctrl import closed_loop as cl
 from petrel_ctrl.errors import DivergenceError, InputError
 from petrel_ctrl.scenario import load_scenario
@@ -52,13 +52,15 @@ def test_a_duration_that_is_not_a_number_in_range_is_refused(r1, cruise, duratio
 @pytest.mark.parametrize("dt, substeps", [(0.1, 4), (0.05, 2), (0.025, 1), (0.11, 5), (0.2, 8)])
 def test_each_sample_is_integrated_in_rk4_steps_of_at_most_25_ms(r1, cruise, monkeypatch, dt, substeps):
     seen = []
-    zoh = cl.zoh_step
+    zoh = simulate.zoh_step
 
     def spy(vehicle, h, **kw):
         seen.append((h, kw["substeps"]))
         return zoh(vehicle, h, **kw)
 
-    monkeypatch.setattr(cl, "zoh_step", spy)
+    # the closed loop, the mission runner and measure_response all integrate through
+    # simulate.flight_step, which calls zoh_step with the one step limit
+    monkeypatch.setattr(simulate, "zoh_step", spy)
     sc = dataclasses.replace(cruise, dt=dt)
     cl.run(r1, sc, Held(np.zeros(6)), duration=4 * dt)
     assert seen == [(dt, substeps)]

@@ -37,7 +37,7 @@ from ..errors import InputError, SimulationError
 from ..linearization import linearize
 from ..model import N_STATES
 from ..signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
-from ..simulate import zoh_step
+from ..simulate import flight_step
 from ..trim import TrimPoint
 from .lti import ControllerLTI
 from .sensitivity import Response, closed_loop
@@ -46,7 +46,6 @@ __all__ = ["HARMONICS", "MeasuredResponse", "disturbance_response", "measure_res
 
 #: harmonics fitted (the first is the response; the others the distortion)
 HARMONICS = 3
-_RK4_MAX_STEP = 0.025  # s, as the closed loop's
 _FULL = list(STATE_NAMES) + [f"{c}_actual" for c in CONTROL_NAMES]
 
 
@@ -262,7 +261,7 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
     x_trim = np.r_[tp.x, tp.u]
     iy = [_FULL.index(o) for o in outputs]
     if plant == "nonlinear":
-        F = zoh_step(tp.vehicle, h, actuators=True, substeps=max(1, math.ceil(h / _RK4_MAX_STEP - 1e-9)))
+        F = flight_step(tp.vehicle, h)
 
         def step(x: np.ndarray, u: np.ndarray, k: int) -> np.ndarray:
             return np.array(F(x, u)).ravel()

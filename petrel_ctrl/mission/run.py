@@ -33,7 +33,7 @@ from ..errors import DivergenceError, InputError
 from ..model import N_STATES, current_n
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
-from ..simulate import array_call, zoh_step
+from ..simulate import array_call, flight_step
 from ..timeseries import TimeSeries
 from ..trim import trim_cruise, trim_glide
 from .energy import SUBSYSTEMS, energy_increments
@@ -43,7 +43,6 @@ from .supervisor import STATES, MissionSupervisor
 
 __all__ = ["MissionResult", "run_mission", "mission_metrics", "MAX_MISSION_DURATION"]
 
-_RK4_MAX_STEP = 0.025  # s, as the closed loop's
 #: the longest mission simulated [s] (two days)
 MAX_MISSION_DURATION = 172800.0
 _MODES = ("glide", "cruise", "surface")
@@ -156,8 +155,7 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
     t0_wall = time.perf_counter()
     plant = plant or vehicle
     h = mission.dt
-    substeps = max(1, math.ceil(h / _RK4_MAX_STEP - 1e-9))
-    F = array_call(zoh_step(plant, h, actuators=True, substeps=substeps, current=True))
+    F = array_call(flight_step(plant, h, current=True))
     c = np.array(mission.current.parameters())
     c_surface = np.array(current_n(ca.DM(0.0), ca.DM(c))).ravel()[:2]
     rng = np.random.default_rng(mission.seed)

@@ -348,5 +348,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
 
 
 def bundled_scenario_text(name: str) -> str:
-    """Text of a bundled scenario file (to copy and edit)."""
+    """Text of a bundled scenario file (to copy and edit); a name that is none of
+    :data:`BUNDLED_SCENARIOS` is a :class:`ScenarioError` naming them."""
+    if name not in BUNDLED_SCENARIOS:
+        raise ScenarioError(f"scenario {name!r}: not a bundled scenario; expected one of {list(BUNDLED_SCENARIOS)}")
     return resources.files("petrel_ctrl").joinpath("data", "scenarios", f"{name}.toml").read_text("utf-8")

@@ -34,7 +34,7 @@ the key, its value and the valid range)::
         "viscous.Z_alpha" = {dist = "uniform_factor", lo = 0.7, hi = 1.3}
         "viscous.K_beta"  = {dist = "uniform_offset", lo = -1.0, hi = 1.0}   (additive: a
                             zero coefficient scaled stays zero)
-        "geometry.z_w"    = {dist = "normal_factor", sigma = 0.1}           (mean 1)
+        "mass.z_w"        = {dist = "normal_factor", sigma = 0.1}           (mean 1)
                             also "normal_offset" (mean 0, sigma)
 
 A sampled plant that is not a valid vehicle (a factor making a mass negative) is recorded
@@ -64,6 +64,8 @@ __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads
 BUNDLED_CAMPAIGNS = ("robust_cruise", "robust_glide")
 DISTRIBUTIONS = ("uniform_factor", "uniform_offset", "normal_factor", "normal_offset")
 SAMPLERS = ("lhs", "sobol", "random", "saltelli")
+#: keys the uncertainty's error message gives as examples (each one a parameter it accepts)
+EXAMPLE_KEYS = ("viscous.Z_alpha", "mass.z_w", "added_mass.l33")
 #: the registered controller kinds (the default: every one)
 CONTROLLERS = kinds.NAMES
 #: variation -> (unit, valid interval, modes it applies to)
@@ -193,7 +195,7 @@ def parameter_value(vehicle: Vehicle, key: str) -> float:
     table = getattr(vehicle, section, None)
     if not name or table is None or not dataclasses.is_dataclass(table) or not hasattr(table, name):
         raise CampaignError(f"plant.uncertain: {key!r} is not a parameter; expected 'section.name', e.g. "
-                            "'viscous.Z_alpha', 'geometry.z_w', 'added_mass.X_udot'")
+                            + ", ".join(map(repr, EXAMPLE_KEYS)))
     v = getattr(table, name)
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise CampaignError(f"plant.uncertain: {key!r} = {v!r} is not a single number")

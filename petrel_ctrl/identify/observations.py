@@ -30,7 +30,6 @@ Every error names the file, the case and the key.
 from __future__ import annotations
 
 import csv
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +40,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..params import check_keys, named_toml, parse_toml
 from ..signals import CONTROL_NAMES
+from ..validate import finite_real
 
 __all__ = ["QUANTITIES", "SteadyCase", "Observations", "load_observations", "loads_observations",
            "BUNDLED_OBSERVATIONS", "ObservationError", "CHANNELS", "Series", "read_series_csv", "write_series_csv"]
@@ -161,9 +161,7 @@ def write_series_csv(series: Series, path: Path) -> Path:
 
 
 def _num(where: str, v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ObservationError(f"{where} = {v!r}: expected a finite number")
-    return float(v)
+    return finite_real(where, v, error=ObservationError)
 
 
 def _case(origin: str, k: int, data: Any) -> SteadyCase:

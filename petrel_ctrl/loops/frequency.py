@@ -38,6 +38,7 @@ from ..linearization import linearize
 from ..model import N_STATES
 from ..signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
 from ..simulate import flight_step
+from ..validate import frequencies, integer_in, positive, real_array
 from ..trim import TrimPoint
 from .lti import ControllerLTI
 from .sensitivity import Response, closed_loop
@@ -226,20 +227,16 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
     bad = [o for o in outputs if o not in _FULL]
     if bad or not outputs:
         raise InputError(f"outputs {bad or list(outputs)}: expected states or <control>_actual among {_FULL}")
-    if not (math.isfinite(h) and h > 0):
-        raise InputError(f"h = {h!r} s: expected > 0")
-    w = np.asarray(omega, dtype=float)
-    if w.ndim != 1 or not len(w) or np.any(~np.isfinite(w)) or np.any(w <= 0) or np.any(w >= math.pi / h):
-        raise InputError(f"omega = {list(omega)} rad/s: expected values in (0, {math.pi / h:.4g}) (Nyquist, h = {h:g} s)")
-    a_all = np.asarray(amplitudes, dtype=float)
-    if a_all.ndim != 1 or not len(a_all) or np.any(~np.isfinite(a_all)) or np.any(a_all <= 0):
-        raise InputError(f"amplitudes = {list(amplitudes)}: expected positive values [{inp} unit]")
+    h = positive("h", h, unit="s")
+    w = frequencies("omega", omega)
+    if np.any(w >= math.pi / h):
+        raise InputError(f"omega = {w.tolist()} rad/s: expected values in (0, {math.pi / h:.4g}) (Nyquist, h = {h:g} s)")
+    a_all = real_array("amplitudes", amplitudes, lo=0.0, lo_open=True, unit=f"[{inp} unit]")
     if (controller is None) != (lti is None):
         raise InputError("measure_response: a closed loop needs both the controller and its LTI form (lti)")
     if plant not in ("nonlinear", "linear"):
         raise InputError(f"plant = {plant!r}: expected 'nonlinear' or 'linear'")
-    if not (isinstance(periods, int) and periods >= 2):
-        raise InputError(f"periods = {periods!r}: expected an integer >= 2")
+    periods = integer_in("periods", periods, 2, 10_000)
     k_in = CONTROL_NAMES.index(inp)
     lo, hi = tp.vehicle.limits.bounds(inp)
     if np.any(tp.u[k_in] + a_all > hi) or np.any(tp.u[k_in] - a_all < lo):

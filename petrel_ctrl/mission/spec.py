@@ -32,7 +32,6 @@ Layout::
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -40,8 +39,9 @@ from typing import Any
 
 from .. import kinds
 from ..errors import ScenarioError
-from ..params import check_keys, check_number, named_toml, parse_toml, ranged, validate_fields
+from ..params import check_keys, named_toml, parse_toml, ranged, validate_fields
 from ..scenario import Current, Noise
+from ..validate import finite_real
 
 __all__ = ["MissionError", "Mission", "Initial", "Guidance", "GlideLeg", "CruiseLeg", "SurfaceLeg", "Leg",
            "load_mission", "loads_mission", "bundled_mission_text", "BUNDLED_MISSIONS"]
@@ -64,12 +64,11 @@ def _controller(where: str, v: Any) -> str:
 def _point(where: str, v: Any) -> tuple[float, float] | None:
     if v is None:
         return None
-    if (not isinstance(v, (list, tuple)) or len(v) != 2
-            or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in v)):
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
         raise MissionError(f"{where} = {v!r}: expected [north, east] in m")
-    for c in v:
-        check_number(where, c, "m", (-1e6, 1e6, False, False), MissionError)
-    return (float(v[0]), float(v[1]))
+    north, east = (finite_real(f"{where}[{k}]", c, lo=-1e6, hi=1e6, unit="m", error=MissionError)
+                   for k, c in zip(("north", "east"), v))
+    return (north, east)
 
 
 @dataclass(frozen=True, kw_only=True)

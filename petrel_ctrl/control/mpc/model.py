@@ -16,6 +16,7 @@ from ...errors import InputError
 from ...linearization import linearize
 from ...signals import CONTROL_NAMES, STATE_NAMES
 from ...trim import TrimPoint
+from ...validate import finite_real, integer_in, positive, real_array
 
 __all__ = ["MPCWeights", "MPCModel", "mpc_model", "augmented_lqr", "unconstrained_poles", "trim_value",
            "trim_values"]
@@ -44,11 +45,12 @@ class MPCWeights:
     rho_slack: float = 1e2
 
     def __post_init__(self) -> None:
-        if not 2 <= self.horizon <= 400:
-            raise InputError(f"MPC horizon = {self.horizon}: expected 2..400 steps")
+        integer_in("MPCWeights.horizon", self.horizon, 2, 400, unit="steps")
         for name in ("q_y", "r_du", "r_u"):
-            if any(not (math.isfinite(v) and v >= 0) for v in getattr(self, name)):
-                raise InputError(f"MPC weights {name} = {getattr(self, name)}: expected finite values >= 0")
+            real_array(f"MPCWeights.{name}", getattr(self, name), lo=0.0)
+        finite_real("MPCWeights.q_reg", self.q_reg, lo=0.0)
+        # the exact-penalty slack cost: zero or negative would reward a violated bound
+        positive("MPCWeights.rho_slack", self.rho_slack)
 
 
 @dataclass(frozen=True)

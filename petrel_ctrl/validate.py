@@ -78,8 +78,8 @@ def real_array(name: str, v: Any, *, ndim: int | None = 1, lo: float = -_INF, hi
     """``v`` (a number or a nested sequence of them) as a float array of ``ndim``
     dimensions (a scalar counts as one element when ``ndim`` is 1; None: any) whose
     elements are finite reals in the interval, else ``error`` naming ``name``."""
-    want = f"{'a ' + str(ndim) + '-D array' if ndim is not None else 'an array'} of " \
-           f"{interval_text(lo, hi, lo_open, False, unit).replace('a value', 'values').replace('a finite number', 'finite numbers')}"
+    each = interval_text(lo, hi, lo_open, False, unit).replace("a value", "values")
+    want = f"{f'a {ndim}-D array' if ndim is not None else 'an array'} of {each.replace('a finite number', 'finite numbers')}"
     try:
         a = np.asarray(v, dtype=object)
     except (TypeError, ValueError):  # a ragged nesting NumPy refuses

@@ -117,15 +117,12 @@ def _planned_past(mpc: LinearMPC, z: np.ndarray) -> dict[str, float]:
             ((n, float(np.max(slack[:, i]))) for i, n in enumerate(mpc.model.constrained))}
 
 
-def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenario,
-                 mpcs: dict[str, LinearMPC], estimator_gain: np.ndarray | None) -> list[Check]:
-    """The MPC's own checks of one phase's model (module docstring); ``estimator_gain``
-    replaces the Kalman gain (to review a variant)."""
-    m, w = mpc.model, mpc.weights
-    nx, nu = m.B.shape
+def _offset_free(phase: str, mpc: LinearMPC) -> list[Check]:
+    """Offset-free: the disturbance model detectable."""
+    m = mpc.model
+    nx = m.B.shape[0]
     nd = m.E.shape[1]
     checks: list[Check] = []
-    # offset-free: detectability of the disturbance model
     M = np.block([[m.A - np.eye(nx), m.E], [m.C_m, np.zeros((m.C_m.shape[0], nd))]])
     rank = int(np.linalg.matrix_rank(M, tol=1e-9 * np.linalg.norm(M)))
     A_a = np.block([[m.A, m.E], [np.zeros((nd, nx)), np.eye(nd)]])
@@ -138,7 +135,14 @@ def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenari
                         f"rank [[A - I, E], [C_m, 0]] = {nx + nd}",
                         f"rank {rank} with {nd} disturbances and {m.C_m.shape[0]} measurements"
                         + (f"; undetectable modes at z = {undetect[:3]}" if undetect else "")))
-    # target calculation
+    return checks
+
+
+def _target(phase: str, mpc: LinearMPC) -> list[Check]:
+    """The target calculation well-posed (full row rank, its condition)."""
+    m = mpc.model
+    nx, nu = m.B.shape
+    checks: list[Check] = []
     T = np.block([[m.A - np.eye(nx), m.B], [m.C_y, np.zeros((m.C_y.shape[0], nu))]])
     rT = int(np.linalg.matrix_rank(T, tol=1e-9 * np.linalg.norm(T)))
     sv = np.linalg.svd(T, compute_uv=False)
@@ -155,7 +159,13 @@ def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenari
     # rank-deficient: the target is a least-squares compromise (warn); ill-conditioned: warn
     checks.append(Check("target calculation well-posed", phase, "pass" if full_rank and condT < 1e10 else "warn",
                         condT, "full row rank; condition < 1e10", detail))
-    # weights
+    return checks
+
+
+def _weights(phase: str, mpc: LinearMPC) -> list[Check]:
+    """The QP Hessian's conditioning and each input's Bryson weight."""
+    m, w = mpc.model, mpc.weights
+    checks: list[Check] = []
     condH = float(np.linalg.cond(mpc.H.toarray()))
     checks.append(Check("QP Hessian conditioning", phase, grade(condH, 1e8, 1e12, higher_is_better=False), condH,
                         "<= 1e8 pass, <= 1e12 warn", "condition number of the QP's Hessian (scaled variables)"))
@@ -167,7 +177,14 @@ def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenari
                             "1/sqrt(r_u) within 0.01-10x half of Table 3's range",
                             f"1/sqrt(r_u) = {1 / math.sqrt(ru) if ru > 0 else math.inf:.3g} against "
                             f"{half[CONTROL_NAMES.index(n)]:.3g}"))
-    # horizon
+    return checks
+
+
+def _horizon(phase: str, mpc: LinearMPC) -> tuple[list[Check], float]:
+    """The horizon against the slowest tracked regulator mode; also that
+    mode's time constant tau [s] (NaN if not computed), for the estimator check."""
+    m, w = mpc.model, mpc.weights
+    checks: list[Check] = []
     try:
         tau = _regulator_tau(mpc)
         ratio = w.horizon * m.h / tau if math.isfinite(tau) else math.nan
@@ -178,7 +195,16 @@ def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenari
     except Exception as exc:  # noqa: BLE001
         checks.append(Check("horizon against the slowest tracked mode", phase, "fail", None, "", f"not computed: {exc}"))
         tau = math.nan
-    # hard bounds
+    return checks, tau
+
+
+def _bounds(phase: str, mpc: LinearMPC, sc: Scenario, mpcs: dict[str, LinearMPC]) -> list[Check]:
+    """The hard bounds feasible at the trim, and the soft-bound penalty exact over the
+    scenario's largest manoeuvres."""
+    m, w = mpc.model, mpc.weights
+    nx, nu = m.B.shape
+    nd = m.E.shape[1]
+    checks: list[Check] = []
     inside_y = bool(np.all(m.y_lo <= 0) and np.all(m.y_hi >= 0))
     inside_u = bool(np.all(m.u_lo <= 1e-12) and np.all(m.u_hi >= -1e-12))
     hard = LinearMPC(m, w, dict(mpc.settings), hard_bounds=True, slack_unit=mpc.slack_unit)
@@ -190,7 +216,6 @@ def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenari
                         f"trim inside output bounds {inside_y} (lower bounds below the trim by "
                         f"{', '.join(f'{k} {v:.3g}' for k, v in y0.items())}), inside input bounds {inside_u}; "
                         f"hard QP: {st.value}"))
-    # soft-bound exactness over the largest manoeuvres
     rows = hard.output_bound_rows()
     for label, x0, up, r in _manoeuvres(sc, phase, mpcs):
         st, _, y = hard.solve_full(x0, up, np.zeros(nd), r)
@@ -214,7 +239,16 @@ def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenari
                             f"< rho = {w.rho_slack:g}; else planned past the bound <= 0.1 deg / 0.1 m (warn)",
                             f"{label}: the hard-bounded QP's multiplier {lam_max:.3g} exceeds the penalty; the soft QP "
                             f"plans past its bounds by {worst}"))
-    # estimator
+    return checks
+
+
+def _estimator(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, estimator_gain: np.ndarray | None,
+               tau: float) -> list[Check]:
+    """The estimator stable, and its bandwidth against the regulator's (time constant ``tau`` [s])."""
+    m = mpc.model
+    nx = m.B.shape[0]
+    nd = m.E.shape[1]
+    checks: list[Check] = []
     try:
         A_a, C_a, L = kalman(m, noise_meas)
         if estimator_gain is not None:
@@ -230,3 +264,12 @@ def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenari
     except Exception as exc:  # noqa: BLE001
         checks.append(Check("estimator stable", phase, "fail", None, "", f"no estimator: {type(exc).__name__}: {exc}"))
     return checks
+
+
+def model_checks(phase: str, mpc: LinearMPC, noise_meas: np.ndarray, sc: Scenario,
+                 mpcs: dict[str, LinearMPC], estimator_gain: np.ndarray | None) -> list[Check]:
+    """The MPC's own checks of one phase's model (module docstring); ``estimator_gain``
+    replaces the Kalman gain (to review a variant)."""
+    horizon, tau = _horizon(phase, mpc)
+    return [*_offset_free(phase, mpc), *_target(phase, mpc), *_weights(phase, mpc), *horizon,
+            *_bounds(phase, mpc, sc, mpcs), *_estimator(phase, mpc, noise_meas, estimator_gain, tau)]

@@ -33,9 +33,8 @@ import numpy as np
 from .. import autopilots
 from ..control.mpc import LinearMPC, MPCAutopilot, MPCWeights, augmented_lqr
 from ..errors import InputError
-from ..loops.checks import Check, DesignLoop, Review, loop_checks, plant_trim
+from ..loops.checks import Check, DesignLoop, Review, loop_checks, lti_screen, plant_trim
 from ..loops.lti import ControllerLTI, mpc_controller, sampled_plant
-from ..loops.sensitivity import broken_loop, closed_loop, frequency_grid, phase_and_disk_margins
 from ..params import Vehicle
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES
@@ -151,26 +150,9 @@ def screen(design_v: Vehicle, plant: Vehicle, sc: Scenario) -> dict[str, Any]:
         state_feedback = max(state_feedback, float(np.max(np.abs(np.linalg.eigvals(Ap - Bp @ K)))))
     # the controller as it runs on the perturbed plant's full sampled linearisation with the
     # actuators (the prediction model is a reduced one)
-    worst, dm_min, pm_min = 0.0, math.inf, math.inf
-    for loop in design_loops(design_v, sc, plant):
-        A_cl = np.asarray(closed_loop(loop.plant, loop.controller).A)
-        if not np.all(np.isfinite(A_cl)):
-            raise ValueError(f"MPC screen: the {loop.phase} closed loop has non-finite entries")
-        rho = float(np.max(np.abs(np.linalg.eigvals(A_cl))))
-        worst = max(worst, rho)
-        if rho >= 1.0:
-            dm_min = pm_min = 0.0  # an unstable loop has no margin (as loops.analyse_loop says)
-            continue
-        grid = frequency_grid(loop.controller.h)
-        for command in loop.controller.commands:
-            L = broken_loop(loop.plant, loop.controller, "input", command)
-            # the crossings bracketed on the 800-point grid and refined by Brent's method on the
-            # discrete loop (control.stability_margins' polynomial method loses the phase of
-            # these 40-state loops); the same margins to 1e-12 as on 4000 points, 6x faster
-            pm, dm = phase_and_disk_margins(L, grid)
-            dm_min, pm_min = min(dm_min, dm), min(pm_min, pm)
-    return {"stable": worst < 1.0, "max_abs_z": worst, "max_abs_z_state_feedback": state_feedback,
-            "disk_margin": dm_min, "phase_margin_deg": pm_min}
+    scr = lti_screen(design_loops(design_v, sc, plant))
+    return {"stable": scr["stable"], "max_abs_z": scr["max_abs_z"], "max_abs_z_state_feedback": state_feedback,
+            "disk_margin": scr["disk_margin"], "phase_margin_deg": scr["phase_margin_deg"]}
 
 
 def own_metrics(sc: Scenario, result: Any) -> dict[str, float]:

@@ -25,10 +25,10 @@ from ..scenario import Scenario
 from ..signals import CONTROL_NAMES, STATE_INDEX
 from ..trim import TrimPoint, trim_cruise, trim_glide
 from .lti import ControllerLTI
-from .sensitivity import LoopAnalysis, analyse_loop
+from .sensitivity import LoopAnalysis, analyse_loop, broken_loop, closed_loop, frequency_grid, phase_and_disk_margins
 
-__all__ = ["DISK_FLOOR", "STATUSES", "Check", "Review", "DesignLoop", "grade", "loop_checks", "noise_sigmas",
-           "noise_to_command", "plant_trim"]
+__all__ = ["DISK_FLOOR", "STATUSES", "Check", "Review", "DesignLoop", "grade", "loop_checks", "lti_screen",
+           "noise_sigmas", "noise_to_command", "plant_trim"]
 
 STATUSES = ("pass", "warn", "fail")
 #: disk-margin floors: (pass at or above, warn at or above)
@@ -175,3 +175,31 @@ def plant_trim(plant_vehicle: Vehicle, tp: TrimPoint, sc: Scenario) -> TrimPoint
     if sc.mode == "cruise":
         return trim_cruise(plant_vehicle, float(tp.outputs["speed"]), depth=depth)
     return trim_glide(plant_vehicle, float(tp.outputs["path_angle"]), m0=abs(float(tp.u[0])), depth=depth)
+
+
+def lti_screen(loops: list[DesignLoop]) -> dict[str, float | bool]:
+    """The campaign's linear screen of discrete LTI loops (one per phase): ``max_abs_z``, the
+    largest closed-loop |z| over the phases; ``stable`` when it is below 1; and the smallest
+    loop-at-a-time input margins over the phases and commands, ``disk_margin`` [-] and
+    ``phase_margin_deg`` [deg] (each command broken, the other loops and the estimator
+    closed; the discrete loop judged up to the Nyquist frequency), both 0 when a phase's
+    closed loop is unstable: an unstable loop has no margin (as :func:`analyse_loop` says)."""
+    worst, dm_min, pm_min = 0.0, math.inf, math.inf
+    for loop in loops:
+        A_cl = np.asarray(closed_loop(loop.plant, loop.controller).A)
+        if not np.all(np.isfinite(A_cl)):
+            raise ValueError(f"screen: the {loop.phase} closed loop has non-finite entries")
+        rho = float(np.max(np.abs(np.linalg.eigvals(A_cl))))
+        worst = max(worst, rho)
+        if rho >= 1.0:
+            dm_min = pm_min = 0.0
+            continue
+        grid = frequency_grid(loop.controller.h)
+        for command in loop.controller.commands:
+            L = broken_loop(loop.plant, loop.controller, "input", command)
+            # the crossings bracketed on the 800-point grid and refined by Brent's method on the
+            # discrete loop (control.stability_margins' polynomial method loses the phase of
+            # 40-state loops); the same margins to 1e-12 as on 4000 points, 6x faster
+            pm, dm = phase_and_disk_margins(L, grid)
+            dm_min, pm_min = min(dm_min, dm), min(pm_min, pm)
+    return {"stable": worst < 1.0, "max_abs_z": worst, "disk_margin": dm_min, "phase_margin_deg": pm_min}

@@ -55,7 +55,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("autopilots", "closed_loop", "campaign.store", "campaign.executors"),
     ("loops.checks",),
     ("kinds.base", "kinds.mpc_checks"),
-    ("kinds.pid", "kinds.mpc"),
+    ("kinds.pid", "kinds.mpc", "kinds.lqi"),
     ("kinds",),
     ("campaign.spec", "loops.designs"),
     ("loops.review",),

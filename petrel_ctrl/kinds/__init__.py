@@ -9,13 +9,13 @@ read this table.
 from __future__ import annotations
 
 from ..errors import InputError
-from . import mpc, pid
+from . import lqi, mpc, pid
 from .base import ControllerKind
 
 __all__ = ["ControllerKind", "KINDS", "NAMES", "get"]
 
 #: every registered kind by name, in the order help texts and reports list them
-KINDS: dict[str, ControllerKind] = {k.name: k for k in (pid.KIND, mpc.KIND)}
+KINDS: dict[str, ControllerKind] = {k.name: k for k in (pid.KIND, mpc.KIND, lqi.KIND)}
 #: the registered kinds' names
 NAMES: tuple[str, ...] = tuple(KINDS)
 

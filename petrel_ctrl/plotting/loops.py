@@ -48,7 +48,7 @@ def margin_envelope(title: str, xlabel: str, designs: Mapping[str, Sequence[Mapp
     the smallest loop-at-a-time input margin (solid) and the multi-loop input margin
     (dashed) against the family's value; an unstable or unanalysed point is drawn at 0
     with a cross."""
-    fig, ax = plt.subplots(figsize=(8, 4.2), layout="constrained")
+    fig, ax = plt.subplots(figsize=(10, 4.2), layout="constrained")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for k, (label, rows) in enumerate(designs.items()):
         c = colours[k % len(colours)]
@@ -71,7 +71,8 @@ def margin_envelope(title: str, xlabel: str, designs: Mapping[str, Sequence[Mapp
     ax.set_ylabel("disk margin alpha at the plant inputs [-]")
     ax.set_ylim(bottom=-0.05)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
+    # beside the axes: two lines per design (four per kind) would cover the margins drawn
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.set_title(title)
     return fig
 

@@ -37,7 +37,7 @@ _ENVELOPE = {"cruise": ((0.8, 1.0, 1.25, 1.5, 1.75, 2.0), "cruise speed [m/s]"),
 @click.option("--json", "as_json", is_flag=True, help="Print the checks as JSON on stdout.")
 def review_cmd(controller: str, mode: str | None, scenario: str | None, params_file: Path | None,
                plant_file: Path | None, envelope: bool, frequency: bool, out_dir: Path | None, as_json: bool) -> None:
-    """Review the PID or MPC autopilot's design: checks with pass/warn/fail and the numbers.
+    """Review a controller kind's design (PID, MPC, LQI): checks with pass/warn/fail and the numbers.
 
     Exit status 1 if any check fails (2 for a usage or input error).
     """

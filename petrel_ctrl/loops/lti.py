@@ -59,7 +59,7 @@ class ControllerLTI:
     trim : TrimPoint
         The trim the deviations are taken about.
     kind : str
-        'pid' or 'mpc' and the phase, e.g. 'mpc cruise', 'pid dive'.
+        The controller kind and the phase, e.g. 'mpc cruise', 'pid dive', 'lqi climb'.
     """
 
     sys: control.StateSpace

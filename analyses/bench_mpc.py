@@ -124,10 +124,10 @@ def _build_times(v, sc, repeats: int) -> dict:
     """MPC build time [s] at horizon 40, sparse (now) and dense (before) KKT solve, each
     quiet and with two BLAS-busy processes on the machine, median of ``repeats``."""
     out = {}
-    original = mpc.qp._solve_kkt
+    original = mpc.active_set.solve_kkt
 
     def timed(solver) -> float:
-        mpc.qp._solve_kkt = solver
+        mpc.active_set.solve_kkt = solver
         try:
             ts = []
             for _ in range(repeats):
@@ -136,7 +136,7 @@ def _build_times(v, sc, repeats: int) -> dict:
                 ts.append(time.perf_counter() - t0)
             return float(np.median(ts))
         finally:
-            mpc.qp._solve_kkt = original
+            mpc.active_set.solve_kkt = original
 
     autopilots.mpc_autopilot(v, sc)  # warm the trim and linearisation caches
     for load in ("quiet", "loaded"):

@@ -17,7 +17,7 @@ from petrel_ctrl import autopilots
 from petrel_ctrl import closed_loop as cl
 from petrel_ctrl import trim
 from petrel_ctrl.control import mpc
-from petrel_ctrl.control.mpc import qp as qp_module
+from petrel_ctrl.control.mpc import active_set as qp_module
 from petrel_ctrl.scenario import load_scenario
 
 
@@ -116,7 +116,7 @@ def test_from_any_guess_the_answer_is_the_optimum_or_none(small, seed, scale, sh
     p_q, p_b = q._data(x0, u_prev, d, r)
     l, u = q._bound_vectors(p_b, y_shift)
     z_ref = _tight(q.H, q._q0 + q._Mq @ p_q, q.Acon, l, u)
-    for guess in (np.zeros(q._n_g, dtype=np.int8), rng.integers(-2, 3, q._n_g).astype(np.int8)):
+    for guess in (np.zeros(q.maps.n_g, dtype=np.int8), rng.integers(-2, 3, q.maps.n_g).astype(np.int8)):
         found = q._active_set(p_q, p_b, l, u, guess)
         if found is not None:
             z, side = found
@@ -129,7 +129,7 @@ def test_steps_it_does_not_settle_go_to_osqp(small, monkeypatch):
     """With no iterations allowed, a constrained step is OSQP's (and solved); the
     unconstrained optimum is still taken without either."""
     m, w = small
-    monkeypatch.setattr(qp_module, "_ACTIVE_SET_ITERATIONS", 0)
+    monkeypatch.setattr(qp_module, "ACTIVE_SET_ITERATIONS", 0)
     q = mpc.LinearMPC(m, w)
     d, r = np.zeros(q.nd), np.zeros(3)
     far = q.solve(np.full(q.nx, 3.0), np.zeros(3), d, r)
@@ -144,7 +144,7 @@ def test_the_guess_is_the_last_plans_bounds_a_stage_on(small):
     m, w = small
     q = mpc.LinearMPC(m, w, active_set=False)
     N, nu, nc = q.N, q.nu, q.nc
-    side = np.zeros(q._n_g, dtype=np.int8)
+    side = np.zeros(q.maps.n_g, dtype=np.int8)
     side[0 * nu + 1] = 1           # input 1 at its upper bound at stage 0
     side[3 * nu + 2] = -1          # input 2 at its lower bound at stage 3
     side[N * nu + 5 * nu] = 1      # input 0's rate at stage 5
@@ -163,8 +163,8 @@ def test_the_guess_is_the_last_plans_bounds_a_stage_on(small):
     assert res.path == "osqp" and res.solved and np.count_nonzero(q.last_side) > 0
     n_eq = q._n_eq
     l, u = q._bound_vectors(q._data(np.full(q.nx, 3.0), np.zeros(3), d, r)[1])
-    g = (q.Acon @ q.last_z)[n_eq: n_eq + q._n_g]
-    lo, hi = l[n_eq: n_eq + q._n_g], u[n_eq: n_eq + q._n_g]
+    g = (q.Acon @ q.last_z)[n_eq: n_eq + q.maps.n_g]
+    lo, hi = l[n_eq: n_eq + q.maps.n_g], u[n_eq: n_eq + q.maps.n_g]
     held_hi, held_lo = q.last_side > 0, q.last_side < 0
     assert np.all(np.abs(g[held_hi] - hi[held_hi]) < 1e-4) and np.all(np.abs(g[held_lo] - lo[held_lo]) < 1e-4)
     fresh = q.fresh()
@@ -203,11 +203,11 @@ def test_a_guess_on_the_wrong_twin_swaps_to_the_other(small, seed, held):
     u_prev = rng.uniform(m.u_lo, m.u_hi)
     p_q, p_b = q._data(x0, u_prev, np.zeros(q.nd), np.zeros(3))
     l, u = q._bound_vectors(p_b)
-    n_eq, n_g = q._n_eq, q._n_g
+    n_eq, n_g = q._n_eq, q.maps.n_g
     hi = u[n_eq: n_eq + n_g]
     i_bound, i_rate = 2, q.N * q.nu + 2  # the propeller's stage-0 bound row and its rate twin
     i = i_bound if held == "bound" else i_rate
-    c_u = (q._c0 + q._Cq @ p_q + q._Cb @ p_b)[:n_g]
+    c_u = (q.maps.c0 + q.maps.Cq @ p_q + q.maps.Cb @ p_b)[:n_g]
     assert c_u[i] > hi[i]  # the unconstrained optimum is past the row's upper side
     guess = np.zeros(n_g, dtype=np.int8)
     guess[i] = 1

@@ -9,7 +9,7 @@ import pytest
 
 from petrel_ctrl import trim
 from petrel_ctrl.control import mpc
-from petrel_ctrl.control.mpc import qp as qp_module
+from petrel_ctrl.control.mpc import active_set as qp_module
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +26,7 @@ def test_an_optimum_a_round_off_past_its_bound_is_taken_with_no_row_held(qp):
     u_prev, d, r = np.zeros(qp.nu), np.zeros(qp.nd), np.zeros(3)
     p_q, p_b = qp._data(x0, u_prev, d, r)
     l, u = qp._bound_vectors(p_b)
-    n_eq, n_g = qp._n_eq, qp._n_g
+    n_eq, n_g = qp._n_eq, qp.maps.n_g
     # the unconstrained optimum's rows, from its own variable vector (not the affine map)
     z_free = qp._z_unconstrained(p_q, p_b)
     rows = (qp.Acon @ z_free)[n_eq: n_eq + n_g]
@@ -35,7 +35,7 @@ def test_an_optimum_a_round_off_past_its_bound_is_taken_with_no_row_held(qp):
     # move the upper bound of the row nearest its bound to just under the optimum
     k = int(np.argmin(hi - rows))
     u2 = u.copy()
-    u2[n_eq + k] = rows[k] - 0.1 * qp_module._ACTIVE_SET_TOL
+    u2[n_eq + k] = rows[k] - 0.1 * qp_module.ACTIVE_SET_TOL
     assert qp._unconstrained(p_q, p_b, l, u2) is None
     found = qp._active_set(p_q, p_b, l, u2, np.zeros(n_g, dtype=np.int8))
     assert found is not None

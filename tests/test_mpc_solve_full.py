@@ -27,7 +27,7 @@ def test_solve_full_is_the_exact_optimum_and_leaves_the_warm_start(r1):
     np.testing.assert_allclose(z, z_exact, atol=1e-7)
     # the multipliers: nonzero exactly on the rows the active set holds, with their sign
     n_eq = q._n_eq
-    yg = y[n_eq: n_eq + q._n_g]
+    yg = y[n_eq: n_eq + q.maps.n_g]
     held = side != 0
     assert held.any()
     assert np.all(np.sign(yg[held]) == np.sign(side[held]))

@@ -179,13 +179,11 @@ def mpc_controller(mpc: LinearMPC, noise_meas: np.ndarray, phase: str = "cruise"
         if np.shape(estimator_gain) != L.shape:
             raise InputError(f"estimator_gain: expected shape {L.shape}, got {np.shape(estimator_gain)}")
         L = np.asarray(estimator_gain, dtype=float)
-    N = mpc.N
-    iu0 = slice((N + 1) * nx, (N + 1) * nx + nu)
-    Zq, Zb = mpc._Zq[iu0], mpc._Zb[iu0]  # first input's rows of the unconstrained optimum
-    if np.max(np.abs(mpc._z0[iu0]), initial=0.0) > 1e-12:
+    z0, Zq, Zb = mpc.unconstrained_first_input()  # first input's rows of the unconstrained optimum
+    if np.max(np.abs(z0), initial=0.0) > 1e-12:
         raise AssertionError("unconstrained MPC optimum has a constant term; the LTI form assumes none")
     # Zq acts on [x_s, u_s, u_prev], Zb on [x0, u_prev, d]; (x_s, u_s) = T [-E d; r]
-    T = mpc._target_pinv
+    T = mpc.target_map
     Td, Tr = T[:, : nx] @ (-m.E), T[:, nx:]
     Zs = Zq[:, : nx + nu]  # on [x_s; u_s]
     G_x = Zb[:, :nx]

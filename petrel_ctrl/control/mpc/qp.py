@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import osqp
 import scipy.sparse as sp
-import scipy.sparse.linalg
 
 from ...errors import InputError
+from .active_set import active_set, kkt_matrix, unconstrained_maps, unconstrained_optimum
 from .model import MPCModel, MPCWeights, augmented_lqr
 
 __all__ = ["SolveStatus", "SolveResult", "status_of", "LinearMPC", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE", "SLACK_UNIT",
@@ -103,10 +103,6 @@ SLACK_UNIT_GLIDE = 1.0
 # already violated); 0.2 takes most of the first and little of the second.
 SLACK_UNIT = 0.2  # the cruise MPC's (the glide MPC's: SLACK_UNIT_GLIDE)
 
-# The active-set shortcut (LinearMPC._active_set): its iterations before it leaves the
-# step to OSQP, and its round-off allowance in the scaled variables.
-_ACTIVE_SET_ITERATIONS = 24
-_ACTIVE_SET_TOL = 1e-9
 # how near its bound (relative) a row of an OSQP solution counts as held there, for the
 # next step's guess: OSQP's 3e-6 tolerances, with a margin
 _GUESS_TOL = 1e-5
@@ -213,10 +209,10 @@ class LinearMPC:
         self._shift_perm = self._warm_start_permutation()
         self._dual_shift_perm = self._dual_warm_start_permutation()
         # the inequality rows' shift (each row a stage on), for the active-set guess
-        self._side_shift = self._dual_shift_perm[self._n_eq: self._n_eq + self._n_g] - self._n_eq
+        self._side_shift = self._dual_shift_perm[self._n_eq: self._n_eq + self.maps.n_g] - self._n_eq
         #: the last plan's active bounds, over the input, rate and output rows: +1 at an
         #: upper bound, -1 at a lower, 0 free (the next step's active-set guess, shifted)
-        self.last_side = np.zeros(self._n_g, dtype=np.int8)
+        self.last_side = np.zeros(self.maps.n_g, dtype=np.int8)
 
     # assembly -----------------------------------------------------------------------------
     def _cost_matrix(self, P: np.ndarray) -> sp.csc_matrix:
@@ -398,12 +394,12 @@ class LinearMPC:
                                int(res.info.iter), dt, "osqp", res.info.status)
         self.last_z, self.last_y = np.array(res.x), np.array(res.y)
         # the rows OSQP holds at a bound: the next step's active-set guess
-        g = self.Acon[self._n_eq: self._n_eq + self._n_g] @ self.last_z
-        yg = self.last_y[self._n_eq: self._n_eq + self._n_g]
+        g = self.Acon[self._n_eq: self._n_eq + self.maps.n_g] @ self.last_z
+        yg = self.last_y[self._n_eq: self._n_eq + self.maps.n_g]
         near = _GUESS_TOL * (1.0 + np.abs(g))
-        side = np.where((yg > 0) & (g >= u[self._n_eq: self._n_eq + self._n_g] - near), 1,
-                        np.where((yg < 0) & (g <= l[self._n_eq: self._n_eq + self._n_g] + near), -1, 0))
-        on_slack = self._soft & (self.last_z[self._slack_of] * self.slack_unit > _GUESS_TOL)
+        side = np.where((yg > 0) & (g >= u[self._n_eq: self._n_eq + self.maps.n_g] - near), 1,
+                        np.where((yg < 0) & (g <= l[self._n_eq: self._n_eq + self.maps.n_g] + near), -1, 0))
+        on_slack = self.maps.soft & (self.last_z[self.maps.slack_of] * self.slack_unit > _GUESS_TOL)
         self.last_side = np.where(on_slack & (side != 0), 2 * side, side).astype(np.int8)
         plan = self.last_z[self._u_all].reshape(self.N, self.nu)
         return SolveResult(status, plan, int(res.info.iter), dt, "osqp", res.info.status, self._max_slack(self.last_z))
@@ -423,173 +419,44 @@ class LinearMPC:
         new.prob = osqp.OSQP()
         new.prob.setup(self.H, self._q0, self.Acon, self._l0, self._u0, **self.settings)
         new.last_z = new.last_y = None
-        new.last_side = np.zeros(self._n_g, dtype=np.int8)
+        new.last_side = np.zeros(self.maps.n_g, dtype=np.int8)
         return new
 
     def _build_unconstrained(self) -> None:
-        """Affine maps from (x_s, u_s, u_prev) and (x0, u_prev, d) to the optimum of the QP
-        with its inequalities dropped and the slacks at zero (the dynamics alone: one KKT
-        system, solved once), and to that optimum's inequality rows; and, from the same
-        factorisation, how imposing some of those rows as equalities moves it (for
-        :meth:`_active_set`)."""
-        N, nu, nc = self.N, self.nu, self.nc
-        n0, n_eq = (self.N + 1) * self.nx + self.N * self.nu, self._n_eq
-        K = self.kkt_matrix()
-        # the input, rate and output rows (not the slacks' own s >= 0), over x and u
-        n_g = 2 * N * nu + 2 * N * nc
-        G = self.Acon[n_eq: n_eq + n_g, :n0]
-        # right-hand sides: -q (x and u parts) and the equalities' b, both affine; and G'
-        rhs_q = np.vstack([-np.column_stack([self._q0[:n0], self._Mq[:n0]]), np.zeros((n_eq, 1 + self._Mq.shape[1]))])
-        rhs_b = np.vstack([np.zeros((n0, 1 + self._Ml.shape[1])), np.column_stack([self._l0[:n_eq], self._Ml[:n_eq]])])
-        rhs_g = np.vstack([G.T.toarray(), np.zeros((n_eq, n_g))])
-        # K is ~1 % dense (1022 x 1022 at horizon 40): a sparse LU takes ~10 ms on one core,
-        # where the dense symmetric solve took 0.1-0.2 s quiet and 6-15 s when its
-        # multithreaded BLAS competed for the two cores with other processes.
-        sol = _solve_kkt(K, np.hstack([rhs_q, rhs_b, rhs_g]))[:n0]
-        kq, kb = 1 + self._Mq.shape[1], 1 + self._Ml.shape[1]
-        self._z0 = sol[:, 0] + sol[:, kq]
-        self._Zq, self._Zb = sol[:, 1:kq], sol[:, kq + 1: kq + kb]
-        A_in = self.Acon[n_eq:, :n0]
-        self._c0, self._Cq, self._Cb = A_in @ self._z0, A_in @ self._Zq, A_in @ self._Zb
-        self._n0 = n0
-        # imposing rows W of G at their bounds with multipliers lam moves the optimum by
-        # -T[:, W] lam and the rows by -S[:, W] lam (T = K^-1 G' restricted to z, S = G T)
-        self._n_g = n_g
-        self._T = sol[:, kq + kb:]
-        self._S = np.asarray(G @ self._T)
-        self._S_diag = np.diag(self._S).copy()
-        # the first stage's input and rate rows are the same row of G (u_0 against its
-        # bounds, and against u_prev +- the rate); at most one of each pair is imposed
-        self._twins = np.c_[np.arange(nu), N * nu + np.arange(nu)]
-        self._twin_of = {int(i): int(j) for a, b in self._twins for i, j in ((a, b), (b, a))}
-        self._soft = np.zeros(n_g, dtype=bool)
-        self._soft[2 * N * nu:] = not self.hard_bounds
-        # each output row's slack variable (the lower and the upper row of a stage share it)
-        first_slack = (N + 1) * self.nx + N * nu
-        self._slack_of = np.zeros(n_g, dtype=int)
-        self._slack_of[2 * N * nu:] = first_slack + np.tile(np.arange(N * nc), 2)
+        """The exact-optimum shortcuts' maps (:func:`~petrel_ctrl.control.mpc.active_set.unconstrained_maps`)."""
+        self.maps = unconstrained_maps(self.H, self.Acon, N=self.N, nx=self.nx, nu=self.nu, nc=self.nc,
+                                       n_eq=self._n_eq, q0=self._q0, Mq=self._Mq, l0=self._l0, Ml=self._Ml,
+                                       hard_bounds=self.hard_bounds)
 
     def kkt_matrix(self) -> sp.csc_matrix:
-        """KKT matrix [[H, A_eq'], [A_eq, 0]] of the QP with its inequalities dropped and the
-        slacks at zero (sparse), over z = [x_0..x_N, u_0..u_{N-1}] and the equalities'
-        multipliers."""
-        n0, n_eq = (self.N + 1) * self.nx + self.N * self.nu, self._n_eq
-        H = self.H[:n0, :n0]
-        Aeq = self.Acon[:n_eq, :n0]
-        return sp.csc_matrix(sp.bmat([[H, Aeq.T], [Aeq, None]]))
+        """KKT matrix of the QP with its inequalities dropped and the slacks at zero
+        (:func:`~petrel_ctrl.control.mpc.active_set.kkt_matrix`)."""
+        return kkt_matrix(self.H, self.Acon, self.maps.n0, self._n_eq)
 
     def _unconstrained(self, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray) -> np.ndarray | None:
-        """The QP's exact optimum when no inequality is active, else None.
-
-        With the slacks at zero the QP without its inequalities is the dynamics-constrained
-        LQR problem, whose optimum is affine in the step's data.  If that point meets every
-        input, rate and output bound it is the QP's optimum (KKT: the inequality multipliers
-        are zero, those of s >= 0 equal rho_slack > 0) to round-off, and OSQP is not needed;
-        most steps of steady cruise are such.  The check is strict (no tolerance).
-        """
-        n_eq = self._n_eq
-        c = self._c0 + self._Cq @ p_q + self._Cb @ p_b
-        if not ((c >= l[n_eq:]).all() and (c <= u[n_eq:]).all()):
-            return None
-        return self._z_unconstrained(p_q, p_b)
+        """The QP's exact optimum when no inequality is active, else None
+        (:func:`~petrel_ctrl.control.mpc.active_set.unconstrained_optimum`)."""
+        return unconstrained_optimum(self.maps, p_q, p_b, l, u, self.nz)
 
     def _z_unconstrained(self, p_q: np.ndarray, p_b: np.ndarray) -> np.ndarray:
-        z = np.zeros(self.nz)
-        z[: self._n0] = self._z0 + self._Zq @ p_q + self._Zb @ p_b
-        return z
+        return self.maps.z(p_q, p_b, self.nz)
 
     def _active_set(self, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray,
                     guess: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        """The QP's exact optimum, found by an active-set iteration from ``guess`` (over the
-        input, rate and output rows: +-1 held at the upper/lower bound, +-2 an output row
-        past it on a slack, 0 free); (z, the final sides) or None when it does not converge
-        in a few iterations (then OSQP).
+        """The exact optimum by the active-set iteration from ``guess``, or None
+        (:func:`~petrel_ctrl.control.mpc.active_set.active_set`)."""
+        return active_set(self.maps, p_q, p_b, l, u, guess, self.weights.rho_slack, self.slack_unit, self.nz)
 
-        Each iteration imposes the rows of the working set W: with the unconstrained
-        optimum's rows c_u, every row moves to c = c_u - S_:W lam (S = G K^-1 G', built
-        once), and a row held at its bound b has c = b; one on its slack has
-        c = b + (lam - sign rho)/2 (the slack s = (|lam| - rho)/2 of the cost s^2 + rho s),
-        so (S_WW + D/2) lam = c_u,W - b_W + D sign rho/2 with D marking the slack rows.
-        Rows whose multipliers are wrong change: those of the wrong sign leave W, soft rows
-        held with |lam| > rho go onto their slacks, and the one on its slack furthest under
-        rho comes back to its bound; when none is wrong, the row furthest past a bound
-        joins W (one at a time: the output rows of consecutive stages are nearly parallel,
-        and holding them together is ill-conditioned; except soft rows that would need a
-        slack, which join on it together).  When neither happens the point
-        meets the KKT conditions of the QP, whose strictly convex objective makes it the
-        unique optimum.  The tests allow 1e-9 in the scaled variables, round-off against
-        OSQP's 3e-6 tolerances.
-        """
-        n_eq, n_g, tol = self._n_eq, self._n_g, _ACTIVE_SET_TOL
-        rho = self.weights.rho_slack
-        c_u = (self._c0 + self._Cq @ p_q + self._Cb @ p_b)[:n_g]
-        lo, hi = l[n_eq: n_eq + n_g], u[n_eq: n_eq + n_g]
-        # the guess, kept only where its row has that bound (and a slack for +-2), and not
-        # for both of a twin pair
-        side = np.where((guess > 0) & np.isfinite(hi), guess, np.where((guess < 0) & np.isfinite(lo), guess, 0))
-        side = np.where(self._soft, side, np.clip(side, -1, 1)).astype(np.int8)
-        tw = self._twins
-        side[tw[(side[tw[:, 0]] != 0) & (side[tw[:, 1]] != 0), 1]] = 0
-        for _ in range(_ACTIVE_SET_ITERATIONS):
-            idx = np.flatnonzero(side)
-            sw = side[idx]
-            sgn = np.sign(sw)
-            b_w = np.where(sw > 0, hi[idx], lo[idx])
-            on_slack = np.abs(sw) == 2
-            if idx.size:
-                S_ww = self._S[np.ix_(idx, idx)] + np.diag(0.5 * on_slack)
-                try:
-                    lam = np.linalg.solve(S_ww, c_u[idx] - b_w + 0.5 * rho * sgn * on_slack)
-                except np.linalg.LinAlgError:
-                    return None
-                c = c_u - self._S[:, idx] @ lam
-                if not np.isfinite(c).all():
-                    return None
-                mu = sgn * lam  # >= 0 held; >= rho on a slack, <= rho held on a soft row
-                # rows pulled the wrong way leave together, soft rows held past rho go
-                # onto their slacks together (both keep the system well conditioned);
-                # slack rows under rho come back to their bounds one at a time
-                leave = mu < -tol
-                if leave.any():
-                    side[idx[leave]] = 0
-                    continue
-                onto = self._soft[idx] & ~on_slack & (mu > rho + tol)
-                if onto.any():
-                    side[idx[onto]] = 2 * sgn[onto]
-                    continue
-                back = np.where(on_slack, rho - mu, -np.inf)
-                k = int(np.argmax(back))
-                if back[k] > tol:
-                    side[idx[k]] = sgn[k]
-                    continue
-            else:
-                lam, c, mu = np.zeros(0), c_u, np.zeros(0)
-            past = np.maximum(c - hi, lo - c)
-            past[idx] = 0.0
-            j = int(np.argmax(past))
-            if past[j] > tol:
-                # a soft row that, held alone, would need a multiplier over rho goes onto
-                # its slack at once, and with it every other such row: their system is
-                # S_WW + I/2, well conditioned however parallel the rows (a recovery from
-                # far past a bound has one a stage)
-                slack_rows = self._soft & (past > tol) & (past > rho * self._S_diag)
-                if slack_rows[j]:
-                    side[slack_rows] = np.where(c[slack_rows] > hi[slack_rows], 2, -2)
-                    continue
-                twin = self._twin_of.get(j)
-                if twin is not None and side[twin] != 0:
-                    # u_0 past both its bound and its rate: the tighter row is the one past
-                    side[twin] = 0
-                side[j] = 1 if c[j] > hi[j] else -1
-                continue
-            if (np.abs(c[idx] - b_w - 0.5 * sgn * on_slack * (mu - rho)) > tol).any():
-                return None  # an ill-conditioned S_WW: leave it to OSQP
-            z = self._z_unconstrained(p_q, p_b)
-            z[: self._n0] -= self._T[:, idx] @ lam
-            # the slacks (true units s = (|lam| - rho)/2, carried as s / slack_unit)
-            z[self._slack_of[idx[on_slack]]] = 0.5 * (mu[on_slack] - rho) / self.slack_unit
-            return z, side
-        return None
+    def unconstrained_first_input(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The first input's rows of the unconstrained optimum's affine map: (u0_0, G_q,
+        G_b) with u_0 = u0_0 + G_q (x_s, u_s, u_prev) + G_b (x0, u_prev, d) (scaled)."""
+        iu0 = slice((self.N + 1) * self.nx, (self.N + 1) * self.nx + self.nu)
+        return self.maps.z0[iu0], self.maps.Zq[iu0], self.maps.Zb[iu0]
+
+    @property
+    def target_map(self) -> np.ndarray:
+        """The target calculation's least-squares map: [x_s; u_s] = target_map [-E d; r]."""
+        return self._target_pinv
 
     def _shifted(self, z: np.ndarray) -> np.ndarray:
         """The previous solution one step on (each block's last step repeated)."""
@@ -642,8 +509,3 @@ class LinearMPC:
         """(P, q, A, l, u) of the QP :meth:`solve` gives OSQP (for checking with another solver)."""
         q, l, u = self._vectors(*self._data(x0, u_prev, d, r))
         return self.H, q, self.Acon, l, u
-
-
-def _solve_kkt(K: sp.csc_matrix, rhs: np.ndarray) -> np.ndarray:
-    """Solve K X = rhs for the sparse symmetric indefinite KKT matrix (sparse LU)."""
-    return scipy.sparse.linalg.splu(sp.csc_matrix(K)).solve(rhs)

@@ -1,12 +1,12 @@
 """The MPC's quadratic programme, built once with a fixed sparsity and solved by OSQP
-each step (the only module importing osqp); the solver statuses mapped to what the
-controller does with them.  See :mod:`petrel_ctrl.control.mpc` for the formulation.
+each step (the only module importing osqp), after the exact-optimum shortcuts of
+:mod:`.active_set`; what a step comes to is :mod:`.status`'s.  See
+:mod:`petrel_ctrl.control.mpc` for the formulation.
 """
 
 from __future__ import annotations
 
 import copy
-import enum
 import time
 from dataclasses import dataclass, field
 
@@ -17,37 +17,11 @@ import scipy.sparse as sp
 from ...errors import InputError
 from .active_set import active_set, kkt_matrix, unconstrained_maps, unconstrained_optimum
 from .model import MPCModel, MPCWeights, augmented_lqr
+from .status import SolveResult, SolveStatus, status_of
 
-__all__ = ["SolveStatus", "SolveResult", "status_of", "LinearMPC", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE", "SLACK_UNIT",
+__all__ = ["LinearMPC", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE", "SLACK_UNIT",
            "SLACK_UNIT_GLIDE"]
 
-
-class SolveStatus(enum.Enum):
-    """OSQP outcomes, mapped to what the controller does with them."""
-
-    SOLVED = "solved"
-    INACCURATE = "solved inaccurate"
-    MAX_ITER = "maximum iterations"
-    PRIMAL_INFEASIBLE = "primal infeasible"
-    DUAL_INFEASIBLE = "dual infeasible"
-    NON_FINITE_DATA = "non-finite data"
-    OTHER = "other"
-
-
-def status_of(osqp_status: str) -> SolveStatus:
-    """The controller's status for one of OSQP's status strings (anything unknown: OTHER)."""
-    return _STATUS_MAP.get(osqp_status, SolveStatus.OTHER)
-
-
-_STATUS_MAP = {
-    "solved": SolveStatus.SOLVED,
-    "solved inaccurate": SolveStatus.INACCURATE,
-    "maximum iterations reached": SolveStatus.MAX_ITER,
-    "primal infeasible": SolveStatus.PRIMAL_INFEASIBLE,
-    "primal infeasible inaccurate": SolveStatus.PRIMAL_INFEASIBLE,
-    "dual infeasible": SolveStatus.DUAL_INFEASIBLE,
-    "dual infeasible inaccurate": SolveStatus.DUAL_INFEASIBLE,
-}
 
 #: OSQP settings (see the module docstring for why these tolerances).
 # Measured on the 1201 QPs of 120 s of the cruise depth-and-heading run (horizon 40), each
@@ -106,42 +80,6 @@ SLACK_UNIT = 0.2  # the cruise MPC's (the glide MPC's: SLACK_UNIT_GLIDE)
 # how near its bound (relative) a row of an OSQP solution counts as held there, for the
 # next step's guess: OSQP's 3e-6 tolerances, with a margin
 _GUESS_TOL = 1e-5
-
-
-@dataclass(frozen=True)
-class SolveResult:
-    """One step's QP outcome.
-
-    Attributes
-    ----------
-    status : SolveStatus
-    plan : ndarray, shape (N, nu), or None
-        The planned inputs (scaled deviations), None unless solved.
-    iterations : int
-        OSQP's ADMM iterations (0 on the unconstrained-optimum path).
-    solve_time_s : float
-        Wall time of the step's solve [s].
-    path : {'unconstrained', 'active set', 'osqp', 'none'}
-        How it was solved ('none': non-finite data, no solve; 'unconstrained' and 'active
-        set' are the exact optima of :meth:`LinearMPC._unconstrained` and
-        :meth:`LinearMPC._active_set`).
-    osqp_status : str
-        OSQP's own status string ('' when OSQP did not run).
-    max_slack : float
-        Largest planned soft-bound violation [rad of pitch, m of depth]; 0 when they hold.
-    """
-
-    status: SolveStatus
-    plan: np.ndarray | None
-    iterations: int
-    solve_time_s: float
-    path: str
-    osqp_status: str = ""
-    max_slack: float = 0.0
-
-    @property
-    def solved(self) -> bool:
-        return self.status is SolveStatus.SOLVED and self.plan is not None
 
 
 def _stage_shift(blocks: tuple[tuple[int, int], ...]) -> np.ndarray:

@@ -414,7 +414,7 @@ def test_sobol_sensitivity_apportions_a_known_additive_response():
     assert "m.pitch_max_deg" not in s["scenarios"][0]["by_controller"]["mpc"]["outputs"]  # constant 5
     assert "diverged" in s["scenarios"][0]["by_controller"]["pid"]["outputs"]
     assert sobol_sensitivity(small(4), runs) is None  # a Latin hypercube has no Saltelli design
-    from petrel_ctrl.campaign.report import _sobol_figure
-    fig = _sobol_figure(s)  # one panel per scenario and controller, and the colour bar
+    from petrel_ctrl.plotting import campaign_sobol
+    fig = campaign_sobol(s)  # one panel per scenario and controller, and the colour bar
     assert len(fig.axes) == 3 and fig.axes[0].get_xticklabels()[0].get_text() == "depth_step"
     plt.close(fig)

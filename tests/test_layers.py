@@ -70,7 +70,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("mission.run",),
     ("mission",),
     ("mpc_sweep", "plotting.common"),
-    ("plotting.time_histories", "plotting.maps", "plotting.design", "plotting.loops",
+    ("plotting.time_histories", "plotting.maps", "plotting.design", "plotting.loops", "plotting.campaign",
      "plotting.identify", "plotting.mission"),
     ("plotting",),
     ("report",),

@@ -19,7 +19,6 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 from scipy import stats
 
@@ -351,78 +350,6 @@ def _summary(results_dir: Path, meta: dict[str, Any], campaign: Any, expected: i
     }
 
 
-def _ecdf_figure(runs: list[dict[str, Any]], dists: dict[str, Any]):
-    cols = list(dists)
-    n = len(cols)
-    ncol = min(3, max(n, 1))
-    nrow = max(1, math.ceil(n / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 3.4 * nrow), layout="constrained", squeeze=False)
-    styles = {name: k.color for name, k in kinds.KINDS.items()}
-    plants = sorted({r["plant"] for r in runs})
-    dashes = ["-", "--", ":", "-."]
-    for ax, col in zip(axes.flat, cols):
-        d = dists[col]
-        for ctrl in d["by_controller"]:
-            for k, plant in enumerate(plants):
-                v = np.sort([r[col] for r in runs if r["controller"] == ctrl and r["plant"] == plant
-                             and _finite(r.get(col))])
-                if len(v):
-                    ax.ecdf(v, color=styles.get(ctrl, "k"), ls=dashes[k % 4],
-                            label=f"{ctrl}, {Path(plant).stem} ({len(v)})")
-        ax.set_xlabel(f"{d['label']} [{d['unit']}]")
-        ax.set_ylabel("fraction of runs <= x")
-        ax.set_ylim(0.0, 1.02)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    for ax in list(axes.flat)[n:]:
-        ax.set_visible(False)
-    fig.suptitle("Metric distributions (ECDF) by controller and plant family; diverged runs have no metrics")
-    return fig
-
-
-def _sensitivity_figure(sens: dict[str, Any]):
-    ctrls = list(sens["by_controller"])
-    params = sens["parameters"]
-    fig, axes = plt.subplots(1, len(ctrls), figsize=(max(6.0, 0.42 * len(params) + 3) * len(ctrls) / 1.3, 4.8),
-                             layout="constrained", squeeze=False)
-    for ax, ctrl in zip(axes.flat, ctrls):
-        table = sens["by_controller"][ctrl]
-        rows = list(table)
-        M = np.full((len(rows), len(params)), np.nan)
-        for i, col in enumerate(rows):
-            for j, p in enumerate(params):
-                if p in table[col]:
-                    M[i, j] = table[col][p]["rho"]
-        im = ax.imshow(M, cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
-        for i, col in enumerate(rows):
-            for j, p in enumerate(params):
-                if p in table[col] and table[col][p]["significant"]:
-                    ax.text(j, i, "*", ha="center", va="center", fontsize=9)
-        ax.set_xticks(range(len(params)), [p.split(".", 1)[1] for p in params], rotation=70, fontsize=7)
-        ax.set_yticks(range(len(rows)), [c.removeprefix("m.") for c in rows], fontsize=7)
-        ax.set_title(f"{ctrl}: Spearman rho (* p < 0.01)")
-    fig.colorbar(im, ax=list(axes.flat), shrink=0.8)
-    return fig
-
-
-def _sobol_figure(sobol: dict[str, Any]):
-    """Total Sobol' index of each output to each dimension, one panel per scenario and
-    controller (blank: an output without indices)."""
-    panels = [(sc, ctrl, t) for sc in sobol["scenarios"] for ctrl, t in sc["by_controller"].items() if t["outputs"]]
-    width = max(6.0, 0.42 * max(len(sc["dimensions"]) for sc, _, _ in panels) + 3)
-    fig, axes = plt.subplots(1, len(panels), figsize=(width * len(panels) / 1.3, 4.8), layout="constrained",
-                             squeeze=False)
-    for ax, (sc, ctrl, t) in zip(axes.flat, panels):
-        rows, dims = list(t["outputs"]), sc["dimensions"]
-        M = np.array([[t["outputs"][o]["indices"][d]["total"] for d in dims] for o in rows])
-        im = ax.imshow(np.clip(M, 0.0, 1.0), cmap="viridis", vmin=0, vmax=1, aspect="auto")
-        ax.set_xticks(range(len(dims)), [d.split(".", 1)[1] for d in dims], rotation=70, fontsize=7)
-        ax.set_yticks(range(len(rows)), [t["outputs"][o]["label"] for o in rows], fontsize=7)
-        ax.set_title(f"{sc['scenario']}, {ctrl}: total Sobol' index ST (shown clipped to 0..1)", fontsize=9)
-    fig.colorbar(im, ax=list(axes.flat), shrink=0.8)
-    return fig
-
-
 def write_campaign_report(results_dir: Path, out_dir: Path | None = None) -> tuple[dict[str, Any], list[Path]]:
     """Write ``summary.json``, ``index.html`` and the figures (default: into the results
     folder's ``report/``); the summary and the files written."""
@@ -435,20 +362,20 @@ def write_campaign_report(results_dir: Path, out_dir: Path | None = None) -> tup
     written = []
     figs = {}
     if summary["distributions"]:
-        fig = _ecdf_figure(runs, summary["distributions"])
+        fig = plotting.campaign_ecdf(runs, summary["distributions"])
         fig.savefig(out / "ecdf.png", dpi=90)
         plotting.close(fig)
         figs["ecdf"] = "ecdf.png"
         written.append(out / "ecdf.png")
     if any(summary["sensitivity"]["by_controller"].values()):
-        fig = _sensitivity_figure(summary["sensitivity"])
+        fig = plotting.campaign_sensitivity(summary["sensitivity"])
         fig.savefig(out / "sensitivity.png", dpi=90)
         plotting.close(fig)
         figs["sensitivity"] = "sensitivity.png"
         written.append(out / "sensitivity.png")
     sob = summary["sobol"]
     if sob and any(t["outputs"] for sc in sob["scenarios"] for t in sc["by_controller"].values()):
-        fig = _sobol_figure(sob)
+        fig = plotting.campaign_sobol(sob)
         fig.savefig(out / "sobol.png", dpi=90)
         plotting.close(fig)
         figs["sobol"] = "sobol.png"

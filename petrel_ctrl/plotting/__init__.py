@@ -8,7 +8,8 @@ Submodules: :mod:`.common` (shared helpers), :mod:`.time_histories` (open- and c
 runs), :mod:`.maps` (trim and eigenvalue maps across the envelope), :mod:`.design`
 (Bode plots, linear-validity steps, the MPC tuning trade-off), :mod:`.loops` (closed-loop
 sensitivities, disk margins across the envelope, the measured nonlinear frequency response),
-:mod:`.identify` (correlations and residuals of a fit), :mod:`.mission` (a mission's track,
+:mod:`.identify` (correlations and residuals of a fit), :mod:`.campaign` (a campaign's
+distributions and sensitivities), :mod:`.mission` (a mission's track,
 timeline, controls and energy; the planner's energy-per-km map).
 """
 
@@ -18,6 +19,7 @@ import matplotlib
 
 matplotlib.use("Agg")  # files only; no display is assumed anywhere (set before pyplot is imported)
 
+from .campaign import campaign_ecdf, campaign_sensitivity, campaign_sobol
 from .common import close
 from .design import bode_channels, mpc_tradeoff, validity_steps
 from .identify import correlation_heatmap, residual_bars
@@ -27,6 +29,7 @@ from .mission import energy_per_km_map, mission_controls, mission_energy, missio
 from .time_histories import closed_loop_figure, sim_time_histories
 
 __all__ = [
+    "campaign_ecdf", "campaign_sensitivity", "campaign_sobol",
     "TRIM_QUANTITIES", "close", "sim_time_histories", "trim_map", "eigen_map",
     "bode_channels", "validity_steps", "closed_loop_figure", "mpc_tradeoff", "sensitivity_sigma",
     "margin_envelope", "measured_bode", "correlation_heatmap", "residual_bars",

@@ -50,7 +50,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("control.mpc.supervisor",),
     ("control.mpc",),
     ("control",),
-    ("loops.lti",),
+    ("loops.lti", "loops.margins"),
     ("loops.sensitivity",),
     ("loops.frequency",),
     ("autopilots", "closed_loop", "campaign.store", "campaign.executors"),

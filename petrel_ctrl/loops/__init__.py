@@ -3,8 +3,8 @@
 The autopilots while no limit binds are discrete LTI controllers (:mod:`.lti`: the PID
 autopilots with every loop, the MPC with its Kalman disturbance estimator); closed on the
 sampled linearisation they are analysed as MIMO loops (:mod:`.sensitivity`: closed-loop
-poles, S and T at the plant inputs and outputs, loop-at-a-time classical and disk margins,
-multi-loop disk margins).  :mod:`.frequency` measures the nonlinear vehicle's response to
+poles, S and T at the plant inputs and outputs; with :mod:`.margins`, loop-at-a-time
+classical and disk margins, multi-loop disk margins).  :mod:`.frequency` measures the nonlinear vehicle's response to
 sinusoids beside the exact linear one, open or closed loop.  :mod:`.designs` builds a
 scenario's loops (per phase, on the design model or another plant) and their margins
 across the trim family; :mod:`.checks` holds the review's vocabulary and the checks every

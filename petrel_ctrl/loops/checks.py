@@ -25,7 +25,8 @@ from ..scenario import Scenario
 from ..signals import CONTROL_NAMES, STATE_INDEX
 from ..trim import TrimPoint, trim_cruise, trim_glide
 from .lti import ControllerLTI
-from .sensitivity import LoopAnalysis, analyse_loop, broken_loop, closed_loop, frequency_grid, phase_and_disk_margins
+from .margins import frequency_grid, phase_and_disk_margins
+from .sensitivity import LoopAnalysis, analyse_loop, broken_loop, closed_loop
 
 __all__ = ["DISK_FLOOR", "STATUSES", "Check", "Review", "DesignLoop", "grade", "loop_checks", "lti_screen",
            "noise_sigmas", "noise_to_command", "plant_trim"]

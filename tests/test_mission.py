@@ -498,7 +498,7 @@ def test_cli_mission_writes_the_report(tmp_path):
 def test_glide_heading_reference_respects_the_turn_the_vehicle_can_make(r1, all_states_run):
     """In glide the reference turns at most half the steady spiral's rate at the largest
     roll-mass angle; that rate is the spiral's, checked by flying the spiral open loop."""
-    from petrel_ctrl.mission.supervisor import glide_turn_rate
+    from petrel_ctrl.mission.design import glide_turn_rate
     from petrel_ctrl.simulate import Segment, simulate
     from petrel_ctrl.trim import trim_glide, trim_spiral
 

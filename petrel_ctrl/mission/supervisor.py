@@ -36,77 +36,29 @@ surface before it dives); the fixes at surfacing and at departure feed the navig
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from .. import kinds
 from ..control.interface import Controller, Measurement, References
 from ..params import Vehicle
-from ..scenario import Glide, Scenario, Spec
 from ..signals import CONTROL_NAMES, STATE_INDEX
-from ..errors import TrimError
 from ..frames import heading_setpoint
-from ..trim import TrimPoint, trim_cruise, trim_glide, trim_spiral
+from ..trim import TrimPoint, trim_cruise, trim_glide
+from .design import GLIDE_TURN_FRACTION, glide_turn_rate, leg_controller, leg_scenario
 from .guidance import ilos_rate, los_heading, rate_limited_heading
 from .navigation import Navigator
 from .spec import CruiseLeg, GlideLeg, Leg, Mission, SurfaceLeg
 
-__all__ = ["STATES", "MissionSupervisor", "glide_turn_rate"]
+__all__ = ["STATES", "MissionSupervisor"]
 
 STATES = ("to_glide", "dive", "climb", "to_thrust", "cruise", "ascend", "surface", "done")
 #: how close to its target an actuator must be to end a transition, as a fraction of its range
 _AT_TARGET = 0.02
 #: the speed a thrust transition must reach, as a fraction of the leg's
 _SPEED_UP = 0.8
-
-
-def _leg_scenario(mission: Mission, leg: GlideLeg | CruiseLeg, h: float, *,
-                  band: tuple[float, float] | None = None) -> Scenario:
-    """The one-leg scenario the autopilots are built from (their design trims, sample time,
-    noise model; the autopilots know scenarios, not missions)."""
-    common = dict(name=f"{mission.name}: {leg.label}", description=leg.label, duration=86400.0, dt=h, seed=0,
-                  initial_heading_deg=0.0, heading_ref_deg=((0.0, 0.0),), current=mission.current,
-                  noise=mission.noise, spec=Spec())
-    if isinstance(leg, CruiseLeg):
-        return Scenario(mode="cruise", initial_speed=leg.speed, initial_depth=leg.depth,
-                        depth_ref=((0.0, leg.depth),), speed_ref=((0.0, leg.speed),), glide=None, **common)
-    top, bottom = band or (leg.depth_top, leg.depth_bottom)
-    glide = Glide(path_angle_deg=leg.path_angle_deg, m0=leg.m0, depth_top=top, depth_bottom=bottom,
-                  heading_deg=0.0, yos=1)
-    return Scenario(mode="glide", initial_depth=top, depth_ref=((0.0, top),), speed_ref=((0.0, 0.0),),
-                    glide=glide, **common)
-
-
-#: the glide heading reference turns at most this fraction of the steady spiral's rate at
-#: the largest roll-mass angle (the rest is the loop's margin against disturbances)
-_GLIDE_TURN_FRACTION = 0.5
-#: the roll-mass angle the glide autopilots use at most [deg] (GlideTargets.gamma_r_max_deg)
-_GAMMA_R_MAX_DEG = 60.0
-
-
-@functools.lru_cache(maxsize=32)
-def glide_turn_rate(vehicle: Vehicle, path_angle_deg: float, m0: float) -> float:
-    """The slowest of the dive's and climb's steady spiral turn rates [rad/s] at the largest
-    roll-mass angle, at the glide's pitch-battery trim: what the glide can turn at all (R1:
-    0.0016 rad/s at 30 deg and 0.5 kg, a 500 m turning radius; reading B 0.0054)."""
-    rates = []
-    for sign in (-1.0, 1.0):
-        tp = trim_glide(vehicle, sign * math.radians(path_angle_deg), m0=m0)
-        try:
-            sp = trim_spiral(vehicle, m0=tp.u_named["m0"], lp=tp.u_named["lp"],
-                             gamma_r=math.radians(_GAMMA_R_MAX_DEG), guess=None)
-        except TrimError:
-            continue
-        rates.append(abs(sp.psi_dot))
-    return min(rates) if rates else math.nan
-
-
-def _autopilot(vehicle: Vehicle, sc: Scenario, kind: str) -> Controller:
-    return kinds.get(kind).build(vehicle, sc)
 
 
 @dataclass
@@ -213,8 +165,8 @@ class MissionSupervisor:
         """Start the leg's controller, bumpless from the last command."""
         leg = self._leg
         assert isinstance(leg, (GlideLeg, CruiseLeg)) and self._u_out is not None
-        sc = _leg_scenario(self.mission, leg, self.h)
-        self.controller = _autopilot(self.vehicle, sc, leg.controller)
+        sc = leg_scenario(self.mission, leg, self.h)
+        self.controller = leg_controller(self.vehicle, sc, leg.controller)
         self._active = "cruise" if isinstance(leg, CruiseLeg) else "glide"
         self._psi_ref = meas.psi
         refs = self._references(meas)
@@ -236,8 +188,8 @@ class MissionSupervisor:
                         GlideLeg(yos=1, heading_deg=0.0))
             # a climb to the surface: the band's bottom just below the surface, so the
             # autopilot starts (and stays) in its climb
-            sc = _leg_scenario(self.mission, prev, self.h, band=(g.surface_depth, g.surface_depth + 0.5))
-            self.controller = _autopilot(self.vehicle, sc, leg.controller)
+            sc = leg_scenario(self.mission, prev, self.h, band=(g.surface_depth, g.surface_depth + 0.5))
+            self.controller = leg_controller(self.vehicle, sc, leg.controller)
         elif self.controller is None:
             raise RuntimeError("ascent from a transition: no controller")  # not reachable: legs start flying
         self._ascent_kind = self._active
@@ -313,7 +265,7 @@ class MissionSupervisor:
             rate = math.radians(g.glide_heading_rate_degps)
             turn = glide_turn_rate(self.vehicle, leg.path_angle_deg, leg.m0)
             if math.isfinite(turn):
-                rate = min(rate, _GLIDE_TURN_FRACTION * turn)
+                rate = min(rate, GLIDE_TURN_FRACTION * turn)
             self._psi_ref = rate_limited_heading(self._psi_ref, target, rate, self.h)
             return References(depth=math.nan, heading=self._psi_ref, speed=math.nan)
         # the equivalent nearest the heading (the autopilot turns the short way to it anyway),

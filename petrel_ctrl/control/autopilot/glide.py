@@ -44,7 +44,7 @@ class GlideTargets:
     heading: LoopTarget = LoopTarget(max_crossover=0.02, derivative_filter=5.0, max_noise_gain=2.0,
                                      gain_margin_db=16.0)
     anti_windup: str = "back_calculation"
-    gamma_r_max_deg: float = 60.0
+    gamma_r_max_deg: float = AutopilotSettings.gamma_r_max_deg  # the one default, the settings'
 
 
 @dataclass(frozen=True)

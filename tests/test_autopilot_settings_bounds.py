@@ -16,6 +16,6 @@ def test_the_ends_are_in_and_a_hair_past_them_is_out(name, lo, hi):
     for v in (lo, hi):
         assert getattr(AutopilotSettings(**{name: v}), name) == v
     for v in (lo - 1e-9, hi + 1e-9):
-        with pytest.raises(InputError, match="^" + re.escape(f"autopilot setting {name} = {v!r}: expected a number "
+        with pytest.raises(InputError, match="^" + re.escape(f"autopilot setting {name} = {v!r} deg: expected a value "
                                                              f"in [{lo:g}, {hi:g}] deg") + "$"):
             AutopilotSettings(**{name: v})

@@ -66,13 +66,13 @@ def test_every_missing_key_is_named(glide_file, tmp_path):
 @pytest.mark.parametrize("edit, match", [
     (lambda d: d["gains"]["pitch dive"].update(kp="fast"), r"gains\.pitch dive\.kp = 'fast': expected a number"),
     (lambda d: d["gains"]["pitch dive"].update(kp=True), r"kp = True: expected a number"),
-    (lambda d: d["gains"]["pitch dive"].update(t_f=-1.0), r"t_f = -1.0 s: expected >= 0"),
+    (lambda d: d["gains"]["pitch dive"].update(t_f=-1.0), r"t_f = -1.0 s: expected a value >= 0 s"),
     (lambda d: d["gains"].update(extra={}), r"unknown loop\(s\) \['extra'\]"),
     (lambda d: d.update(mode="hover"), r"mode = 'hover'"),
     (lambda d: d.update(h=0), r"h = 0.0: expected the sample time"),
     (lambda d: d.update(gains=[1, 2]), r"gains = \[1, 2\]: expected an object"),
     (lambda d: d["settings"].update(gamma_r_max=60), r"settings has unknown key\(s\) \['gamma_r_max'\]"),
-    (lambda d: d["settings"].update(gamma_r_max_deg=400.0), r"gamma_r_max_deg = 400.0: expected a number in \[1, 90\]"),
+    (lambda d: d["settings"].update(gamma_r_max_deg=400.0), r"gamma_r_max_deg = 400.0 deg: expected a value in \[1, 90\] deg"),
     (lambda d: d["settings"].update(anti_windup="clamp"), r"anti_windup = 'clamp'"),
 ])
 def test_bad_values_are_named(glide_file, tmp_path, edit, match):

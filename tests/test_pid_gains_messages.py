@@ -21,6 +21,6 @@ def test_a_gain_that_is_no_finite_number_is_named(name, value):
 
 @pytest.mark.parametrize("b", [-0.1, 1.5])
 def test_a_set_point_weight_outside_0_1_is_named(b):
-    with pytest.raises(InputError, match="^" + re.escape(f"PID set-point weight b = {b!r}: expected in [0, 1]") + "$"):
+    with pytest.raises(InputError, match="^" + re.escape(f"PID set-point weight b = {b!r}: expected a value in [0, 1]") + "$"):
         PIDGains(kp=1.0, b=b)
     assert PIDGains(kp=1.0, b=0.0).b == 0.0 and PIDGains(kp=1.0, b=1.0).b == 1.0

@@ -12,9 +12,10 @@ from petrel_ctrl.control.pid import PID, PIDGains, PIDLimits
 from petrel_ctrl.errors import InputError
 
 
-@pytest.mark.parametrize("h", [0.0, -0.1, math.inf, math.nan])
+@pytest.mark.parametrize("h", [0.0, -0.1, math.inf, math.nan, "0.1", True])
 def test_a_non_positive_or_non_finite_sample_time_is_refused(h):
-    with pytest.raises(InputError, match=re.escape(f"PID sample time h = {h!r} s: expected > 0")):
+    unit = " s" if isinstance(h, float) else ""  # a non-number is not one of seconds
+    with pytest.raises(InputError, match="^" + re.escape(f"PID sample time h = {h!r}{unit}: expected a value > 0 s") + "$"):
         PID(PIDGains(kp=1.0), PIDLimits(), h)
 
 

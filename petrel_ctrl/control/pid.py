@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass, field
 
 from ..errors import InputError
+from ..validate import finite_real, positive
 
 __all__ = ["PIDGains", "PIDLimits", "PID", "ANTI_WINDUP"]
 
@@ -45,14 +46,10 @@ class PIDGains:
 
     def __post_init__(self) -> None:
         for name in ("kp", "ki", "kd", "t_f", "b", "t_y"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise InputError(f"PID gain {name} = {v!r}: expected a finite number")
+            finite_real(f"PID gain {name}", getattr(self, name))
         for name in ("t_f", "t_y"):
-            if getattr(self, name) < 0:
-                raise InputError(f"PID {name} = {getattr(self, name)!r} s: expected >= 0")
-        if not 0.0 <= self.b <= 1.0:
-            raise InputError(f"PID set-point weight b = {self.b!r}: expected in [0, 1]")
+            finite_real(f"PID {name}", getattr(self, name), lo=0.0, unit="s")
+        finite_real("PID set-point weight b", self.b, lo=0.0, hi=1.0)
 
     def scaled(self, k: float) -> PIDGains:
         """All gains times k (t_f, b and t_y unchanged)."""
@@ -106,8 +103,7 @@ class PID:
     saturated: bool = field(default=False, init=False)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.h) and self.h > 0):
-            raise InputError(f"PID sample time h = {self.h!r} s: expected > 0")
+        positive("PID sample time h", self.h, unit="s")
 
     @property
     def t_t(self) -> float:

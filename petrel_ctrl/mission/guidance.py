@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..validate import positive
 from ..frames import wrap_angle
 
 __all__ = ["LOSCommand", "los_course", "crab_angle", "ground_speed_along", "los_heading", "ilos_rate",
@@ -79,8 +79,7 @@ def los_course(pos_ne: np.ndarray, wp_from: np.ndarray, wp_to: np.ndarray,
     (chi_d, alpha_k, e, s_to_go) : desired course [rad], path direction [rad], cross-track
     error [m, + right of the path], distance to go along the path [m].
     """
-    if not (math.isfinite(lookahead) and lookahead > 0):
-        raise InputError(f"lookahead = {lookahead!r} m: expected > 0")
+    positive("lookahead", lookahead, unit="m")
     p, a, b = (np.asarray(v, dtype=float).ravel() for v in (pos_ne, wp_from, wp_to))
     d = b - a
     length = float(np.hypot(*d))
@@ -108,8 +107,7 @@ def crab_angle(course: float, current_ne: np.ndarray, speed: float) -> float:
     [m/s].  A cross-current at least as fast as the vehicle cannot be crabbed against: the
     crab is then the largest, +-90 deg (the vehicle heads straight into it), not NaN.
     """
-    if not (math.isfinite(speed) and speed > 0):
-        raise InputError(f"speed = {speed!r} m/s: expected > 0 (the horizontal speed through the water)")
+    positive("speed (the horizontal speed through the water)", speed, unit="m/s")
     c = np.asarray(current_ne, dtype=float).ravel()
     c_perp = -math.sin(course) * c[0] + math.cos(course) * c[1]
     return -math.asin(max(-1.0, min(1.0, c_perp / speed)))

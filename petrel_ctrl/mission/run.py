@@ -29,7 +29,8 @@ import numpy as np
 
 from ..actuators import check_controls
 from ..closed_loop import Guard, limit_violation, measure
-from ..errors import DivergenceError, InputError
+from ..errors import DivergenceError
+from ..validate import finite_real
 from ..model import N_STATES, current_n
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
@@ -146,10 +147,7 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
         The state left the guard's domain, or the mission did not end within ``max_duration``
         (time, state, the machine's state and leg).
     """
-    if isinstance(max_duration, bool) or not isinstance(max_duration, (int, float)) or \
-            not (mission.dt <= max_duration <= MAX_MISSION_DURATION):
-        raise InputError(f"max_duration = {max_duration!r} s: expected a number in "
-                         f"[{mission.dt:g}, {MAX_MISSION_DURATION:g}] s")
+    finite_real("max_duration", max_duration, lo=mission.dt, hi=MAX_MISSION_DURATION, unit="s")
     if controller is not None:
         mission = mission.with_controller(controller)
     t0_wall = time.perf_counter()

@@ -8,6 +8,7 @@ import math
 from dataclasses import dataclass
 
 from ...errors import GainsError, InputError
+from ...validate import finite_real
 from ...params import Vehicle
 from ...signals import CONTROL_NAMES
 from ..pid import ANTI_WINDUP, PIDGains, PIDLimits
@@ -34,9 +35,7 @@ class AutopilotSettings:
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("theta_max_deg", 1.0, 80.0), ("gamma_r_max_deg", 1.0, 90.0)):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
-                raise InputError(f"autopilot setting {name} = {v!r}: expected a number in [{lo:g}, {hi:g}] deg")
+            finite_real(f"autopilot setting {name}", getattr(self, name), lo=lo, hi=hi, unit="deg")
         if self.anti_windup not in ANTI_WINDUP:
             raise InputError(f"autopilot setting anti_windup = {self.anti_windup!r}: expected one of {list(ANTI_WINDUP)}")
 

@@ -45,7 +45,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("control.autopilot.settings", "control.mpc.model"),
     ("control.autopilot.cruise", "control.autopilot.glide"),
     ("control.autopilot",),
-    ("control.mpc.active_set", "control.mpc.status"),
+    ("control.mpc.active_set", "control.mpc.status", "control.mpc.settings"),
     ("control.mpc.qp", "control.mpc.estimator"),
     ("control.mpc.supervisor",),
     ("control.mpc",),

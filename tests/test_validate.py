@@ -156,3 +156,32 @@ def test_the_campaigns_example_keys_are_keys_it_accepts(r1):
     extra = "".join(f'"{k}" = {{dist = "uniform_factor", lo = 0.9, hi = 1.1}}\n' for k in EXAMPLE_KEYS
                     if f'"{k}"' not in text)
     loads_campaign(text.replace("[plant.uncertain]\n", "[plant.uncertain]\n" + extra))
+
+
+# --- the MPC's solver settings ----------------------------------------------------------------
+
+
+def test_osqp_settings_refuse_unknown_keys_and_bad_values():
+    from petrel_ctrl.control.mpc import OSQP_SETTINGS, OSQPSettings
+    with pytest.raises(InputError, match=r"^MPC solver settings: unknown key\(s\) \['max_itre'\]; expected among "):
+        OSQPSettings.of({"max_itre": 5})
+    for kw, msg in (({"eps_abs": -1.0}, r"OSQPSettings.eps_abs = -1.0: expected a value > 0"),
+                    ({"max_iter": 10.0}, r"OSQPSettings.max_iter = 10.0: expected an integer in \[1, "),
+                    ({"polishing": "yes"}, r"OSQPSettings.polishing = 'yes': expected True or False"),
+                    ({"alpha": 2.0}, r"OSQPSettings.alpha = 2.0: expected a value in \(0, 2\)")):
+        with pytest.raises(InputError, match="^" + msg):
+            OSQPSettings(**kw)
+    # a mapping OSQP reads as keywords; options left at None are OSQP's own defaults, not passed
+    assert dict(OSQP_SETTINGS, max_iter=2)["max_iter"] == 2 and "rho" not in dict(OSQP_SETTINGS)
+    assert OSQPSettings.of({"rho": 0.2})["rho"] == 0.2
+
+
+def test_a_qp_takes_its_settings_as_a_mapping_and_refuses_a_misspelt_one(r1):
+    from petrel_ctrl import autopilots
+    from petrel_ctrl.control import mpc
+    from petrel_ctrl.scenario import load_scenario
+    m = autopilots.mpc_models(r1, load_scenario("cruise_depth_step"))["cruise"]
+    q = mpc.LinearMPC(m, mpc.MPCWeights(horizon=5), {"eps_abs": 1e-5, "eps_rel": 1e-5})
+    assert isinstance(q.settings, mpc.OSQPSettings) and q.settings.eps_abs == 1e-5
+    with pytest.raises(InputError, match=r"unknown key\(s\) \['epsabs'\]"):
+        mpc.LinearMPC(m, mpc.MPCWeights(horizon=5), {"epsabs": 1e-5})

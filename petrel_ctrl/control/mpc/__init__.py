@@ -44,10 +44,11 @@ reporting the largest such clip.
 
 from .estimator import kalman
 from .model import MPCModel, MPCWeights, augmented_lqr, mpc_model, unconstrained_poles
-from .qp import OSQP_SETTINGS, OSQP_SETTINGS_GLIDE, SLACK_UNIT, SLACK_UNIT_GLIDE, LinearMPC
+from .qp import LinearMPC
+from .settings import OSQP_SETTINGS, OSQP_SETTINGS_GLIDE, SLACK_UNIT, SLACK_UNIT_GLIDE, OSQPSettings
 from .status import SolveResult, SolveStatus, status_of
 from .supervisor import MPCAutopilot
 
 __all__ = ["SolveStatus", "SolveResult", "status_of", "MPCWeights", "MPCModel", "LinearMPC", "MPCAutopilot", "mpc_model",
-           "unconstrained_poles", "augmented_lqr", "kalman", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE", "SLACK_UNIT",
+           "unconstrained_poles", "augmented_lqr", "kalman", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE", "OSQPSettings", "SLACK_UNIT",
            "SLACK_UNIT_GLIDE"]

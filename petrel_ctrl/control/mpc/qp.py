@@ -17,65 +17,11 @@ import scipy.sparse as sp
 from ...errors import InputError
 from .active_set import active_set, kkt_matrix, unconstrained_maps, unconstrained_optimum
 from .model import MPCModel, MPCWeights, augmented_lqr
+from .settings import OSQP_SETTINGS, SLACK_UNIT, OSQPSettings
 from .status import SolveResult, SolveStatus, status_of
 
-__all__ = ["LinearMPC", "OSQP_SETTINGS", "OSQP_SETTINGS_GLIDE", "SLACK_UNIT",
-           "SLACK_UNIT_GLIDE"]
+__all__ = ["LinearMPC"]
 
-
-#: OSQP settings (see the module docstring for why these tolerances).
-# Measured on the 1201 QPs of 120 s of the cruise depth-and-heading run (horizon 40), each
-# against Clarabel at 1e-10 (largest applied-input error as a fraction of its range; median
-# and mean solve; QPs not solved), with the slacks in SLACK_UNIT:
-#   OSQP's default Ruiz scaling (10 passes), polished, 3e-6: 7.2e-4, 1.54 / 4.27 ms, 2
-#   the same unpolished:                                      5.0e-4, 0.82 / 3.43 ms, 1
-#   1 scaling pass, unpolished, 3e-6 (these settings):        5.1e-4, 1.32 / 2.45 ms, 0
-#   1 scaling pass, unpolished, 1e-5:                         1.3e-3 (over the 1e-3 target)
-# The variables are already scaled to O(1) (mpc_model); more Ruiz passes slowed ADMM when
-# the pitch bound is active (a 20 m depth step rides it for ~8 s): the mean, and the
-# 95th percentile (6.5 against 14 ms), matter more to a closed loop than the median.
-# Polishing cost ~0.7 ms a solve and bought no accuracy that the target needs.
-# On the constrained steps of the robust_cruise campaign (5 MPC runs of 300 s, ~430 QPs
-# past the unconstrained shortcut, ADMM iterations summed): primal warm start, OSQP's
-# default adaptive-rho tolerance 5: 208k; with the duals shifted too: 186k; and rho
-# re-tuned whenever the residuals' ratio is off by 2 (not 5): 156k, each solved.  On 3
-# robust_glide runs (5747 QPs) the tolerance of 2 left 0 unsolved against 4.  Re-tuning
-# every 10 iterations (151k) cost more in factorisations than it saved; 4 scaling passes
-# doubled the iterations.
-# OSQP 1.x also stops only when its duality gap is below the tolerance (check_dualgap), a
-# third test on top of the primal and dual residuals that the accuracy target does not
-# need.  Without it, on 8 robust_cruise MPC runs (470 QPs past the shortcut) against
-# Clarabel at 1e-10: ADMM iterations 172k -> 143k, largest applied-input error 1.3e-3 ->
-# 8.8e-4 of the range (99th percentile 5.3e-4 -> 6.8e-4), none unsolved either way; on 3
-# robust_glide runs (5750 QPs, the glide settings below) 783k -> 477k iterations and 40 %
-# less solve time, none unsolved, largest error 1.2e-3 -> 1.5e-3 (99th percentile 1.2e-4
-# -> 4.2e-4); every run's depth and heading RMS the same to 1e-4 relative.
-# Testing for termination every 10 iterations instead of 5: on the same 8 cruise runs 2.4 %
-# more iterations and 12 % less solve time (the tests cost more than the iterations they
-# save), largest applied-input error 9.6e-4 of the range; on the glide runs a wash (+4 %
-# iterations, -2 % time), so the glide keeps 5.
-OSQP_SETTINGS = {"eps_abs": 3e-6, "eps_rel": 3e-6, "polishing": False, "scaling": 1, "max_iter": 4000,
-                 "check_termination": 10, "verbose": False, "warm_starting": True, "adaptive_rho": True,
-                 "adaptive_rho_tolerance": 2.0, "check_dualgap": False}
-#: The glide MPC's: OSQP's default Ruiz scaling, polished, unit slacks.  Measured on the
-#: glide sawtooth: with the cruise settings (one pass, slack unit 0.2) 52 of 2401 QPs in
-#: 1200 s went unsolved, 31 steps on the hold, 4.1 m past the yo band's bottom; with these,
-#: 1 of 4801 in 2400 s, 2.0 m (unpolished: 10, 2.3 m).  At its 0.5 s sample the polish is
-#: cheap.
-OSQP_SETTINGS_GLIDE = {**OSQP_SETTINGS, "scaling": 10, "polishing": True, "check_termination": 5}
-SLACK_UNIT_GLIDE = 1.0
-
-
-# The QP carries the slacks as s = SLACK_UNIT s' (a column scaling: each row keeps its
-# value and its multiplier; penalties stay per unit of the true slack).  Measured (horizon
-# 40; ADMM iterations a solve; solve time of the 1201 QPs of 120 s of cruise depth+heading;
-# QPs unsolved in 20 s of recovery from 10 m past a soft depth bound):
-#   unit 1:    quiet cruise 134, depth step 208, 4.0 s of solves; recovery 392, 1 unsolved
-#   unit 0.2:  2.7 s of solves; riding a depth bound 87 (1: 142); recovery 745, 1 unsolved
-#   unit 0.05: quiet cruise 44, depth step 90, 2.2 s; recovery 1361, 15 unsolved
-# Small units speed the usual case (slacks at zero) and slow the rare one (a bound
-# already violated); 0.2 takes most of the first and little of the second.
-SLACK_UNIT = 0.2  # the cruise MPC's (the glide MPC's: SLACK_UNIT_GLIDE)
 
 # how near its bound (relative) a row of an OSQP solution counts as held there, for the
 # next step's guess: OSQP's 3e-6 tolerances, with a margin
@@ -99,7 +45,7 @@ class LinearMPC:
 
     model: MPCModel
     weights: MPCWeights = field(default_factory=MPCWeights)
-    settings: dict = field(default_factory=lambda: dict(OSQP_SETTINGS))
+    settings: OSQPSettings = OSQP_SETTINGS
     #: output bounds as hard constraints (slacks fixed at 0): a diagnostic, the QP can then
     #: be infeasible
     hard_bounds: bool = False
@@ -113,6 +59,7 @@ class LinearMPC:
     active_set: bool = True
 
     def __post_init__(self) -> None:
+        self.settings = OSQPSettings.of(self.settings)
         m, w = self.model, self.weights
         N = w.horizon
         nx, nu = m.B.shape

@@ -29,6 +29,7 @@ def _mission_row(res) -> dict:
             "mode_changes": [{k: c[k] for k in ("kind", "t_start", "duration_s", "depth_change_m", "energy_J")}
                              for c in m["mode_changes"]],
             "waypoints_closest_m": [w["closest_true_m"] for w in m["waypoints"]],
+            "waypoints_reached": [w["reached"] for w in m["waypoints"]],
             "current_estimate_ne": m["current_estimate_ne"], "events": [e["event"] for e in res.events]}
 
 

@@ -565,3 +565,28 @@ acceptance_radius = 40.0
     for w in res.metrics["waypoints"]:
         k = int(round(w["t"] / m.dt))
         assert math.hypot(res.north[k] - w["waypoint"][0], res.east[k] - w["waypoint"][1]) <= 40.0 + 1e-6
+
+
+def test_a_waypoint_the_estimate_reaches_but_the_vehicle_misses_is_reported_missed(r1):
+    """Dead reckoning through a 0.3 m/s cross-current it has not estimated (no fix yet):
+    the navigation estimate reaches the waypoint 250 m ahead, the true track is carried
+    ~60 m east of it.  The supervisor leaves the leg on its estimate (all it knows), and
+    the metrics, the CLI's line and the page judge it on the true track: missed, by the
+    true closest approach, with the estimate's error at that moment."""
+    legs = ('[[leg]]\nkind = "cruise"\ndepth = 20.0\nspeed = 1.2\nwaypoint = [250.0, 0.0]\nacceptance_radius = 20.0\n'
+            '[[leg]]\nkind = "surface"\nhold = 10.0\n')
+    m = _mission(legs, nav="dead_reckoning", mode="cruise", depth=20.0, c=0.3, cdir=90.0)
+    res = run_mission(r1, m, max_duration=1200.0)
+    (w,) = res.metrics["waypoints"]
+    k = res.leg == w["leg"]
+    closest = float(np.min(np.hypot(res.north[k] - 250.0, res.east[k])))
+    assert w["reached_by_navigation"] and w["navigated_distance_m"] <= 20.0
+    assert w["closest_true_m"] == pytest.approx(closest) and closest > 20.0
+    assert not w["reached"] and res.metrics["waypoints_missed"] == 1
+    i = int(np.argmin(np.abs(res.t - w["t"])))
+    truth = np.array([res.north[i], res.east[i]])
+    assert w["navigation_error_m"] == pytest.approx(np.hypot(*(truth - [res["north_nav"][i], res["east_nav"][i]])))
+    assert w["navigation_error_m"] >= closest - 20.0  # the estimate's error is what hid the miss
+    from petrel_ctrl.cli.mission_commands import _waypoint_verdict
+    line = _waypoint_verdict(w)
+    assert line.startswith(f"MISSED by {closest:.3g} m") and "called it reached" in line

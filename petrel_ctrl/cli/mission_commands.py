@@ -65,14 +65,24 @@ def mission_cmd(mission_file: str, controller: str | None, params_file: Path | N
                        f"depth {c['depth_change_m']:+.1f} m, {_g(c['energy_J'], 3)} J"
                        + ("  (timed out)" if c.get("timed_out") else ""))
         for w in mt["waypoints"]:
-            click.echo(f"  waypoint {w['waypoint']} ({w['label']}): reached at {_g(w['t'], 5)} s, "
-                       f"closest true approach {_g(w['closest_true_m'], 3)} m")
+            click.echo(f"  waypoint {w['waypoint']} ({w['label']}): " + _waypoint_verdict(w))
         c = mt["current_estimate_ne"]
         click.echo(f"  current estimate N {c[0]:+.3f}, E {c[1]:+.3f} m/s from {len(mt['current_intervals'])} "
                    "underwater interval(s)")
         for ev in res.events:
             click.echo(f"  event at {_g(ev['t'], 5)} s: {ev['event']}")
     click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
+
+
+def _waypoint_verdict(w: dict) -> str:
+    """A waypoint's line: reached (the true track inside its radius) or missed by how much,
+    and what the navigation estimate said."""
+    r, c, e = _g(w["acceptance_radius_m"], 3), _g(w["closest_true_m"], 3), _g(w["navigation_error_m"], 3)
+    if w["reached"]:
+        return f"reached at {_g(w['t'], 5)} s (closest true approach {c} m, inside its {r} m radius)"
+    said = "called it reached" if w["reached_by_navigation"] else "passed it abeam"
+    return (f"MISSED by {c} m (closest true approach; its radius is {r} m): the navigation estimate, {e} m off, "
+            f"{said} at {_g(w['t'], 5)} s")
 
 
 @main.command("plan")

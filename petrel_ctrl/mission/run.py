@@ -282,13 +282,20 @@ def mission_metrics(vehicle: Vehicle, mission: Mission, res: MissionResult, nav:
                         "depth_change_m": c["depth_end"] - c["depth_start"],
                         "energy_J": float(sum(v[k].sum() for v in dE.values()))})
     m["mode_changes"] = changes
-    # waypoints: the true closest approach during the leg that steered to each
+    # waypoints, judged on the true track: reached only if the leg that steered to it came
+    # within its acceptance radius; the supervisor decided on its navigation estimate
+    # (reached_by_navigation), whose error at that moment is given
     wps = []
     for w in res.waypoints:
         k = res.leg == w["leg"]
         d = np.hypot(res.north[k] - w["waypoint"][0], res.east[k] - w["waypoint"][1])
-        wps.append({**w, "closest_true_m": float(d.min())})
+        i = int(np.argmin(np.abs(t - w["t"])))
+        nav_error = float(np.hypot(res["north_nav"][i] - res.north[i], res["east_nav"][i] - res.east[i]))
+        closest = float(d.min())
+        wps.append({**w, "closest_true_m": closest, "navigation_error_m": nav_error,
+                    "reached": bool(closest <= w["acceptance_radius_m"])})
     m["waypoints"] = wps
+    m["waypoints_missed"] = sum(not w["reached"] for w in wps)
     # the current estimate against the current flown through, per underwater interval
     c_true = _true_current(mission, res["z"])
     fixes = []

@@ -282,13 +282,15 @@ class MissionSupervisor:
             d = float(np.hypot(*(np.array(leg.waypoint) - pos)))
             if d <= leg.acceptance_radius:
                 self.waypoints.append({"leg": self.leg_index, "label": leg.label, "t": t, "waypoint": leg.waypoint,
-                                       "navigated_distance_m": d, "reached": True})
+                                       "acceptance_radius_m": leg.acceptance_radius, "navigated_distance_m": d,
+                                       "reached_by_navigation": True})
                 return f"waypoint {leg.waypoint} reached ({d:.0f} m, by the navigation estimate)"
             if getattr(self, "_to_go", math.inf) < -leg.acceptance_radius:
                 # past the waypoint's abeam line by more than the radius and never inside it:
                 # missed; the mission goes on rather than circling
                 self.waypoints.append({"leg": self.leg_index, "label": leg.label, "t": t, "waypoint": leg.waypoint,
-                                       "navigated_distance_m": d, "reached": False})
+                                       "acceptance_radius_m": leg.acceptance_radius, "navigated_distance_m": d,
+                                       "reached_by_navigation": False})
                 self.events.append({"t": t, "event": f"leg {leg.label!r}: waypoint {leg.waypoint} missed by "
                                                      f"{d:.0f} m (navigation estimate); going on"})
                 return f"waypoint {leg.waypoint} missed ({d:.0f} m abeam)"

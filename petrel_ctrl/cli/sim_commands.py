@@ -139,8 +139,12 @@ def tune_group() -> None:
 @click.option("--json", "as_json", is_flag=True)
 def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: float | None,
                  params_file: Path | None, out: Path | None, as_json: bool) -> None:
-    """Tune the PID loops (inner first) to PM >= 60 deg, GM >= 6 dB, a closed-loop damping
-    floor (and, glide heading, a noise-gain limit) and print what they achieve."""
+    """Tune the PID loops (inner first) to their targets and print what they achieve.
+
+    Targets per loop (CruiseTargets, GlideTargets): every loop PM >= 60 deg (accepted down
+    to 59), closed-loop damping >= 0.25; GM >= 6 dB, except the glide heading loops (16 dB:
+    reading B's turn gain is 3.3x R1's) and a noise gain <= 2 rad of roll mass per rad of
+    heading there; glide pitch damping >= 0.3."""
     from ..control import autopilot
 
     for name, v in (("--speed", speed), ("--path-angle-deg", path_angle_deg), ("--m0", m0), ("--dt", dt)):

@@ -15,7 +15,14 @@ from ...errors import TuningError
 from ..pid import PIDGains
 from .loop import _C, LoopTarget, TunedLoop, _delayed_response, _plant_sign, dominant_damping, noise_gain, pid_tf
 
-__all__ = ["tune_pid"]
+__all__ = ["tune_pid", "PM_TOLERANCE_DEG"]
+
+#: how far below its phase-margin target [deg] a design is still accepted: the design places
+#: the margin at its chosen crossover with the exact half-sample delay, the check reads it
+#: on the loop with a 3rd-order Pade delay at that loop's own crossover, which can be a
+#: fraction of a degree lower (the glide heading loop: 59.3 deg for a 60 deg target).  The
+#: explanation states the bound as checked, not the target.
+PM_TOLERANCE_DEG = 1.0
 
 
 def _design(Gd: complex, wc: float, target: LoopTarget) -> PIDGains | None:
@@ -77,7 +84,7 @@ def _check(G: control.TransferFunction, g: PIDGains, h: float, target: LoopTarge
         return False, L
     gm, pm, *_ = control.stability_margins(L)
     gm_ok = (not np.isfinite(gm)) or 20 * math.log10(gm) >= target.gain_margin_db - 1e-6
-    ok = gm_ok and pm >= target.phase_margin_deg - 1.0 and dominant_damping(poles, h) >= target.min_damping
+    ok = gm_ok and pm >= target.phase_margin_deg - PM_TOLERANCE_DEG and dominant_damping(poles, h) >= target.min_damping
     if ok and target.max_noise_gain is not None:
         ok = noise_gain(g, wc, h) <= target.max_noise_gain
     return ok, L
@@ -108,15 +115,27 @@ def tune_pid(
     ------
     TuningError
         No crossover on the grid gives a design meeting the target (says what was tried).
+
+    Notes
+    -----
+    A plant with exactly cancelling pole-zero pairs (``control.ss2tf`` of a linearised
+    channel keeps one for every state the channel does not see, such as the x and y
+    integrators) is reduced to its minimal form first (``control.minreal`` with a tolerance
+    of 1e-9 relative to the roots' size), and the explanation says so: the cancelled
+    integrators put a spurious -90 deg phase at the low end of the search.
     """
+    G, reduced = _minimal(G)
     sign = _plant_sign(G)
     Gs = control.tf(sign * G)
     cap = min(target.max_crossover, max_crossover or math.inf, math.pi / (4 * h) if h > 0 else math.inf)
     grid = [target.crossover] if target.crossover is not None else list(np.geomspace(cap, 1e-4, 80))
     search = (" (given)" if target.crossover is not None else
-              f" (the highest of the search below {cap:.3g} rad/s meeting PM >= {target.phase_margin_deg:g} deg, "
+              f" (the highest of the search below {cap:.3g} rad/s meeting PM >= "
+              f"{target.phase_margin_deg - PM_TOLERANCE_DEG:g} deg (the {target.phase_margin_deg:g} deg target less "
+              f"{PM_TOLERANCE_DEG:g} deg), "
               f"GM >= {target.gain_margin_db:g} dB, closed-loop damping >= {target.min_damping:g} and a "
               "stable closed loop)")
+    search += reduced
     tuned, tried = _crossover_exact(Gs, G, sign, grid, cap, h, target, name, search)
     if tuned is not None:
         return tuned
@@ -229,6 +248,20 @@ def _tuned(name: str, G: control.TransferFunction, g: PIDGains, sign: float, wc:
     g_signed = g.scaled(sign)
     return TunedLoop(name, g_signed, sign, float(wc), m, bw, step,
                      np.asarray(T.poles()), why, control.tf(G), pid_tf(g_signed), L, h)
+
+
+def _minimal(G: control.TransferFunction) -> tuple[control.TransferFunction, str]:
+    """G without its exactly cancelling pole-zero pairs, and a note of what was cancelled
+    ('' when G is minimal already, and then G itself, untouched)."""
+    G = control.tf(G)
+    poles, zeros = np.asarray(G.poles()), np.asarray(G.zeros())
+    scale = 1.0 + max(np.max(np.abs(poles), initial=0.0), np.max(np.abs(zeros), initial=0.0))
+    pairs = sum(1 for z in zeros if np.min(np.abs(poles - z), initial=np.inf) <= 1e-9 * scale)
+    if not pairs:
+        return G, ""
+    Gm = control.tf(control.minreal(G, tol=1e-9 * scale, verbose=False))
+    return Gm, (f"; the plant given, of order {len(poles)}, reduced to order {len(np.asarray(Gm.poles()))} "
+                f"({pairs} cancelling pole-zero pair(s))")
 
 
 def _design_fixed_d(Gd: complex, wc: float, target: LoopTarget, kd: float, t_f: float) -> list[PIDGains]:

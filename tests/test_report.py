@@ -8,7 +8,7 @@ from html.parser import HTMLParser
 
 import pytest
 
-from petrel_ctrl import stability_report
+from petrel_ctrl import kinds, stability_report
 
 SECTIONS = ("verdict", "trim", "modes", "channels", "reach", "validity", "pid", "mpc", "loops", "paper")
 VOID = {"meta", "img", "br", "hr", "link", "input"}
@@ -107,6 +107,15 @@ def test_summary_content(built):
     assert 18 < g["least_damped_period_s"] < 23 and g["least_damped_zeta"] < 0.15
     assert len(s["paper_validation"]) == 17
     assert {r["input"] for r in s["validity"]["cruise"]["rows"]} == {"n", "delta_h", "delta_v"}
+    # the headline is the worst of the open-loop verdict and every kind's review, each fail listed
+    reviews = s["loops"]["reviews"]
+    assert {(r["controller"], r["mode"]) for r in reviews} == {(k, m) for k in kinds.NAMES for m in ("cruise", "glide")}
+    statuses = {r["status"] for r in reviews}
+    h = s["headline"]
+    assert h["status"] == ("fail" if "fail" in statuses else "warn" if "warn" in statuses else "pass")
+    assert len(h["failed"]) == sum(r["fail"] for r in reviews)
+    html = (built.out_dir / "index.html").read_text()
+    assert html.index(h["text"][:60]) < html.index('id="verdict"')  # at the top, before the sections
 
 
 @pytest.mark.slow

@@ -205,3 +205,45 @@ def test_least_damped_across_families(cruise_family):
     two = _known([[0.1, 0.2], [-1.0], [0.3]])
     v = stability_report.verdict({"cruise": cruise_family}, {"cruise": two})
     assert v["per_family"]["cruise"]["unstable_modes"] == 3 and v["unstable_points"] == 2
+
+
+# --- the headline: the open-loop verdict and every controller's design review -------------------
+
+
+def _review(ctrl, mode, status, fails=()):
+    issues = [{"name": n, "phase": "dive", "status": "fail", "value": 1.96, "limit": "<= 1"} for n in fails]
+    issues.append({"name": "a warning", "phase": "dive", "status": "warn", "value": 0.29, "limit": ">= 0.3"})
+    return {"mode": mode, "controller": ctrl, "status": status, "issues": issues}
+
+
+_OPEN = {"stable": {"status": "stable", "text": "Open-loop stable."},
+         "unstable": {"status": "unstable", "text": "UNSTABLE."},
+         "incomplete": {"status": "incomplete", "text": "INCOMPLETE."}}
+
+
+@pytest.mark.parametrize("open_loop, statuses, want", [
+    ("stable", ("pass", "pass"), "pass"),
+    ("stable", ("pass", "warn"), "warn"),
+    ("stable", ("warn", "fail"), "fail"),
+    ("unstable", ("pass", "pass"), "fail"),
+    ("incomplete", ("pass", "warn"), "incomplete"),
+    ("incomplete", ("fail", "pass"), "fail"),
+])
+def test_the_headline_is_the_worst_of_the_open_loop_verdict_and_the_reviews(open_loop, statuses, want):
+    from petrel_ctrl.stability_report.verdict import headline
+    reviews = [_review("pid", "cruise", statuses[0], ["noise to m0"] if statuses[0] == "fail" else ()),
+               _review("mpc", "glide", statuses[1], ["noise to m0", "target"] if statuses[1] == "fail" else ())]
+    h = headline(_OPEN[open_loop], reviews)
+    assert h["status"] == want and h["open_loop"] == open_loop
+    n_failed = sum(2 if st == "fail" and i else 1 if st == "fail" else 0 for i, st in enumerate(statuses))
+    assert len(h["failed"]) == n_failed  # every failed check, none of the warnings
+    assert h["text"].startswith(_OPEN[open_loop]["text"])
+    for st, ctrl in zip(statuses, ("pid cruise", "mpc glide")):
+        assert ctrl in h["reviews"][st] and f"{st.upper()} " in h["text"]
+
+
+def test_a_headline_without_reviews_is_incomplete_never_pass():
+    from petrel_ctrl.stability_report.verdict import headline
+    for reviews in (None, []):
+        h = headline(_OPEN["stable"], reviews)
+        assert h["status"] == "incomplete" and "not run" in h["text"] and h["failed"] == []

@@ -84,7 +84,11 @@ def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress
     _out_dir(out_dir)
     vehicle = _load(params_file)
     res = stability_report.build(vehicle, out_dir, quick=quick, progress=not no_progress)
-    click.echo(res.summary.get("verdict", {}).get("text", "no verdict (see failures)"))
+    head = res.summary.get("headline")
+    click.echo(f"{head['status'].upper()}: {head['text']}" if head else "no verdict (see failures)")
+    for f in (head or {}).get("failed", []):
+        value = "not computed" if f["value"] is None else _g(f["value"], 3)
+        click.echo(f"  failed: {f['controller']} {f['mode']}, {f['phase']}: {f['check']} = {value} (limit: {f['limit']})")
     click.echo(f"report: {out_dir / 'index.html'} ({len(res.written)} files, "
                f"{res.summary['build_time_s']:.1f} s)")
     if res.failures:

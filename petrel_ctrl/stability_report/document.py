@@ -12,7 +12,7 @@ from .. import analysis, report
 from ..params import Vehicle
 from .context import SENSORS, VALIDITY_THRESHOLD, _Context, _Run, format_number
 from .sections import SECTIONS
-from .verdict import verdict
+from .verdict import headline, verdict
 
 __all__ = ["ReportResult", "build"]
 
@@ -53,6 +53,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
             section(ctx)
     # The verdict is computed from what was analysed, whatever failed above.
     S["verdict"] = verdict(ctx.families, ctx.points_modes, ctx.unanalysed)
+    S["headline"] = headline(S["verdict"], S["loops"]["reviews"] if "loops" in S else None)
     S["failures"] = run.failures
     S["build_time_s"] = time.perf_counter() - t_start
     run.bar.close()

@@ -8,7 +8,7 @@ from typing import Any
 from .. import analysis, trim
 from .context import _spec_text
 
-__all__ = ["verdict"]
+__all__ = ["verdict", "headline"]
 
 
 def verdict(families: dict[str, trim.Family], modes: dict[str, list[list[analysis.Mode]]],
@@ -80,3 +80,35 @@ def verdict(families: dict[str, trim.Family], modes: dict[str, list[list[analysi
             "least_damped_zeta": least[0] if least else None,
             "least_damped_label": least[2].label if least else None,
             "least_damped_at": least[1] if least else None, "per_family": per_family, "text": text}
+
+
+def headline(open_loop: dict[str, Any], reviews: list[dict[str, Any]] | None) -> dict[str, Any]:
+    """The report's one verdict of everything analysed: the open-loop verdict and the
+    closed-loop design review of each controller kind in each mode (``reviews`` as the
+    closed-loops section gives them, None when that section did not run).
+
+    ``status``: 'fail' when the vehicle is open-loop unstable or any review fails, else
+    'incomplete' when the open-loop analysis is incomplete or the reviews are missing, else
+    'warn' when any review warns, else 'pass'.  ``failed`` lists every failed review check
+    (mode, controller, phase, check, value, limit), so the headline shows each.
+    """
+    failed = [{"mode": r["mode"], "controller": r["controller"], "phase": c["phase"], "check": c["name"],
+               "value": c["value"], "limit": c["limit"]}
+              for r in reviews or () for c in r["issues"] if c["status"] == "fail"]
+    worst = {st: [f"{r['controller']} {r['mode']}" for r in reviews or () if r["status"] == st]
+             for st in ("fail", "warn", "pass")}
+    if open_loop["status"] == "unstable" or worst["fail"]:
+        status = "fail"
+    elif open_loop["status"] == "incomplete" or reviews is None or not reviews:
+        status = "incomplete"
+    else:
+        status = "warn" if worst["warn"] else "pass"
+    if reviews is None or not reviews:
+        review_text = "Closed-loop design review: not run (its section failed or was left out)."
+    else:
+        parts = [f"{st.upper()} {', '.join(names)}" for st, names in worst.items() if names]
+        review_text = "Closed-loop design review: " + "; ".join(parts) + "."
+        if failed:
+            review_text += f" {len(failed)} failed check(s), listed first below."
+    return {"status": status, "open_loop": open_loop["status"], "reviews": worst, "failed": failed,
+            "text": open_loop["text"] + " " + review_text}

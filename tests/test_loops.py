@@ -514,3 +514,31 @@ def test_review_flags_a_speed_the_fixed_mpc_is_unstable_at(r1):
     assert pid[0].status == "pass" and pid[0].value < 1.0
     scheduled = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=True))
     assert speed_range_checks(r1, scheduled, "mpc")[0].value is None
+
+
+def test_envelope_checks_judge_each_trim_as_the_point_is_judged():
+    from petrel_ctrl.loops import DISK_FLOOR, envelope_checks
+
+    def row(v, verdict="stable", dm=0.9, mi=0.9, mo=0.4, reason=""):
+        return {"value": v, "phase": "cruise" if verdict != "incomplete" else "", "verdict": verdict,
+                "spectral_radius": 0.99 if verdict == "stable" else 1.01, "input_disk_margin": dm,
+                "multiloop_input_disk_margin": mi, "multiloop_output_disk_margin": mo, "reason": reason}
+
+    p, w = DISK_FLOOR
+    rows = [row(0.8, dm=p, mi=w, mo=w), row(1.0, dm=w - 1e-9, mi=0.9, mo=w - 1e-9), row(1.5, "unstable"),
+            row(2.0, "incomplete", reason="TrimError: no cruise trim")]
+    got = {(c.name, c.status) for c in envelope_checks(rows, "m/s")}
+    assert got == {
+        ("envelope at 0.8 m/s: closed loop stable", "pass"),
+        ("envelope at 0.8 m/s: disk margin at the inputs, loop at a time", "pass"),      # at the pass floor
+        ("envelope at 0.8 m/s: multi-loop disk margin at the inputs", "warn"),          # at the warn floor
+        ("envelope at 0.8 m/s: multi-loop disk margin at the outputs", "pass"),
+        ("envelope at 1 m/s: closed loop stable", "pass"),
+        ("envelope at 1 m/s: disk margin at the inputs, loop at a time", "fail"),       # under the warn floor
+        ("envelope at 1 m/s: multi-loop disk margin at the inputs", "pass"),
+        ("envelope at 1 m/s: multi-loop disk margin at the outputs", "warn"),
+        ("envelope at 1.5 m/s: closed loop stable", "fail"),                            # and no margins of it
+        ("envelope at 2 m/s: analysed", "fail"),
+    }
+    (missing,) = [c for c in envelope_checks(rows, "m/s") if c.name.endswith("analysed")]
+    assert "TrimError: no cruise trim" in missing.detail and missing.value is None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -18,6 +19,7 @@ _DEFAULT_SCENARIO = {"cruise": "cruise_depth_heading", "glide": "glide_sawtooth"
 #: the trim family swept by --envelope: cruise speeds [m/s], glide path angles [deg]
 _ENVELOPE = {"cruise": ((0.8, 1.0, 1.25, 1.5, 1.75, 2.0), "cruise speed [m/s]"),
              "glide": ((22.0, 26.0, 30.0, 35.0, 40.0, 45.0), "glide path angle [deg]")}
+_ENVELOPE_UNIT = {"cruise": "m/s", "glide": "deg"}
 
 
 @main.command("review")
@@ -58,6 +60,9 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
         env = {f"{controller.upper()} fixed": loops.envelope_margins(vehicle, sc, controller, values, plant_vehicle=plant),
                f"{controller.upper()} rescheduled": loops.envelope_margins(vehicle, sc, controller, values,
                                                                           scheduled=True, plant_vehicle=plant)}
+        # the fixed design is what flies: its margins across the family are judged like the point's
+        rev = dataclasses.replace(rev, checks=rev.checks + tuple(
+            loops.envelope_checks(env[f"{controller.upper()} fixed"], _ENVELOPE_UNIT[sc.mode])))
     measured = None
     if frequency:
         first = next(iter(analyses.values()))
@@ -74,6 +79,14 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
             click.echo(f"  {c.status:4s}  {c.phase:9s} {c.name:<{w}s}  {v:>10s}  {c.limit}")
             if c.status != "pass":
                 click.echo(f"  {'':4s}  {'':9s} {'':<{w}s}  {'':>10s}  {c.detail}")
+        for design, rows in (env or {}).items():
+            click.echo(f"  envelope, {design} ({_ENVELOPE[sc.mode][1]}; disk margins: loop-at-a-time inputs / "
+                       "all inputs / all outputs)" + ("" if design.endswith("fixed") else ", not judged: a what-if"))
+            for r in rows:
+                dm = " / ".join(_g(float(r[k]), 3) for k in ("input_disk_margin", "multiloop_input_disk_margin",
+                                                             "multiloop_output_disk_margin"))
+                click.echo(f"    {_g(r['value'], 4):>6s}  {r['phase'] or '-':9s} {r['verdict']:10s}  {dm}"
+                           + (f"  ({r['reason']})" if r["reason"] else ""))
         for inp, r in (measured or {}).items():
             lim = ", ".join(f"{o}: {'beyond ' + _g(max(r.amplitudes), 3) if a is None else _g(a, 3)}"
                             for o, a in r.amplitude_limit().items())

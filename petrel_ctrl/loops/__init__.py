@@ -20,7 +20,7 @@ from .designs import (FREQUENCY_CHANNELS, design_loops, envelope_margins,
                       fixed_phase_autopilot, measure_design_channels)
 from .frequency import HARMONICS, MeasuredResponse, disturbance_response, measure_response
 from .lti import REF_PREFIX, ControllerLTI, mpc_controller, pid_controller, pid_loop_lti, sampled_plant
-from .review import (DISK_FLOOR, STATUSES, Check, Review, noise_to_command, review,
+from .review import (DISK_FLOOR, STATUSES, Check, Review, envelope_checks, noise_to_command, review,
                      speed_range_checks)
 from .sensitivity import (ChannelMargins, DiskMargin, LoopAnalysis, Response, analyse_loop, broken_loop,
                           classical_margins, closed_loop, disk_margin, evaluate, frequency_grid, mu_upper)
@@ -31,5 +31,5 @@ __all__ = ["ControllerLTI", "pid_controller", "mpc_controller", "pid_loop_lti", 
            "HARMONICS", "MeasuredResponse", "disturbance_response", "measure_response",
            "DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
            "FREQUENCY_CHANNELS", "measure_design_channels",
-           "DISK_FLOOR", "STATUSES", "Check", "Review", "noise_to_command", "review",
+           "DISK_FLOOR", "STATUSES", "Check", "Review", "envelope_checks", "noise_to_command", "review",
            "speed_range_checks"]

@@ -35,11 +35,12 @@ import dataclasses
 from .. import kinds
 from ..params import Vehicle
 from ..scenario import Scenario
-from .checks import DISK_FLOOR, STATUSES, Check, Review, noise_to_command
+from .checks import DISK_FLOOR, STATUSES, Check, Review, grade, noise_to_command
 from .designs import envelope_margins
 
 __all__ = [
     "speed_range_checks",
+    "envelope_checks",
     "DISK_FLOOR",
     "STATUSES",
     "Check",
@@ -80,3 +81,36 @@ def review(vehicle: Vehicle, sc: Scenario, controller: str, *, plant_vehicle: Ve
     rev = kinds.get(controller).review(vehicle, sc, plant_vehicle)
     extra = speed_range_checks(vehicle, sc, controller, plant_vehicle)
     return dataclasses.replace(rev, checks=rev.checks + tuple(extra)) if extra else rev
+
+
+def envelope_checks(rows: list[dict[str, object]], unit: str) -> list[Check]:
+    """The design review's disk-margin checks at every trim of an envelope
+    (:func:`petrel_ctrl.loops.envelope_margins` rows of the fixed design, the one that
+    flies), judged as at the design point: the smallest loop-at-a-time input margin and the
+    multi-loop input margin against :data:`DISK_FLOOR` (pass, warn, fail), the multi-loop
+    output margin warned below the warn floor; an unstable point fails, a point that could
+    not be analysed fails with the reason.  ``unit`` names the family's value ('m/s',
+    'deg')."""
+    p, w = DISK_FLOOR
+    out: list[Check] = []
+    for r in rows:
+        at = f"{r['value']:g} {unit}"
+        if r["verdict"] == "incomplete":
+            out.append(Check(f"envelope at {at}: analysed", r["phase"] or "envelope", "fail", None, "",
+                             f"not analysed: {r['reason']}"))
+            continue
+        stable = r["verdict"] == "stable"
+        out.append(Check(f"envelope at {at}: closed loop stable", r["phase"], "pass" if stable else "fail",
+                         float(r["spectral_radius"]), "spectral radius < 1",
+                         "the design fixed at the scenario's trim, closed on this trim's plant"))
+        if not stable:
+            continue
+        for key, name in (("input_disk_margin", "disk margin at the inputs, loop at a time"),
+                          ("multiloop_input_disk_margin", "multi-loop disk margin at the inputs")):
+            v = float(r[key])
+            out.append(Check(f"envelope at {at}: {name}", r["phase"], grade(v, p, w), v,
+                             f">= {p} pass, >= {w} warn", "the smallest over the inputs"))
+        v = float(r["multiloop_output_disk_margin"])
+        out.append(Check(f"envelope at {at}: multi-loop disk margin at the outputs", r["phase"],
+                         "pass" if v >= w else "warn", v, f">= {w} pass, else warn", "all measurements at once"))
+    return out

@@ -28,7 +28,7 @@ from .errors import InputError
 from .params import Vehicle
 from .scenario import Scenario
 
-__all__ = ["sweep", "recommend"]
+__all__ = ["sweep", "recommend", "tracking_key"]
 
 
 def sweep(vehicle: Vehicle, sc: Scenario, horizons: Sequence[int], effort_scales: Sequence[float],
@@ -78,11 +78,21 @@ def recommend(rows: Sequence[dict[str, Any]], h: float) -> dict[str, Any] | None
     ok = [r for r in rows if r["not_solved"] == 0 and r["p95_solve_ms"] < 100.0 * h]
     if not ok:
         return None
-    settled = all(r["depth_settling_s"] is not None and np.isfinite(r["depth_settling_s"]) for r in ok)
-    key, what = ("depth_settling_s", "depth settling") if settled else ("depth_rmse_m", "depth RMSE")
+    key = tracking_key(ok)
+    what = "depth settling [s]" if key == "depth_settling_s" else "depth RMSE [m]"
     best_track = min(r[key] for r in ok)
     near = [r for r in ok if r[key] <= 1.05 * best_track]
     best = min(near, key=lambda r: (r["rudder_travel_rad"], r["horizon"]))
-    return {**best, "why": (f"{what} {best[key]:.3g}, within 5 % of the best ({best_track:.3g}), with the least "
-                            f"rudder travel ({best['rudder_travel_rad']:.3g} rad); 95th-percentile solve "
-                            f"{best['p95_solve_ms']:.3g} ms < {100 * h:.3g} ms, every QP solved")}
+    unsettled = "" if key == "depth_settling_s" else (
+        " (settling could not decide: not every run's depth step settled within the time flown)")
+    return {**best, "tracking": key,
+            "why": (f"{what} {best[key]:.3g}, within 5 % of the best ({best_track:.3g}){unsettled}, with the least "
+                    f"rudder travel ({best['rudder_travel_rad']:.3g} rad); 95th-percentile solve "
+                    f"{best['p95_solve_ms']:.3g} ms < {100 * h:.3g} ms, every QP solved")}
+
+
+def tracking_key(rows: Sequence[dict[str, Any]]) -> str:
+    """What tracking is judged by: the depth step's settling time when every run settled,
+    else the depth RMSE (a run too short for its step to settle)."""
+    settled = all(r["depth_settling_s"] is not None and np.isfinite(r["depth_settling_s"]) for r in rows)
+    return "depth_settling_s" if settled else "depth_rmse_m"

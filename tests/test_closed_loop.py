@@ -215,7 +215,8 @@ def test_cli_tune_mpc_sweep(tmp_path):
     assert best is not None and (best["horizon"], best["effort_scale"]) in {(x["horizon"], x["effort_scale"]) for x in rows}
     # 30 s is too short to settle: the rule ranks by the depth RMSE instead
     assert best["depth_rmse_m"] <= 1.05 * min(x["depth_rmse_m"] for x in rows) and best["not_solved"] == 0
-    assert "depth RMSE" in best["why"]
+    assert "depth RMSE" in best["why"] and "settling could not decide" in best["why"]
+    assert best["tracking"] == "depth_rmse_m" and "the recommendation was made on depth RMSE" in r.stderr
     # a heavier effort weight moves the rudders less, at either horizon
     for N in (10, 20):
         lo, hi = (next(x for x in rows if x["horizon"] == N and x["effort_scale"] == k) for k in (1.0, 3.0))
@@ -223,6 +224,24 @@ def test_cli_tune_mpc_sweep(tmp_path):
     assert (tmp_path / "mpc_tradeoff.png").stat().st_size > 10_000
     r = CliRunner().invoke(main, ["tune", "mpc", "--scenario", "glide_sawtooth", "--duration", "10", "--out", str(tmp_path)])
     assert r.exit_code != 0 and "sweeps cruise scenarios" in r.output
+    # a run that ends before the depth step measures nothing: refused before any run
+    r = CliRunner().invoke(main, ["tune", "mpc", "--horizons", "10", "--effort", "1", "--duration", "15",
+                                  "--out", str(tmp_path)])
+    assert r.exit_code == 2 and "ends at or before cruise_depth_heading's depth step (t = 20 s)" in r.output
+
+
+def test_the_sweep_recommendation_settles_by_settling_when_every_run_settled():
+    from petrel_ctrl.mpc_sweep import recommend
+    row = {"not_solved": 0, "p95_solve_ms": 1.0, "rudder_travel_rad": 1.0, "horizon": 20, "effort_scale": 1.0}
+    rows = [{**row, "depth_settling_s": 50.0, "depth_rmse_m": 3.0},
+            {**row, "depth_settling_s": 51.0, "depth_rmse_m": 9.0, "rudder_travel_rad": 0.5, "effort_scale": 3.0},
+            {**row, "depth_settling_s": 70.0, "depth_rmse_m": 2.0, "rudder_travel_rad": 0.1, "effort_scale": 9.0}]
+    best = recommend(rows, 0.1)
+    assert best["tracking"] == "depth_settling_s" and best["effort_scale"] == 3.0  # within 5 %, less travel
+    rows[0]["depth_settling_s"] = None  # one run did not settle: RMSE decides, and says so
+    best = recommend(rows, 0.1)
+    assert best["tracking"] == "depth_rmse_m" and best["effort_scale"] == 9.0
+    assert "settling could not decide" in best["why"]
 
 
 # --- step metrics against responses whose answer is known ------------------------------------

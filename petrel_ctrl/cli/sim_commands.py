@@ -206,6 +206,19 @@ def tune_mpc_cmd(scenario: str, horizons: str, effort: str, duration: float, par
     _out_dir(out_dir)
     vehicle = _load(params_file)
     sc = load_scenario(scenario)
+    # the recommendation judges the depth step: a run that ends before it measures nothing
+    depth_step = max((t for t, _ in sc.depth_ref[1:]), default=None)
+    if sc.mode == "cruise" and depth_step is None:
+        raise click.BadParameter(f"scenario {sc.name!r} has no depth step; tune mpc judges tracking by one",
+                                 param_hint="--scenario")
+    if depth_step is not None and duration <= depth_step:
+        raise click.BadParameter(f"--duration {duration:g} s ends at or before {sc.name}'s depth step "
+                                 f"(t = {depth_step:g} s): no run would measure its response; give more than "
+                                 f"{depth_step:g} s", param_hint="--duration")
+    heading_step = max((t for t, _ in sc.heading_ref_deg[1:]), default=-math.inf)
+    if duration <= heading_step:
+        click.echo(f"petrel-ctrl: note: --duration {duration:g} s ends before the heading step at t = "
+                   f"{heading_step:g} s: no heading settling is measured", err=True)
     with tqdm(total=len(hs) * len(ks), desc="tune mpc", unit="run", file=sys.stderr, leave=False) as bar:
         rows = mpc_sweep.sweep(vehicle, sc, hs, ks, duration, progress=lambda k, n: bar.update(k - bar.n))
     best = mpc_sweep.recommend(rows, sc.dt)
@@ -227,4 +240,7 @@ def tune_mpc_cmd(scenario: str, horizons: str, effort: str, duration: float, par
                        f"{r['not_solved']:8d}{mark}")
         click.echo(f"recommended: horizon {best['horizon']}, effort x{best['effort_scale']:g}: {best['why']}"
                    if best else "recommended: none (no run solved every QP within a tenth of the sample time)")
+    if best is not None and best["tracking"] != "depth_settling_s":
+        click.echo(f"petrel-ctrl: warning: not every run's depth step settled in {duration:g} s; the recommendation "
+                   "was made on depth RMSE (a longer --duration lets settling decide)", err=True)
     click.echo(f"wrote {out_dir}/mpc_tradeoff.png and mpc_sweep.json", err=True)

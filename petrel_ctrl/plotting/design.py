@@ -115,28 +115,34 @@ def mpc_tradeoff(rows: list[dict], title: str, best: dict | None = None) -> Figu
     (right); ``best`` (:func:`petrel_ctrl.mpc_sweep.recommend`) ringed and named."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6), layout="constrained")
     horizons = sorted({r["horizon"] for r in rows})
+    # the tracking measure the recommendation used: settling if every run settled, else RMSE
+    settled_all = all(r["depth_settling_s"] is not None and np.isfinite(r["depth_settling_s"]) for r in rows)
+    key = "depth_settling_s" if settled_all else "depth_rmse_m"
     for i, N in enumerate(horizons):
         rr = sorted((r for r in rows if r["horizon"] == N), key=lambda r: r["effort_scale"])
         x = [r["rudder_travel_rad"] for r in rr]
-        y = [r["depth_settling_s"] if r["depth_settling_s"] is not None else np.nan for r in rr]
+        y = [r[key] if r[key] is not None else np.nan for r in rr]
         a1.plot(x, y, "o-", color=f"C{i}", label=f"horizon {N}")
         for r, xi, yi in zip(rr, x, y):
             a1.annotate(f"x{r['effort_scale']:g}", (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
     a1.set_xlabel("rudder travel [rad] (effort)")
-    a1.set_ylabel("depth-step settling time [s] (tracking)")
+    a1.set_ylabel("depth-step settling time [s] (tracking)" if settled_all else
+                  "depth RMSE [m] (tracking; not every run's step settled)")
     # from zero, so that differences read in proportion (a bound-limited step barely moves)
-    settled = [r["depth_settling_s"] for r in rows if r["depth_settling_s"] is not None
-               and np.isfinite(r["depth_settling_s"])]
-    a1.set_ylim(0.0, 1.15 * max(settled) if settled and max(settled) > 0 else 1.0)
+    vals = [r[key] for r in rows if r[key] is not None and np.isfinite(r[key])]
+    a1.set_ylim(0.0, 1.15 * max(vals) if vals and max(vals) > 0 else 1.0)
     if best is not None:
-        a1.plot(best["rudder_travel_rad"], best["depth_settling_s"], "o", ms=14, mfc="none", mec="k",
+        a1.plot(best["rudder_travel_rad"], best[key], "o", ms=14, mfc="none", mec="k",
                 label=f"recommended: N {best['horizon']}, x{best['effort_scale']:g}")
     a1.set_title("effort weight scale (labels) against tracking", fontsize=9)
     a1.legend(fontsize=8, loc="lower left")
-    med = [np.median([r["median_solve_ms"] for r in rows if r["horizon"] == N]) for N in horizons]
-    p95 = [np.median([r["p95_solve_ms"] for r in rows if r["horizon"] == N]) for N in horizons]
-    a2.plot(horizons, med, "o-", label="median (most steps: the unconstrained optimum, no OSQP)")
-    a2.plot(horizons, p95, "s--", label="95th percentile (OSQP, bounds active)")
+    # every run's own figures (the table's), and a line through each horizon's worst run
+    for k, (col, mark, what) in enumerate((("median_solve_ms", "o", "median step (most: the unconstrained "
+                                                                  "optimum, no OSQP)"),
+                                           ("p95_solve_ms", "s", "95th percentile (OSQP, bounds active)"))):
+        a2.plot([r["horizon"] for r in rows], [r[col] for r in rows], mark, color=f"C{k}", ms=4, alpha=0.6)
+        a2.plot(horizons, [max(r[col] for r in rows if r["horizon"] == N) for N in horizons], mark + "-",
+                color=f"C{k}", label=f"{what}: each run, the line its worst")
     a2.set_xlabel("horizon [samples]")
     a2.set_ylabel("QP solve time per step [ms]")
     a2.set_yscale("log")  # the median step skips OSQP (unconstrained optimum); p95 is OSQP's

@@ -94,6 +94,11 @@ def test_the_paper_fit_and_its_file(r1, tmp_path):
     assert "4.4 spiral/turning diameter" in v.calibration_targets()
     src = next(s for s in v.sources if s.key.endswith("N_dv"))
     assert src.identified and "identified by petrel-ctrl identify" in src.source
+    # no parameter set meets the paper's numbers (docs/model.md sec. 11): R1's fit is rejected
+    # by its chi2, and the errors quoted, the file's too, are inflated by the Birge ratio
+    assert fit.dof == 15 - len(KEYS) and fit.rejected and fit.p_value < 1e-6
+    assert np.allclose(fit.std_error_inflated, fit.std_error * math.sqrt(fit.chi2 / fit.dof))
+    assert "fit rejected" in src.source and f"+- {fit.std_error_inflated[KEYS.index('viscous.N_dv')]:.3g}" in src.source
 
 
 @pytest.mark.parametrize("text, words", [
@@ -233,3 +238,20 @@ def test_cli_bounds_and_priors():
     assert est["free"] < est["pulled"] < 0.21
     bad = CliRunner().invoke(main, base + ["--prior", "viscous.N_dv=abc"])
     assert bad.exit_code == 2 and "--prior" in bad.output and "KEY=NUMBER:NUMBER" in bad.output
+
+
+@pytest.mark.parametrize("chi2, rejected", [(10.0, True), (4.0, False)])
+def test_goodness_of_fit_against_the_closed_form_of_two_degrees_of_freedom(chi2, rejected):
+    """With 2 degrees of freedom P(chi2 >= x) = exp(-x / 2): 10 gives 0.0067 (rejected at
+    0.01, errors inflated by sqrt(10 / 2)), 4 gives 0.135 (kept, errors as stated)."""
+    from petrel_ctrl.identify import REJECT_BELOW, FitResult
+    se = np.array([0.1, 2.0])
+    f = FitResult(("a", "b"), np.zeros(2), np.ones(2), se, np.eye(2), np.ones(2), (), [], chi2, 0.0, 0.0, 4, True, "ok")
+    assert f.dof == 2 and f.p_value == pytest.approx(math.exp(-chi2 / 2), rel=1e-12)
+    assert f.rejected is rejected and REJECT_BELOW == 0.01
+    assert np.allclose(f.std_error_inflated, se * (math.sqrt(chi2 / 2) if rejected else 1.0))
+    g = f.summary()["goodness_of_fit"]
+    assert g["dof"] == 2 and g["rejected"] is rejected
+    none = dataclasses.replace(f, n_observations=2)  # as many parameters as observations
+    assert none.dof == 0 and math.isnan(none.p_value) and not none.rejected
+    assert np.array_equal(none.std_error_inflated, se)

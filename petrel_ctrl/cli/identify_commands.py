@@ -100,9 +100,20 @@ def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prio
 def _print_fit(kind: str, fit: identify.FitResult, obs: identify.Observations) -> None:
     click.echo(f"{kind} fit of {', '.join(fit.keys)} to '{obs.name}' ({fit.n_observations} observations): "
                f"IPOPT {fit.solver_status}; chi2 {_g(fit.chi2, 4)}, AIC {_g(fit.aic, 4)}, BIC {_g(fit.bic, 4)}")
-    for k, s0, e, se in zip(fit.keys, fit.start, fit.estimate, fit.std_error):
+    if fit.dof > 0:
+        click.echo(f"  goodness of fit: chi2 {_g(fit.chi2, 4)} on {fit.dof} degrees of freedom, "
+                   f"P(chi2 or more) = {fit.p_value:.2g}"
+                   + (f" < {identify.REJECT_BELOW:g}: REJECTED: the model does not explain the data to their "
+                      f"stated sigmas (model inadequacy, or sigmas too small); the standard errors are inflated "
+                      f"by the Birge ratio sqrt(chi2/dof) = {_g(fit.birge_ratio, 3)} (as stated in brackets)"
+                      if fit.rejected else ": the fit is consistent with the stated sigmas"))
+    else:
+        click.echo(f"  goodness of fit: not testable ({fit.n_observations} observations for {len(fit.keys)} "
+                   "parameters: no degrees of freedom)")
+    for k, s0, e, se, si in zip(fit.keys, fit.start, fit.estimate, fit.std_error, fit.std_error_inflated):
         flag = "  (at its bound)" if k in fit.at_bound else ""
-        click.echo(f"  {k:<20s} {_g(e, 5):>10s} +- {('inf' if math.isinf(se) else _g(se, 3)):<9s} "
+        stated = f" [{_g(se, 3)}]" if fit.rejected and not math.isinf(se) else ""
+        click.echo(f"  {k:<20s} {_g(e, 5):>10s} +- {('inf' if math.isinf(si) else _g(si, 3) + stated):<9s} "
                    f"(start {_g(s0, 5)}){flag}")
     for u in fit.unidentifiable:
         click.echo(f"  unidentifiable from these data: {u}")

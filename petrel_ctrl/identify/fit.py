@@ -15,6 +15,12 @@ the largest means a combination of parameters the data cannot see: its direction
 named, those parameters are marked unidentifiable, and their standard errors are inf
 rather than a confident number.  AIC = chi2 + 2k, BIC = chi2 + k ln n compare model
 readings on the same data.
+
+Goodness of fit: chi2 against its n - k degrees of freedom.  Where P(chi2 or more) is below
+:data:`REJECT_BELOW` the model does not explain the data to their stated sigmas (model
+inadequacy, or sigmas stated too small), and the standard errors taken as stated are too
+small: they are then also given inflated by the Birge ratio sqrt(chi2 / dof), the factor
+by which the sigmas would have to grow for the fit to be acceptable on average.
 """
 
 from __future__ import annotations
@@ -25,16 +31,20 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
+from scipy import stats
 
 from ..errors import InputError, TrimError
 from ..params import Vehicle
 from .observations import QUANTITIES, Observations
 from .steady import parameter_value, solve_steady, steady_functions
 
-__all__ = ["FitResult", "fit_steady", "predict", "leave_one_out", "UNIDENTIFIABLE_RATIO", "uncertainty", "bounds_of"]
+__all__ = ["FitResult", "fit_steady", "predict", "leave_one_out", "UNIDENTIFIABLE_RATIO", "REJECT_BELOW", "uncertainty",
+           "bounds_of"]
 
 #: singular value ratio below which a parameter direction is unidentifiable
 UNIDENTIFIABLE_RATIO = 1e-6
+#: the chi2 tail probability below which a fit is rejected (the model does not explain the data)
+REJECT_BELOW = 0.01
 _QKEYS = list(QUANTITIES)
 
 
@@ -81,9 +91,42 @@ class FitResult:
     states: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
     at_bound: tuple[str, ...] = ()
 
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom of chi2: observations less free parameters."""
+        return self.n_observations - len(self.keys)
+
+    @property
+    def p_value(self) -> float:
+        """P(chi2 >= the fit's) for a model that explains the data to their sigmas (NaN
+        without degrees of freedom)."""
+        return float(stats.chi2.sf(self.chi2, self.dof)) if self.dof > 0 else math.nan
+
+    @property
+    def rejected(self) -> bool:
+        """The fit fails its goodness-of-fit test (p below :data:`REJECT_BELOW`)."""
+        return self.dof > 0 and self.p_value < REJECT_BELOW
+
+    @property
+    def birge_ratio(self) -> float:
+        """sqrt(chi2 / dof) (NaN without degrees of freedom)."""
+        return math.sqrt(self.chi2 / self.dof) if self.dof > 0 else math.nan
+
+    @property
+    def std_error_inflated(self) -> np.ndarray:
+        """The standard errors to quote: inflated by the Birge ratio when the fit is
+        rejected, as stated otherwise (the ratio is then never below 1: a good fit is not
+        credited with more precision than its sigmas)."""
+        return self.std_error * max(1.0, self.birge_ratio) if self.rejected else self.std_error
+
     def summary(self) -> dict[str, object]:
-        return {"parameters": [{"key": k, "start": float(s), "estimate": float(e), "std_error": float(se)}
-                               for k, s, e, se in zip(self.keys, self.start, self.estimate, self.std_error)],
+        return {"parameters": [{"key": k, "start": float(s), "estimate": float(e), "std_error": float(se),
+                                "std_error_inflated": float(si)}
+                               for k, s, e, se, si in zip(self.keys, self.start, self.estimate, self.std_error,
+                                                          self.std_error_inflated)],
+                "goodness_of_fit": {"chi2": self.chi2, "dof": self.dof, "p_value": self.p_value,
+                                    "rejected": self.rejected, "reject_below": REJECT_BELOW,
+                                    "birge_ratio": self.birge_ratio},
                 "correlation": self.correlation.tolist(), "singular_values": self.singular_values.tolist(),
                 "unidentifiable": list(self.unidentifiable), "residuals": self.residuals, "chi2": self.chi2,
                 "aic": self.aic, "bic": self.bic, "n_observations": self.n_observations,

@@ -37,7 +37,7 @@ def fitted_toml(text: str, fit: FitResult, obs: Observations, name_suffix: str =
     name gets ``name_suffix`` and a header says it is a fitted set, not a bundled reading."""
     targets = _targets(obs)
     out = text
-    for key, est, se, start in zip(fit.keys, fit.estimate, fit.std_error, fit.start):
+    for key, est, se, start in zip(fit.keys, fit.estimate, fit.std_error_inflated, fit.start):
         section, _, field_name = key.partition(".")
         m = re.search(rf"^\[{re.escape(section)}\][ \t]*$", out, flags=re.M)
         if m is None:
@@ -50,8 +50,10 @@ def fitted_toml(text: str, fit: FitResult, obs: Observations, name_suffix: str =
             raise InputError(f"fitted_toml: no '{field_name} = {{ value = ... }}' line in [{section}]")
         unit = re.search(r'unit\s*=\s*"([^"]*)"', line.group(0))
         se_txt = "unidentifiable" if se == float("inf") else f"+- {se:.3g}"
+        gof = (f"; fit rejected, P = {fit.p_value:.2g}: error inflated by sqrt(chi2/dof) = {fit.birge_ratio:.3g}"
+               if fit.rejected else "")
         src = (f"identified by petrel-ctrl identify from '{obs.name}' ({fit.n_observations} observations, "
-               f"chi2 {fit.chi2:.3g}): {est:.6g} {se_txt} (start {start:.6g})")
+               f"chi2 {fit.chi2:.3g} on {fit.dof} dof{gof}): {est:.6g} {se_txt} (start {start:.6g})")
         src = src.replace('"', "'").replace("\\", "/")  # a TOML basic string: no quote or escape inside
         new = (f'{field_name} = {{ value = {est:.10g}, unit = "{unit.group(1) if unit else ""}", '
                f'source = "{src}", identified = true, targets = {json.dumps(targets)} }}')

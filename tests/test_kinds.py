@@ -164,3 +164,11 @@ def test_the_mpc_takes_no_gains_file(r1):
         kinds.get("mpc").build(r1, sc, gains=object())
     with pytest.raises(InputError, match="schedule = True: scenario 'glide_sawtooth' is a glide scenario"):
         kinds.get("mpc").build(r1, load_scenario("glide_sawtooth"), schedule=True)
+
+
+@pytest.mark.parametrize("phase, z, want", [("dive", 39.9, "dive"), ("dive", 40.0, "climb"), ("dive", 10.0, "dive"),
+                                            ("climb", 10.1, "climb"), ("climb", 10.0, "dive"), ("climb", 40.0, "climb")])
+def test_the_sawtooth_rule_every_glide_controller_follows(phase, z, want):
+    from petrel_ctrl.control.interface import sawtooth_phase, sawtooth_start
+    assert sawtooth_phase(phase, z, 10.0, 40.0) == want  # band 10-40 m: the bottom and the top inclusive
+    assert sawtooth_start(39.9, 40.0) == "dive" and sawtooth_start(40.0, 40.0) == "climb"

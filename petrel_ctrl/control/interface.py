@@ -11,7 +11,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-__all__ = ["Measurement", "References", "Controller"]
+__all__ = ["Measurement", "References", "Controller", "sawtooth_phase", "sawtooth_start"]
 
 
 @dataclass(frozen=True)
@@ -77,3 +77,20 @@ class Controller(Protocol):
 
     @property
     def events(self) -> dict[str, Any]: ...
+
+
+def sawtooth_start(z: float, depth_bottom: float) -> str:
+    """The glide phase a glide controller engages in at depth ``z`` [m, down]: the dive
+    above the band's bottom, the climb at or below it."""
+    return "dive" if z < depth_bottom else "climb"
+
+
+def sawtooth_phase(phase: str, z: float, depth_top: float, depth_bottom: float) -> str:
+    """The glide sawtooth's rule, the one every glide controller follows: a dive turns to a
+    climb at the band's bottom (``z >= depth_bottom``), a climb to a dive at its top
+    (``z <= depth_top``), depths [m, down]; otherwise the phase goes on."""
+    if phase == "dive" and z >= depth_bottom:
+        return "climb"
+    if phase == "climb" and z <= depth_top:
+        return "dive"
+    return phase

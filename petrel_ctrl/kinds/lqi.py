@@ -50,7 +50,7 @@ import numpy as np
 import scipy.linalg
 
 from .. import autopilots
-from ..control.interface import Measurement, References
+from ..control.interface import Measurement, References, sawtooth_phase, sawtooth_start
 from ..control.mpc import MPCModel, kalman
 from ..control.mpc.model import trim_value
 from ..errors import InputError
@@ -280,15 +280,14 @@ class LQIAutopilot:
     def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:
         """Engage at the measured state with the actuators' commands ``u0`` (6,)."""
         if self.mode == "glide":
-            self.phase = "dive" if meas.z < self.depth_band[1] else "climb"
+            self.phase = sawtooth_start(meas.z, self.depth_band[1])
         self._engage(meas, refs, u0)
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         """The six commands [Table 3 units] for the sample at ``t`` [s]."""
         if self.mode == "glide":
             z = meas.z
-            new = "climb" if (self.phase == "dive" and z >= self.depth_band[1]) else \
-                "dive" if (self.phase == "climb" and z <= self.depth_band[0]) else self.phase
+            new = sawtooth_phase(self.phase, z, *self.depth_band)
             if new != self.phase:
                 u_last = self._physical(self.u_prev)
                 self.phase = new

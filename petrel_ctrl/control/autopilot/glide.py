@@ -17,7 +17,7 @@ from ...params import Vehicle
 from ...signals import CONTROL_INDEX as _U
 from ...signals import CONTROL_NAMES
 from ...trim import TrimPoint, trim_glide
-from ..interface import Measurement, References
+from ..interface import Measurement, References, sawtooth_phase, sawtooth_start
 from ..pid import PID
 from ..tuning import LoopTarget, TunedLoop, tune_pid
 from .settings import AutopilotGains, AutopilotSettings, _limits
@@ -143,7 +143,7 @@ class GlideAutopilot:
         return self.dive if self.phase == "dive" else self.climb
 
     def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:
-        self.phase = "dive" if meas.z < self.depth_bottom else "climb"
+        self.phase = sawtooth_start(meas.z, self.depth_bottom)
         tp = self._trim()
         self.pids[f"pitch {self.phase}"].reset(float(u0[_U["lp"]]), tp.x_named["theta"], meas.theta)
         # a heading reference that differs at engagement is flown, not absorbed (see
@@ -152,8 +152,7 @@ class GlideAutopilot:
 
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         z = meas.z
-        new = "climb" if (self.phase == "dive" and z >= self.depth_bottom) else \
-            "dive" if (self.phase == "climb" and z <= self.depth_top) else self.phase
+        new = sawtooth_phase(self.phase, z, self.depth_top, self.depth_bottom)
         if new != self.phase:
             last_lp = self.pids[f"pitch {self.phase}"].u_prev
             last_g = self.pids[f"heading {self.phase}"].u_prev

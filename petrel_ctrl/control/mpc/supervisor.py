@@ -14,7 +14,7 @@ import numpy as np
 
 from ...frames import heading_setpoint
 from ...signals import CONTROL_NAMES
-from ..interface import Measurement, References
+from ..interface import Measurement, References, sawtooth_phase, sawtooth_start
 from .estimator import kalman
 from .model import MPCModel, trim_value, trim_values
 from .qp import LinearMPC
@@ -130,7 +130,7 @@ class MPCAutopilot:
 
     def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:
         if self.mode == "glide":
-            self.phase = "dive" if meas.z < self.depth_band[1] else "climb"
+            self.phase = sawtooth_start(meas.z, self.depth_band[1])
         if self.schedule:
             self.phase = min(self.schedule, key=lambda sk: abs(sk[0] - meas.u))[1]
         self._init_estimate(meas)
@@ -222,8 +222,7 @@ class MPCAutopilot:
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         if self.mode == "glide":
             z = meas.z
-            new = "climb" if (self.phase == "dive" and z >= self.depth_band[1]) else \
-                "dive" if (self.phase == "climb" and z <= self.depth_band[0]) else self.phase
+            new = sawtooth_phase(self.phase, z, *self.depth_band)
             if new != self.phase:
                 # The last applied command carries into the new QP, so its rate bounds hold
                 # across the switch (from the actuators' positions instead, the first command

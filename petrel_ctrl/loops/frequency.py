@@ -33,7 +33,7 @@ import control
 import numpy as np
 
 from ..control.interface import Controller, Measurement, References
-from ..errors import InputError, SimulationError
+from ..errors import InputError
 from ..linearization import linearize
 from ..model import N_STATES
 from ..signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
@@ -185,6 +185,77 @@ def _fit(t: np.ndarray, y: np.ndarray, w: float) -> tuple[complex, float]:
     return Y[0], dist
 
 
+def _checked(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Sequence[float], amplitudes: Sequence[float],
+             h: float, controller: Controller | None, lti: ControllerLTI | None, plant: str,
+             periods: int) -> tuple[float, np.ndarray, np.ndarray, int, int]:
+    """:func:`measure_response`'s arguments checked: (h [s], omega [rad/s], amplitudes,
+    periods, the excited command's index), or the InputError that names the bad one."""
+    if inp not in CONTROL_NAMES:
+        raise InputError(f"input = {inp!r}: expected one of {CONTROL_NAMES}")
+    bad = [o for o in outputs if o not in _FULL]
+    if bad or not outputs:
+        raise InputError(f"outputs {bad or list(outputs)}: expected states or <control>_actual among {_FULL}")
+    h = positive("h", h, unit="s")
+    w = frequencies("omega", omega)
+    if np.any(w >= math.pi / h):
+        raise InputError(f"omega = {w.tolist()} rad/s: expected values in (0, {math.pi / h:.4g}) (Nyquist, h = {h:g} s)")
+    a_all = real_array("amplitudes", amplitudes, lo=0.0, lo_open=True, unit=f"[{inp} unit]")
+    if (controller is None) != (lti is None):
+        raise InputError("measure_response: a closed loop needs both the controller and its LTI form (lti)")
+    if plant not in ("nonlinear", "linear"):
+        raise InputError(f"plant = {plant!r}: expected 'nonlinear' or 'linear'")
+    periods = integer_in("periods", periods, 2, 10_000)
+    k_in = CONTROL_NAMES.index(inp)
+    lo, hi = tp.vehicle.limits.bounds(inp)
+    if np.any(tp.u[k_in] + a_all > hi) or np.any(tp.u[k_in] - a_all < lo):
+        raise InputError(f"amplitudes = {a_all.tolist()}: the excitation {inp} = {tp.u[k_in]:.4g} +- a leaves "
+                         f"Table 3's [{lo:g}, {hi:g}]")
+    return h, w, a_all, periods, k_in
+
+
+def _stepper(tp: TrimPoint, lin: control.StateSpace, h: float, plant: str):
+    """One sample of the plant measured on, ``step(x, u, k) -> x_next`` (full state with the
+    actuators): the nonlinear model's flight step, or the sampled linearisation ``lin``
+    about the trim's own motion."""
+    if plant == "nonlinear":
+        F = flight_step(tp.vehicle, h)
+        return lambda x, u, k: np.array(F(x, u)).ravel()
+    x_trim = np.r_[tp.x, tp.u]
+    keep = [_FULL.index(s) for s in lin.state_labels]
+    Ad, Bd = np.asarray(lin.A), np.asarray(lin.B)
+    # deviations about the trim's own motion: a glide trim's depth moves at V sin(-gamma)
+    drift = np.zeros(len(x_trim))
+    drift[_FULL.index("z")] = tp.depth_rate * h
+
+    def step(x: np.ndarray, u: np.ndarray, k: int) -> np.ndarray:
+        dev = x - (x_trim + k * drift)
+        xn = x_trim + (k + 1) * drift
+        xn[keep] += Ad @ dev[keep] + Bd @ (u - tp.u)
+        return xn
+
+    return step
+
+
+def _fly(step, x_trim: np.ndarray, u_trim: np.ndarray, controller: Controller | None, refs: References, k_in: int,
+         a: float, wk: float, h: float, n: int, iy: list[int]) -> np.ndarray | None:
+    """One run: ``n`` samples with the sinusoid ``a sin(wk t)`` added to command ``k_in``
+    (on the controller's commands, or on the trim's), the outputs ``iy`` recorded; None if
+    the state left the model's domain."""
+    x = x_trim.copy()
+    if controller is not None:
+        controller.start(_measure(x), refs, u_trim.copy())
+    Y = np.empty((n, len(iy)))
+    for k in range(n):
+        u = controller.step(k * h, _measure(x), refs) if controller is not None else u_trim.copy()
+        u = np.array(u, dtype=float)
+        u[k_in] += a * math.sin(wk * k * h)
+        Y[k] = x[iy]
+        x = step(x, u, k)
+        if not np.all(np.isfinite(x)) or abs(x[STATE_INDEX["theta"]]) > math.radians(85):
+            return None
+    return Y
+
+
 def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Sequence[float],
                      amplitudes: Sequence[float], *, h: float, controller: Controller | None = None,
                      lti: ControllerLTI | None = None, refs: References | None = None, plant: str = "nonlinear",
@@ -222,26 +293,7 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
         For an unknown channel, a frequency at or above Nyquist, a non-positive amplitude,
         or a controller without its LTI form.
     """
-    if inp not in CONTROL_NAMES:
-        raise InputError(f"input = {inp!r}: expected one of {CONTROL_NAMES}")
-    bad = [o for o in outputs if o not in _FULL]
-    if bad or not outputs:
-        raise InputError(f"outputs {bad or list(outputs)}: expected states or <control>_actual among {_FULL}")
-    h = positive("h", h, unit="s")
-    w = frequencies("omega", omega)
-    if np.any(w >= math.pi / h):
-        raise InputError(f"omega = {w.tolist()} rad/s: expected values in (0, {math.pi / h:.4g}) (Nyquist, h = {h:g} s)")
-    a_all = real_array("amplitudes", amplitudes, lo=0.0, lo_open=True, unit=f"[{inp} unit]")
-    if (controller is None) != (lti is None):
-        raise InputError("measure_response: a closed loop needs both the controller and its LTI form (lti)")
-    if plant not in ("nonlinear", "linear"):
-        raise InputError(f"plant = {plant!r}: expected 'nonlinear' or 'linear'")
-    periods = integer_in("periods", periods, 2, 10_000)
-    k_in = CONTROL_NAMES.index(inp)
-    lo, hi = tp.vehicle.limits.bounds(inp)
-    if np.any(tp.u[k_in] + a_all > hi) or np.any(tp.u[k_in] - a_all < lo):
-        raise InputError(f"amplitudes = {a_all.tolist()}: the excitation {inp} = {tp.u[k_in]:.4g} +- a leaves "
-                         f"Table 3's [{lo:g}, {hi:g}]")
+    h, w, a_all, periods, k_in = _checked(tp, inp, outputs, omega, amplitudes, h, controller, lti, plant, periods)
     lin = linearize(tp, drop=("x", "y"), actuators=True, dt=h)
     iy_lin = [list(lin.output_labels).index(o) for o in outputs]
     if lti is None:
@@ -257,23 +309,7 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
     settle = _settle_steps(G, int(max_settle / h))
     x_trim = np.r_[tp.x, tp.u]
     iy = [_FULL.index(o) for o in outputs]
-    if plant == "nonlinear":
-        F = flight_step(tp.vehicle, h)
-
-        def step(x: np.ndarray, u: np.ndarray, k: int) -> np.ndarray:
-            return np.array(F(x, u)).ravel()
-    else:
-        keep = [_FULL.index(s) for s in lin.state_labels]
-        Ad, Bd = np.asarray(lin.A), np.asarray(lin.B)
-        # deviations about the trim's own motion: a glide trim's depth moves at V sin(-gamma)
-        drift = np.zeros(len(x_trim))
-        drift[_FULL.index("z")] = tp.depth_rate * h
-
-        def step(x: np.ndarray, u: np.ndarray, k: int) -> np.ndarray:
-            dev = x - (x_trim + k * drift)
-            xn = x_trim + (k + 1) * drift
-            xn[keep] += Ad @ dev[keep] + Bd @ (u - tp.u)
-            return xn
+    step = _stepper(tp, lin, h, plant)
     if refs is None:
         refs = References(depth=float(tp.x[STATE_INDEX["z"]]), heading=float(tp.x[STATE_INDEX["psi"]]),
                           speed=float(tp.x[STATE_INDEX["u"]]))
@@ -284,20 +320,8 @@ def measure_response(tp: TrimPoint, inp: str, outputs: Sequence[str], omega: Seq
         for iw, wk in enumerate(w):
             n_fit = math.ceil(periods * 2 * math.pi / wk / h)
             n = settle + n_fit
-            x = x_trim.copy()
-            if controller is not None:
-                controller.start(_measure(x), refs, tp.u.copy())
-            Y = np.empty((n, len(outputs)))
-            try:
-                for k in range(n):
-                    u = controller.step(k * h, _measure(x), refs) if controller is not None else tp.u.copy()
-                    u = np.array(u, dtype=float)
-                    u[k_in] += a * math.sin(wk * k * h)
-                    Y[k] = x[iy]
-                    x = step(x, u, k)
-                    if not np.all(np.isfinite(x)) or abs(x[STATE_INDEX["theta"]]) > math.radians(85):
-                        raise SimulationError(f"left the model's domain at t = {k * h:.1f} s")
-            except SimulationError:
+            Y = _fly(step, x_trim, tp.u, controller, refs, k_in, a, wk, h, n, iy)
+            if Y is None:
                 failed[ia, iw] = True
                 continue
             t = np.arange(n) * h

@@ -144,6 +144,24 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
     s_u = np.array([half[n] for n in inputs])
     Sx, Sxi = np.diag(s_x), np.diag(1 / s_x)
     As, Bs = Sxi @ A @ Sx, Sxi @ B @ np.diag(s_u)
+    E = _disturbance_inputs(As, Bs, keep, inputs, fast, h / s_x[keep.index("z")])
+    # A glide trim is steady in everything but depth, which it changes at V sin(-gamma):
+    # the deviation model is about the trim's moving depth (the supervisor moves its depth
+    # reference at this rate).  About a fixed depth, the estimator read the dive's own descent
+    # as a 0.23 m/s depth-rate disturbance and the target calculation then asked the
+    # vehicle to stop diving: m0 drifted 0.09 kg off its set point in the first 200 s of a
+    # dive (0.36 kg in 1200 s).
+    return MPCModel(tp, h, As, Bs, tuple(keep), tuple(inputs),
+                    rows(tracked) @ Sx, tuple(tracked), rows(measured) @ Sx, measured,
+                    rows(list(constrained)) @ Sx, tuple(constrained), y_lo, y_hi,
+                    (lo - tp.u[k]) / s_u, (hi - tp.u[k]) / s_u, np.array(v.actuators.rate)[k] * h / s_u,
+                    s_x, s_u, E, tp.depth_rate)
+
+
+def _disturbance_inputs(As: np.ndarray, Bs: np.ndarray, keep: list[str], inputs: tuple[str, ...],
+                        fast: list[str], dz: float) -> np.ndarray:
+    """The offset-free disturbances' input matrix E (scaled): one bias per input's effect on
+    the vehicle, and a depth-rate bias (``dz``: one m/s of it over a sample, in scaled depth)."""
     # The offset-free disturbance is a bias on the actuators' effect on the vehicle: for a
     # modelled actuator its column with the actuator's own row zeroed (the encoder reads the
     # actuator exactly, so a disturbance on it could never explain a speed or depth offset),
@@ -160,19 +178,8 @@ def mpc_model(tp: TrimPoint, h: float, inputs: tuple[str, ...], tracked: tuple[s
     # the actuator biases alone), since the vehicle then holds depth at a pitch and heave
     # the model would call a climb.
     e_z = np.zeros(len(keep))
-    e_z[keep.index("z")] = h / s_x[keep.index("z")]
-    E = np.column_stack([E, e_z])
-    # A glide trim is steady in everything but depth, which it changes at V sin(-gamma):
-    # the deviation model is about the trim's moving depth (the supervisor moves its depth
-    # reference at this rate).  About a fixed depth, the estimator read the dive's own descent
-    # as a 0.23 m/s depth-rate disturbance and the target calculation then asked the
-    # vehicle to stop diving: m0 drifted 0.09 kg off its set point in the first 200 s of a
-    # dive (0.36 kg in 1200 s).
-    return MPCModel(tp, h, As, Bs, tuple(keep), tuple(inputs),
-                    rows(tracked) @ Sx, tuple(tracked), rows(measured) @ Sx, measured,
-                    rows(list(constrained)) @ Sx, tuple(constrained), y_lo, y_hi,
-                    (lo - tp.u[k]) / s_u, (hi - tp.u[k]) / s_u, np.array(v.actuators.rate)[k] * h / s_u,
-                    s_x, s_u, E, tp.depth_rate)
+    e_z[keep.index("z")] = dz
+    return np.column_stack([E, e_z])
 
 
 def augmented_lqr(m: MPCModel, w: MPCWeights) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -564,7 +564,9 @@ acceptance_radius = 40.0
     assert np.hypot(*(np.array(res.metrics["current_estimate_ne"]) - [0.0, current])) <= 0.01 + 0.1 * current
     for w in res.metrics["waypoints"]:
         k = int(round(w["t"] / m.dt))
-        assert math.hypot(res.north[k] - w["waypoint"][0], res.east[k] - w["waypoint"][1]) <= 40.0 + 1e-6
+        at_arrival = math.hypot(res.north[k] - w["waypoint"][0], res.east[k] - w["waypoint"][1])
+        assert at_arrival <= 40.0 + 1e-6
+        assert w["closest_true_m"] <= at_arrival  # the closest approach counts the arrival's own sample
 
 
 def test_a_waypoint_the_estimate_reaches_but_the_vehicle_misses_is_reported_missed(r1):
@@ -579,6 +581,7 @@ def test_a_waypoint_the_estimate_reaches_but_the_vehicle_misses_is_reported_miss
     res = run_mission(r1, m, max_duration=1200.0)
     (w,) = res.metrics["waypoints"]
     k = res.leg == w["leg"]
+    k[int(np.argmin(np.abs(res.t - w["t"])))] = True  # the sample the leg ended at
     closest = float(np.min(np.hypot(res.north[k] - 250.0, res.east[k])))
     assert w["reached_by_navigation"] and w["navigated_distance_m"] <= 20.0
     assert w["closest_true_m"] == pytest.approx(closest) and closest > 20.0

@@ -113,6 +113,65 @@ def _pinned(x_next: np.ndarray, x: np.ndarray, c_surface: np.ndarray, h: float) 
     return out
 
 
+def _left_domain(mission: Mission, sup: MissionSupervisor, x: np.ndarray, t: float, why: str) -> DivergenceError:
+    """The error of a mission whose state ``x`` left the guard's domain at ``t`` [s]."""
+    state = ", ".join(f"{n}={v:.4g}" for n, v in zip(STATE_NAMES, x[:N_STATES]))
+    return DivergenceError(f"mission {mission.name!r} left its domain ({why}) at t = {t:.1f} s in state "
+                           f"{sup.state!r}, leg {sup.leg_index + 1}: state {state} [SI, rad]", t=t, why=why)
+
+
+@dataclass
+class _Log:
+    """What a mission run records each sample: state, commands, the machine's state, mode
+    and leg (indices), the references and the navigation estimate."""
+
+    X: list = field(default_factory=list)
+    U: list = field(default_factory=list)
+    S: list = field(default_factory=list)
+    M: list = field(default_factory=list)
+    L: list = field(default_factory=list)
+    R: list = field(default_factory=list)
+    NAV: list = field(default_factory=list)
+
+    def record(self, x: np.ndarray, u: np.ndarray, sup: MissionSupervisor, nav: Navigator) -> None:
+        self.X.append(x)
+        self.U.append(u)
+        self.S.append(STATES.index(sup.state))
+        self.M.append(_MODES.index(sup.flying_mode))
+        self.L.append(sup.leg_index)
+        self.R.append((sup.refs.heading, sup.refs.depth))
+        self.NAV.append(np.r_[nav.position_ne, nav.current_ne])
+
+
+def _not_done(mission: Mission, sup: MissionSupervisor, max_duration: float) -> DivergenceError:
+    """The error of a mission still flying at ``max_duration`` [s]."""
+    return DivergenceError(f"mission {mission.name!r} not done after max_duration = {max_duration:g} s: in state "
+                           f"{sup.state!r}, leg {sup.leg_index + 1} of {len(mission.legs)} "
+                           f"({mission.legs[sup.leg_index].label})", t=max_duration, why="not done")
+
+
+def _result(mission: Mission, sup: MissionSupervisor, nav: Navigator, h: float, log: _Log) -> MissionResult:
+    """The flown samples as a :class:`MissionResult` (without its metrics): states,
+    commands, the machine's state, mode and leg, the references and the navigation
+    estimate as channels, and the supervisor's records."""
+    X, U, S, M, L, R, NAV = log.X, log.U, log.S, log.M, log.L, log.R, log.NAV
+    t_arr = np.arange(len(X)) * h
+    R_arr, NAV_arr = np.array(R), np.array(NAV)
+    extra = {"heading_ref": (R_arr[:, 0], "rad"), "depth_ref": (R_arr[:, 1], "m"),
+             "north_nav": (NAV_arr[:, 0], "m"), "east_nav": (NAV_arr[:, 1], "m"),
+             "current_north_est": (NAV_arr[:, 2], "m/s"), "current_east_est": (NAV_arr[:, 3], "m/s"),
+             # the machine's state, the mode and the leg, as indices (STATES, _MODES, mission.legs)
+             "fsm_state": (np.array(S, dtype=float), "1"), "mode_index": (np.array(M, dtype=float), "1"),
+             "leg_index": (np.array(L, dtype=float), "1")}
+    res = MissionResult(t_arr, np.array(X), np.array(U), mission=mission.name,
+                        controller="+".join(sorted({lg.controller for lg in mission.legs})),
+                        channels_extra=extra, state=np.array(S), mode=np.array(M), leg=np.array(L),
+                        leg_labels=tuple(lg.label for lg in mission.legs), transitions=tuple(sup.transitions),
+                        mode_changes=tuple(sup.mode_changes), waypoints=tuple(sup.waypoints),
+                        fixes=tuple(nav.fixes), events=tuple(sup.events))
+    return res
+
+
 def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = None,
                 controller: str | None = None, max_duration: float = 36000.0,
                 progress: Callable[[float, float], None] | None = None,
@@ -126,8 +185,8 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
     mission : Mission
     plant : Vehicle, optional
         The vehicle flown (default ``vehicle``): another reading, perturbed coefficients.
-    controller : {'pid', 'mpc'}, optional
-        Fly every leg with this controller (default: each leg's own).
+    controller : str, optional
+        Fly every leg with this registered controller kind (default: each leg's own).
     max_duration : float
         Stop with :class:`DivergenceError` if the mission is not done by then [s].
     progress : callable(t, max_duration), optional
@@ -164,7 +223,7 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
     meas = measure(x, mission.noise, rng)
     sup.start(0.0, x, meas, u0, mission.initial.mode)
     n_max = int(math.ceil(max_duration / h))
-    X, U, S, M, L, R, NAV = [], [], [], [], [], [], []
+    log = _Log()
     for k in range(n_max + 1):
         t = k * h
         if progress is not None and k % 200 == 0:
@@ -172,13 +231,7 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
         meas = measure(x, mission.noise, rng)
         u = sup.step(t, x, meas)
         check_controls(vehicle, u, where=f"mission {mission.name!r} command at t = {t:.2f} s ({sup.state}):")
-        X.append(x)
-        U.append(u)
-        S.append(STATES.index(sup.state))
-        M.append(_MODES.index(sup.flying_mode))
-        L.append(sup.leg_index)
-        R.append((sup.refs.heading, sup.refs.depth))
-        NAV.append(np.r_[nav.position_ne, nav.current_ne])
+        log.record(x, u, sup, nav)
         if sup.done:
             break
         # the flight model's heave for dead reckoning: the glide trim's attack angle
@@ -191,29 +244,11 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
             nav.propagate(h, v_w, x_next[[STATE_INDEX["x"], STATE_INDEX["y"]]])
         why = guard.violation(x_next)
         if why is not None:
-            state = ", ".join(f"{n}={v:.4g}" for n, v in zip(STATE_NAMES, x_next[:N_STATES]))
-            raise DivergenceError(f"mission {mission.name!r} left its domain ({why}) at t = {t + h:.1f} s in state "
-                                  f"{sup.state!r}, leg {sup.leg_index + 1}: state {state} [SI, rad]",
-                                  t=t + h, why=why)
+            raise _left_domain(mission, sup, x_next, t + h, why)
         x = x_next
     else:
-        raise DivergenceError(f"mission {mission.name!r} not done after max_duration = {max_duration:g} s: in state "
-                              f"{sup.state!r}, leg {sup.leg_index + 1} of {len(mission.legs)} "
-                              f"({mission.legs[sup.leg_index].label})", t=max_duration, why="not done")
-    t_arr = np.arange(len(X)) * h
-    R_arr, NAV_arr = np.array(R), np.array(NAV)
-    extra = {"heading_ref": (R_arr[:, 0], "rad"), "depth_ref": (R_arr[:, 1], "m"),
-             "north_nav": (NAV_arr[:, 0], "m"), "east_nav": (NAV_arr[:, 1], "m"),
-             "current_north_est": (NAV_arr[:, 2], "m/s"), "current_east_est": (NAV_arr[:, 3], "m/s"),
-             # the machine's state, the mode and the leg, as indices (STATES, _MODES, mission.legs)
-             "fsm_state": (np.array(S, dtype=float), "1"), "mode_index": (np.array(M, dtype=float), "1"),
-             "leg_index": (np.array(L, dtype=float), "1")}
-    res = MissionResult(t_arr, np.array(X), np.array(U), mission=mission.name,
-                        controller="+".join(sorted({lg.controller for lg in mission.legs})),
-                        channels_extra=extra, state=np.array(S), mode=np.array(M), leg=np.array(L),
-                        leg_labels=tuple(lg.label for lg in mission.legs), transitions=tuple(sup.transitions),
-                        mode_changes=tuple(sup.mode_changes), waypoints=tuple(sup.waypoints),
-                        fixes=tuple(nav.fixes), events=tuple(sup.events))
+        raise _not_done(mission, sup, max_duration)
+    res = _result(mission, sup, nav, h, log)
     metrics = mission_metrics(plant, mission, res, nav)
     metrics["wall_time_s"] = time.perf_counter() - t0_wall
     return dataclasses.replace(res, metrics=metrics)
@@ -287,9 +322,12 @@ def mission_metrics(vehicle: Vehicle, mission: Mission, res: MissionResult, nav:
     # (reached_by_navigation), whose error at that moment is given
     wps = []
     for w in res.waypoints:
-        k = res.leg == w["leg"]
-        d = np.hypot(res.north[k] - w["waypoint"][0], res.east[k] - w["waypoint"][1])
         i = int(np.argmin(np.abs(t - w["t"])))
+        # the leg's samples and the one it ended at (recorded under the next leg's index: the
+        # supervisor leaves a leg in the sample it arrives)
+        k = res.leg == w["leg"]
+        k[i] = True
+        d = np.hypot(res.north[k] - w["waypoint"][0], res.east[k] - w["waypoint"][1])
         nav_error = float(np.hypot(res["north_nav"][i] - res.north[i], res["east_nav"][i] - res.east[i]))
         closest = float(d.min())
         wps.append({**w, "closest_true_m": closest, "navigation_error_m": nav_error,

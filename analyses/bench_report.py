@@ -21,7 +21,9 @@ from petrel_ctrl.paper import run_case
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="the --quick report")
+    ap.add_argument("--sections", default=None, help="only these sections, comma-separated (a smoke run)")
     args = ap.parse_args(argv)
+    sections = None if args.sections is None else stability_report.sections_named(args.sections.split(","))
     v = params.load()
     run_case(v, "4.4")  # warm the integrator cache
     t0 = time.perf_counter()
@@ -30,7 +32,7 @@ def main(argv: list[str] | None = None) -> dict:
     baseline = time.perf_counter() - t0
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        res = stability_report.build(v, Path(tmp), quick=args.quick, progress=False)
+        res = stability_report.build(v, Path(tmp), quick=args.quick, progress=False, sections=sections)
         t_report = time.perf_counter() - t0
     out = {"report_s": t_report, "baseline_s": baseline, "ratio_to_baseline": t_report / baseline,
            "trim_points": res.summary["verdict"]["points"], "failures": len(res.failures),

@@ -18,9 +18,11 @@ RUNS = {
     "trim_families.py": (["--quick", "--out", "out"], ["out/trim_families.json", "out/trim_glide.png"]),
     "bench_simulate.py": (["--quick", "--repeat", "1"], []),
     "bench_trim.py": (["--quick"], []),
-    "bench_report.py": (["--quick"], []),
+    # a smoke run of the report (two sections): the whole report is built by tests/test_report.py
+    "bench_report.py": (["--quick", "--sections", "trim families,modes"], []),
     "bench_mpc.py": (["--quick"], []),
-    "stability_report.py": (["--quick", "--out", "out", "--no-progress"], ["out/index.html", "out/summary.json"]),
+    "stability_report.py": (["--quick", "--sections", "trim families,modes", "--out", "out", "--no-progress"],
+                            ["out/index.html", "out/summary.json"]),
     "design_channels.py": (["glide", "--speed", "0.4"], []),
     "synthetic_dive.py": (["--out", "sd", "--duration", "20"], ["sd/synthetic_dive.toml", "sd/synthetic_dive.csv"]),
     "behaviour_snapshot.py": (["--duration", "20", "--out", "snap.json"], ["snap.json"]),

@@ -9,6 +9,7 @@ from html.parser import HTMLParser
 import pytest
 
 from petrel_ctrl import kinds, stability_report
+from petrel_ctrl.errors import InputError
 
 SECTIONS = ("verdict", "trim", "modes", "channels", "reach", "validity", "pid", "mpc", "loops", "paper")
 VOID = {"meta", "img", "br", "hr", "link", "input"}
@@ -130,3 +131,14 @@ def test_a_failing_section_is_reported_and_the_rest_kept(r1, tmp_path):
     assert "synthetic failure in channels" in html
     s = json.loads((tmp_path / "summary.json").read_text())
     assert "verdict" in s and "validity" in s and "channels" not in s
+
+
+def test_sections_are_chosen_by_name_in_the_reports_order():
+    names = [n for n, _ in stability_report.SECTIONS]
+    got = stability_report.sections_named(["modes", "trim families"])
+    assert [n for n, _ in got] == ["trim families", "modes"]  # the report's order, not the caller's
+    with pytest.raises(InputError, match=r"^sections = \['modes', 'nope'\]: expected one or more of "):
+        stability_report.sections_named(["modes", "nope"])
+    with pytest.raises(InputError):
+        stability_report.sections_named([])
+    assert len(names) == 10

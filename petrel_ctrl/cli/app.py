@@ -78,12 +78,17 @@ def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
 @click.option("--out", "out_dir", type=click.Path(path_type=Path), default=Path("reports/stability"),
               show_default=True, help="Folder for index.html, summary.json and the figures.")
 @click.option("--quick", is_flag=True, help="Short families and fewer steps: a first look, and the tests.")
+@click.option("--sections", default=None, metavar="NAMES",
+              help="Build only these sections (comma-separated names, e.g. 'trim families,modes'); the verdict "
+                   "then says what was not analysed.")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
-def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, no_progress: bool) -> None:
+def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, sections: str | None, no_progress: bool) -> None:
     """Trim across the envelope, linearise, analyse and write the stability report."""
+    chosen = None if sections is None else stability_report.sections_named(
+        [n.strip() for n in sections.split(",") if n.strip()])
     _out_dir(out_dir)
     vehicle = _load(params_file)
-    res = stability_report.build(vehicle, out_dir, quick=quick, progress=not no_progress)
+    res = stability_report.build(vehicle, out_dir, quick=quick, progress=not no_progress, sections=chosen)
     head = res.summary.get("headline")
     click.echo(f"{head['status'].upper()}: {head['text']}" if head else "no verdict (see failures)")
     for f in (head or {}).get("failed", []):

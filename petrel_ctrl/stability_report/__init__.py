@@ -22,8 +22,8 @@ and the HTML page).
 from __future__ import annotations
 
 from .context import SENSORS, format_number
-from .document import ReportResult, build
+from .document import ReportResult, build, sections_named
 from .sections import SECTIONS
 from .verdict import verdict
 
-__all__ = ["ReportResult", "build", "verdict", "SENSORS", "SECTIONS", "format_number"]
+__all__ = ["ReportResult", "build", "sections_named", "verdict", "SENSORS", "SECTIONS", "format_number"]

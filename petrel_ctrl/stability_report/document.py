@@ -3,18 +3,30 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .. import analysis, report
+from ..errors import InputError
 from ..params import Vehicle
 from .context import SENSORS, VALIDITY_THRESHOLD, _Context, _Run, format_number
 from .sections import SECTIONS
 from .verdict import headline, verdict
 
-__all__ = ["ReportResult", "build"]
+__all__ = ["ReportResult", "build", "sections_named"]
+
+
+def sections_named(names: Sequence[str]) -> tuple[tuple[str, Callable[[_Context], None]], ...]:
+    """The report's sections of these names (:data:`SECTIONS`' names), in the report's order:
+    a part of the report, for a first look or a smoke test.  An :class:`InputError` names
+    an unknown one and the sections there are."""
+    known = [n for n, _ in SECTIONS]
+    unknown = [n for n in names if n not in known]
+    if unknown or not names:
+        raise InputError(f"sections = {list(names)}: expected one or more of {known}")
+    return tuple((n, f) for n, f in SECTIONS if n in names)
 
 
 @dataclass

@@ -133,20 +133,8 @@ def linearize(
         raise InputError(f"inputs: unknown {unknown}; expected among {CONTROL_NAMES}")
     iu = [CONTROL_NAMES.index(n) for n in in_names]
     out_names = keep + list(EXTRA_OUTPUTS) if outputs is None else list(outputs)
-    C_rows, D_rows = [], []
-    for o in out_names:
-        if o in keep:
-            row = np.zeros(len(all_states))
-            row[all_states.index(o)] = 1.0
-            C_rows.append(row)
-            D_rows.append(np.zeros(N_CONTROLS))
-        elif o in EXTRA_OUTPUTS:
-            C_rows.append(Cy[EXTRA_OUTPUTS.index(o)])
-            D_rows.append(Dy[EXTRA_OUTPUTS.index(o)])
-        else:
-            raise InputError(f"outputs: {o!r} is neither a kept state {keep} nor one of {EXTRA_OUTPUTS}")
-    C = np.array(C_rows)[:, ix]
-    D = np.array(D_rows)[:, iu]
+    C, D = _output_rows(out_names, keep, all_states, Cy, Dy)
+    C, D = C[:, ix], D[:, iu]
     sys = control.ss(A[np.ix_(ix, ix)], B[np.ix_(ix, iu)], C, D, states=keep, inputs=in_names,
                      outputs=out_names, name=name or f"petrel_{tp.kind}")
     if dt is not None:
@@ -161,6 +149,25 @@ def linearize(
         raise InputError(f"the linear model at this {tp.kind} trim has non-finite entries in {bad} "
                          f"(actuators={actuators}, dt={dt}); check the parameter set's time constants")
     return sys
+
+
+def _output_rows(out_names: Sequence[str], keep: Sequence[str], all_states: Sequence[str], Cy: np.ndarray,
+                 Dy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """C and D rows (over every state and control) of the named outputs: a kept state
+    itself, or one of :data:`EXTRA_OUTPUTS` (``Cy``, ``Dy``)."""
+    C_rows, D_rows = [], []
+    for o in out_names:
+        if o in keep:
+            row = np.zeros(len(all_states))
+            row[list(all_states).index(o)] = 1.0
+            C_rows.append(row)
+            D_rows.append(np.zeros(N_CONTROLS))
+        elif o in EXTRA_OUTPUTS:
+            C_rows.append(Cy[EXTRA_OUTPUTS.index(o)])
+            D_rows.append(Dy[EXTRA_OUTPUTS.index(o)])
+        else:
+            raise InputError(f"outputs: {o!r} is neither a kept state {list(keep)} nor one of {EXTRA_OUTPUTS}")
+    return np.array(C_rows), np.array(D_rows)
 
 
 @dataclass(frozen=True)

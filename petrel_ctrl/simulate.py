@@ -210,35 +210,11 @@ def simulate(
     controls, x = _checked_start(vehicle, schedule, x0, dt, actuators, pitch_limit_deg, max_steps)
     nx = len(x)
     names = STATE_NAMES + tuple(f"{n}_actual" for n in CONTROL_NAMES)[: nx - N_STATES]
-    theta_max = math.radians(pitch_limit_deg)
 
     ts, xs, us, segs = [np.array([0.0])], [x[None, :]], [], []
     t = 0.0
     for seg, u in zip(schedule, controls):
-        n_out = max(1, math.ceil(seg.duration / dt - 1e-9))
-        integ = _segment_integrator(vehicle, actuators, n_out, max_steps)
-        try:
-            sol = integ(x0=x, p=np.r_[u, seg.duration])
-            X = np.array(sol["xf"]).T
-        except RuntimeError as exc:
-            raise SimulationError(
-                f"integrator failed in segment {seg.label!r} starting at t = {t:.3f} s "
-                f"(state: {_fmt(x, names)}; input: {_fmt(u, CONTROL_NAMES)}): {_cvodes_reason(exc, max_steps)}"
-            ) from None
-        T = t + seg.duration * np.arange(1, n_out + 1) / n_out
-        bad = ~np.all(np.isfinite(X), axis=1) | (np.abs(X[:, 7]) > theta_max)
-        if seg.until_heading_change_rad is not None:
-            turned = np.abs(X[:, 8] - x[8]) >= seg.until_heading_change_rad
-            if turned.any():
-                k = int(np.argmax(turned)) + 1
-                X, T, bad = X[:k], T[:k], bad[:k]
-        if bad.any():
-            k = int(np.argmax(bad))
-            raise SimulationError(
-                f"state left the model's domain (non-finite, or |pitch| > {pitch_limit_deg} deg) "
-                f"at t = {T[k]:.3f} s in segment {seg.label!r} (state: {_fmt(X[k], names)}; "
-                f"input: {_fmt(u, CONTROL_NAMES)})"
-            )
+        T, X = _segment(vehicle, seg, u, x, t, dt, actuators, max_steps, pitch_limit_deg, names)
         ts.append(T)
         xs.append(X)
         us.append(np.repeat(u[None, :], len(T), axis=0))
@@ -252,6 +228,38 @@ def simulate(
     out = model_outputs().map(len(t_all))(x_all[:, :N_STATES].T)
     outputs = {n: np.array(o).ravel() for n, o in zip(OUTPUT_NAMES, out)}
     return SimResult(t_all, x_all, u_all, outputs, tuple(segs))
+
+
+def _segment(vehicle: Vehicle, seg: Segment, u: np.ndarray, x: np.ndarray, t: float, dt: float, actuators: bool,
+             max_steps: int, pitch_limit_deg: float, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """One constant-control segment from state ``x`` at ``t`` [s]: its sample times and
+    states (cut where the heading has turned far enough, if the segment says so), or the
+    SimulationError that says where and why it failed."""
+    n_out = max(1, math.ceil(seg.duration / dt - 1e-9))
+    integ = _segment_integrator(vehicle, actuators, n_out, max_steps)
+    try:
+        sol = integ(x0=x, p=np.r_[u, seg.duration])
+        X = np.array(sol["xf"]).T
+    except RuntimeError as exc:
+        raise SimulationError(
+            f"integrator failed in segment {seg.label!r} starting at t = {t:.3f} s "
+            f"(state: {_fmt(x, names)}; input: {_fmt(u, CONTROL_NAMES)}): {_cvodes_reason(exc, max_steps)}"
+        ) from None
+    T = t + seg.duration * np.arange(1, n_out + 1) / n_out
+    bad = ~np.all(np.isfinite(X), axis=1) | (np.abs(X[:, 7]) > math.radians(pitch_limit_deg))
+    if seg.until_heading_change_rad is not None:
+        turned = np.abs(X[:, 8] - x[8]) >= seg.until_heading_change_rad
+        if turned.any():
+            k = int(np.argmax(turned)) + 1
+            X, T, bad = X[:k], T[:k], bad[:k]
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise SimulationError(
+            f"state left the model's domain (non-finite, or |pitch| > {pitch_limit_deg} deg) "
+            f"at t = {T[k]:.3f} s in segment {seg.label!r} (state: {_fmt(X[k], names)}; "
+            f"input: {_fmt(u, CONTROL_NAMES)})"
+        )
+    return T, X
 
 
 @functools.lru_cache(maxsize=32)

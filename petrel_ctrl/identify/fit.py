@@ -233,13 +233,7 @@ def fit_steady(vehicle: Vehicle, obs: Observations, keys: Sequence[str], *,
             r_all.append((sign * y[j] - val) / sig)
             rows.append((c.name, q, val, sig, sign, j))
     r = ca.vertcat(*r_all)
-    prior_terms = []
-    for i, k in enumerate(keys):
-        if priors and k in priors:
-            mu, sp = priors[k]
-            if not sp > 0:
-                raise InputError(f"prior of {k}: sigma = {sp}: expected > 0")
-            prior_terms.append((p[i] - mu) / sp)
+    prior_terms = _prior_terms(keys, p, priors)
     rp = ca.vertcat(*prior_terms) if prior_terms else ca.SX(0, 1)
     W = ca.vertcat(*w)
     nlp = {"x": W, "f": 0.5 * (ca.sumsqr(r) + ca.sumsqr(rp)), "g": ca.vertcat(*g)}
@@ -264,14 +258,8 @@ def fit_steady(vehicle: Vehicle, obs: Observations, keys: Sequence[str], *,
     A = np.vstack([J, Jp])
     se, corr, sv, unid = uncertainty(A, keys, sc)
     resid_val = np.array(ca.Function("r", [W], [r])(wopt)).ravel()
-    states = {}
-    out_rows = []
-    for i, c in enumerate(obs.cases):
-        states[c.name] = wopt[k + 8 * i: k + 8 * (i + 1)]
-    yv = {c.name: np.array(Y(states[c.name])).ravel() for c in obs.cases}
-    for (name, q, val, sig, sign, j), rv in zip(rows, resid_val):
-        out_rows.append({"case": name, "quantity": q, "unit": QUANTITIES[q], "observed": val, "sigma": sig,
-                         "model": float(sign * yv[name][j]), "normalised_residual": float(rv)})
+    states = {c.name: wopt[k + 8 * i: k + 8 * (i + 1)] for i, c in enumerate(obs.cases)}
+    out_rows = _residual_rows(states, Y, rows, resid_val)
     chi2 = float(np.sum(resid_val**2))
     n = len(resid_val)
     status = str(stats.get("return_status", ""))
@@ -279,6 +267,28 @@ def fit_steady(vehicle: Vehicle, obs: Observations, keys: Sequence[str], *,
     at_bound = tuple(key for key, t, a, b, tl in zip(keys, theta, lo, hi, tol) if t - a < tl or b - t < tl)
     return FitResult(keys, p0, est, se, corr, sv, unid, out_rows, chi2, chi2 + 2 * k, chi2 + k * math.log(n),
                      n, bool(stats.get("success", False)), status, states, at_bound)
+
+
+def _prior_terms(keys: Sequence[str], p: ca.SX, priors: Mapping[str, tuple[float, float]] | None) -> list:
+    """The normalised prior residuals (p - mean) / sigma of the keys that have a prior."""
+    terms = []
+    for i, k in enumerate(keys):
+        if priors and k in priors:
+            mu, sp = priors[k]
+            if not sp > 0:
+                raise InputError(f"prior of {k}: sigma = {sp}: expected > 0")
+            terms.append((p[i] - mu) / sp)
+    return terms
+
+
+def _residual_rows(states: Mapping[str, np.ndarray], Y: ca.Function, rows: Sequence[tuple],
+                   resid_val: np.ndarray) -> list[dict[str, object]]:
+    """Per observation at the optimum: case, quantity, unit, observed, sigma, model value and
+    normalised residual."""
+    yv = {name: np.array(Y(x)).ravel() for name, x in states.items()}
+    return [{"case": name, "quantity": q, "unit": QUANTITIES[q], "observed": val, "sigma": sig,
+             "model": float(sign * yv[name][j]), "normalised_residual": float(rv)}
+            for (name, q, val, sig, sign, j), rv in zip(rows, resid_val)]
 
 
 def predict(vehicle: Vehicle, obs: Observations, keys: Sequence[str], values: np.ndarray,

@@ -104,6 +104,30 @@ def _initial_guess(vehicle: Vehicle, s: Series, keys: Sequence[str], p0: np.ndar
     return x0
 
 
+def _free_initial_state(s: Series, x0g: np.ndarray) -> tuple[ca.MX, ca.MX, np.ndarray]:
+    """A series' initial state as unknowns: every component but the ignorable positions
+    (and psi unless measured), the rest held at the guess ``x0g``: (x0 expression, its free
+    symbols, their guess)."""
+    fixed = {STATE_INDEX["x"], STATE_INDEX["y"]} | ({STATE_INDEX["psi"]} if "psi_deg" not in s.channels else set())
+    free = [i for i in range(N_STATES) if i not in fixed]
+    x0_free = ca.MX.sym(f"x0[{s.name}]", len(free))
+    sel = np.zeros((N_STATES, len(free)))
+    for j, i in enumerate(free):
+        sel[i, j] = 1.0
+    const = np.where(np.isin(np.arange(N_STATES), list(fixed)), x0g, 0.0)
+    return ca.mtimes(ca.DM(sel), x0_free) + ca.DM(const), x0_free, x0g[free]
+
+
+def _nominal_run(vehicle: Vehicle, s: Series, x0g: np.ndarray) -> np.ndarray:
+    """The starting model's run from the guess through the series' controls, for the
+    states' initial values (column by column, as ``ca.vec`` of the state matrix)."""
+    Phi0 = _step_function(vehicle, (), s.dt, _substeps(s.dt))
+    xg = [x0g]
+    for k in range(len(s.t) - 1):
+        xg.append(np.array(Phi0(xg[-1], s.controls[k], ca.DM(0, 1))).ravel())
+    return np.array(xg[1:]).ravel()
+
+
 def fit_series(vehicle: Vehicle, series: Sequence[Series], keys: Sequence[str], *,
                bounds: Mapping[str, tuple[float, float]] | None = None) -> FitResult:
     """Fit ``keys`` to time series by multiple shooting (module docstring).  The result's
@@ -122,26 +146,13 @@ def fit_series(vehicle: Vehicle, series: Sequence[Series], keys: Sequence[str], 
     for s in series:
         Phi = _step_function(vehicle, keys, s.dt, _substeps(s.dt))
         x0g = _initial_guess(vehicle, s, keys, p0)
-        # the initial state: every component but the ignorable positions (and psi unless measured)
-        fixed = {STATE_INDEX["x"], STATE_INDEX["y"]} | ({STATE_INDEX["psi"]} if "psi_deg" not in s.channels else set())
-        free = [i for i in range(N_STATES) if i not in fixed]
-        x0_free = ca.MX.sym(f"x0[{s.name}]", len(free))
-        sel = np.zeros((N_STATES, len(free)))
-        for j, i in enumerate(free):
-            sel[i, j] = 1.0
-        const = np.where(np.isin(np.arange(N_STATES), list(fixed)), x0g, 0.0)
-        x0 = ca.mtimes(ca.DM(sel), x0_free) + ca.DM(const)
+        x0, x0_free, x0_free_guess = _free_initial_state(s, x0g)
         nuis.append(x0_free)
-        nuis0.append(x0g[free])
+        nuis0.append(x0_free_guess)
         N = len(s.t) - 1
         Xs = ca.MX.sym(f"X[{s.name}]", N_STATES, N)
-        # a nominal run from the guess, for the states' initial values
-        Phi0 = _step_function(vehicle, (), s.dt, _substeps(s.dt))
-        xg = [x0g]
-        for k in range(N):
-            xg.append(np.array(Phi0(xg[-1], s.controls[k], ca.DM(0, 1))).ravel())
         states.append(ca.vec(Xs))
-        states0.append(np.array(xg[1:]).ravel())  # column by column, as ca.vec(Xs)
+        states0.append(_nominal_run(vehicle, s, x0g))
         Xall = ca.horzcat(x0, Xs)
         g.append(ca.vec(Xs - Phi.map(N)(Xall[:, :N], ca.DM(s.controls[:N].T), ca.repmat(p, 1, N))))
         chans = list(s.channels)

@@ -110,6 +110,21 @@ def _fmt_spec(kind: str, spec: Mapping[str, float]) -> str:
     return f"{kind} trim ({', '.join(parts)})"
 
 
+def _active_limits(vehicle: Vehicle, u: np.ndarray) -> list[str]:
+    """The controls at a Table 3 limit, as 'name=min' or 'name=max'."""
+    active = []
+    for n, val in zip(CONTROL_NAMES, u):
+        lo, hi = vehicle.limits.bounds(n)
+        tol = 1e-7 * (hi - lo)
+        # a control without a range (min = max: the vehicle lacks it) is at its min, not
+        # at whichever end the solver's round-off leaves it
+        if val <= lo + tol or lo == hi:
+            active.append(f"{n}=min")
+        elif val >= hi - tol:
+            active.append(f"{n}=max")
+    return active
+
+
 def _solve(
     vehicle: Vehicle,
     kind: str,
@@ -159,16 +174,7 @@ def _solve(
     z = zall.copy()
     z[free_idx] = zf * scale
     u = z[6:]
-    active = []
-    for n, val in zip(CONTROL_NAMES, u):
-        lo, hi = vehicle.limits.bounds(n)
-        tol = 1e-7 * (hi - lo)
-        # a control without a range (min = max: the vehicle lacks it) is at its min, not
-        # at whichever end the solver's round-off leaves it
-        if val <= lo + tol or lo == hi:
-            active.append(f"{n}=min")
-        elif val >= hi - tol:
-            active.append(f"{n}=max")
+    active = _active_limits(vehicle, u)
     motion_active: list[str] = []
     for k, n in enumerate(free):
         if n in _MOTION_BOUNDS and (zf[k] <= lbx[k] + 1e-9 or zf[k] >= ubx[k] - 1e-9):

@@ -124,7 +124,11 @@ def test_a_failing_section_is_reported_and_the_rest_kept(r1, tmp_path):
     def broken(ctx):
         raise RuntimeError("synthetic failure in channels")
 
-    sections = tuple((n, broken if n == "design channels" else f) for n, f in stability_report.SECTIONS)
+    # the sections up to the linear validity (the verdict needs the first two), one broken:
+    # what a failure does to the rest is the same whatever follows
+    kept = stability_report.sections_named(["trim families", "modes", "design channels",
+                                            "validity of the linearisation"])
+    sections = tuple((n, broken if n == "design channels" else f) for n, f in kept)
     res = stability_report.build(r1, tmp_path, quick=True, progress=False, sections=sections)
     assert [f["section"] for f in res.failures] == ["design channels"]
     html = (tmp_path / "index.html").read_text()

@@ -27,7 +27,7 @@ from .scenario import Noise, Scenario
 from .trim import trim_cruise, trim_glide
 
 __all__ = ["pid_autopilot", "mpc_autopilot", "mpc_models", "mpc_weights", "pid_design", "pitch_bound_deg",
-           "GLIDE_WEIGHTS"]
+           "noise_vector", "GLIDE_WEIGHTS"]
 
 
 def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: autopilot.AutopilotGains | None = None,
@@ -91,11 +91,10 @@ def _mpc_model(vehicle: Vehicle, mode: str, trim_spec: tuple[float, float, float
     return mpc.mpc_model(tp, dt, ("lp", "gamma_r", "m0"), ("path_angle", "psi", "m0_actual"), dict(bounds))
 
 
-def _noise_vector(noise: Noise, m: mpc.MPCModel) -> np.ndarray:
-    """One-sigma noise of each measured output (encoders: 1e-4 of the unit, for the filter)."""
-    d2r = math.radians
-    sig = {"z": noise.depth, "phi": d2r(noise.roll_deg), "theta": d2r(noise.pitch_deg),
-           "psi": d2r(noise.heading_deg), "u": noise.speed, "q": d2r(noise.rate_degps), "r": d2r(noise.rate_degps)}
+def noise_vector(noise: Noise, m: mpc.MPCModel) -> np.ndarray:
+    """One-sigma noise of each of a prediction model's measured outputs [SI, rad] (the
+    actuators' encoders: 1e-4 of the unit, for the filter)."""
+    sig = noise.sigmas()
     return np.array([sig.get(n, 1e-4) for n in m.measured])
 
 
@@ -182,12 +181,12 @@ def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | Non
     if sc.mode == "cruise":
         first = next(iter(mpcs.values())).model
         schedule = tuple(zip(o.schedule_speeds, mpcs)) if o.schedule else ()
-        return mpc.MPCAutopilot(mpcs, _noise_vector(sc.noise, first), "cruise", schedule=schedule,
+        return mpc.MPCAutopilot(mpcs, noise_vector(sc.noise, first), "cruise", schedule=schedule,
                                 phase=next(iter(mpcs)), depth_leash=o.depth_leash,
                                 heading_leash=math.radians(o.heading_leash_deg),
                                 heading_leash_level=None if o.heading_leash_level_deg is None else
                                 math.radians(o.heading_leash_level_deg))
     g = sc.glide
     assert g is not None
-    nm = _noise_vector(sc.noise, mpcs["dive"].model)
+    nm = noise_vector(sc.noise, mpcs["dive"].model)
     return mpc.MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))

@@ -88,6 +88,13 @@ class Noise:
     def __post_init__(self) -> None:
         validate_fields(self, "noise", ScenarioError)
 
+    def sigmas(self) -> dict[str, float]:
+        """The one-sigma noise by measurement name (``z``, ``phi``, ``theta``, ``psi``, ``u``,
+        ``q``, ``r``) in SI units and radians."""
+        d = math.radians
+        return {"z": self.depth, "phi": d(self.roll_deg), "theta": d(self.pitch_deg), "psi": d(self.heading_deg),
+                "u": self.speed, "q": d(self.rate_degps), "r": d(self.rate_degps)}
+
 
 @dataclass(frozen=True, kw_only=True)
 class Glide:

@@ -52,10 +52,10 @@ import scipy.linalg
 from .. import autopilots
 from ..control.interface import Measurement, References, sawtooth_phase, sawtooth_start
 from ..control.mpc import MPCModel, kalman
-from ..control.mpc.model import trim_value
+from ..control.mpc.model import physical_input, trim_value
 from ..errors import InputError
 from ..frames import heading_setpoint
-from ..loops.checks import Check, DesignLoop, Review, loop_checks, lti_screen, noise_sigmas, plant_trim
+from ..loops.checks import Check, DesignLoop, Review, loop_checks, lti_screen, plant_trim
 from ..loops.lti import REF_PREFIX, ControllerLTI, sampled_plant
 from ..params import Vehicle
 from ..scenario import Scenario
@@ -318,12 +318,7 @@ class LQIAutopilot:
         return self._physical(u)
 
     def _physical(self, u_dev: np.ndarray) -> np.ndarray:
-        m = self.phases[self.phase].model
-        u = m.trim.u.copy()
-        for i, n in enumerate(m.inputs):
-            u[CONTROL_NAMES.index(n)] += m.s_u[i] * u_dev[i]
-        lim = m.trim.vehicle.limits
-        return np.minimum(np.maximum(u, lim.lower), lim.upper)  # round-off of the scaled bounds
+        return physical_input(self.phases[self.phase].model, u_dev)
 
     @property
     def events(self) -> dict[str, Any]:
@@ -334,14 +329,8 @@ class LQIAutopilot:
 def _phases(vehicle: Vehicle, sc: Scenario) -> dict[str, LQIPhase]:
     w = LQIWeights.cruise() if sc.mode == "cruise" else LQIWeights.glide()
     models = autopilots.mpc_models(vehicle, dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=False)))
-    noise = _noise(sc, next(iter(models.values())))
+    noise = autopilots.noise_vector(sc.noise, next(iter(models.values())))
     return {ph: design_phase(m, sc.mode, w, noise) for ph, m in models.items()}
-
-
-def _noise(sc: Scenario, m: MPCModel) -> np.ndarray:
-    """One-sigma noise of each measured output (encoders: 1e-4 of the unit, for the filter)."""
-    sig = noise_sigmas(sc)
-    return np.array([sig.get(k, 1e-4) for k in m.measured])
 
 
 def build(vehicle: Vehicle, sc: Scenario, *, gains: object = None, schedule: bool = False) -> LQIAutopilot:

@@ -29,7 +29,7 @@ from .margins import frequency_grid, phase_and_disk_margins
 from .sensitivity import LoopAnalysis, analyse_loop, broken_loop, closed_loop
 
 __all__ = ["DISK_FLOOR", "STATUSES", "Check", "Review", "DesignLoop", "grade", "loop_checks", "lti_screen",
-           "noise_sigmas", "noise_to_command", "plant_trim"]
+           "noise_to_command", "plant_trim"]
 
 STATUSES = ("pass", "warn", "fail")
 #: disk-margin floors: (pass at or above, warn at or above)
@@ -109,13 +109,6 @@ def noise_to_command(plant: control.StateSpace, ctrl: ControllerLTI, sigma: dict
     return {c: float(math.sqrt(max(v, 0.0))) for c, v in zip(ctrl.commands, var_du)}
 
 
-def noise_sigmas(sc: Scenario) -> dict[str, float]:
-    """The scenario's one-sigma sensor noise by measurement name [m, rad, m/s, rad/s]."""
-    n, d = sc.noise, math.radians
-    return {"z": n.depth, "phi": d(n.roll_deg), "theta": d(n.pitch_deg), "psi": d(n.heading_deg), "u": n.speed,
-            "q": d(n.rate_degps), "r": d(n.rate_degps)}
-
-
 def loop_checks(phase: str, plant: control.StateSpace, ctrl: ControllerLTI, sc: Scenario,
                  vehicle: Vehicle) -> tuple[list[Check], LoopAnalysis | None]:
     """Stability, disk margins and noise to actuator of one loop."""
@@ -145,7 +138,7 @@ def loop_checks(phase: str, plant: control.StateSpace, ctrl: ControllerLTI, sc: 
                         f"{mo.gain_range[1]:.3g}, phase +-{mo.phase_deg:.3g} deg at {mo.frequency:.3g} rad/s"))
     if a.stable:
         try:
-            dn = noise_to_command(plant, ctrl, noise_sigmas(sc))
+            dn = noise_to_command(plant, ctrl, sc.noise.sigmas())
             rates = dict(zip(CONTROL_NAMES, vehicle.actuators.rate))
             for cmd, v in dn.items():
                 ratio = v / (rates[cmd] * ctrl.h)

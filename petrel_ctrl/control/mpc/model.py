@@ -19,7 +19,7 @@ from ...trim import TrimPoint
 from ...validate import finite_real, integer_in, positive, real_array
 
 __all__ = ["MPCWeights", "MPCModel", "mpc_model", "augmented_lqr", "unconstrained_poles", "trim_value",
-           "trim_values"]
+           "trim_values", "physical_input"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -202,6 +202,17 @@ def unconstrained_poles(m: MPCModel, w: MPCWeights) -> np.ndarray:
     A, B, Q, R, _ = augmented_lqr(m, w)
     _, _, z = control.dlqr(A, B, Q, R)
     return np.log(np.asarray(z, dtype=complex)) / m.h
+
+
+def physical_input(m: MPCModel, u_dev: np.ndarray) -> np.ndarray:
+    """The six commands [Table 3 units] of the model's scaled deviation input ``u_dev``
+    (the model's inputs moved from its trim, the others at it), held to Table 3's limits
+    themselves (float round-off of the scaled bounds)."""
+    u = m.trim.u.copy()
+    for i, n in enumerate(m.inputs):
+        u[CONTROL_NAMES.index(n)] += m.s_u[i] * u_dev[i]
+    lim = m.trim.vehicle.limits
+    return np.minimum(np.maximum(u, lim.lower), lim.upper)
 
 
 def trim_value(tp: TrimPoint, name: str) -> float:

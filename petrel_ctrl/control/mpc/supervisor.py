@@ -16,7 +16,7 @@ from ...frames import heading_setpoint
 from ...signals import CONTROL_NAMES
 from ..interface import Measurement, References, sawtooth_phase, sawtooth_start
 from .estimator import kalman
-from .model import MPCModel, trim_value, trim_values
+from .model import MPCModel, physical_input, trim_value, trim_values
 from .qp import LinearMPC
 
 __all__ = ["MPCAutopilot"]
@@ -284,12 +284,7 @@ class MPCAutopilot:
     def _physical(self, u_dev: np.ndarray) -> np.ndarray:
         """Commands (6,) [Table 3 units] of the current model's scaled deviation input, held
         to Table 3's limits themselves (float round-off)."""
-        m = self.mpcs[self.phase].model
-        u = m.trim.u.copy()
-        for i, n in enumerate(m.inputs):
-            u[CONTROL_NAMES.index(n)] += m.s_u[i] * u_dev[i]
-        lim = m.trim.vehicle.limits
-        return np.minimum(np.maximum(u, lim.lower), lim.upper)
+        return physical_input(self.mpcs[self.phase].model, u_dev)
 
     @property
     def events(self) -> dict[str, object]:

@@ -357,8 +357,12 @@ def build(vehicle: Vehicle, sc: Scenario, *, gains: object = None, schedule: boo
 
 def design_loops(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle) -> list[DesignLoop]:
     """The design's loop per phase, closed on ``plant_vehicle``'s sampled plant."""
+    return _loops(_phases(vehicle, sc), sc, plant_vehicle)
+
+
+def _loops(phases: dict[str, LQIPhase], sc: Scenario, plant_vehicle: Vehicle) -> list[DesignLoop]:
     out = []
-    for phase, ph in _phases(vehicle, sc).items():
+    for phase, ph in phases.items():
         K = lqi_controller(ph, phase)
         tp = plant_trim(plant_vehicle, K.trim, sc)
         out.append(DesignLoop(phase, sampled_plant(tp, K.h, CONTROL_NAMES, K.measured), K))
@@ -371,7 +375,7 @@ def review(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle | None = None)
     stable."""
     checks: list[Check] = []
     phases = _phases(vehicle, sc)
-    for d in design_loops(vehicle, sc, vehicle if plant_vehicle is None else plant_vehicle):
+    for d in _loops(phases, sc, vehicle if plant_vehicle is None else plant_vehicle):
         ph, m = phases[d.phase], phases[d.phase].model
         nx, nu = m.B.shape
         T = np.block([[m.A - np.eye(nx), m.B], [ph.C_i, np.zeros((len(ph.integrated), nu))]])

@@ -183,3 +183,31 @@ def test_review_exit_status_says_a_check_failed(tmp_path):
     assert "fail" in res.stdout and "hard bounds feasible at the trim" in res.stdout
     res = CliRunner().invoke(main, ["review", "pid", "--mode", "glide", "--scenario", "cruise_depth_heading"])
     assert res.exit_code == 2 and "--mode" in res.output and "Traceback" not in res.output
+
+
+def test_help_and_argument_errors_import_no_numerics():
+    # --help and a usage error answer without python-control, matplotlib, scipy.stats, OSQP
+    # or Dask (seconds of import on a 2-core machine): the commands import them when run.
+    # CasADi (0.4 s) stays: the trim commands' options are read from the trim registry
+    import subprocess
+    import sys
+
+    probe = ("import sys; from petrel_ctrl.cli import main\n"
+             "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+             "print(sorted(m for m in ('control', 'matplotlib', 'scipy.stats', 'osqp', 'dask') "
+             "if m in sys.modules))")
+    for args in (["--help"], ["sim", "--help"], ["review", "nope"], ["campaign", "show", "--help"],
+                 ["trim", "glide", "--help"], ["mission", "x", "--controller", "nope"]):
+        out = subprocess.run([sys.executable, "-c", probe, *args], capture_output=True, text=True, check=True)
+        assert out.stdout.strip().splitlines()[-1] == "[]", (args, out.stdout, out.stderr)
+
+
+def test_the_registry_lists_every_kind_module_and_the_bundled_names_every_file():
+    import pkgutil
+
+    from petrel_ctrl import campaign, kinds
+
+    modules = {m.name for m in pkgutil.iter_modules(kinds.__path__)} - {"base", "mpc_checks"}
+    assert set(kinds.NAMES) == modules
+    assert all(kinds.get(n).name == n for n in kinds.NAMES)
+    assert campaign.BUNDLED_CAMPAIGNS == ("robust_cruise", "robust_glide")

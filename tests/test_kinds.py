@@ -26,7 +26,7 @@ from petrel_ctrl.errors import InputError
 from petrel_ctrl.loops import STATUSES, Review, sampled_plant
 from petrel_ctrl.model import dynamics
 from petrel_ctrl.scenario import load_scenario
-from petrel_ctrl.signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
+from petrel_ctrl.signals import CONTROL_NAMES, STATE_INDEX
 
 KINDS = list(kinds.KINDS)
 MEAS = ("z", "phi", "theta", "psi", "u", "q", "r")

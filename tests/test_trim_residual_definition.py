@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from petrel_ctrl.model import dynamics
-from petrel_ctrl.signals import CONTROL_NAMES, STATE_NAMES
+from petrel_ctrl.signals import STATE_NAMES
 from petrel_ctrl.trim.point import TRIM_VARIABLES
 from petrel_ctrl.trim.solver import _SCALE, _solvers
 

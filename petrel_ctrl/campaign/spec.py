@@ -54,14 +54,15 @@ from scipy.stats import norm
 from .. import kinds
 from ..errors import CampaignError, ParameterError, ScenarioError
 from ..params import (
-    BUNDLED_SETS, Vehicle, bundled, check_keys, check_number, load, named_toml, parse_toml, ranged, validate_fields,
+    BUNDLED_SETS, Vehicle, bundled, bundled_names, check_keys, check_number, load, named_toml, parse_toml, ranged, validate_fields,
 )
 from ..scenario import BUNDLED_SCENARIOS, Scenario, load_scenario
 
 __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads_campaign", "BUNDLED_CAMPAIGNS",
            "bundled_campaign_text", "load_vehicle", "parameter_value", "DISTRIBUTIONS", "VARIATIONS"]
 
-BUNDLED_CAMPAIGNS = ("robust_cruise", "robust_glide")
+#: the bundled campaign files' names (``petrel_ctrl/data/campaigns/``)
+BUNDLED_CAMPAIGNS = bundled_names("campaigns")
 DISTRIBUTIONS = ("uniform_factor", "uniform_offset", "normal_factor", "normal_offset")
 SAMPLERS = ("lhs", "sobol", "random", "saltelli")
 #: keys the uncertainty's error message gives as examples (each one a parameter it accepts)

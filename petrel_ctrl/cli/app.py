@@ -12,7 +12,7 @@ from typing import Any
 
 import click
 
-from .. import paper, params, report, stability_report
+from .. import params
 from ..errors import PetrelError
 
 __all__ = ["main"]
@@ -61,6 +61,8 @@ def main(verbose: bool) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the validation list as JSON on stdout.")
 def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
     """Reproduce the paper's section-4 simulations and write the validation table."""
+    from .. import paper, report
+
     _out_dir(out_dir)
     vehicle = _load(params_file)
     results = paper.run_all(vehicle)
@@ -84,6 +86,8 @@ def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, sections: str | None, no_progress: bool) -> None:
     """Trim across the envelope, linearise, analyse and write the stability report."""
+    from .. import stability_report
+
     chosen = None if sections is None else stability_report.sections_named(
         [n.strip() for n in sections.split(",") if n.strip()])
     _out_dir(out_dir)

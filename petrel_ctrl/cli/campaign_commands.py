@@ -8,8 +8,7 @@ from pathlib import Path
 
 import click
 
-from .. import campaign as cp
-from .. import report
+from ..params import bundled_names
 from .app import _out_dir, main
 
 __all__: list[str] = []
@@ -38,6 +37,8 @@ def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, addre
             resume: bool, limit: int | None, samples: int | None, no_progress: bool) -> None:
     """Run a campaign (a bundled NAME: robust_cruise, robust_glide; or a campaign file) and
     write its results, then its report."""
+    from .. import campaign as cp
+
     c = cp.load_campaign(campaign_file)
     if samples is not None:
         c = dataclasses.replace(c, samples=samples)
@@ -60,6 +61,9 @@ def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, addre
 @click.option("--json", "as_json", is_flag=True, help="Print the summary's counts and groups as JSON.")
 def report_cmd(results: Path, out_dir: Path | None, as_json: bool) -> None:
     """Write the report of a campaign's results folder."""
+    from .. import campaign as cp
+    from .. import report
+
     if out_dir is not None:
         _out_dir(out_dir)
     summary, written = cp.write_campaign_report(results, out_dir)
@@ -82,6 +86,9 @@ def report_cmd(results: Path, out_dir: Path | None, as_json: bool) -> None:
               help="Folder for the run's figures and metrics (default: RESULTS/rerun/CASE_ID).")
 def rerun_cmd(results: Path, case_id: str, out_dir: Path | None) -> None:
     """Re-run one recorded case exactly, compare with its record and write its figures."""
+    from .. import campaign as cp
+    from .. import report
+
     r = cp.rerun_case(results, case_id)
     out = _out_dir(out_dir or results / "rerun" / case_id)
     new, diff = r.record, r.differences
@@ -102,13 +109,17 @@ def rerun_cmd(results: Path, case_id: str, out_dir: Path | None) -> None:
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="LocalCluster worker processes.")
 def screen_cmd(results: Path, serial: bool, workers: int | None) -> None:
     """Run the linear screen again over every recorded case and update the records and report."""
+    from .. import campaign as cp
+
     n = cp.rescreen(results, cp.executor("serial" if serial else "dask", workers))
     cp.write_campaign_report(results)
     click.echo(f"rescreened {n} cases; report: {results / 'report' / 'index.html'}")
 
 
 @campaign_group.command("show")
-@click.argument("name", type=click.Choice(list(cp.BUNDLED_CAMPAIGNS)))
+@click.argument("name", type=click.Choice(bundled_names("campaigns")))
 def show_cmd(name: str) -> None:
     """Print a bundled campaign file (to copy and edit)."""
+    from .. import campaign as cp
+
     click.echo(cp.bundled_campaign_text(name), nl=False)

@@ -9,8 +9,13 @@ from pathlib import Path
 
 import click
 
-from .. import identify, paper, params, report
+from typing import TYPE_CHECKING
+
+from .. import params
 from .app import _PARAMS_HELP, _g, _load, _out_dir, _out_file, main
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .. import identify
 
 __all__: list[str] = []
 
@@ -39,6 +44,8 @@ def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prio
     """Fit the --free parameters to OBSERVATIONS (a bundled set: 'paper', or a TOML file)
     by IPOPT on the steady-motion equations, with standard errors, correlations,
     identifiability and the residuals."""
+    from .. import identify, paper, report
+
     keys = [k.strip() for k in free.split(",") if k.strip()]
     if not keys:
         raise click.BadParameter(f"{free!r}: no key", param_hint="--free")
@@ -98,6 +105,8 @@ def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prio
 
 
 def _print_fit(kind: str, fit: identify.FitResult, obs: identify.Observations) -> None:
+    from .. import identify
+
     click.echo(f"{kind} fit of {', '.join(fit.keys)} to '{obs.name}' ({fit.n_observations} observations): "
                f"IPOPT {fit.solver_status}; chi2 {_g(fit.chi2, 4)}, AIC {_g(fit.aic, 4)}, BIC {_g(fit.bic, 4)}")
     if fit.dof > 0:

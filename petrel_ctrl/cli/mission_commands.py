@@ -9,9 +9,7 @@ from pathlib import Path
 
 import click
 
-from .. import kinds, report
-from ..mission import STATES, load_mission, run_mission
-from ..mission.planner import plan
+from .. import kinds
 from .app import _PARAMS_HELP, _g, _load, _out_dir, main
 
 __all__: list[str] = []
@@ -36,6 +34,9 @@ def mission_cmd(mission_file: str, controller: str | None, params_file: Path | N
     """Fly a mission: a bundled one (survey_lawnmower, transit_against_current,
     glide_then_sprint) or a mission TOML file."""
     from tqdm import tqdm
+
+    from .. import report
+    from ..mission import STATES, load_mission, run_mission
 
     m = load_mission(mission_file)
     vehicle = _load(params_file)
@@ -101,6 +102,9 @@ def _waypoint_verdict(w: dict) -> str:
 def plan_cmd(current_speed: float, current_direction_deg: float, heading_deg: float, depth_top: float,
              depth_bottom: float, params_file: Path | None, out_dir: Path | None, as_json: bool) -> None:
     """The mode (glide or thrust) and setting with the least energy per km over ground."""
+    from .. import report
+    from ..mission.planner import plan
+
     vehicle = _load(params_file)
     p = plan(vehicle, current_speed, current_direction_deg, heading_deg, depth_top=depth_top,
              depth_bottom=depth_bottom)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from .. import kinds, loops, report
+from .. import kinds
 from ..scenario import load_scenario
 from .app import _PARAMS_HELP, _g, _load, _out_dir, main
 
@@ -43,6 +43,8 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
 
     Exit status 1 if any check fails (2 for a usage or input error).
     """
+    from .. import loops, report
+
     if scenario is None:
         sc = load_scenario(_DEFAULT_SCENARIO[mode or "cruise"])
     else:

@@ -10,7 +10,7 @@ from typing import Any
 
 import click
 
-from .. import kinds, report
+from .. import kinds
 from .app import _PARAMS_HELP, _g, _load, _number_list, _out_dir, _out_file, main
 
 __all__ = []
@@ -67,7 +67,7 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     Exit status 3 when an MPC run was carried by its fallbacks (some step had no plan to
     apply and held its input, or a tenth of the QPs or more were not solved).
     """
-    from .. import closed_loop
+    from .. import closed_loop, report
     from ..control import autopilot
     from ..scenario import load_scenario
 
@@ -145,6 +145,7 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
     to 59), closed-loop damping >= 0.25; GM >= 6 dB, except the glide heading loops (16 dB:
     reading B's turn gain is 3.3x R1's) and a noise gain <= 2 rad of roll mass per rad of
     heading there; glide pitch damping >= 0.3."""
+    from .. import report
     from ..control import autopilot
 
     for name, v in (("--speed", speed), ("--path-angle-deg", path_angle_deg), ("--m0", m0), ("--dt", dt)):
@@ -196,7 +197,7 @@ def tune_mpc_cmd(scenario: str, horizons: str, effort: str, duration: float, par
     and a recommendation."""
     from tqdm import tqdm
 
-    from .. import mpc_sweep, plotting
+    from .. import mpc_sweep, plotting, report
     from ..scenario import load_scenario
 
     hs = _number_list(horizons, "--horizons", int, lambda x: 2 <= x <= 400)

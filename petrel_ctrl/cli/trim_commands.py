@@ -12,10 +12,8 @@ from typing import Any
 import click
 import numpy as np
 
-from .. import envelope, params, report
-from .. import linearization as lin
+from .. import params
 from .. import trim as trim_mod
-from ..analysis import modes
 from ..errors import InputError, TrimError
 from ..signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
 from .app import _PARAMS_HELP, _g, _load, _out_file, main
@@ -85,6 +83,8 @@ def _solve_from_cli(vehicle: params.Vehicle, kind: str, opts: dict[str, Any]) ->
     try:
         return trim_mod.solve(vehicle, kind, **spec)
     except TrimError as exc:
+        from .. import envelope
+
         why = envelope.explain_trim_failure(vehicle, kind, spec)
         if why is None:
             raise
@@ -95,6 +95,9 @@ _EIG_DROP = ("x", "y", "z", "psi")
 
 
 def _trim_json(tp: trim_mod.TrimPoint) -> dict[str, Any]:
+    from .. import report
+    from ..analysis import modes
+
     d = report.trim_point_dict(tp)
     d["iterations"] = tp.iterations
     d["modes"] = [{"label": m.label, "re": m.eigenvalue.real, "im": m.eigenvalue.imag, "wn_radps": m.wn,
@@ -152,6 +155,8 @@ def linearize_group() -> None:
 
 def _make_trim_command(kind: str) -> None:
     def cmd(params_file: Path | None, as_json: bool, **opts: Any) -> None:
+        from .. import report
+
         tp = _solve_from_cli(_load(params_file), kind, opts)
         d = _trim_json(tp)
         click.echo(json.dumps(report.jsonable(d), indent=2) if as_json else _trim_table(d))
@@ -164,6 +169,8 @@ def _make_trim_command(kind: str) -> None:
 def _make_linearize_command(kind: str) -> None:
     def cmd(params_file: Path | None, out: Path, dt: float | None, actuators: bool,
             drop: str, **opts: Any) -> None:
+        from .. import linearization as lin
+
         _out_file(out, (".npz", ".mat"))
         tp = _solve_from_cli(_load(params_file), kind, opts)
         names = tuple(s for s in drop.split(",") if s)

@@ -16,7 +16,7 @@ fields, number checks, TOML text), :mod:`.vehicle` (the parameter tables and
 
 from __future__ import annotations
 
-from .fields import check_keys, check_number, named_toml, parse_toml, ranged, read_toml_text, validate_fields
+from .fields import bundled_names, check_keys, check_number, named_toml, parse_toml, ranged, read_toml_text, validate_fields
 from .loading import BUNDLED_SETS, bundled, bundled_text, load, loads
 from .vehicle import (
     ActuatorDynamics,
@@ -37,5 +37,5 @@ __all__ = [
     "Environment", "MassProperties", "Geometry", "AddedMass", "Propeller", "Viscous",
     "ModelReadings", "ControlLimits", "ActuatorDynamics", "Energy", "ParameterSource", "Vehicle",
     "load", "bundled", "BUNDLED_SETS", "read_toml_text", "named_toml", "check_keys", "parse_toml", "ranged",
-    "validate_fields", "check_number", "loads", "bundled_text"
+    "validate_fields", "check_number", "loads", "bundled_text", "bundled_names"
 ]

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..errors import ParameterError
 
-__all__ = ["read_toml_text", "named_toml", "check_keys", "parse_toml", "ranged", "validate_fields", "check_number"]
+__all__ = ["read_toml_text", "bundled_names", "named_toml", "check_keys", "parse_toml", "ranged", "validate_fields", "check_number"]
 
 
 _INF = math.inf
@@ -133,6 +133,13 @@ def check_keys(origin: str, where: str, table: Any, allowed: set[str], required:
     missing = sorted(required - set(table))
     if missing:
         raise error(f"{origin}: [{where}] missing key(s) {missing}")
+
+
+def bundled_names(folder: str) -> tuple[str, ...]:
+    """The names of the TOML files bundled in ``petrel_ctrl/data/<folder>/``, sorted (the
+    files are the list: a name costs no import of the code that reads them)."""
+    root = resources.files("petrel_ctrl").joinpath("data", folder)
+    return tuple(sorted(p.name.removesuffix(".toml") for p in root.iterdir() if p.name.endswith(".toml")))
 
 
 def named_toml(name_or_path: Any, bundled: Sequence[str], folder: str, what: str,

@@ -6,8 +6,10 @@ The controller's design model is the ``vehicle`` given here; the plant it flies 
 whatever :func:`petrel_ctrl.closed_loop.run` is given (the same set, or another: a
 perturbed plant, the other reading).
 
-Designs are cached (per process, keyed by the design model and what the design depends
-on): a campaign's worker flies many cases on one design, and tuning costs ~1 s.  A cached
+Designs are cached per process (keyed by the design model and what the design depends
+on: a campaign's worker flies many cases on one design), and the PID designs also on disk
+(:mod:`petrel_ctrl.diskcache`: a glide design is seconds of margin checks, and every
+``sim``, ``review``, ``mission`` and ``report`` would tune it again).  A cached
 design is immutable; every call returns a new controller with fresh state, so a run never
 depends on the runs before it.
 """
@@ -21,6 +23,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from .control import autopilot, mpc
+from .diskcache import persistent
 from .errors import GainsError
 from .params import Vehicle
 from .scenario import Noise, Scenario
@@ -64,16 +67,19 @@ def pid_design(vehicle: Vehicle, sc: Scenario) -> autopilot.CruiseDesign | autop
 
 
 @functools.lru_cache(maxsize=16)
+@persistent
 def _cruise_design(vehicle: Vehicle, speed: float, dt: float) -> autopilot.CruiseDesign:
     return autopilot.design_cruise(vehicle, speed, dt)
 
 
 @functools.lru_cache(maxsize=16)
+@persistent
 def _cruise_schedule(vehicle: Vehicle, dt: float) -> autopilot.GainSchedule:
     return autopilot.schedule_cruise(vehicle, np.array([0.8, 1.2, 1.6, 2.0]), dt)
 
 
 @functools.lru_cache(maxsize=16)
+@persistent
 def _glide_design(vehicle: Vehicle, path_angle_deg: float, m0: float, dt: float) -> autopilot.GlideDesign:
     return autopilot.design_glide(vehicle, path_angle_deg, m0, dt)
 

@@ -11,6 +11,9 @@ import matplotlib
 import pytest
 
 matplotlib.use("Agg")
+# the tests design everything afresh and never write the user's cache folder
+# (tests/test_diskcache.py points it at a temporary one)
+os.environ["PETREL_CTRL_CACHE"] = "off"
 
 from petrel_ctrl import params  # noqa: E402
 

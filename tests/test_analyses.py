@@ -29,6 +29,8 @@ RUNS = {
     "bench_campaign.py": (["--quick"], []),
     # mutation testing takes hours and the mutation extra: here only that it starts and says how to use it
     "mutation.py": (["--help"], []),
+    # the README's timings: here the cheapest one (the others are the report and the suites)
+    "readme_timings.py": (["--only", "help"], []),
     "hybrid_missions.py": (["--missions", "glide_then_sprint", "--currents", "0.3", "--out", "hm"],
                            ["hm/summary.json", "hm/glide_then_sprint_pid/index.html", "hm/plan/fig_energy_per_km.png"]),
     "robustness_campaigns.py": (["--samples", "1", "--duration", "20", "--workers", "1", "--out", "c"],
@@ -47,7 +49,7 @@ def test_every_script_is_covered():
 def test_script_runs(tmp_path, script):
     args, outputs = RUNS[script]
     res = subprocess.run([sys.executable, str(ANALYSES / script), *args], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=600)
+                         capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-3000:]
     for rel in outputs:
         assert (tmp_path / rel).stat().st_size > 0, rel

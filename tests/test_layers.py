@@ -15,7 +15,7 @@ PKG = Path(__file__).resolve().parents[1] / "petrel_ctrl"
 
 #: bottom to top; a module may import from any earlier layer, never from its own or a later
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "frames"),
+    ("errors", "frames", "diskcache"),
     ("signals", "validate"),
     ("params.fields", "timeseries"),
     ("params.vehicle",),

@@ -16,6 +16,7 @@ depends on the runs before it.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -38,14 +39,23 @@ def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: autopilot.AutopilotGain
     """The PID autopilot for a scenario: tuned now at its trim, or from given gains.
 
     ``schedule`` (cruise) gain-schedules over speeds 0.8-2.0 m/s on the measured speed.
+    In cruise the depth loop's pitch-command limit is the scenario's pitch bound (the one
+    every controller flies under); a gains file with another limit is refused.
     """
     if gains is not None and gains.mode != sc.mode:
         raise GainsError(f"gains are for mode {gains.mode!r}, the scenario {sc.name!r} is {sc.mode!r}")
     if sc.mode == "cruise":
+        bound = sc.pitch_bound_deg
         if gains is None:
             design = _cruise_design(vehicle, sc.initial_speed, sc.dt)
             sched = _cruise_schedule(vehicle, sc.dt) if schedule else None
-            return autopilot.CruiseAutopilot.from_design(design, sched)
+            g = design.autopilot_gains()
+            g = dataclasses.replace(g, settings=dataclasses.replace(g.settings, theta_max_deg=bound))
+            return autopilot.CruiseAutopilot(g, design.trim, sched)
+        if gains.settings.theta_max_deg != bound:
+            raise GainsError(f"the gains' settings.theta_max_deg = {gains.settings.theta_max_deg!r} deg, the "
+                             f"scenario {sc.name!r} flies every controller under a pitch bound of {bound:g} deg "
+                             "([limits] pitch_max_deg): make them the same")
         tp = trim_cruise(vehicle, float(gains.trims["cruise"]["speed"]))
         return autopilot.CruiseAutopilot(gains, tp)
     assert sc.glide is not None
@@ -126,11 +136,9 @@ def mpc_weights(sc: Scenario, weights: mpc.MPCWeights | None = None) -> mpc.MPCW
 
 
 def pitch_bound_deg(sc: Scenario) -> float:
-    """The MPC's soft pitch bound |theta| for a scenario [deg]: its ``[mpc] pitch_max_deg``,
-    else 30 in cruise and 50 in glide (a 30 deg glide pitches ~27 deg)."""
-    if sc.mpc.pitch_max_deg is not None:
-        return sc.mpc.pitch_max_deg
-    return 30.0 if sc.mode == "cruise" else 50.0
+    """The MPC's soft pitch bound |theta| for a scenario [deg]: the scenario's pitch bound,
+    the same for every controller (:attr:`petrel_ctrl.scenario.Scenario.pitch_bound_deg`)."""
+    return sc.pitch_bound_deg
 
 
 def _model_specs(sc: Scenario) -> dict[str, tuple]:

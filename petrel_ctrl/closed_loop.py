@@ -202,7 +202,9 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     wall = time.perf_counter() - t0_wall
     res = ClosedLoopResult(ts, X, U, scenario=sc.name, controller=controller.name, refs=R, metrics={},
                            events=dict(controller.events))
-    metrics = {**_metrics(vehicle, sc, res), "sim_time_s": float(ts[-1]), "wall_time_s": wall}
+    # the bound every controller flew the scenario under, with the run's numbers (like for like)
+    metrics = {**_metrics(vehicle, sc, res), "pitch_bound_deg": sc.pitch_bound_deg, "sim_time_s": float(ts[-1]),
+               "wall_time_s": wall}
     return dataclasses.replace(res, metrics=metrics)
 
 

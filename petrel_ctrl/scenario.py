@@ -19,7 +19,8 @@ Layout::
                  down: a uniform vertical current, positive down)
     [noise]      depth [m], heading_deg, pitch_deg, roll_deg, speed [m/s], rate_degps (1-sigma)
     [spec]       settle_band (fraction of the step), max_overshoot_pct [% of the step], heading_tol_deg
-    [mpc]        depth_min, depth_max [m], pitch_max_deg, hard_bounds, schedule, schedule_speeds
+    [limits]     pitch_max_deg: the pitch bound every controller flies under (see :class:`Limits`)
+    [mpc]        depth_min, depth_max [m], hard_bounds, schedule, schedule_speeds, leashes
                  (MPC only: see :class:`MPCOptions`)
 """
 
@@ -35,7 +36,7 @@ from typing import Any
 from .errors import ScenarioError
 from .params import check_keys, check_number, named_toml, parse_toml, ranged, validate_fields
 
-__all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "MPCOptions", "load_scenario",
+__all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "Limits", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS",
            "loads_scenario", "bundled_scenario_text"]
 
@@ -125,12 +126,36 @@ class Spec:
         validate_fields(self, "spec", ScenarioError)
 
 
+#: the pitch bound of a scenario that states none [deg], by mode: cruise, the PID depth
+#: loop's pitch-command limit (CruiseTargets); glide, wide of a 45 deg glide's ~40 deg pitch
+DEFAULT_PITCH_MAX_DEG = {"cruise": 20.0, "glide": 50.0}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Limits:
+    """The limits every controller kind flies a scenario under (the ``[limits]`` table), so
+    that controllers are compared like for like.
+
+    ``pitch_max_deg`` (|theta|; default :data:`DEFAULT_PITCH_MAX_DEG`, 20 in cruise, 50 in
+    glide): in cruise the PID depth loop's pitch-command limit, the MPC's soft pitch bound
+    and the bound inside which the LQI's depth-rate governor keeps its path angle; in glide
+    the MPC's soft bound (the glide PID and LQI hold the trim's path angle and have no pitch
+    bound of their own).  The actuators' limits and rates are the vehicle's (Table 3), the
+    same for every controller.
+    """
+
+    pitch_max_deg: float | None = ranged("deg", 5.0, 80.0, default=None)
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "limits", ScenarioError)
+
+
 @dataclass(frozen=True, kw_only=True)
 class MPCOptions:
     """The MPC's output bounds and options (the ``[mpc]`` table; the PID autopilots ignore it).
 
-    ``depth_min``, ``depth_max`` [m] and ``pitch_max_deg`` (|theta|; default 30 in cruise,
-    50 in glide) bound the predicted outputs, softly unless ``hard_bounds`` (a diagnostic:
+    ``depth_min``, ``depth_max`` [m] and the scenario's pitch bound (:class:`Limits`, the
+    same for every controller) bound the predicted outputs, softly unless ``hard_bounds`` (a diagnostic:
     the QP can then be infeasible, and the controller runs on its fallback).  ``schedule``
     (cruise): one model per trim speed of ``schedule_speeds`` [m/s], the one nearest the
     measured speed in use.  ``depth_leash`` [m] and ``heading_leash_deg`` (cruise): the
@@ -141,7 +166,6 @@ class MPCOptions:
 
     depth_min: float = ranged("m", 0.0, 500.0, default=0.5)
     depth_max: float = ranged("m", 1.0, 1000.0, default=300.0)
-    pitch_max_deg: float | None = ranged("deg", 5.0, 80.0, default=None)
     hard_bounds: bool = False
     schedule: bool = False
     schedule_speeds: tuple[float, ...] = (1.0, 1.25, 1.5, 1.75, 2.0, 2.25)
@@ -149,7 +173,8 @@ class MPCOptions:
     #: estimated depth, so the linear model is asked only for what it can predict
     depth_leash: float = ranged("m", 1.0, 100.0, default=8.0)
     #: (cruise) the heading target is kept within this angle [deg] of the estimated heading
-    #: (180: never binds, a heading step is asked at once).  Measured on the robust_cruise
+    #: (180: never binds, a heading step is asked at once).  Measured (under the 30 deg pitch
+    #: bound that was the MPC's default before the bound became every controller's) on the robust_cruise
     #: campaign's 36 cases (of 900) whose pitch went more than 1 deg past the soft bound, 30
     #: of them on reading B (a heading step met in the 30 deg dive of a depth step), and 24
     #: others: leash 180 / 20 / 10 / 5 deg, 36 / 29 / 7 / 0 of the 36 more than 1 deg past,
@@ -205,6 +230,7 @@ class Scenario:
     current: Current
     noise: Noise
     spec: Spec
+    limits: Limits = Limits()
     mpc: MPCOptions = MPCOptions()
 
     def __post_init__(self) -> None:
@@ -215,6 +241,14 @@ class Scenario:
                 object.__setattr__(self, k, float(v))
         if self.mode == "cruise" and self.initial_speed is None:
             raise ScenarioError("initial.speed: a cruise scenario needs its initial speed")
+
+    @property
+    def pitch_bound_deg(self) -> float:
+        """The pitch bound |theta| every controller flies this scenario under [deg]: its
+        ``[limits] pitch_max_deg``, else :data:`DEFAULT_PITCH_MAX_DEG` of its mode."""
+        if self.limits.pitch_max_deg is not None:
+            return self.limits.pitch_max_deg
+        return DEFAULT_PITCH_MAX_DEG[self.mode]
 
     @staticmethod
     def reference_at(table: tuple[tuple[float, float], ...], t: float) -> float:
@@ -230,6 +264,9 @@ class Scenario:
 
 def _mpc_options(origin: str, data: Any, mode: str) -> MPCOptions:
     data = dict(data)
+    if "pitch_max_deg" in data:
+        raise ScenarioError(f"{origin}: mpc.pitch_max_deg: the pitch bound is the same for every controller "
+                            f"now: write it as [limits] pitch_max_deg (= {data['pitch_max_deg']!r})")
     if isinstance(data.get("schedule_speeds"), list):
         data["schedule_speeds"] = tuple(data["schedule_speeds"])
     if data.get("schedule") is True and mode != "cruise":
@@ -287,7 +324,7 @@ def _ref(origin: str, key: str, v: Any) -> tuple[tuple[float, float], ...]:
 def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
     """Parse and validate scenario text (see :func:`load_scenario`)."""
     data = parse_toml(text, origin, ScenarioError)
-    sections = {"initial", "reference", "glide", "current", "noise", "spec", "mpc"}
+    sections = {"initial", "reference", "glide", "current", "noise", "spec", "limits", "mpc"}
     for sec in sections & set(data):
         if not isinstance(data[sec], dict):
             raise ScenarioError(f"{origin}: [{sec}] = {data[sec]!r}: expected a table")
@@ -322,6 +359,7 @@ def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
         current=_from_table(Current, origin, "current", data.get("current", {})),
         noise=_from_table(Noise, origin, "noise", data.get("noise", {})),
         spec=_from_table(Spec, origin, "spec", data.get("spec", {})),
+        limits=_from_table(Limits, origin, "limits", data.get("limits", {})),
         mpc=_mpc_options(origin, data.get("mpc", {}), mode),
     )
     try:

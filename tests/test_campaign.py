@@ -325,6 +325,9 @@ def test_cli_run_report_rerun(tmp_path):
     res = runner.invoke(main, ["campaign", "run", str(f), "--out", str(out), "--serial", "--no-progress"])
     assert res.exit_code == 0, res.output
     assert "2 runs on serial" in res.output and (out / "report" / "index.html").exists()
+    # the report says the controllers flew under one bound, the scenario's
+    page = (out / "report" / "index.html").read_text()
+    assert "every controller flew it under a pitch bound of 20 deg" in page, page[:3000]
     res = runner.invoke(main, ["campaign", "report", str(out), "--json"])
     assert res.exit_code == 0, res.output
     assert '"recorded": 2' in res.output

@@ -19,7 +19,9 @@ def test_the_runner_records_the_soft_bound_excess_for_the_mpc_only():
     assert set(recs) == {"pid", "mpc"} and all(r["status"] == "ok" for r in recs.values())
     assert "m.pitch_past_soft_bound_deg" not in recs["pid"]
     mpc = recs["mpc"]
-    assert mpc["m.pitch_past_soft_bound_deg"] == max(0.0, mpc["m.pitch_max_deg"] - 30.0)  # cruise bound 30 deg
+    # the cruise bound, 20 deg, is every controller's, and each record says so
+    assert mpc["m.pitch_past_soft_bound_deg"] == max(0.0, mpc["m.pitch_max_deg"] - 20.0)
+    assert recs["pid"]["m.pitch_bound_deg"] == mpc["m.pitch_bound_deg"] == 20.0
 
 
 def _runs(n=12):

@@ -170,7 +170,10 @@ def test_a_controller_asking_beyond_table3_is_stopped(r1):
     (lambda t: t + "\n[mpc]\nhard_bounds = 1\n", r"mpc\.hard_bounds = 1: expected true or false"),
     (lambda t: t + "\n[mpc]\ndepth_min = 50.0\ndepth_max = 20.0\n", r"mpc\.depth_min = 50\.0 must be < depth_max"),
     (lambda t: t + "\n[mpc]\nschedule_speeds = [1.5, 1.0]\n", r"mpc\.schedule_speeds = \[1\.5, 1\.0\]: expected increasing"),
-    (lambda t: t + "\n[mpc]\npitch_max_deg = 90.0\n", r"mpc\.pitch_max_deg = 90\.0 deg: expected a value in \[5, 80\] deg"),
+    (lambda t: t.replace("pitch_max_deg = 20.0", "pitch_max_deg = 90.0"),
+     r"limits\.pitch_max_deg = 90\.0 deg: expected a value in \[5, 80\] deg"),
+    # the pitch bound is every controller's, not the MPC's alone
+    (lambda t: t + "\n[mpc]\npitch_max_deg = 25.0\n", r"mpc\.pitch_max_deg: .*same for every controller.*\[limits\] pitch_max_deg \(= 25\.0\)"),
     (lambda t: t.replace("seed = 1", "seed = 1.5"), r"seed = 1\.5: expected an integer"),
     (lambda t: t + "\n[mpc]\ndepth_leash = 0.0\n", r"mpc\.depth_leash = 0\.0 m: expected a value in \[1, 100\] m"),
     (lambda t: t + "\n[current]\ndown = 2.0\n", r"current\.down = 2\.0 m/s: expected a value in \[-0\.5, 0\.5\] m/s"),

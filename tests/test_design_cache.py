@@ -25,7 +25,7 @@ def test_the_mpc_design_is_shared_only_by_scenarios_it_cannot_tell_apart(r1):
     assert _K(r1, varied) is K
     noisier = dataclasses.replace(sc, noise=dataclasses.replace(sc.noise, depth=0.5))
     deeper = dataclasses.replace(sc, initial_depth=40.0)
-    bounded = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, pitch_max_deg=20.0))
+    bounded = dataclasses.replace(sc, limits=dataclasses.replace(sc.limits, pitch_max_deg=30.0))
     for other in (noisier, deeper, bounded):
         K2 = _K(r1, other)
         assert K2 is not K

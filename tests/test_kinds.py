@@ -139,6 +139,38 @@ def test_off_design_large_steps_keep_the_limits_and_rates(r1, reading_b, name):
 
 
 @pytest.mark.parametrize("name", KINDS)
+def test_every_kind_flies_under_the_scenarios_one_pitch_bound(r1, reading_b, name):
+    """Like for like: the scenario's [limits] pitch bound holds every kind, designed on R1 and
+    flown on reading B through a 40 m dive (the PID's pitch command, the MPC's soft bound,
+    the LQI's governor path angle inside it), and it is what binds: under 30 deg the same
+    dive pitches steeper than under 12."""
+    base = load_scenario("cruise_depth_step")
+    d0 = base.initial_depth
+    pitch = {}
+    for bound in (12.0, 30.0):
+        sc = dataclasses.replace(base, limits=dataclasses.replace(base.limits, pitch_max_deg=bound),
+                                 depth_ref=((0.0, d0), (5.0, d0 + 40.0)))
+        res = closed_loop.run(reading_b, sc, kinds.get(name).build(r1, sc), duration=70.0)
+        pitch[bound] = float(np.degrees(np.max(np.abs(res["theta"]))))
+        assert res.metrics["pitch_bound_deg"] == bound
+        assert pitch[bound] <= bound + 0.5, (bound, pitch[bound])
+    assert pitch[30.0] > pitch[12.0] + 5.0
+
+
+def test_a_pid_gains_file_with_another_pitch_limit_is_refused(r1):
+    from petrel_ctrl import autopilots
+    from petrel_ctrl.errors import GainsError
+
+    sc = load_scenario("cruise_depth_step")
+    g = autopilots.pid_design(r1, sc).autopilot_gains()
+    g = dataclasses.replace(g, settings=dataclasses.replace(g.settings, theta_max_deg=30.0))
+    with pytest.raises(GainsError, match=r"theta_max_deg = 30\.0 deg.*pitch bound of 20 deg \(\[limits\] pitch_max_deg\)"):
+        kinds.get("pid").build(r1, sc, gains=g)
+    assert kinds.get("pid").build(r1, sc, gains=dataclasses.replace(
+        g, settings=dataclasses.replace(g.settings, theta_max_deg=20.0))).gains.settings.theta_max_deg == 20.0
+
+
+@pytest.mark.parametrize("name", KINDS)
 def test_loops_review_and_screen_have_the_workbenchs_shapes(r1, name):
     kind = kinds.get(name)
     sc = load_scenario("cruise_depth_heading")

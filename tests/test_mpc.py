@@ -155,7 +155,7 @@ def test_output_constraints_are_softened_not_dropped(r1):
     base = dataclasses.replace(load_scenario("cruise_depth_step"), duration=60.0)
     pitch = {}
     for bound in (80.0, 15.0):
-        sc = dataclasses.replace(base, mpc=dataclasses.replace(base.mpc, pitch_max_deg=bound))
+        sc = dataclasses.replace(base, limits=dataclasses.replace(base.limits, pitch_max_deg=bound))
         res = cl.run(r1, sc, autopilots.mpc_autopilot(r1, sc))
         pitch[bound] = np.degrees(np.max(np.abs(res["theta"])))
         assert res.events["not_solved"] == 0

@@ -242,6 +242,22 @@ def _soft_bound(runs: list[dict[str, Any]]) -> dict[str, Any]:
             "past_tolerance": sum(x > SOFT_BOUND_TOLERANCE_DEG for x in v)}
 
 
+def _pitch_bounds(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per scenario, the pitch bounds its completed runs flew under [deg] (the scenario's,
+    one for every controller), by controller; None where a record predates the bound."""
+    out = []
+    for sc in sorted({r["scenario"] for r in runs}):
+        by = {}
+        for ctrl in sorted({r["controller"] for r in runs if r["scenario"] == sc}):
+            vals = {r.get("m.pitch_bound_deg") for r in runs
+                    if r["scenario"] == sc and r["controller"] == ctrl and r["status"] == "ok"}
+            by[ctrl] = sorted(vals, key=lambda v: (v is None, v or 0.0))
+        flat = {v for vs in by.values() for v in vs}
+        out.append({"scenario": sc, "by_controller": by,
+                    "same_for_every_controller": len(flat) == 1 and None not in flat})
+    return out
+
+
 def _screen_agreement(runs: list[dict[str, Any]]) -> dict[str, Any]:
     """How the linear screen's verdict predicts the nonlinear runs, per controller: counts of
     (screen stable / unstable / not judged) x (run completed / diverged / error), and of
@@ -346,6 +362,7 @@ def _summary(results_dir: Path, meta: dict[str, Any], campaign: Any, expected: i
         "sobol": sobol_sensitivity(campaign, runs),
         "screen": _screen_agreement(runs),
         "soft_pitch_bound": _soft_bound(runs),
+        "pitch_bounds": _pitch_bounds(runs),
         "errors": sorted({(r["error_type"], r["error_where"]) for r in runs if r["status"] == "error"}),
     }
 

@@ -72,6 +72,7 @@ class _MPCDesign:
     glide: object
     noise: object
     options: object
+    limits: object
     scenario: Scenario = dataclasses.field(compare=False, hash=False, repr=False)
 
 
@@ -88,7 +89,7 @@ def _mpc_controllers(key: _MPCDesign) -> tuple[tuple[str, ControllerLTI], ...]:
 def design_loops(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle) -> list[DesignLoop]:
     """The design's loop per prediction model, closed on ``plant_vehicle`` (module docstring)."""
     out: list[DesignLoop] = []
-    key = _MPCDesign(vehicle, sc.mode, sc.dt, sc.initial_speed, sc.initial_depth, sc.glide, sc.noise, sc.mpc, sc)
+    key = _MPCDesign(vehicle, sc.mode, sc.dt, sc.initial_speed, sc.initial_depth, sc.glide, sc.noise, sc.mpc, sc.limits, sc)
     for ph, K in _mpc_controllers(key):
         tp = plant_trim(plant_vehicle, K.trim, sc)
         out.append(DesignLoop(ph, sampled_plant(tp, K.h, CONTROL_NAMES, K.measured), K))

@@ -4,7 +4,6 @@ function here, added to :data:`SECTIONS` (and a block in the HTML template)."""
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from typing import Any
 
@@ -211,11 +210,11 @@ def _mpc(c: _Context) -> None:
                       "poles": [{"re": float(x.real), "im": float(x.imag)} for x in lam]})
     comparison = []
     # the speed step with both scheduled by speed (its scenario schedules the MPC)
-    # Like for like: the MPC's soft pitch bound is the PID's pitch-command limit.
-    pitch_bound = autopilot.CruiseTargets().theta_max_deg
+    # Like for like: both fly the scenario's one pitch bound (the MPC's soft bound is the
+    # PID's pitch-command limit)
     for name in ("cruise_depth_step", "cruise_heading_step", "cruise_speed_step"):
         sc = load_scenario(name)
-        sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, pitch_max_deg=pitch_bound))
+        pitch_bound = sc.pitch_bound_deg
         dur = 120.0 if quick else None
         pid = autopilots.pid_autopilot(vehicle, sc, schedule=sc.mpc.schedule)
         for label, ctrl in (("pid", pid), ("mpc", autopilots.mpc_autopilot(vehicle, sc))):

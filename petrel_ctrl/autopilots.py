@@ -126,8 +126,14 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None
         return _mpc_autopilot(vehicle, sc, weights)
 
 
-#: the glide MPC's weights (the cruise MPC's are MPCWeights' defaults)
-GLIDE_WEIGHTS = mpc.MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 10.0), r_u=(10.0, 1.0, 0.1))
+#: the glide MPC's weights (the cruise MPC's are MPCWeights' defaults).  The buoyancy pump's
+#: move weight is 1e3 (it was 10): at 10 the sensor noise alone moved the pump 1.96x its
+#: rate limit per sample (RMS, the review's fail); at 1e3 0.2x (pass; 100 gave 0.37).
+#: Measured on glide_sawtooth_current and on glide_sawtooth with seed 7 (neither the review's
+#: case), designed on R1 and flown on R1 and reading B for 1500 s: depth RMSE 0.43-0.52 m
+#: against 0.46-0.52, glide-angle error the same (0.18-0.21 deg), pump travel 3.3 kg against
+#: 6.2-6.4 and buoyancy energy 2.1 kJ against 2.9
+GLIDE_WEIGHTS = mpc.MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 1e3), r_u=(10.0, 1.0, 0.1))
 
 
 def mpc_weights(sc: Scenario, weights: mpc.MPCWeights | None = None) -> mpc.MPCWeights:

@@ -52,7 +52,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("control",),
     ("loops.lti", "loops.margins"),
     ("loops.sensitivity",),
-    ("loops.frequency",),
+    ("loops.frequency", "loops.bias"),
     ("autopilots", "closed_loop", "campaign.store", "campaign.executors"),
     ("loops.checks",),
     ("kinds.base", "kinds.mpc_checks"),

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import dataclasses
 
-import clarabel
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 from petrel_ctrl import autopilots
 from petrel_ctrl import closed_loop as cl
 from petrel_ctrl.control import mpc
 from petrel_ctrl.scenario import load_scenario
+from qp_reference import clarabel_qp
 
 
 @pytest.fixture(scope="module")
@@ -20,18 +19,7 @@ def cruise_mpc(r1):
     return autopilots.mpc_autopilot(r1, load_scenario("cruise_depth_step"))
 
 
-def _clarabel(P, q, A, l, u):
-    eq = np.isclose(l, u)
-    fu, fl = (~eq) & np.isfinite(u), (~eq) & np.isfinite(l)
-    Acl = sp.vstack([A[eq], A[fu], -A[fl]]).tocsc()
-    b = np.r_[l[eq], u[fu], -l[fl]]
-    cones = [clarabel.ZeroConeT(int(eq.sum())), clarabel.NonnegativeConeT(int(fu.sum() + fl.sum()))]
-    s = clarabel.DefaultSettings()
-    s.verbose = False
-    s.tol_gap_abs = s.tol_gap_rel = s.tol_feas = 1e-10
-    sol = clarabel.DefaultSolver(sp.triu(P).tocsc(), q, Acl, b, cones, s).solve()
-    assert str(sol.status) == "Solved"
-    return np.array(sol.x)
+_clarabel = clarabel_qp
 
 
 def _lqr_first_input(m, w, x0, u_prev):

@@ -1,5 +1,6 @@
 """The MPC's active-set step (LinearMPC._active_set): where it answers, its plan is the QP's
-optimum, checked against OSQP polished at 1e-9 from a cold start (the full variable vector:
+optimum, checked against OSQP polished at 1e-9 from a cold start, or Clarabel where OSQP stops short
+of that (tests/qp_reference.py; the full variable vector:
 states, inputs and slacks) and against the QP's own bounds; whatever guess it starts from,
 it answers the optimum or leaves the step to OSQP, never anything else."""
 
@@ -8,7 +9,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-import osqp
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -19,17 +19,10 @@ from petrel_ctrl import trim
 from petrel_ctrl.control import mpc
 from petrel_ctrl.control.mpc import active_set as qp_module
 from petrel_ctrl.scenario import load_scenario
+from qp_reference import tight_qp
 
 
-def _tight(P, q, A, l, u):
-    """The QP's optimum by OSQP, cold, at 1e-9 and polished (the polish solves the KKT
-    system of the active set OSQP found: round-off accuracy when it succeeds): the
-    reference."""
-    s = osqp.OSQP()
-    s.setup(P, q, A, l, u, eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=400000, verbose=False)
-    res = s.solve(raise_error=False)
-    assert res.info.status == "solved" and res.info.status_polish == 1
-    return np.array(res.x)
+_tight = tight_qp
 
 
 def _within_bounds(A, z, l, u, tol):

@@ -3,7 +3,8 @@ speeds, on the design model and on plants that are not the design model.
 
 Before the reference governor (the depth target kept within ``[mpc] depth_leash`` of the
 estimated depth) a 60 m step at 1.5 m/s pitched the vehicle past 85 deg at t = 28.8 s.
-Every run here must complete with the pitch within its 30 deg soft bound plus 0.5 deg,
+Every run here must complete with the pitch within the scenario's soft bound (20 deg, the
+pitch bound every controller flies under) plus 0.5 deg,
 every command inside Table 3 and its rate limit, nothing non-finite, every QP solved, and
 the depth moving towards the target.
 """
@@ -21,7 +22,6 @@ from petrel_ctrl import params
 from petrel_ctrl.errors import SimulationError
 from petrel_ctrl.scenario import load_scenario
 
-PITCH_BOUND_DEG = 30.0
 PITCH_TOL_DEG = 0.5  # the soft bound's measured excess is <= 0.15 deg on these runs
 T_STEP, DURATION = 20.0, 150.0
 
@@ -46,7 +46,7 @@ def _check_run(plant: params.Vehicle, design: params.Vehicle, speed: float, step
     res = cl.run(plant, sc, a)
     assert np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.u))
     pitch = np.degrees(np.max(np.abs(res["theta"])))
-    assert pitch <= PITCH_BOUND_DEG + PITCH_TOL_DEG, f"pitch {pitch:.2f} deg"
+    assert pitch <= sc.pitch_bound_deg + PITCH_TOL_DEG, f"pitch {pitch:.2f} deg"
     lo, hi = np.array(plant.limits.lower), np.array(plant.limits.upper)
     assert np.all(res.u >= lo) and np.all(res.u <= hi)
     rate = np.array(plant.actuators.rate) * sc.dt
@@ -101,7 +101,8 @@ def test_the_dive_climb_switch_keeps_the_rate_limits(r1):
 def test_a_turn_in_a_steep_dive_holds_the_soft_pitch_bound(case_id):
     """The bundled robust_cruise campaign's (at 900 samples) three cases furthest past the soft pitch bound
     before the heading governor (7.6, 5.4 and 5.3 deg: a 41-47 m depth step, then a 66-90
-    deg heading step met in the 30 deg dive, on perturbed plants): with the default leash of
+    deg heading step met in the 30 deg dive, on perturbed plants; flown now under the 20 deg
+    bound every controller has, a 20 deg dive): with the default leash of
     5 deg the pitch stays within the bound plus 1 deg (the campaign report's tolerance) and
     the heading arrives; with the leash at 180 deg (the step asked at once) each goes more
     than 1 deg past again."""
@@ -118,10 +119,10 @@ def test_a_turn_in_a_steep_dive_holds_the_soft_pitch_bound(case_id):
     assert np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.u))
     assert res.metrics["max_limit_violation"] == 0.0 and res.events["not_solved"] == 0
     assert res.events["heading_governed"] > 0
-    assert np.degrees(np.max(np.abs(res["theta"]))) <= PITCH_BOUND_DEG + 1.0
+    assert np.degrees(np.max(np.abs(res["theta"]))) <= sc.pitch_bound_deg + 1.0
     assert abs(res.metrics["heading_final_error_deg"]) < 1.0
     assert math.isfinite(res.metrics["heading_step"]["settling_time_s"])
     sc0 = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, heading_leash_deg=180.0))
     res0 = cl.run(plant, sc0, autopilots.mpc_autopilot(design, sc0))
     assert res0.events["heading_governed"] == 0
-    assert np.degrees(np.max(np.abs(res0["theta"]))) > PITCH_BOUND_DEG + 1.0
+    assert np.degrees(np.max(np.abs(res0["theta"]))) > sc.pitch_bound_deg + 1.0

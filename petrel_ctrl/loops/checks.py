@@ -2,7 +2,8 @@
 (status, the number behind it, the limit it is judged against), a :class:`Review` of one
 controller for one scenario, one phase's :class:`DesignLoop` (sampled plant and LTI
 controller), and the checks every closed loop gets whatever its controller
-(:func:`loop_checks`: stability, disk margins at every loop break, noise to actuator).
+(:func:`loop_checks`: stability, disk margins at every loop break, noise to actuator,
+sensor bias to steady offset, :mod:`.bias`).
 
 Statuses: 'pass', 'warn', 'fail'; a check that could not be computed is 'fail' with the
 reason (never a silent pass).  The kind-specific checks live with each kind
@@ -24,6 +25,7 @@ from ..params import Vehicle
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES, STATE_INDEX
 from ..trim import TrimPoint, trim_cruise, trim_glide
+from .bias import bias_check_inputs
 from .lti import ControllerLTI
 from .margins import frequency_grid, phase_and_disk_margins
 from .sensitivity import LoopAnalysis, analyse_loop, broken_loop, closed_loop
@@ -147,6 +149,11 @@ def loop_checks(phase: str, plant: control.StateSpace, ctrl: ControllerLTI, sc: 
                                     f"{v:.3g} per sample of {ctrl.h:g} s against {rates[cmd] * ctrl.h:.3g}"))
         except Exception as exc:  # noqa: BLE001
             checks.append(Check("noise to actuator", phase, "fail", None, "", f"not computed: {exc}"))
+        try:
+            status, value, limit, detail = bias_check_inputs(plant, ctrl, sc)
+            checks.append(Check("sensor bias to steady offset", phase, status, value, limit, detail))
+        except Exception as exc:  # noqa: BLE001
+            checks.append(Check("sensor bias to steady offset", phase, "fail", None, "", f"not computed: {exc}"))
     return checks, a
 
 

@@ -413,6 +413,42 @@ def test_bundled_missions_fly(r1, name):
         assert any("no progress" in t["reason"] for t in res.transitions)
 
 
+_GLIDE_TO_THRUST = """
+[[leg]]
+kind = "glide"
+depth_top = 10.0
+depth_bottom = 30.0
+heading_deg = 0.0
+yos = 1
+[[leg]]
+kind = "cruise"
+depth = 15.0
+speed = 1.6
+heading_deg = 0.0
+duration = 60.0
+"""
+
+
+def test_the_surface_guard_holds_through_a_planned_handover_and_flags_an_unplanned_one(r1, monkeypatch):
+    """A yo then a sprint at 1.6 m/s: handed over once diving, the vehicle stays below the
+    3 m guard; handed over at the top of the climb (pitched up, the propeller drives it up)
+    it rises above it, and the guard says so in the events and the metrics."""
+    from petrel_ctrl.mission.supervisor import MissionSupervisor
+
+    m = _mission(_GLIDE_TO_THRUST, name="handover")
+    g = run_mission(r1, m).metrics["surface_guard"]
+    assert g["min_depth_m"] == 3.0 and g["excursions"] == 0 and g["time_above_s"] == 0.0
+    assert 3.0 < g["shallowest_m"] < 10.0  # it flew near the band top, and held the guard
+    monkeypatch.setattr(MissionSupervisor, "_handover_ready", lambda self, meas: True)
+    res = run_mission(r1, m)
+    g = res.metrics["surface_guard"]
+    assert g["excursions"] >= 1 and g["shallowest_m"] < 3.0 and g["time_above_s"] > 0.0
+    assert any(e["event"].startswith("surface guard: depth") and "to_thrust" in e["event"] for e in res.events)
+    # the metric is the flown track's, outside ascents and surface holds
+    z = res["z"]
+    assert g["shallowest_m"] == pytest.approx(float(z.min()))
+
+
 # --- bad files ------------------------------------------------------------------------------------
 
 _GOOD_LEG = '[[leg]]\nkind = "glide"\nheading_deg = 0.0\nyos = 1\n'
@@ -429,6 +465,9 @@ _GOOD_LEG = '[[leg]]\nkind = "glide"\nheading_deg = 0.0\nyos = 1\n'
     (lambda s: s.replace('kind = "glide"', 'kind = "hover"'), r"kind = 'hover'"),
     (lambda s: s.replace('yos = 1', 'yos = 1\ndepth_top = 50.0\ndepth_bottom = 40.0'), r"depth_top = 50.0 must be"),
     (lambda s: s.replace('yos = 1', 'yos = 1.5'), r"yos = 1.5: expected an integer"),
+    # a leg planned above the surface guard
+    (lambda s: s.replace('yos = 1', 'yos = 1\ndepth_top = 2.0'), r"depth_top = 2.0 m is above guidance.min_depth = 3 m"),
+    (lambda s: s.replace(_GOOD_LEG, '[guidance]\nmin_depth = -1.0\n' + _GOOD_LEG), r"guidance.min_depth = -1.0"),
     (lambda s: s.replace('yos = 1', 'yos = 1\ncontroller = "lqr"'), r"controller = 'lqr'"),
     (lambda s: s.replace('yos = 1', 'yos = 1\nwaypoint = "home"').replace('heading_deg = 0.0\n', ''),
      r"waypoint = 'home'"),

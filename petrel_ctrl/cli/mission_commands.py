@@ -67,6 +67,12 @@ def mission_cmd(mission_file: str, controller: str | None, params_file: Path | N
                        + ("  (timed out)" if c.get("timed_out") else ""))
         for w in mt["waypoints"]:
             click.echo(f"  waypoint {w['waypoint']} ({w['label']}): " + _waypoint_verdict(w))
+        g = mt["surface_guard"]
+        if g["min_depth_m"] > 0:
+            click.echo(f"  surface guard ({_g(g['min_depth_m'], 3)} m): " + (
+                f"ABOVE IT {g['excursions']} time(s), {_g(g['time_above_s'], 4)} s in all, shallowest "
+                f"{_g(g['shallowest_m'], 3)} m" if g["excursions"] else
+                f"held, shallowest {_g(g['shallowest_m'], 3)} m outside ascents and surface holds"))
         c = mt["current_estimate_ne"]
         click.echo(f"  current estimate N {c[0]:+.3f}, E {c[1]:+.3f} m/s from {len(mt['current_intervals'])} "
                    "underwater interval(s)")

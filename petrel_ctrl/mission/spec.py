@@ -103,6 +103,9 @@ class Guidance:
     asin(c_perp / V) of the estimated current.  ``transition_timeout`` [s]: a mode transition
     that has not reached its end state by then engages the next controller anyway (and says
     so in the events).  ``surface_depth`` [m]: the depth at which an ascent counts as surfaced.
+    ``min_depth`` [m]: the surface guard, the shallowest depth the vehicle may reach outside an
+    ascent and a surface hold (every excursion above it is an event and in the metrics; 0:
+    no guard); no leg may be planned above it.
     """
 
     lookahead: float = ranged("m", 5.0, 5000.0, default=100.0)
@@ -111,6 +114,7 @@ class Guidance:
     current_compensation: bool = True
     transition_timeout: float = ranged("s", 10.0, 3600.0, default=300.0)
     surface_depth: float = ranged("m", 0.2, 10.0, default=1.0)
+    min_depth: float = ranged("m", 0.0, 50.0, default=3.0)
 
     def __post_init__(self) -> None:
         validate_fields(self, "guidance", MissionError)
@@ -220,6 +224,13 @@ class Mission:
             raise MissionError(f"navigation = {self.navigation!r}: expected one of {list(_NAVIGATION)}")
         if not self.legs:
             raise MissionError("a mission needs at least one [[leg]]")
+        floor = self.guidance.min_depth
+        for i, leg in enumerate(self.legs):
+            top = leg.depth_top if isinstance(leg, GlideLeg) else getattr(leg, "depth", None)
+            if top is not None and top < floor:
+                raise MissionError(f"leg {i + 1} ({leg.label}): {'depth_top' if isinstance(leg, GlideLeg) else 'depth'} "
+                                   f"= {top!r} m is above guidance.min_depth = {floor:g} m (the surface guard); "
+                                   "plan it deeper or lower the guard")
 
     def with_controller(self, controller: str) -> Mission:
         """The mission with every leg flown by ``controller`` (a registered kind's name)."""

@@ -25,6 +25,13 @@ ramp the actuator makes anyway.  Controllers start bumpless from the last comman
 ``start(meas, refs, u0)``: PID integrators from the current state and trim, the MPC's
 estimator from the current measurement).
 
+The surface guard (``[guidance] min_depth``): every excursion of the true depth above it
+outside an ascent and a surface hold is an event and counted in :attr:`surface_guard`.  A
+glide leg handing over to thrust is planned to hold it: its handover waits until the
+vehicle dives (pitch below level) unless it is :data:`HANDOVER_DEPTH_MARGIN` below the
+guard, so the propeller's thrust drives it down, not up.  Handed over at the top of a climb,
+pitched up 26 deg, the propeller took glide_then_sprint from 10 m to 1.75 m in 30 s.
+
 The dive/climb inflection is decided by the glide autopilot (its band is the leg's) and
 recorded here as a transition of the machine, where the yos are counted.
 
@@ -52,13 +59,18 @@ from .guidance import ilos_rate, los_heading, rate_limited_heading
 from .navigation import Navigator
 from .spec import CruiseLeg, GlideLeg, Leg, Mission, SurfaceLeg
 
-__all__ = ["STATES", "MissionSupervisor"]
+__all__ = ["STATES", "GUARD_EXEMPT", "HANDOVER_DEPTH_MARGIN", "MissionSupervisor"]
 
 STATES = ("to_glide", "dive", "climb", "to_thrust", "cruise", "ascend", "surface", "done")
 #: how close to its target an actuator must be to end a transition, as a fraction of its range
 _AT_TARGET = 0.02
 #: the speed a thrust transition must reach, as a fraction of the leg's
 _SPEED_UP = 0.8
+#: a glide hands over to thrust while climbing only this far [m] below the surface guard
+#: (glide_then_sprint's climbing handover rose 8.25 m before the cruise autopilot engaged)
+HANDOVER_DEPTH_MARGIN = 15.0
+#: the states in which the vehicle may be above the surface guard (it is going to, or at, the surface)
+GUARD_EXEMPT = ("ascend", "surface", "done")
 
 
 @dataclass
@@ -103,6 +115,8 @@ class MissionSupervisor:
         self._hold_until = math.inf
         self._next_state = ""
         self.refs = References(depth=math.nan, heading=math.nan, speed=math.nan)
+        self._handover_why: str | None = None
+        self._above = False
         self.pinned = False
         self.cross_track = math.nan
         self.crab = 0.0
@@ -124,6 +138,7 @@ class MissionSupervisor:
     # --- legs ---------------------------------------------------------------------------
     def _begin_leg(self, t: float, x: np.ndarray, meas: Measurement, i: int, leg: Leg, reason: str) -> None:
         self.leg_index, self._leg = i, leg
+        self._handover_why = None
         self._leg_t0, self._leg_p0 = t, self.navigator.position_ne.copy()
         self._yos, self._progress, self._y_int, self._to_go = 0, [], 0.0, math.inf
         if isinstance(leg, (GlideLeg, CruiseLeg)) and leg.waypoint is not None:
@@ -334,6 +349,7 @@ class MissionSupervisor:
         assert self._u_out is not None
         self.pinned = False
         s = self.state
+        self._guard(t, float(x[STATE_INDEX["z"]]))
         if s in ("to_glide", "to_thrust"):
             leg = self._leg
             ready = self._at_target(meas)
@@ -370,11 +386,12 @@ class MissionSupervisor:
             return self._slew(self.controller.step(t, meas, self._ascent_refs(meas)))
         if s == "done":
             return self._u_out.copy()
-        # flying a leg: dive, climb or cruise
-        why = self._leg_over(t, meas)
-        if why is not None:
+        # flying a leg: dive, climb or cruise (a leg over whose handover waits flies on)
+        why = self._handover_why or self._leg_over(t, meas)
+        if why is not None and self._handover_ready(meas):
             self._next_leg(t, x, meas, why)
             return self.step(t, x, meas) if not self.done else self._u_out.copy()
+        self._handover_why = why
         if self._no_progress(t):
             leg = self._leg
             assert isinstance(leg, GlideLeg)
@@ -399,6 +416,25 @@ class MissionSupervisor:
                 self._yos += 1
             self._go(t, phase, "inflection", meas.z)
         return self._slew(u)
+
+    def _handover_ready(self, meas: Measurement) -> bool:
+        """Whether a glide leg that is over may hand over to the next leg now: always, unless
+        the next is a thrust leg and the vehicle climbs near the surface guard (module docstring)."""
+        i = self.leg_index + 1
+        if not isinstance(self._leg, GlideLeg) or i >= len(self.mission.legs) \
+                or not isinstance(self.mission.legs[i], CruiseLeg):
+            return True
+        return meas.theta < 0.0 or meas.z >= self.mission.guidance.min_depth + HANDOVER_DEPTH_MARGIN
+
+    def _guard(self, t: float, z: float) -> None:
+        """An event when the true depth ``z`` [m] goes above the surface guard outside an
+        ascent and a surface hold (the metrics count the excursions from the flown track)."""
+        floor = self.mission.guidance.min_depth
+        above = self.state not in GUARD_EXEMPT and floor > 0.0 and z < floor
+        if above and not self._above:
+            self.events.append({"t": t, "event": f"surface guard: depth {z:.2f} m, above the minimum {floor:g} m, "
+                                                 f"in {self.state} (leg {self.leg_index + 1})"})
+        self._above = above
 
     def _slew(self, u: np.ndarray) -> np.ndarray:
         """The command moved from the last by at most one sample of the actuator rate limit."""

@@ -17,6 +17,7 @@ effort weight buys smoothness (rudder travel, 3.4 against 9.0 rad over x10 .. x0
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -87,7 +88,7 @@ def recommend(rows: Sequence[dict[str, Any]], h: float) -> dict[str, Any] | None
         " (settling could not decide: not every run's depth step settled within the time flown)")
     return {**best, "tracking": key,
             "why": (f"{what} {best[key]:.3g}, within 5 % of the best ({best_track:.3g}){unsettled}, with the least "
-                    f"rudder travel ({best['rudder_travel_rad']:.3g} rad); 95th-percentile solve "
+                    f"rudder travel ({math.degrees(best['rudder_travel_rad']):.3g} deg); 95th-percentile solve "
                     f"{best['p95_solve_ms']:.3g} ms < {100 * h:.3g} ms, every QP solved")}
 
 

@@ -31,13 +31,14 @@ RUNS = {
     "mutation.py": (["--help"], []),
     # the README's timings: here the cheapest one (the others are the report and the suites)
     "readme_timings.py": (["--only", "help"], []),
+    "identify_coverage.py": (["--seeds", "2", "--duration", "30", "--serial", "--out", "cov.json"], ["cov.json"]),
     "hybrid_missions.py": (["--missions", "glide_then_sprint", "--currents", "0.3", "--out", "hm"],
                            ["hm/summary.json", "hm/glide_then_sprint_pid/index.html", "hm/plan/fig_energy_per_km.png"]),
     "robustness_campaigns.py": (["--samples", "1", "--duration", "20", "--workers", "1", "--out", "c"],
                                 ["c/robust_cruise/report/index.html", "c/robust_glide/report/summary.json"]),
 }
 #: scripts that take more than a few seconds even on their short horizon
-SLOW = {"trim_families.py", "paper_scenarios.py", "bench_report.py", "bench_mpc.py", "stability_report.py", "behaviour_snapshot.py",
+SLOW = {"identify_coverage.py", "trim_families.py", "paper_scenarios.py", "bench_report.py", "bench_mpc.py", "stability_report.py", "behaviour_snapshot.py",
         "bench_campaign.py", "robustness_campaigns.py", "synthetic_dive.py", "hybrid_missions.py"}
 
 

@@ -82,3 +82,39 @@ def test_nothing_points_outside_the_repository(needle: str) -> None:
     hits = [p.name for p in _tracked_text_files()
             if p.name != "test_docs.py" and needle in p.read_text("utf-8", errors="replace")]
     assert not hits, f"{needle!r} found in {hits}"
+
+
+def _leaf_commands(group, path=()):
+    import click
+
+    for name, cmd in sorted(group.commands.items()):
+        if isinstance(cmd, click.Group):
+            yield from _leaf_commands(cmd, (*path, name))
+        else:
+            yield (*path, name), cmd
+
+
+def test_the_readme_command_table_lists_every_command_and_option():
+    # each command's row (its first cell) names every option it takes, so the table is the
+    # whole command line; a row may cover several commands of one group ("trim {cruise,...}")
+    import re
+
+    from petrel_ctrl.cli import main
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    rows = [r.split(" | ")[0] for r in readme.splitlines() if r.startswith("| `petrel-ctrl ")]
+    missing = []
+    for path, cmd in _leaf_commands(main):
+        words = " ".join(path)
+        row = next((r for r in rows if re.search(rf"`petrel-ctrl {re.escape(words)}[ `\\]", r)
+                    or (len(path) > 1 and re.search(rf"`petrel-ctrl {re.escape(path[0])} \{{", r))), None)
+        if row is not None and path[0] == "linearize":  # it takes the trim's options, listed there
+            row += next((r for r in rows if r.startswith("| `petrel-ctrl trim {")), "")
+        if row is None:
+            missing.append(f"{words}: no row")
+            continue
+        for p in cmd.params:
+            for opt in getattr(p, "opts", []):
+                if opt.startswith("--") and opt != "--help" and opt not in row:
+                    missing.append(f"{words}: {opt}")
+    assert not missing, missing

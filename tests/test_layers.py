@@ -33,6 +33,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("identify.steady",),
     ("identify.fit",),
     ("identify.series", "identify.output"),
+    ("identify.coverage",),
     ("identify",),
     ("analysis.modal",),
     ("analysis.reachability", "analysis.channels", "analysis.validity"),

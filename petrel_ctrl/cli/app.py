@@ -50,7 +50,8 @@ def main(verbose: bool) -> None:
     """Control-design and linear-analysis workbench for the PETREL underwater glider.
 
     Units on the command line: SI, with every angle in degrees (options ending -deg);
-    JSON output is SI with angles in radians, as the Python API.
+    JSON output is SI with angles in radians, as the Python API, except where a key ends
+    in _deg (degrees, as it says).
     """
 
 

@@ -231,12 +231,12 @@ def tune_mpc_cmd(scenario: str, horizons: str, effort: str, duration: float, par
         click.echo(json.dumps(report.jsonable({"runs": rows, "recommended": best}), indent=2))
     else:
         click.echo(f"{'N':>4s} {'effort':>7s} {'depth settling [s]':>19s} {'heading settling [s]':>21s} "
-                   f"{'rudder travel [rad]':>20s} {'depth RMSE [m]':>15s} {'solve median/p95 [ms]':>22s} {'unsolved':>8s}")
+                   f"{'rudder travel [deg]':>20s} {'depth RMSE [m]':>15s} {'solve median/p95 [ms]':>22s} {'unsolved':>8s}")
         for r in rows:
             mark = "  <- recommended" if best is not None and r is not best and all(
                 r[k] == best[k] for k in ("horizon", "effort_scale")) else ""
             click.echo(f"{r['horizon']:4d} {'x%g' % r['effort_scale']:>7s} {_g(r['depth_settling_s'] or math.nan, 3):>19s} "
-                       f"{_g(r['heading_settling_s'] or math.nan, 3):>21s} {r['rudder_travel_rad']:20.3g} "
+                       f"{_g(r['heading_settling_s'] or math.nan, 3):>21s} {math.degrees(r['rudder_travel_rad']):20.3g} "
                        f"{r['depth_rmse_m']:15.3g} {r['median_solve_ms']:10.2g} / {r['p95_solve_ms']:<9.2g} "
                        f"{r['not_solved']:8d}{mark}")
         click.echo(f"recommended: horizon {best['horizon']}, effort x{best['effort_scale']:g}: {best['why']}"

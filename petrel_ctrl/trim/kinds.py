@@ -24,7 +24,10 @@ def _check(name: str, value: float, lo: float, hi: float, unit: str, kind: str) 
     if not (isinstance(value, (int, float)) and math.isfinite(value)):
         raise TrimError(f"{kind} trim: {name} = {value!r}: expected a finite number")
     if not lo <= value <= hi:
-        raise TrimError(f"{kind} trim: {name} = {value:.6g} {unit} is outside [{lo:.6g}, {hi:.6g}] {unit}")
+        # an angle also in degrees: the command line takes degrees
+        deg = (f" ({math.degrees(value):.4g} deg, outside [{math.degrees(lo):.4g}, {math.degrees(hi):.4g}] deg)"
+               if unit == "rad" else "")
+        raise TrimError(f"{kind} trim: {name} = {value:.6g} {unit} is outside [{lo:.6g}, {hi:.6g}] {unit}{deg}")
     return float(value)
 
 

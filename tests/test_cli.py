@@ -148,6 +148,8 @@ def test_sim_flies_a_plant_that_is_not_the_design_model(tmp_path):
     assert res.exit_code == 0, res.output
     d = json.loads(res.stdout)
     assert d["metrics"]["max_limit_violation"] == 0.0 and d["events"]["not_solved"] == 0
+    # the design step says what it does and how long it took, on stderr (stdout stays JSON)
+    assert "petrel-ctrl: designing the mpc for cruise_depth_step: done in" in res.stderr
     same = CliRunner().invoke(main, ["sim", "cruise_depth_step", "--controller", "mpc", "--duration", "60",
                                      "--out", str(tmp_path / "r1"), "--json"])
     # a different plant flies differently: the depth histories are not the same

@@ -6,7 +6,9 @@ from __future__ import annotations
 import json
 import math
 import sys
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -66,8 +68,9 @@ def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
 
     _out_dir(out_dir)
     vehicle = _load(params_file)
-    results = paper.run_all(vehicle)
-    rows = paper.validation_table(vehicle, results)
+    with _stage("simulating the paper's section-4 cases"):
+        results = paper.run_all(vehicle)
+        rows = paper.validation_table(vehicle, results)
     written = report.write_paper_report(vehicle, results, rows, out_dir)
     if as_json:
         click.echo(json.dumps(report.jsonable([r.to_dict() for r in rows]), indent=2))
@@ -105,6 +108,16 @@ def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, sections: s
         for f in res.failures:
             click.echo(f"petrel-ctrl: error: section '{f['section']}' failed: {f['error']}", err=True)
         sys.exit(1)
+
+
+@contextmanager
+def _stage(what: str) -> Iterator[None]:
+    """Say on stderr what a long step is doing, and how long it took (a command's progress
+    where no bar can count: a design, a fit, a review)."""
+    click.echo(f"petrel-ctrl: {what} ...", err=True)
+    t0 = time.perf_counter()
+    yield
+    click.echo(f"petrel-ctrl: {what}: done in {time.perf_counter() - t0:.1f} s", err=True)
 
 
 def _number_list(text: str, option: str, kind: type, ok: Callable[[Any], bool]) -> list[Any]:

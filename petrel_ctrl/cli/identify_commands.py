@@ -12,7 +12,7 @@ import click
 from typing import TYPE_CHECKING
 
 from .. import params
-from .app import _PARAMS_HELP, _g, _load, _out_dir, _out_file, main
+from .app import _PARAMS_HELP, _g, _load, _out_dir, _out_file, _stage, main
 
 if TYPE_CHECKING:  # pragma: no cover
     from .. import identify
@@ -63,12 +63,16 @@ def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prio
     obs = identify.load_observations(observations)
     fits = {}
     if obs.cases:
-        fits["steady"] = identify.fit_steady(vehicle, obs, keys, bounds=bounds, priors=priors)
+        with _stage(f"fitting {len(keys)} parameters to {len(obs.cases)} steady case(s)"):
+            fits["steady"] = identify.fit_steady(vehicle, obs, keys, bounds=bounds, priors=priors)
     if obs.series:
-        fits["series"] = identify.fit_series(vehicle, obs.series, keys, bounds=bounds)
+        with _stage(f"fitting {len(keys)} parameters to {len(obs.series)} time series (multiple shooting)"):
+            fits["series"] = identify.fit_series(vehicle, obs.series, keys, bounds=bounds)
     fit = fits.get("steady", fits.get("series"))
-    loo_rows = (identify.leave_one_out(vehicle, obs, keys, bounds=bounds, priors=priors)
-                if obs.cases and (loo or report_dir is not None) else None)
+    loo_rows = None
+    if obs.cases and (loo or report_dir is not None):
+        with _stage(f"leave-one-case-out: {len(obs.cases)} refits"):
+            loo_rows = identify.leave_one_out(vehicle, obs, keys, bounds=bounds, priors=priors)
     text = params_file.read_text("utf-8-sig") if params_file else params.bundled_text()
     fitted_text = identify.fitted_toml(text, fit, obs)
     if out_file is not None:
@@ -76,7 +80,8 @@ def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prio
     if report_dir is not None and "steady" in fits:
         fitted = params.loads(fitted_text, "fitted")
         sets = {"R1": params.bundled("petrel"), "B": params.bundled("petrel_turn_calibrated"), "fitted": fitted}
-        validation = {k: paper.validation_table(v, paper.run_all(v)) for k, v in sets.items()}
+        with _stage("the paper's validation for R1, B and the fitted set"):
+            validation = {k: paper.validation_table(v, paper.run_all(v)) for k, v in sets.items()}
         start = identify.predict(vehicle, obs, keys, fit.start, fit.states)
         written = report.write_identify_report(fit, obs, report_dir, start_residuals=start, loo=loo_rows,
                                                validation=validation)

@@ -11,7 +11,7 @@ import click
 
 from .. import kinds
 from ..scenario import load_scenario
-from .app import _PARAMS_HELP, _g, _load, _out_dir, main
+from .app import _PARAMS_HELP, _g, _load, _out_dir, _stage, main
 
 __all__: list[str] = []
 
@@ -54,21 +54,25 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
     out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}")
     vehicle = _load(params_file)
     plant = _load(plant_file) if plant_file else None
-    rev = loops.review(vehicle, sc, controller, plant_vehicle=plant)
-    analyses = {f"{controller} {d.phase}": d.analyse() for d in loops.design_loops(vehicle, sc, controller, plant)}
+    with _stage(f"designing and reviewing the {controller} ({sc.mode}, {sc.name})"):
+        rev = loops.review(vehicle, sc, controller, plant_vehicle=plant)
+        analyses = {f"{controller} {d.phase}": d.analyse() for d in loops.design_loops(vehicle, sc, controller, plant)}
     env = None
     if envelope:
         values, label = _ENVELOPE[sc.mode]
-        env = {f"{controller.upper()} fixed": loops.envelope_margins(vehicle, sc, controller, values, plant_vehicle=plant),
-               f"{controller.upper()} rescheduled": loops.envelope_margins(vehicle, sc, controller, values,
-                                                                          scheduled=True, plant_vehicle=plant)}
+        env = {}
+        for how, scheduled in (("fixed", False), ("rescheduled", True)):
+            with _stage(f"{how} design across the {label} family ({len(values)} points)"):
+                env[f"{controller.upper()} {how}"] = loops.envelope_margins(vehicle, sc, controller, values,
+                                                                            scheduled=scheduled, plant_vehicle=plant)
         # the fixed design is what flies: its margins across the family are judged like the point's
         rev = dataclasses.replace(rev, checks=rev.checks + tuple(
             loops.envelope_checks(env[f"{controller.upper()} fixed"], _ENVELOPE_UNIT[sc.mode])))
     measured = None
     if frequency:
         first = next(iter(analyses.values()))
-        measured = loops.measure_design_channels(vehicle, sc, controller, first, plant_vehicle=plant)
+        with _stage("measuring the design channels' nonlinear frequency response"):
+            measured = loops.measure_design_channels(vehicle, sc, controller, first, plant_vehicle=plant)
     written = report.write_review_report(rev, analyses, out_dir, envelope=env,
                                          envelope_label=_ENVELOPE[sc.mode][1], measured=measured)
     if as_json:

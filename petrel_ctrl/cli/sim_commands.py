@@ -11,7 +11,7 @@ from typing import Any
 import click
 
 from .. import kinds
-from .app import _PARAMS_HELP, _g, _load, _number_list, _out_dir, _out_file, main
+from .app import _PARAMS_HELP, _g, _load, _number_list, _out_dir, _out_file, _stage, main
 
 __all__ = []
 
@@ -82,7 +82,8 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     if duration is not None and not math.isfinite(duration):
         raise click.BadParameter(f"{duration!r}: expected a finite number of seconds", param_hint="--duration")
     gains = autopilot.load_gains(str(gains_file)) if gains_file else None
-    ctrl = kinds.get(controller).build(vehicle, sc, gains=gains, schedule=schedule)
+    with _stage(f"designing the {controller} for {sc.name}" + (" (from the gains file)" if gains else "")):
+        ctrl = kinds.get(controller).build(vehicle, sc, gains=gains, schedule=schedule)
     if duration is not None:
         last_step = max((t for table in (sc.depth_ref, sc.heading_ref_deg, sc.speed_ref) for t, _ in table[1:]),
                         default=0.0)
@@ -154,10 +155,11 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
     if out is not None:
         _out_file(out, (".json",))
     vehicle = _load(params_file)
-    if mode == "cruise":
-        design = autopilot.design_cruise(vehicle, speed, dt or 0.1)
-    else:
-        design = autopilot.design_glide(vehicle, path_angle_deg, m0, dt or 0.5)
+    with _stage(f"tuning the {mode} loops"):
+        if mode == "cruise":
+            design = autopilot.design_cruise(vehicle, speed, dt or 0.1)
+        else:
+            design = autopilot.design_glide(vehicle, path_angle_deg, m0, dt or 0.5)
     rows = [loop.summary() for loop in design.loops.values()]
     if out:
         autopilot.save_gains(design.autopilot_gains(), str(out))

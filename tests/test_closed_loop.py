@@ -331,3 +331,16 @@ def test_the_time_series_as_python_control_data_and_files(r1, cruise_design, tmp
     np.testing.assert_allclose(csv["z_m"], res["z"], rtol=1e-9)
     with pytest.raises(cl.InputError, match="csv or .npz"):
         res.save(tmp_path / "ts.txt")
+
+
+@pytest.mark.slow
+def test_cli_tune_glide_flags_the_loops_too_slow_for_a_leg():
+    # the glide heading loops settle in ~1100-1500 s, longer than a 90 m dive (~390 s at
+    # 30 deg): flagged, with the numbers; the pitch loops (~40 s) are not
+    r = CliRunner().invoke(main, ["tune", "pid", "--mode", "glide", "--json"])
+    assert r.exit_code == 0, r.output
+    rows = {x["loop"].split(" (")[0]: x for x in json.loads(r.stdout)}
+    assert not rows["heading, dive"]["settles_within_a_leg"] and not rows["heading, climb"]["settles_within_a_leg"]
+    assert rows["pitch, dive"]["settles_within_a_leg"] and rows["pitch, climb"]["settles_within_a_leg"]
+    text = CliRunner().invoke(main, ["tune", "pid", "--mode", "glide"]).stdout
+    assert text.count("SLOW      settles in") == 2 and "it will not settle within one leg" in text

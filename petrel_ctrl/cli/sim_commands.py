@@ -20,6 +20,8 @@ __all__ = []
 
 #: exit status of ``sim`` when the MPC run was carried by its fallbacks (see sim's help)
 EXIT_FALLBACK = 3
+#: the yo band tune pid judges a glide loop's settling against [m] (the bundled 10-100 m)
+GLIDE_BAND_M = 90.0
 
 
 def _flat(d: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
@@ -161,6 +163,14 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
         else:
             design = autopilot.design_glide(vehicle, path_angle_deg, m0, dt or 0.5)
     rows = [loop.summary() for loop in design.loops.values()]
+    slow_after = None
+    if mode == "glide":
+        # a loop that settles slower than a dive lasts never settles within a leg: say so
+        tp = design.dive
+        w = float(tp.outputs["speed"]) * abs(math.sin(float(tp.outputs["path_angle"])))
+        slow_after = GLIDE_BAND_M / w
+        for r in rows:
+            r["settles_within_a_leg"] = bool(r["settling_time_s"] <= slow_after)
     if out:
         autopilot.save_gains(design.autopilot_gains(), str(out))
     if as_json:
@@ -177,6 +187,10 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
             click.echo(f"  step      bandwidth {_g(r['bandwidth_radps'], 3)} rad/s, rise {_g(r['rise_time_s'], 3)} s, "
                        f"overshoot {r['overshoot_pct']:.1f} %, settling {_g(r['settling_time_s'], 3)} s")
             click.echo(f"  why       {r['explanation']}")
+            if slow_after is not None and not r["settles_within_a_leg"]:
+                click.echo(f"  SLOW      settles in {_g(r['settling_time_s'], 3)} s, longer than a {GLIDE_BAND_M:g} m dive "
+                           f"lasts at this trim ({_g(slow_after, 3)} s): it will not settle within one leg (its "
+                           f"crossover, {_g(r['crossover_radps'], 3)} rad/s, is the highest its targets allow)")
     if out:
         click.echo(f"wrote gains to {out}", err=True)
 

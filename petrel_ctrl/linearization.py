@@ -25,6 +25,7 @@ from .errors import InputError
 from .model import N_CONTROLS, dynamics, dynamics_with_actuators
 from .signals import CONTROL_NAMES, STATE_NAMES
 from .trim import TrimPoint
+from .validate import finite_real
 
 __all__ = [
     "LONGITUDINAL_STATES",
@@ -139,8 +140,7 @@ def linearize(
                      outputs=out_names, name=name or f"petrel_{tp.kind}")
     if dt is not None:
         lo, hi = DT_RANGE
-        if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (lo <= dt <= hi):
-            raise InputError(f"dt = {dt!r} s: expected a sample time in [{lo:g}, {hi:g}] s")
+        dt = finite_real("dt", dt, lo=lo, hi=hi, unit="s")
         # python-control names may not contain '.': the sample time goes in as milliseconds
         sys = sys.sample(float(dt), method="zoh",
                          name=(name or f"petrel_{tp.kind}") + f"_zoh{round(dt * 1e3)}ms")

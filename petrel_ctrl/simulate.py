@@ -28,6 +28,7 @@ from .model import outputs as model_outputs
 from .params import Vehicle
 from .signals import CONTROL_NAMES, OUTPUT_NAMES, OUTPUT_UNITS, STATE_NAMES
 from .timeseries import TimeSeries
+from .validate import finite_real, integer_in, positive
 
 __all__ = ["Segment", "SimResult", "simulate", "zoh_step", "flight_step", "RK4_MAX_STEP", "array_call", "DEFAULT_X0"]
 
@@ -147,14 +148,12 @@ def _fmt(vec: np.ndarray, names: Sequence[str]) -> str:
 def _checked_start(vehicle: Vehicle, schedule: Sequence[Segment], x0: Any, dt: float, actuators: bool,
                    pitch_limit_deg: float, max_steps: int) -> tuple[list[np.ndarray], np.ndarray]:
     """:func:`simulate`'s arguments checked: the segments' controls and the initial state."""
-    if not (math.isfinite(dt) and dt > 0):
-        raise SimulationError(f"dt = {dt!r} s; expected > 0")
-    if not (0 < pitch_limit_deg < 90):
-        raise SimulationError(f"pitch_limit_deg = {pitch_limit_deg!r}; expected in (0, 90)")
+    positive("dt", dt, unit="s", error=SimulationError)
+    finite_real("pitch_limit_deg", pitch_limit_deg, lo=0.0, hi=90.0, lo_open=True, hi_open=True, unit="deg",
+                error=SimulationError)
     if len(schedule) == 0:
         raise SimulationError("schedule is empty; expected at least one Segment")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
-        raise SimulationError(f"max_steps = {max_steps!r}; expected an integer >= 1")
+    integer_in("max_steps", max_steps, 1, 10**9, error=SimulationError)
     controls = [check_controls(vehicle, s.controls, where=f"segment {s.label!r}:") for s in schedule]
     nx = N_STATES + (N_CONTROLS if actuators else 0)
     x = DEFAULT_X0.copy() if x0 is None else np.asarray(x0, dtype=float).ravel()

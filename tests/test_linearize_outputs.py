@@ -83,10 +83,11 @@ def test_a_sub_model_is_the_slice_of_the_full_one(points):
     ({"inputs": ("n", "thrust")}, "inputs: unknown"),
     ({"outputs": ("u", "heave")}, "neither a kept state"),
     ({"outputs": ("x",)}, "neither a kept state"),          # x is dropped by default
-    ({"dt": 0.0}, r"dt = 0.0 s: expected a sample time in \[0.001, 100\] s"),
+    ({"dt": 0.0}, r"dt = 0.0 s: expected a value in \[0.001, 100\] s"),
     ({"dt": 101.0}, "dt = 101.0 s"),
-    ({"dt": True}, "dt = True s"),
-    ({"dt": "0.1"}, "dt = '0.1' s"),
+    ({"dt": True}, r"dt = True: expected a value in \[0.001, 100\] s"),
+    ({"dt": "0.1"}, r"dt = '0.1': expected a value in \[0.001, 100\] s"),
+    ({"dt": 10**400}, r"dt = .*: expected a value in \[0.001, 100\] s"),  # no OverflowError
 ])
 def test_bad_selections_are_named(points, kwargs, match):
     with pytest.raises(ValueError, match=match):

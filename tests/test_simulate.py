@@ -66,7 +66,7 @@ def test_out_of_range_control_is_an_error_not_a_clip(r1):
 
 
 @pytest.mark.parametrize("kw, match", [
-    ({"dt": 0.0}, r"dt = 0\.0 s; expected > 0"),
+    ({"dt": 0.0}, r"dt = 0\.0 s: expected a value > 0 s"),
     ({"x0": np.full(12, np.nan)}, "expected 12 finite numbers"),
     ({"pitch_limit_deg": 95.0}, r"pitch_limit_deg = 95\.0"),
 ])
@@ -90,7 +90,7 @@ def test_integrator_failure_reports_time_state_and_input(r1):
 
 @pytest.mark.parametrize("bad", [0, -5, 2.5, True])
 def test_bad_step_budget(r1, bad):
-    with pytest.raises(SimulationError, match=r"max_steps = .*expected an integer >= 1"):
+    with pytest.raises(SimulationError, match=r"max_steps = .*: expected an integer in \[1, 1000000000\]"):
         simulate(r1, [Segment(duration=1.0, controls={})], max_steps=bad)
 
 

@@ -23,6 +23,7 @@ from scipy.optimize import brentq
 from ..errors import InputError, TrimError
 from ..params import Vehicle
 from ..trim import trim_cruise, trim_glide
+from ..validate import finite_real
 from .energy import cruise_power, glide_yo_energy
 from .guidance import ground_speed_along
 
@@ -170,8 +171,7 @@ def plan(vehicle: Vehicle, current_speed: float, current_direction_deg: float, h
                             ("current_direction_deg", current_direction_deg, -360.0, 360.0),
                             ("heading_deg", heading_deg, -360.0, 360.0),
                             ("depth_top", depth_top, 0.0, 500.0), ("depth_bottom", depth_bottom, 1.0, 500.0)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo <= v <= hi):
-            raise InputError(f"{name} = {v!r}: expected a number in [{lo:g}, {hi:g}]")
+        finite_real(name, v, lo=lo, hi=hi)
     if not depth_top < depth_bottom:
         raise InputError(f"depth_top = {depth_top} m must be < depth_bottom = {depth_bottom} m")
     cur = _current_ne(current_speed, current_direction_deg)

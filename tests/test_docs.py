@@ -118,3 +118,18 @@ def test_the_readme_command_table_lists_every_command_and_option():
                 if opt.startswith("--") and opt != "--help" and opt not in row:
                     missing.append(f"{words}: {opt}")
     assert not missing, missing
+
+
+def test_the_tests_index_names_every_test_file():
+    # tests/README.md's table (names and globs in backticks) covers every test file
+    import fnmatch
+
+    tests = Path(__file__).resolve().parent
+    text = (tests / "README.md").read_text()
+    table = [line for line in text.splitlines() if line.startswith("| `")]
+    patterns = [p for line in table for p in re.findall(r"`(test_[^`]*)`", line)]
+    files = sorted(p.stem for p in tests.glob("test_*.py"))
+    unlisted = [f for f in files if not any(fnmatch.fnmatch(f, p) for p in patterns)]
+    assert not unlisted, unlisted
+    dead = [p for p in patterns if not any(fnmatch.fnmatch(f, p) for f in files)]
+    assert not dead, dead

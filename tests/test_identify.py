@@ -136,6 +136,13 @@ def test_cli_identify_paper_and_its_guards(tmp_path):
     assert res.exit_code == 2 and "bundled parameter sets are not overwritten" in res.output
     res = CliRunner().invoke(main, ["identify", "paper", "--free", "viscous.nope"])
     assert res.exit_code == 2 and "not identifiable here" in res.output and "Traceback" not in res.output
+    # the output is never one of the command's inputs: the user's parameter file stays as it was
+    mine = tmp_path / "mine.toml"
+    mine.write_text(params.bundled_text())
+    before = mine.read_bytes()
+    res = CliRunner().invoke(main, ["identify", "paper", "--free", "viscous.N_dv", "--params", str(mine),
+                                    "--out", str(tmp_path / "." / "mine.toml")])
+    assert res.exit_code == 2 and "is the command's --params input" in res.output and mine.read_bytes() == before
 
 
 @pytest.mark.slow

@@ -132,8 +132,14 @@ def _number_list(text: str, option: str, kind: type, ok: Callable[[Any], bool]) 
     return vals
 
 
-def _out_file(path: Path, suffixes: tuple[str, ...]) -> Path:
-    """Check an output file name before any work: its suffix, and a folder it can go in."""
+def _out_file(path: Path, suffixes: tuple[str, ...], inputs: dict[str, Any] | None = None) -> Path:
+    """Check an output file name before any work: its suffix, a folder it can go in, and that
+    it is none of the command's ``inputs`` (option name -> path or None): an output never
+    overwrites what the command reads."""
+    for option, given in (inputs or {}).items():
+        if given is not None and Path(given).exists() and path.exists() and path.resolve() == Path(given).resolve():
+            raise click.BadParameter(f"{path} is the command's {option} input: the output would overwrite it; "
+                                     "give another file name", param_hint="--out")
     if path.suffix not in suffixes:
         raise click.BadParameter(f"{path}: expected a file name ending {' or '.join(suffixes)}", param_hint="--out")
     if path.is_dir():

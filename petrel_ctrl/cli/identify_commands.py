@@ -52,7 +52,7 @@ def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prio
     bounds = _pairs(bound_opts, keys, "--bound")
     priors = _pairs(prior_opts, keys, "--prior")
     if out_file is not None:
-        _out_file(out_file, (".toml",))
+        _out_file(out_file, (".toml",), {"--params": params_file, "OBSERVATIONS": observations})
         bundled_dir = Path(str(resources.files("petrel_ctrl") / "data")).resolve()
         if out_file.resolve().parent == bundled_dir:
             raise click.BadParameter(f"{out_file}: the bundled parameter sets are not overwritten; write a new file",

@@ -155,7 +155,7 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
         if v is not None and not math.isfinite(v):
             raise click.BadParameter(f"{v!r}: expected a finite number", param_hint=name)
     if out is not None:
-        _out_file(out, (".json",))
+        _out_file(out, (".json",), {"--params": params_file})
     vehicle = _load(params_file)
     with _stage(f"tuning the {mode} loops"):
         if mode == "cruise":

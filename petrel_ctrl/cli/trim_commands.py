@@ -171,7 +171,7 @@ def _make_linearize_command(kind: str) -> None:
             drop: str, **opts: Any) -> None:
         from .. import linearization as lin
 
-        _out_file(out, (".npz", ".mat"))
+        _out_file(out, (".npz", ".mat"), {"--params": params_file})
         tp = _solve_from_cli(_load(params_file), kind, opts)
         names = tuple(s for s in drop.split(",") if s)
         try:

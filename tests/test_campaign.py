@@ -421,3 +421,20 @@ def test_sobol_sensitivity_apportions_a_known_additive_response():
     fig = campaign_sobol(s)  # one panel per scenario and controller, and the colour bar
     assert len(fig.axes) == 3 and fig.axes[0].get_xticklabels()[0].get_text() == "depth_step"
     plt.close(fig)
+
+
+def test_a_trial_of_a_bundled_campaign_never_writes_over_its_curated_report(tmp_path, monkeypatch):
+    # a clone holds the curated summary alone (no campaign.json): a run into that folder is
+    # refused, and a trial with other samples goes to its own folder by default
+    monkeypatch.chdir(tmp_path)
+    curated = tmp_path / "reports/campaigns/robust_cruise/report/summary.json"
+    curated.parent.mkdir(parents=True)
+    curated.write_text('{"curated": true}')
+    runner = CliRunner()
+    res = runner.invoke(main, ["campaign", "run", "robust_cruise", "--serial", "--limit", "1", "--no-progress"])
+    assert res.exit_code == 2 and "is not overwritten" in res.output
+    res = runner.invoke(main, ["campaign", "run", "robust_cruise", "--serial", "--samples", "1", "--limit", "1",
+                               "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "reports/campaigns/robust_cruise-1samples/report/summary.json").exists()
+    assert curated.read_text() == '{"curated": true}'

@@ -40,9 +40,15 @@ def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, addre
     from .. import campaign as cp
 
     c = cp.load_campaign(campaign_file)
-    if samples is not None:
+    default = Path("reports/campaigns") / c.name
+    if samples is not None and samples != c.samples:
         c = dataclasses.replace(c, samples=samples)
-    out = _out_dir(out_dir or Path("reports/campaigns") / c.name)
+        default = default.with_name(f"{c.name}-{samples}samples")  # a trial is not the campaign's own results
+    target = out_dir or default
+    if not resume and (target / "report" / "summary.json").exists() and not (target / "campaign.json").exists():
+        raise click.BadParameter(f"{target} holds a campaign report but no campaign.json (a curated result, or "
+                                 "another tool's): it is not overwritten; give another --out", param_hint="--out")
+    out = _out_dir(target)
     if serial and (workers or address):
         raise click.BadParameter("--serial runs in this process: no --workers or --scheduler", param_hint="--serial")
     ex = cp.executor("serial" if serial else "dask", workers, address)

@@ -73,10 +73,15 @@ def main(argv: list[str] | None = None) -> dict:
             shutil.rmtree(work / "cache", ignore_errors=True)
             for label, cmd in commands:
                 r = _run(cmd, work, env)
+                summary = work / cmd[-2] / "summary.json" if "report" in cmd else None
+                if summary is not None and summary.exists():  # where the report's time went
+                    r["sections_s"] = json.loads(summary.read_text()).get("section_times_s", {})
                 rows.append({"measure": name, "what": what, "step": label, **r})
                 state = "" if r["returncode"] == 0 else f"  (exit {r['returncode']}: {' '.join(r['tail'])})"
                 print(f"{name:7s} {label:24s} wall {r['wall_s']:7.1f} s   cpu {r['cpu_s']:7.1f} s{state}",
                       flush=True)
+                for sec, s in sorted(r.get("sections_s", {}).items(), key=lambda kv: -kv[1]):
+                    print(f"          section {sec:30s} {s:7.1f} s ({100 * s / r['wall_s']:.0f} %)")
     out = {"cores": os.cpu_count(), "load_1min": os.getloadavg()[0], "rows": rows}
     print(json.dumps(out))
     return out

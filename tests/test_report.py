@@ -135,6 +135,10 @@ def test_a_failing_section_is_reported_and_the_rest_kept(r1, tmp_path):
     assert "synthetic failure in channels" in html
     s = json.loads((tmp_path / "summary.json").read_text())
     assert "verdict" in s and "validity" in s and "channels" not in s
+    # each section's time is recorded, the failed one's too, and they add up to the build's
+    t = s["section_times_s"]
+    assert list(t) == [n for n, _ in kept] and all(v >= 0 for v in t.values())
+    assert sum(t.values()) <= s["build_time_s"]
 
 
 def test_sections_are_chosen_by_name_in_the_reports_order():

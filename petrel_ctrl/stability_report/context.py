@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import math
 import sys
+import time
 import traceback
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -142,18 +143,22 @@ class _Run:
         self.out_dir = out_dir
         self.failures: list[dict[str, str]] = []
         self.written: list[Path] = []
+        #: each section's wall time [s], in the order built (what the report costs, and where)
+        self.times: dict[str, float] = {}
         self.bar = tqdm(total=total, desc="stability report", unit="step", file=sys.stderr,
                         disable=not progress, leave=False)
 
     @contextlib.contextmanager
     def section(self, name: str) -> Iterator[None]:
         self.bar.set_postfix_str(name)
+        t0 = time.perf_counter()
         try:
             yield
         except Exception as exc:  # noqa: BLE001  a failed section is reported, the rest go on
             self.failures.append({"section": name, "error": f"{type(exc).__name__}: {exc}",
                                   "where": _raised_at(exc)})
         finally:
+            self.times[name] = time.perf_counter() - t0
             self.bar.update(1)
 
     def save(self, fig: Any, name: str) -> str:

@@ -68,6 +68,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
     S["headline"] = headline(S["verdict"], S["loops"]["reviews"] if "loops" in S else None)
     S["failures"] = run.failures
     S["build_time_s"] = time.perf_counter() - t_start
+    S["section_times_s"] = dict(run.times)
     run.bar.close()
     run.written.append(report.write_json(out_dir / "summary.json", S))
     run.written.append(_write_html(S, out_dir / "index.html"))

@@ -62,15 +62,18 @@ def _mission(legs: str, *, name: str = "t", nav: str = "exact", mode: str = "gli
     return loads_mission(_HEAD.format(name=name, nav=nav, mode=mode, depth=depth, c=c, cdir=cdir) + guidance + legs)
 
 
-# a mission through every state and every edge of the machine, on short yos
-_ALL_STATES = """
+#: one short yo heading north, the start of the missions below
+_YO = """
 [[leg]]
 kind = "glide"
 depth_top = 10.0
 depth_bottom = 30.0
 heading_deg = 0.0
 yos = 1
-[[leg]]
+"""
+
+# a mission through every state and every edge of the machine, on short yos
+_ALL_STATES = _YO + """[[leg]]
 kind = "cruise"
 depth = 15.0
 speed = 1.2
@@ -413,14 +416,7 @@ def test_bundled_missions_fly(r1, name):
         assert any("no progress" in t["reason"] for t in res.transitions)
 
 
-_GLIDE_TO_THRUST = """
-[[leg]]
-kind = "glide"
-depth_top = 10.0
-depth_bottom = 30.0
-heading_deg = 0.0
-yos = 1
-[[leg]]
+_GLIDE_TO_THRUST = _YO + """[[leg]]
 kind = "cruise"
 depth = 15.0
 speed = 1.6

@@ -35,7 +35,9 @@ def _flat(d: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
 
 
 def _metrics_table(summary: dict[str, Any]) -> str:
-    rows = _flat(summary["metrics"])
+    # the command line speaks degrees: a value in radians is shown in degrees, its key renamed
+    rows = [(k[:-4] + "_deg", math.degrees(v)) if k.endswith("_rad") and isinstance(v, (int, float)) else (k, v)
+            for k, v in _flat(summary["metrics"])]
     ev = summary.get("events", {})
     rows += [(f"events.{k}", v) for k, v in ev.items() if isinstance(v, (int, float)) and not isinstance(v, bool)]
     width = max(len(k) for k, _ in rows)
@@ -117,7 +119,7 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
         click.echo(json.dumps(summary, indent=2))
     else:
         click.echo(f"{sc.name} with {controller}{' on ' + str(plant_file) if plant_file else ''} "
-                   f"(SI units, angles in deg where named):")
+                   f"(SI units, every angle in degrees):")
         click.echo(_metrics_table(summary))
     click.echo(f"wrote {out}/closed_loop.png, metrics.json and timeseries.csv", err=True)
     if carried:

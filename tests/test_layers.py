@@ -67,7 +67,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("campaign.screen",),
     ("campaign.engine",),
     ("mission.spec", "mission.guidance", "mission.navigation", "mission.energy"),
-    ("mission.design",),
+    ("mission.design", "mission.guard"),
     ("mission.supervisor", "mission.planner"),
     ("mission.run",),
     ("mission",),

@@ -429,13 +429,13 @@ def test_the_surface_guard_holds_through_a_planned_handover_and_flags_an_unplann
     """A yo then a sprint at 1.6 m/s: handed over once diving, the vehicle stays below the
     3 m guard; handed over at the top of the climb (pitched up, the propeller drives it up)
     it rises above it, and the guard says so in the events and the metrics."""
-    from petrel_ctrl.mission.supervisor import MissionSupervisor
+    from petrel_ctrl.mission import supervisor
 
     m = _mission(_GLIDE_TO_THRUST, name="handover")
     g = run_mission(r1, m).metrics["surface_guard"]
     assert g["min_depth_m"] == 3.0 and g["excursions"] == 0 and g["time_above_s"] == 0.0
     assert 3.0 < g["shallowest_m"] < 10.0  # it flew near the band top, and held the guard
-    monkeypatch.setattr(MissionSupervisor, "_handover_ready", lambda self, meas: True)
+    monkeypatch.setattr(supervisor, "handover_ready", lambda *args: True)
     res = run_mission(r1, m)
     g = res.metrics["surface_guard"]
     assert g["excursions"] >= 1 and g["shallowest_m"] < 3.0 and g["time_above_s"] > 0.0

@@ -40,7 +40,8 @@ from ..trim import trim_cruise, trim_glide
 from .energy import SUBSYSTEMS, energy_increments
 from .navigation import Navigator
 from .spec import Mission
-from .supervisor import GUARD_EXEMPT, STATES, MissionSupervisor
+from .guard import guard_metrics
+from .supervisor import STATES, MissionSupervisor
 
 __all__ = ["MissionResult", "run_mission", "mission_metrics", "MAX_MISSION_DURATION"]
 
@@ -273,19 +274,6 @@ def _true_current(mission: Mission, z: np.ndarray) -> np.ndarray:
     return out
 
 
-def _surface_guard(mission: Mission, res: MissionResult) -> dict[str, Any]:
-    """The surface guard judged on the flown (true) track: the shallowest depth [m] outside
-    ascents and surface holds, the excursions above ``[guidance] min_depth`` and their time [s]."""
-    floor = mission.guidance.min_depth
-    exempt = [STATES.index(s) for s in GUARD_EXEMPT]
-    k = ~np.isin(res.state, exempt)
-    z = res["z"]
-    above = k & (z < floor) if floor > 0 else np.zeros_like(k)
-    starts = int(np.count_nonzero(above[1:] & ~above[:-1]) + bool(above[0])) if len(above) else 0
-    return {"min_depth_m": floor, "shallowest_m": float(z[k].min()) if k.any() else None,
-            "excursions": starts, "time_above_s": float(np.count_nonzero(above) * mission.dt)}
-
-
 def mission_metrics(vehicle: Vehicle, mission: Mission, res: MissionResult, nav: Navigator) -> dict[str, Any]:
     """The metrics of a mission (module docstring) from its histories."""
     t, h = res.t, mission.dt
@@ -347,7 +335,7 @@ def mission_metrics(vehicle: Vehicle, mission: Mission, res: MissionResult, nav:
                     "reached": bool(closest <= w["acceptance_radius_m"])})
     m["waypoints"] = wps
     m["waypoints_missed"] = sum(not w["reached"] for w in wps)
-    m["surface_guard"] = _surface_guard(mission, res)
+    m["surface_guard"] = guard_metrics(mission.guidance.min_depth, STATES, res.state, res["z"], mission.dt)
     # the current estimate against the current flown through, per underwater interval
     c_true = _true_current(mission, res["z"])
     fixes = []

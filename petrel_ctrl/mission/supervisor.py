@@ -25,12 +25,8 @@ ramp the actuator makes anyway.  Controllers start bumpless from the last comman
 ``start(meas, refs, u0)``: PID integrators from the current state and trim, the MPC's
 estimator from the current measurement).
 
-The surface guard (``[guidance] min_depth``): every excursion of the true depth above it
-outside an ascent and a surface hold is an event and counted in :attr:`surface_guard`.  A
-glide leg handing over to thrust is planned to hold it: its handover waits until the
-vehicle dives (pitch below level) unless it is :data:`HANDOVER_DEPTH_MARGIN` below the
-guard, so the propeller's thrust drives it down, not up.  Handed over at the top of a climb,
-pitched up 26 deg, the propeller took glide_then_sprint from 10 m to 1.75 m in 30 s.
+The surface guard (:mod:`.guard`): each excursion above ``[guidance] min_depth`` outside an
+ascent and a surface hold is an event, and a glide hands over to thrust only once it dives.
 
 The dive/climb inflection is decided by the glide autopilot (its band is the leg's) and
 recorded here as a transition of the machine, where the yos are counted.
@@ -54,23 +50,19 @@ from ..params import Vehicle
 from ..signals import CONTROL_NAMES, STATE_INDEX
 from ..frames import heading_setpoint
 from ..trim import TrimPoint, trim_cruise, trim_glide
+from .guard import excursion_event, handover_ready
 from .design import GLIDE_TURN_FRACTION, glide_turn_rate, leg_controller, leg_scenario
 from .guidance import ilos_rate, los_heading, rate_limited_heading
 from .navigation import Navigator
 from .spec import CruiseLeg, GlideLeg, Leg, Mission, SurfaceLeg
 
-__all__ = ["STATES", "GUARD_EXEMPT", "HANDOVER_DEPTH_MARGIN", "MissionSupervisor"]
+__all__ = ["STATES", "MissionSupervisor"]
 
 STATES = ("to_glide", "dive", "climb", "to_thrust", "cruise", "ascend", "surface", "done")
 #: how close to its target an actuator must be to end a transition, as a fraction of its range
 _AT_TARGET = 0.02
 #: the speed a thrust transition must reach, as a fraction of the leg's
 _SPEED_UP = 0.8
-#: a glide hands over to thrust while climbing only this far [m] below the surface guard
-#: (glide_then_sprint's climbing handover rose 8.25 m before the cruise autopilot engaged)
-HANDOVER_DEPTH_MARGIN = 15.0
-#: the states in which the vehicle may be above the surface guard (it is going to, or at, the surface)
-GUARD_EXEMPT = ("ascend", "surface", "done")
 
 
 @dataclass
@@ -388,7 +380,8 @@ class MissionSupervisor:
             return self._u_out.copy()
         # flying a leg: dive, climb or cruise (a leg over whose handover waits flies on)
         why = self._handover_why or self._leg_over(t, meas)
-        if why is not None and self._handover_ready(meas):
+        nxt = self.mission.legs[self.leg_index + 1] if self.leg_index + 1 < len(self.mission.legs) else None
+        if why is not None and handover_ready(self._leg, nxt, meas.theta, meas.z, self.mission.guidance.min_depth):
             self._next_leg(t, x, meas, why)
             return self.step(t, x, meas) if not self.done else self._u_out.copy()
         self._handover_why = why
@@ -417,24 +410,12 @@ class MissionSupervisor:
             self._go(t, phase, "inflection", meas.z)
         return self._slew(u)
 
-    def _handover_ready(self, meas: Measurement) -> bool:
-        """Whether a glide leg that is over may hand over to the next leg now: always, unless
-        the next is a thrust leg and the vehicle climbs near the surface guard (module docstring)."""
-        i = self.leg_index + 1
-        if not isinstance(self._leg, GlideLeg) or i >= len(self.mission.legs) \
-                or not isinstance(self.mission.legs[i], CruiseLeg):
-            return True
-        return meas.theta < 0.0 or meas.z >= self.mission.guidance.min_depth + HANDOVER_DEPTH_MARGIN
-
     def _guard(self, t: float, z: float) -> None:
-        """An event when the true depth ``z`` [m] goes above the surface guard outside an
-        ascent and a surface hold (the metrics count the excursions from the flown track)."""
-        floor = self.mission.guidance.min_depth
-        above = self.state not in GUARD_EXEMPT and floor > 0.0 and z < floor
-        if above and not self._above:
-            self.events.append({"t": t, "event": f"surface guard: depth {z:.2f} m, above the minimum {floor:g} m, "
-                                                 f"in {self.state} (leg {self.leg_index + 1})"})
-        self._above = above
+        """An event when the true depth ``z`` [m] goes above the surface guard (:mod:`.guard`)."""
+        text = excursion_event(self.state, z, self.mission.guidance.min_depth, self.leg_index)
+        if text is not None and not self._above:
+            self.events.append({"t": t, "event": text})
+        self._above = text is not None
 
     def _slew(self, u: np.ndarray) -> np.ndarray:
         """The command moved from the last by at most one sample of the actuator rate limit."""

@@ -30,6 +30,7 @@ def _mission_row(res) -> dict:
                              for c in m["mode_changes"]],
             "waypoints_closest_m": [w["closest_true_m"] for w in m["waypoints"]],
             "waypoints_reached": [w["reached"] for w in m["waypoints"]],
+            "surface_guard": m["surface_guard"],
             "current_estimate_ne": m["current_estimate_ne"], "events": [e["event"] for e in res.events]}
 
 

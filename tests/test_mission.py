@@ -628,3 +628,16 @@ def test_a_waypoint_the_estimate_reaches_but_the_vehicle_misses_is_reported_miss
     from petrel_ctrl.cli.mission_commands import _waypoint_verdict
     line = _waypoint_verdict(w)
     assert line.startswith(f"MISSED by {closest:.3g} m") and "called it reached" in line
+
+
+def test_the_guard_metrics_exempt_the_surface_and_the_dive_away_from_it():
+    # states: dive, ascend, surface, dive (leaving: exempt until 3 m), dive above 3 m again
+    from petrel_ctrl.mission.guard import guard_metrics
+
+    st = ["dive", "ascend", "surface", "done"]
+    state = np.array([0, 0, 1, 1, 2, 2, 0, 0, 0, 0, 0, 0])
+    z = np.array([10.0, 5.0, 2.0, 0.5, 0.0, 0.0, 0.5, 2.0, 4.0, 2.5, 2.0, 6.0])
+    g = guard_metrics(3.0, st, state, z, 0.5)
+    # the dive away from the surface (0.5, 2.0) is exempt; 2.5 and 2.0 after reaching 4 m are one excursion
+    assert g == {"min_depth_m": 3.0, "shallowest_m": 2.0, "excursions": 1, "time_above_s": 1.0}
+    assert guard_metrics(0.0, st, state, z, 0.5)["excursions"] == 0  # no guard

@@ -1,5 +1,6 @@
 """The surface guard (``[guidance] min_depth`` [m]): the shallowest depth a mission may fly
-at outside an ascent and a surface hold, and the handover rule that plans for it.
+at outside an ascent, a surface hold and the dive away from the surface (until it first
+reaches the guard's depth), and the handover rule that plans for it.
 
 A glide leg handing over to thrust waits until the vehicle dives (pitch below level) unless
 it is :data:`HANDOVER_DEPTH_MARGIN` below the guard, so the propeller's thrust drives it
@@ -36,9 +37,10 @@ def handover_ready(leg: Leg, next_leg: Leg | None, theta: float, z: float, min_d
     return theta < 0.0 or z >= min_depth + HANDOVER_DEPTH_MARGIN
 
 
-def excursion_event(state: str, z: float, min_depth: float, leg_index: int) -> str | None:
-    """The event's text if true depth ``z`` [m] is above the guard in ``state``, else None."""
-    if state in GUARD_EXEMPT or min_depth <= 0.0 or z >= min_depth:
+def excursion_event(state: str, z: float, min_depth: float, leg_index: int, departing: bool = False) -> str | None:
+    """The event's text if true depth ``z`` [m] is above the guard in ``state``, else None
+    (``departing``: the vehicle has left the surface and not yet reached the guard's depth)."""
+    if state in GUARD_EXEMPT or departing or min_depth <= 0.0 or z >= min_depth:
         return None
     return f"surface guard: depth {z:.2f} m, above the minimum {min_depth:g} m, in {state} (leg {leg_index + 1})"
 
@@ -49,6 +51,17 @@ def guard_metrics(min_depth: float, states: Sequence[str], state: np.ndarray, z:
     states, the excursions above ``min_depth`` and their time [s].  ``state``: each
     sample's index into ``states``; ``z`` [m]; ``dt`` [s] per sample."""
     k = ~np.isin(state, [states.index(s) for s in GUARD_EXEMPT])
+    # leaving the surface, the vehicle is exempt until it first reaches the guard's depth
+    i, n = 0, len(k)
+    while i < n:
+        if k[i]:
+            i += 1
+            continue
+        while i < n and not k[i]:
+            i += 1
+        while i < n and z[i] < min_depth:
+            k[i] = False
+            i += 1
     above = k & (z < min_depth) if min_depth > 0 else np.zeros_like(k)
     starts = int(np.count_nonzero(above[1:] & ~above[:-1]) + bool(above[0])) if len(above) else 0
     return {"min_depth_m": min_depth, "shallowest_m": float(z[k].min()) if k.any() else None,

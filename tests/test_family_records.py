@@ -54,7 +54,9 @@ def test_a_rudder_sweep_stops_at_the_rudder_limit_in_degrees(r1):
     lo, hi = r1.limits.bounds("delta_v")
     assert vals[n - 1] <= hi < vals[n]
     assert fam.stop_reason == (f"stopped at delta_v = {math.degrees(vals[n]):.4g} deg: turn trim: "
-                               f"delta_v = {vals[n]:.6g} rad is outside [{lo:.6g}, {hi:.6g}] rad")
+                               f"delta_v = {vals[n]:.6g} rad is outside [{lo:.6g}, {hi:.6g}] rad "
+                               f"({math.degrees(vals[n]):.4g} deg, outside [{math.degrees(lo):.4g}, "
+                               f"{math.degrees(hi):.4g}] deg)")
 
 
 @pytest.mark.parametrize("kind, sweep, vals, fixed", [

@@ -102,7 +102,9 @@ def test_the_readme_command_table_lists_every_command_and_option():
     from petrel_ctrl.cli import main
 
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    rows = [r.split(" | ")[0] for r in readme.splitlines() if r.startswith("| `petrel-ctrl ")]
+    # the command table's rows (three columns: command, what it does, what it writes)
+    rows = [r.split(" | ")[0] for r in readme.splitlines()
+            if r.startswith("| `petrel-ctrl ") and len(r.split(" | ")) >= 3]
     missing = []
     for path, cmd in _leaf_commands(main):
         words = " ".join(path)

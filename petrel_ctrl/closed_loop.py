@@ -42,10 +42,10 @@ from .frames import wrap_angle
 from .model import N_STATES
 from .model import outputs as model_outputs
 from .params import Vehicle
-from .scenario import Noise, Scenario
+from .scenario import Scenario
 from .signals import CONTROL_NAMES, CONTROL_UNITS, STATE_INDEX, STATE_NAMES
-from .simulate import array_call, flight_step
-from .control.interface import Controller, Measurement, References
+from .control.interface import Controller, References
+from .flight import Flight, Guard, measure
 from .timeseries import TimeSeries
 from .trim import TrimPoint, trim_cruise, trim_glide
 
@@ -56,45 +56,6 @@ _REF_UNITS = {"depth": "m", "heading": "rad", "speed": "m/s"}
 _UNIT_TAG = {"kg": "kg", "m": "m", "rad": "rad", "rev/s": "revps"}
 #: the longest run :func:`run` accepts [s] (a day: far beyond any scenario of this vehicle)
 MAX_DURATION = 86400.0
-
-
-@dataclass(frozen=True, kw_only=True)
-class Guard:
-    """The domain a closed-loop run must stay in, checked every sample; leaving it stops the
-    run with :class:`DivergenceError` (time, state, commands).
-
-    The default is the model's own domain (finite state, |pitch| below 85 deg: the Euler
-    angles' singularity is at 90); a campaign asks for more (e.g. |pitch| <= 80 deg, depth
-    in the vehicle's range, speed <= 3 m/s) to call a run diverged before it is lost.
-    """
-
-    pitch_max_deg: float = 85.0
-    depth_min: float = -math.inf  #: [m], NED z (negative: above the surface)
-    depth_max: float = math.inf   #: [m]
-    speed_max: float = math.inf   #: [m/s], |v_b| over the water
-
-    def __post_init__(self) -> None:
-        if not (0.0 < self.pitch_max_deg <= 85.0):
-            raise InputError(f"Guard.pitch_max_deg = {self.pitch_max_deg!r} deg: expected a value in (0, 85] deg")
-        if not self.depth_min < self.depth_max:
-            raise InputError(f"Guard.depth_min = {self.depth_min!r} m must be < depth_max = {self.depth_max!r} m")
-        if not self.speed_max > 0.0:
-            raise InputError(f"Guard.speed_max = {self.speed_max!r} m/s: expected a value > 0 m/s")
-
-    def violation(self, x: np.ndarray) -> str | None:
-        """Why the state x (SI, rad) is outside the domain, or None if it is inside."""
-        if not np.isfinite(x).all():
-            return "non-finite state"
-        theta = x[STATE_INDEX["theta"]]
-        if abs(theta) > math.radians(self.pitch_max_deg):
-            return f"|pitch| = {math.degrees(abs(theta)):.1f} deg > {self.pitch_max_deg:g} deg"
-        z = x[STATE_INDEX["z"]]
-        if not self.depth_min <= z <= self.depth_max:
-            return f"depth {z:.1f} m outside [{self.depth_min:g}, {self.depth_max:g}] m"
-        speed = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])  # |v_b|; np.linalg.norm was 4 us
-        if speed > self.speed_max:
-            return f"speed {speed:.2f} m/s > {self.speed_max:g} m/s"
-        return None
 
 
 @dataclass(frozen=True)
@@ -137,18 +98,6 @@ def _refs(sc: Scenario, t: float) -> References:
                       speed=Scenario.reference_at(sc.speed_ref, t))
 
 
-def measure(x: np.ndarray, noise: Noise, rng: np.random.Generator) -> Measurement:
-    """The sensors' reading of the state ``x`` (18,): ``noise``'s seeded white noise on depth,
-    attitude, speed and rates; the actuator encoders exact."""
-    n, d = noise, math.radians
-    e = rng.standard_normal(7)
-    i = STATE_INDEX
-    return Measurement(z=x[i["z"]] + n.depth * e[0], theta=x[i["theta"]] + d(n.pitch_deg) * e[1],
-                       phi=x[i["phi"]] + d(n.roll_deg) * e[2], psi=x[i["psi"]] + d(n.heading_deg) * e[3],
-                       u=x[i["u"]] + n.speed * e[4], q=x[i["q"]] + d(n.rate_degps) * e[5],
-                       r=x[i["r"]] + d(n.rate_degps) * e[6], act=x[N_STATES:].copy())  # encoders (exact)
-
-
 def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: float | None = None,
         start: TrimPoint | None = None, progress: Callable[[int, int], None] | None = None,
         guard: Guard = Guard()) -> ClosedLoopResult:
@@ -168,16 +117,14 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     tp = start or initial_trim(vehicle, sc)
     x = np.r_[tp.x, tp.u]
     x[STATE_INDEX["psi"]] = math.radians(sc.initial_heading_deg)
-    current = sc.current.any
-    F = array_call(flight_step(vehicle, h, current=current))
-    c = np.array(sc.current.parameters())
-    rng = np.random.default_rng(sc.seed)
+    flight = Flight(vehicle, h, current=sc.current.parameters() if sc.current.any else None, noise=sc.noise,
+                    seed=sc.seed, guard=guard)
     ts = np.arange(n_steps + 1) * h
     X = np.empty((n_steps + 1, len(x)))
     U = np.empty((n_steps + 1, len(CONTROL_NAMES)))
     R = {k: np.empty(n_steps + 1) for k in ("depth", "heading", "speed")}
     X[0] = x
-    controller.start(measure(x, sc.noise, rng), _refs(sc, 0.0), tp.u)
+    controller.start(flight.measure(x), _refs(sc, 0.0), tp.u)
     for k in range(n_steps + 1):
         t = ts[k]
         refs = _refs(sc, t)
@@ -185,13 +132,13 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
             R[key][k] = getattr(refs, key)
         if progress is not None and k % 100 == 0:
             progress(k, n_steps)
-        u = controller.step(t, measure(x, sc.noise, rng), refs)
+        u = controller.step(t, flight.measure(x), refs)
         check_controls(vehicle, u, where=f"{controller.name} command at t = {t:.2f} s:")
         U[k] = u
         if k == n_steps:
             break
-        x = F(x, u, c) if current else F(x, u)
-        why = guard.violation(x)
+        x = flight.step(x, u)
+        why = flight.violation(x)
         if why is not None:
             state = ", ".join(f"{n}={v:.4g}" for n, v in zip(STATE_NAMES, x[:N_STATES]))
             cmd = ", ".join(f"{n}={v:.4g}" for n, v in zip(CONTROL_NAMES, u))

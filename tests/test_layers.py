@@ -39,6 +39,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("analysis.reachability", "analysis.channels", "analysis.validity"),
     ("analysis",),
     ("control.interface",),
+    ("flight",),
     ("control.pid",),
     ("control.tuning.loop",),
     ("control.tuning.design",),

@@ -32,18 +32,19 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..control.interface import Controller, Measurement, References
+from ..control.interface import Controller, References
 from ..errors import InputError
 from ..linearization import linearize
-from ..model import N_STATES
 from ..signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
-from ..simulate import flight_step
+from ..flight import Flight, Guard, exact_measurement
 from ..validate import frequencies, integer_in, positive, real_array
 from ..trim import TrimPoint
 from .lti import ControllerLTI
 from .sensitivity import Response, closed_loop
 
 __all__ = ["HARMONICS", "MeasuredResponse", "disturbance_response", "measure_response"]
+#: the model's own domain (finite state, |pitch| below 85 deg): a run that leaves it measures nothing
+_DOMAIN = Guard()
 
 #: harmonics fitted (the first is the response; the others the distortion)
 HARMONICS = 3
@@ -167,12 +168,6 @@ def _settle_steps(G: control.StateSpace, max_steps: int) -> int:
     return int(big[-1] + 1) if len(big) else 0
 
 
-def _measure(x: np.ndarray) -> Measurement:
-    i = STATE_INDEX
-    return Measurement(z=x[i["z"]], phi=x[i["phi"]], theta=x[i["theta"]], psi=x[i["psi"]], u=x[i["u"]],
-                       q=x[i["q"]], r=x[i["r"]], act=x[N_STATES:].copy())
-
-
 def _fit(t: np.ndarray, y: np.ndarray, w: float) -> tuple[complex, float]:
     """First-harmonic phasor Y (y ~ Im(Y exp(j w t))) and the distortion of y sampled at t."""
     cols = [np.ones_like(t), t - t[0]]
@@ -218,8 +213,8 @@ def _stepper(tp: TrimPoint, lin: control.StateSpace, h: float, plant: str):
     actuators): the nonlinear model's flight step, or the sampled linearisation ``lin``
     about the trim's own motion."""
     if plant == "nonlinear":
-        F = flight_step(tp.vehicle, h)
-        return lambda x, u, k: np.array(F(x, u)).ravel()
+        flight = Flight(tp.vehicle, h)
+        return lambda x, u, k: np.array(flight.step(x, u)).ravel()
     x_trim = np.r_[tp.x, tp.u]
     keep = [_FULL.index(s) for s in lin.state_labels]
     Ad, Bd = np.asarray(lin.A), np.asarray(lin.B)
@@ -243,15 +238,15 @@ def _fly(step, x_trim: np.ndarray, u_trim: np.ndarray, controller: Controller | 
     the state left the model's domain."""
     x = x_trim.copy()
     if controller is not None:
-        controller.start(_measure(x), refs, u_trim.copy())
+        controller.start(exact_measurement(x), refs, u_trim.copy())
     Y = np.empty((n, len(iy)))
     for k in range(n):
-        u = controller.step(k * h, _measure(x), refs) if controller is not None else u_trim.copy()
+        u = controller.step(k * h, exact_measurement(x), refs) if controller is not None else u_trim.copy()
         u = np.array(u, dtype=float)
         u[k_in] += a * math.sin(wk * k * h)
         Y[k] = x[iy]
         x = step(x, u, k)
-        if not np.all(np.isfinite(x)) or abs(x[STATE_INDEX["theta"]]) > math.radians(85):
+        if _DOMAIN.violation(x) is not None:
             return None
     return Y
 

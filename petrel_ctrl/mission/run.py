@@ -28,13 +28,13 @@ import casadi as ca
 import numpy as np
 
 from ..actuators import check_controls
-from ..closed_loop import Guard, limit_violation, measure
+from ..closed_loop import limit_violation
+from ..flight import Flight, Guard
 from ..errors import DivergenceError
 from ..validate import finite_real
 from ..model import N_STATES, current_n
 from ..params import Vehicle
 from ..signals import CONTROL_NAMES, STATE_INDEX, STATE_NAMES
-from ..simulate import array_call, flight_step
 from ..timeseries import TimeSeries
 from ..trim import trim_cruise, trim_glide
 from .energy import SUBSYSTEMS, energy_increments
@@ -213,15 +213,14 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
     t0_wall = time.perf_counter()
     plant = plant or vehicle
     h = mission.dt
-    F = array_call(flight_step(plant, h, current=True))
     c = np.array(mission.current.parameters())
+    flight = Flight(plant, h, current=c, noise=mission.noise, seed=mission.seed, guard=guard)
     c_surface = np.array(current_n(ca.DM(0.0), ca.DM(c))).ravel()[:2]
-    rng = np.random.default_rng(mission.seed)
     x, u0 = _initial_state(vehicle, mission)
     nav = Navigator(position_ne=np.zeros(2), exact=mission.navigation == "exact")
     nav.fix(0.0, np.zeros(2), underwater=False)  # the launch position
     sup = MissionSupervisor(vehicle, mission, nav)
-    meas = measure(x, mission.noise, rng)
+    meas = flight.measure(x)
     sup.start(0.0, x, meas, u0, mission.initial.mode)
     n_max = int(math.ceil(max_duration / h))
     log = _Log()
@@ -229,7 +228,7 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
         t = k * h
         if progress is not None and k % 200 == 0:
             progress(t, max_duration)
-        meas = measure(x, mission.noise, rng)
+        meas = flight.measure(x)
         u = sup.step(t, x, meas)
         check_controls(vehicle, u, where=f"mission {mission.name!r} command at t = {t:.2f} s ({sup.state}):")
         log.record(x, u, sup, nav)
@@ -237,13 +236,13 @@ def run_mission(vehicle: Vehicle, mission: Mission, *, plant: Vehicle | None = N
             break
         # the flight model's heave for dead reckoning: the glide trim's attack angle
         w_over_u = math.tan(_trim_alpha(sup)) if sup.state in ("dive", "climb") else 0.0
-        x_next = F(x, u, c)
+        x_next = flight.step(x, u)
         if sup.pinned:
             x_next = _pinned(x_next, x, c_surface, h)
         else:
             v_w = Navigator.water_velocity_ne(meas.phi, meas.theta, meas.psi, meas.u, w_over_u)
             nav.propagate(h, v_w, x_next[[STATE_INDEX["x"], STATE_INDEX["y"]]])
-        why = guard.violation(x_next)
+        why = flight.violation(x_next)
         if why is not None:
             raise _left_domain(mission, sup, x_next, t + h, why)
         x = x_next

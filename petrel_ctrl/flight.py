@@ -1,0 +1,130 @@
+"""The plant side of every closed loop the workbench flies (a scenario, a mission, a
+frequency-response measurement): what the sensors read, one zero-order-hold sample of the
+nonlinear model with its actuators (and a current), and the domain the state must stay in.
+
+:class:`Flight` is the kernel: ``measure(x)`` (seeded white noise on depth, attitude, speed
+and rates, the encoders exact; or exact everywhere), ``step(x, u)`` (one sample of the
+compiled RK4 flight step, :data:`petrel_ctrl.simulate.RK4_MAX_STEP` per integrator step)
+and ``violation(x)`` (the :class:`Guard`'s reason, or None).  The loops around it
+(:func:`petrel_ctrl.closed_loop.run`, :func:`petrel_ctrl.mission.run_mission`,
+:func:`petrel_ctrl.loops.measure_response`) keep only what is their own: references, the
+mission's supervisor and navigation, the excitation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .control.interface import Measurement
+from .errors import InputError
+from .model import N_STATES
+from .params import Vehicle
+from .scenario import Noise
+from .signals import STATE_INDEX
+from .simulate import array_call, flight_step
+
+__all__ = ["Guard", "Flight", "measure", "exact_measurement"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Guard:
+    """The domain a closed-loop run must stay in, checked every sample; leaving it stops the
+    run with :class:`DivergenceError` (time, state, commands).
+
+    The default is the model's own domain (finite state, |pitch| below 85 deg: the Euler
+    angles' singularity is at 90); a campaign asks for more (e.g. |pitch| <= 80 deg, depth
+    in the vehicle's range, speed <= 3 m/s) to call a run diverged before it is lost.
+    """
+
+    pitch_max_deg: float = 85.0
+    depth_min: float = -math.inf  #: [m], NED z (negative: above the surface)
+    depth_max: float = math.inf   #: [m]
+    speed_max: float = math.inf   #: [m/s], |v_b| over the water
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.pitch_max_deg <= 85.0):
+            raise InputError(f"Guard.pitch_max_deg = {self.pitch_max_deg!r} deg: expected a value in (0, 85] deg")
+        if not self.depth_min < self.depth_max:
+            raise InputError(f"Guard.depth_min = {self.depth_min!r} m must be < depth_max = {self.depth_max!r} m")
+        if not self.speed_max > 0.0:
+            raise InputError(f"Guard.speed_max = {self.speed_max!r} m/s: expected a value > 0 m/s")
+
+    def violation(self, x: np.ndarray) -> str | None:
+        """Why the state x (SI, rad) is outside the domain, or None if it is inside."""
+        if not np.isfinite(x).all():
+            return "non-finite state"
+        theta = x[STATE_INDEX["theta"]]
+        if abs(theta) > math.radians(self.pitch_max_deg):
+            return f"|pitch| = {math.degrees(abs(theta)):.1f} deg > {self.pitch_max_deg:g} deg"
+        z = x[STATE_INDEX["z"]]
+        if not self.depth_min <= z <= self.depth_max:
+            return f"depth {z:.1f} m outside [{self.depth_min:g}, {self.depth_max:g}] m"
+        speed = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])  # |v_b|; np.linalg.norm was 4 us
+        if speed > self.speed_max:
+            return f"speed {speed:.2f} m/s > {self.speed_max:g} m/s"
+        return None
+
+
+def measure(x: np.ndarray, noise: Noise, rng: np.random.Generator) -> Measurement:
+    """The sensors' reading of the state ``x`` (18,): ``noise``'s seeded white noise on depth,
+    attitude, speed and rates; the actuator encoders exact."""
+    n, d = noise, math.radians
+    e = rng.standard_normal(7)
+    i = STATE_INDEX
+    return Measurement(z=x[i["z"]] + n.depth * e[0], theta=x[i["theta"]] + d(n.pitch_deg) * e[1],
+                       phi=x[i["phi"]] + d(n.roll_deg) * e[2], psi=x[i["psi"]] + d(n.heading_deg) * e[3],
+                       u=x[i["u"]] + n.speed * e[4], q=x[i["q"]] + d(n.rate_degps) * e[5],
+                       r=x[i["r"]] + d(n.rate_degps) * e[6], act=x[N_STATES:].copy())  # encoders (exact)
+
+
+def exact_measurement(x: np.ndarray) -> Measurement:
+    """The sensors' reading of the state ``x`` (18,) without noise (a measurement of the
+    loop's own response, not of its sensors)."""
+    i = STATE_INDEX
+    return Measurement(z=x[i["z"]], phi=x[i["phi"]], theta=x[i["theta"]], psi=x[i["psi"]], u=x[i["u"]],
+                       q=x[i["q"]], r=x[i["r"]], act=x[N_STATES:].copy())
+
+
+class Flight:
+    """One plant flown one controller sample at a time (see the module docstring).
+
+    Parameters
+    ----------
+    plant : Vehicle
+        The vehicle flown (the controller may be designed on another).
+    h : float
+        The controller's sample time [s] (the zero-order hold).
+    current : sequence of float, optional
+        The current's parameters (:meth:`petrel_ctrl.scenario.Current.parameters`); None:
+        still water.
+    noise : Noise, optional
+        The sensors' one-sigma noise, drawn from ``np.random.default_rng(seed)``; None: exact.
+    guard : Guard
+        The domain the state must stay in (default: the model's).
+    """
+
+    def __init__(self, plant: Vehicle, h: float, *, current: Sequence[float] | None = None,
+                 noise: Noise | None = None, seed: int | None = None, guard: Guard | None = None) -> None:
+        self.plant, self.h, self.noise = plant, h, noise
+        self.guard = guard if guard is not None else Guard()
+        self._c = None if current is None else np.array(current, dtype=float)
+        self._F = array_call(flight_step(plant, h, current=current is not None))
+        self._rng = np.random.default_rng(seed) if noise is not None else None
+
+    def measure(self, x: np.ndarray) -> Measurement:
+        """What the controller reads this sample (the noise stream advances by one draw)."""
+        if self.noise is None:
+            return exact_measurement(x)
+        return measure(x, self.noise, self._rng)
+
+    def step(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The state (18,) one sample on, the commands ``u`` (6,) held over it."""
+        return self._F(x, u, self._c) if self._c is not None else self._F(x, u)
+
+    def violation(self, x: np.ndarray) -> str | None:
+        """Why ``x`` is outside the guard's domain, or None."""
+        return self.guard.violation(x)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-ANALYSES = Path(__file__).resolve().parents[1] / "analyses"
+ANALYSES = Path(__file__).resolve().parents[2] / "analyses"
 
 # script -> (arguments for a short run, files it must write relative to the run folder)
 RUNS = {

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "model.md"
 _CITE = re.compile(r"docs/model\.md`?\s*\(?\s*sec\.\s*([0-9][0-9,\s\-/]*)")
 _AMB = re.compile(r"\bA(1[0-9]|[1-9])\b")
@@ -101,7 +101,7 @@ def test_the_readme_command_table_lists_every_command_and_option():
 
     from petrel_ctrl.cli import main
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     # the command table's rows (three columns: command, what it does, what it writes)
     rows = [r.split(" | ")[0] for r in readme.splitlines()
             if r.startswith("| `petrel-ctrl ") and len(r.split(" | ")) >= 3]
@@ -122,16 +122,12 @@ def test_the_readme_command_table_lists_every_command_and_option():
     assert not missing, missing
 
 
-def test_the_tests_index_names_every_test_file():
-    # tests/README.md's table (names and globs in backticks) covers every test file
-    import fnmatch
-
-    tests = Path(__file__).resolve().parent
+def test_the_tests_index_names_every_test_folder():
+    # tests/README.md's table names each folder of tests (mirroring the package), and every
+    # test file lives in one of them
+    tests = Path(__file__).resolve().parents[1]
     text = (tests / "README.md").read_text()
-    table = [line for line in text.splitlines() if line.startswith("| `")]
-    patterns = [p for line in table for p in re.findall(r"`(test_[^`]*)`", line)]
-    files = sorted(p.stem for p in tests.glob("test_*.py"))
-    unlisted = [f for f in files if not any(fnmatch.fnmatch(f, p) for p in patterns)]
-    assert not unlisted, unlisted
-    dead = [p for p in patterns if not any(fnmatch.fnmatch(f, p) for f in files)]
-    assert not dead, dead
+    listed = set(re.findall(r"^\| `([a-z_/]+)/` \|", text, flags=re.M))
+    folders = {p.parent.relative_to(tests).as_posix() for p in tests.rglob("test_*.py")}
+    assert "." not in folders, sorted(p.name for p in tests.glob("test_*.py"))  # none left at the root
+    assert folders == listed, (sorted(folders - listed), sorted(listed - folders))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-PKG = Path(__file__).resolve().parents[1] / "petrel_ctrl"
+PKG = Path(__file__).resolve().parents[2] / "petrel_ctrl"
 
 #: bottom to top; a module may import from any earlier layer, never from its own or a later
 LAYERS: tuple[tuple[str, ...], ...] = (

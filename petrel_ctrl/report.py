@@ -256,7 +256,7 @@ def write_mission_report(res: Any, mission: Any, out_dir: Path, states: Any) -> 
     title = f"{mission.name} ({res.controller}, {mission.navigation.replace('_', ' ')} navigation)"
     figs = {"track": ("fig_track.png", plotting.mission_track(res, mission, f"{title}: track over ground")),
             "timeline": ("fig_timeline.png", plotting.mission_timeline(res, f"{title}: depth, state, heading",
-                                                                       states)),
+                                                                       states, mission.guidance.min_depth)),
             "controls": ("fig_controls.png", plotting.mission_controls(res, f"{title}: actuators")),
             "energy": ("fig_energy.png", plotting.mission_energy(res.metrics, f"{title}: electrical energy by leg"))}
     written = [_save(fig, out_dir / name) for name, fig in figs.values()]

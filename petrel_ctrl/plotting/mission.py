@@ -71,19 +71,23 @@ def mission_track(res: Any, mission: Any, title: str) -> Figure:
     return fig
 
 
-def mission_timeline(res: Any, title: str, states: Sequence[str]) -> Figure:
-    """Depth against time coloured by mode, the machine's state as a band, heading and its
-    reference."""
+def mission_timeline(res: Any, title: str, states: Sequence[str], min_depth: float = 0.0) -> Figure:
+    """Depth against time coloured by mode (with the surface guard's ``min_depth`` [m] as a
+    dashed line when there is one), the machine's state as a band, heading and its reference."""
     fig, axs = plt.subplots(3, 1, figsize=(11, 7.5), sharex=True, constrained_layout=True,
                             gridspec_kw={"height_ratios": [3, 0.6, 2]})
     t = res.t / 60.0
     z = res["z"]
     for code, s, f in _runs(res.mode):
         axs[0].plot(t[s:f + 1], z[s:f + 1], color=_MODE_COLOURS[_MODES[code]], lw=1.4)
+    handles = [Patch(color=_MODE_COLOURS[m], label=m) for m in _MODES]
+    if min_depth > 0:
+        handles.append(axs[0].axhline(min_depth, color="0.35", ls="--", lw=0.9,
+                                      label=f"surface guard ({min_depth:g} m)"))
     axs[0].invert_yaxis()
     axs[0].set_ylabel("depth [m]")
     axs[0].grid(True, alpha=0.3)
-    axs[0].legend(handles=[Patch(color=_MODE_COLOURS[m], label=m) for m in _MODES], fontsize=8, loc="lower right")
+    axs[0].legend(handles=handles, fontsize=8, loc="lower right")
     axs[0].set_title(title, fontsize=10)
     seen = []
     for code, s, f in _runs(res.state):

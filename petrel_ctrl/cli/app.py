@@ -132,10 +132,15 @@ def _number_list(text: str, option: str, kind: type, ok: Callable[[Any], bool]) 
     return vals
 
 
-def _out_file(path: Path, suffixes: tuple[str, ...], inputs: dict[str, Any] | None = None) -> Path:
-    """Check an output file name before any work: its suffix, a folder it can go in, and that
-    it is none of the command's ``inputs`` (option name -> path or None): an output never
-    overwrites what the command reads."""
+_FORCE_HELP = "Replace the --out file if it exists (without it, an existing file is refused)."
+
+
+def _out_file(path: Path, suffixes: tuple[str, ...], inputs: dict[str, Any] | None = None,
+              force: bool = False) -> Path:
+    """Check an output file name before any work: its suffix, a folder it can go in, that it
+    is none of the command's ``inputs`` (option name -> path or None: an output never
+    overwrites what the command reads, even with ``force``), and that it does not exist
+    unless ``force`` (the one convention of every command that writes a file)."""
     for option, given in (inputs or {}).items():
         if given is not None and Path(given).exists() and path.exists() and path.resolve() == Path(given).resolve():
             raise click.BadParameter(f"{path} is the command's {option} input: the output would overwrite it; "
@@ -144,6 +149,8 @@ def _out_file(path: Path, suffixes: tuple[str, ...], inputs: dict[str, Any] | No
         raise click.BadParameter(f"{path}: expected a file name ending {' or '.join(suffixes)}", param_hint="--out")
     if path.is_dir():
         raise click.BadParameter(f"{path} is a folder; give a file name", param_hint="--out")
+    if path.exists() and not force:
+        raise click.BadParameter(f"{path} exists: it is not replaced without --force", param_hint="--out")
     _out_dir(path.parent)
     return path
 

@@ -12,7 +12,7 @@ import click
 from typing import TYPE_CHECKING
 
 from .. import params
-from .app import _PARAMS_HELP, _g, _load, _out_dir, _out_file, _stage, main
+from .app import _FORCE_HELP, _PARAMS_HELP, _g, _load, _out_dir, _out_file, _stage, main
 
 if TYPE_CHECKING:  # pragma: no cover
     from .. import identify
@@ -34,12 +34,13 @@ _DEFAULT_FREE = "viscous.Z_alpha,viscous.X0,mass.z_w,viscous.N_dv"
 @click.option("--loo", is_flag=True, help="Also leave-one-case-out cross-validation.")
 @click.option("--out", "out_file", type=click.Path(path_type=Path), default=None,
               help="Write the fitted parameter file (TOML; a third file, never a bundled one).")
+@click.option("--force", is_flag=True, help=_FORCE_HELP)
 @click.option("--report", "report_dir", type=click.Path(path_type=Path), default=None,
               help="Write a report page here: estimates, residuals, correlations, the cross-validation, and the "
                    "paper's validation table of the fitted set beside R1's and B's.")
 @click.option("--json", "as_json", is_flag=True, help="Print the fit as JSON.")
 def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prior_opts: tuple[str, ...],
-                 params_file: Path | None, loo: bool, out_file: Path | None, report_dir: Path | None,
+                 params_file: Path | None, loo: bool, out_file: Path | None, force: bool, report_dir: Path | None,
                  as_json: bool) -> None:
     """Fit the --free parameters to OBSERVATIONS (a bundled set: 'paper', or a TOML file)
     by IPOPT on the steady-motion equations, with standard errors, correlations,
@@ -52,7 +53,7 @@ def identify_cmd(observations: str, free: str, bound_opts: tuple[str, ...], prio
     bounds = _pairs(bound_opts, keys, "--bound")
     priors = _pairs(prior_opts, keys, "--prior")
     if out_file is not None:
-        _out_file(out_file, (".toml",), {"--params": params_file, "OBSERVATIONS": observations})
+        _out_file(out_file, (".toml",), {"--params": params_file, "OBSERVATIONS": observations}, force)
         bundled_dir = Path(str(resources.files("petrel_ctrl") / "data")).resolve()
         if out_file.resolve().parent == bundled_dir:
             raise click.BadParameter(f"{out_file}: the bundled parameter sets are not overwritten; write a new file",

@@ -11,7 +11,7 @@ from typing import Any
 import click
 
 from .. import kinds
-from .app import _PARAMS_HELP, _g, _load, _number_list, _out_dir, _out_file, _stage, main
+from .app import _FORCE_HELP, _PARAMS_HELP, _g, _load, _number_list, _out_dir, _out_file, _stage, main
 
 __all__ = []
 
@@ -141,9 +141,10 @@ def tune_group() -> None:
               help="Controller sample time [s], 0.01-5 (default 0.1 cruise, 0.5 glide).")
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
 @click.option("--out", type=click.Path(path_type=Path), help="Write the gains (JSON) for 'sim --gains'.")
+@click.option("--force", is_flag=True, help=_FORCE_HELP)
 @click.option("--json", "as_json", is_flag=True)
 def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: float | None,
-                 params_file: Path | None, out: Path | None, as_json: bool) -> None:
+                 params_file: Path | None, out: Path | None, force: bool, as_json: bool) -> None:
     """Tune the PID loops (inner first) to their targets and print what they achieve.
 
     Targets per loop (CruiseTargets, GlideTargets): every loop PM >= 60 deg (accepted down
@@ -157,7 +158,7 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
         if v is not None and not math.isfinite(v):
             raise click.BadParameter(f"{v!r}: expected a finite number", param_hint=name)
     if out is not None:
-        _out_file(out, (".json",), {"--params": params_file})
+        _out_file(out, (".json",), {"--params": params_file}, force)
     vehicle = _load(params_file)
     with _stage(f"tuning the {mode} loops"):
         if mode == "cruise":

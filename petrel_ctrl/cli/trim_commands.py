@@ -16,7 +16,7 @@ from .. import params
 from .. import trim as trim_mod
 from ..errors import InputError, TrimError
 from ..signals import CONTROL_NAMES, CONTROL_UNITS, STATE_NAMES, STATE_UNITS
-from .app import _PARAMS_HELP, _g, _load, _out_file, main
+from .app import _FORCE_HELP, _PARAMS_HELP, _g, _load, _out_file, main
 
 __all__ = []
 
@@ -167,11 +167,11 @@ def _make_trim_command(kind: str) -> None:
 
 
 def _make_linearize_command(kind: str) -> None:
-    def cmd(params_file: Path | None, out: Path, dt: float | None, actuators: bool,
+    def cmd(params_file: Path | None, out: Path, force: bool, dt: float | None, actuators: bool,
             drop: str, **opts: Any) -> None:
         from .. import linearization as lin
 
-        _out_file(out, (".npz", ".mat"), {"--params": params_file})
+        _out_file(out, (".npz", ".mat"), {"--params": params_file}, force)
         tp = _solve_from_cli(_load(params_file), kind, opts)
         names = tuple(s for s in drop.split(",") if s)
         try:
@@ -203,6 +203,7 @@ def _make_linearize_command(kind: str) -> None:
     cmd = click.option("--actuators", is_flag=True, help="Include the first-order actuator states.")(cmd)
     cmd = click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=None,
                        help="Sample time [s] for a zero-order-hold discrete model.")(cmd)
+    cmd = click.option("--force", is_flag=True, help=_FORCE_HELP)(cmd)
     cmd = click.option("--out", type=click.Path(path_type=Path), required=True,
                        help="Output file, .npz or .mat.")(cmd)
     cmd = click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)(cmd)

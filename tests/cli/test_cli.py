@@ -213,3 +213,19 @@ def test_the_registry_lists_every_kind_module_and_the_bundled_names_every_file()
     assert set(kinds.NAMES) == modules
     assert all(kinds.get(n).name == n for n in kinds.NAMES)
     assert campaign.BUNDLED_CAMPAIGNS == ("robust_cruise", "robust_glide")
+
+
+def test_an_existing_output_file_is_replaced_only_with_force(tmp_path):
+    # the one convention of every command that writes a file (linearize here, the cheapest):
+    # an existing --out is refused and left as it was; --force replaces it
+    out = tmp_path / "mine.npz"
+    out.write_bytes(b"the user's own file")
+    args = ["linearize", "cruise", "--speed", "1.5", "--out", str(out)]
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 2 and "exists: it is not replaced without --force" in res.output
+    assert out.read_bytes() == b"the user's own file"
+    res = CliRunner().invoke(main, [*args, "--force"])
+    assert res.exit_code == 0, res.output
+    import numpy as np
+
+    assert np.load(out)["A"].shape[0] > 0

@@ -35,6 +35,7 @@ from typing import Any
 
 from .errors import ScenarioError
 from .params import check_keys, check_number, named_toml, parse_toml, ranged, validate_fields
+from .validate import folder_name
 
 __all__ = ["ScenarioError", "Scenario", "Current", "Noise", "Glide", "Spec", "Limits", "MPCOptions", "load_scenario",
            "BUNDLED_SCENARIOS",
@@ -364,7 +365,10 @@ def loads_scenario(text: str, origin: str = "<string>") -> Scenario:
     )
     try:
         return Scenario(
-            name=str(data["name"]), description=str(data["description"]), mode=mode,
+            # a file's name names its results' folder (reports/closed_loop/<name>-<controller>/);
+            # the scenarios a mission builds per leg are named freely
+            name=folder_name("name", data["name"], error=ScenarioError), description=str(data["description"]),
+            mode=mode,
             duration=t["duration"], dt=t["dt"], seed=t["seed"],
             initial_speed=speed0, initial_depth=ini["depth"], initial_heading_deg=ini["heading_deg"],
             depth_ref=_ref(origin, "depth", refs["depth"]) if "depth" in refs else ((0.0, ini["depth"]),),

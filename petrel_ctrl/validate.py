@@ -14,13 +14,17 @@ from __future__ import annotations
 
 import math
 import numbers
+import re
 from typing import Any
 
 import numpy as np
 
 from .errors import InputError
 
-__all__ = ["finite_real", "integer_in", "positive", "real_array", "frequencies", "interval_text"]
+__all__ = ["finite_real", "integer_in", "positive", "real_array", "frequencies", "interval_text", "folder_name"]
+
+#: a name that becomes part of a results folder's name: no separators, no leading dot
+_FOLDER_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,99}")
 
 _INF = math.inf
 
@@ -107,3 +111,14 @@ def _short(v: Any) -> str:
     """A value's repr, cut to 60 characters (a 400-digit integer is not printed whole)."""
     r = repr(v)
     return r if len(r) <= 60 else r[:40] + f"... ({len(r)} characters)"
+
+
+def folder_name(name: str, v: Any, *, error: type[Exception] = InputError) -> str:
+    """``v`` if it can name a results folder (letters, digits and ``_ . + -``, starting with a
+    letter or digit, at most 100 characters, no ``..``), else ``error`` naming ``name`` and
+    the value: a scenario, mission or campaign name is part of where its results go, and
+    one like ``../outside`` or with a separator would write outside that folder."""
+    if not isinstance(v, str) or not _FOLDER_NAME.fullmatch(v) or ".." in v:
+        raise error(f"{name} = {_short(v)}: expected letters, digits and _ . + - (starting with a letter or digit, "
+                    "at most 100 characters, no '..'): it names the results' folder")
+    return v

@@ -57,6 +57,7 @@ from ..params import (
     BUNDLED_SETS, Vehicle, bundled, bundled_names, check_keys, check_number, load, named_toml, parse_toml, ranged, validate_fields,
 )
 from ..scenario import BUNDLED_SCENARIOS, Scenario, load_scenario
+from ..validate import folder_name
 
 __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads_campaign", "BUNDLED_CAMPAIGNS",
            "bundled_campaign_text", "load_vehicle", "parameter_value", "DISTRIBUTIONS", "VARIATIONS"]
@@ -147,6 +148,7 @@ class Campaign:
 
     def __post_init__(self) -> None:
         validate_fields(self, "", CampaignError)
+        folder_name("name", self.name, error=CampaignError)  # reports/campaigns/<name>/
         if self.sampler not in SAMPLERS:
             raise CampaignError(f"sampler = {self.sampler!r}: expected one of {list(SAMPLERS)}")
         bad = [c for c in self.controllers if c not in CONTROLLERS]

@@ -41,7 +41,7 @@ from .. import kinds
 from ..errors import ScenarioError
 from ..params import check_keys, named_toml, parse_toml, ranged, validate_fields
 from ..scenario import Current, Noise
-from ..validate import finite_real
+from ..validate import finite_real, folder_name
 
 __all__ = ["MissionError", "Mission", "Initial", "Guidance", "GlideLeg", "CruiseLeg", "SurfaceLeg", "Leg",
            "load_mission", "loads_mission", "bundled_mission_text", "BUNDLED_MISSIONS"]
@@ -220,6 +220,7 @@ class Mission:
 
     def __post_init__(self) -> None:
         validate_fields(self, "", MissionError)
+        folder_name("name", self.name, error=MissionError)  # reports/missions/<name>_<controller>/
         if self.navigation not in _NAVIGATION:
             raise MissionError(f"navigation = {self.navigation!r}: expected one of {list(_NAVIGATION)}")
         if not self.legs:

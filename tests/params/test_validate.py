@@ -185,3 +185,31 @@ def test_a_qp_takes_its_settings_as_a_mapping_and_refuses_a_misspelt_one(r1):
     assert isinstance(q.settings, mpc.OSQPSettings) and q.settings.eps_abs == 1e-5
     with pytest.raises(InputError, match=r"unknown key\(s\) \['epsabs'\]"):
         mpc.LinearMPC(m, mpc.MPCWeights(horizon=5), {"epsabs": 1e-5})
+
+
+@pytest.mark.parametrize("bad", ["../outside", "a/b", "a\\b", ".hidden", "", "a\x00b", "x" * 101, "a..b", 3, None])
+def test_a_name_that_would_leave_its_results_folder_is_refused(bad):
+    from petrel_ctrl.validate import folder_name
+
+    with pytest.raises(InputError, match=r"^name = .*: expected letters, digits and _ \. \+ -"):
+        folder_name("name", bad)
+
+
+@pytest.mark.parametrize("good", ["robust_cruise", "cruise_depth_step", "a", "run-2.1+b", "x" * 100])
+def test_a_folder_name_passes(good):
+    from petrel_ctrl.validate import folder_name
+
+    assert folder_name("name", good) == good
+
+
+def test_scenario_mission_and_campaign_files_refuse_a_name_outside_their_folder():
+    from petrel_ctrl import campaign, mission, scenario
+    from petrel_ctrl.mission import MissionError
+
+    for load, text, err in ((scenario.loads_scenario, scenario.bundled_scenario_text("cruise_depth_step"), ScenarioError),
+                            (mission.loads_mission, mission.bundled_mission_text("glide_then_sprint"), MissionError),
+                            (campaign.loads_campaign, campaign.bundled_campaign_text("robust_cruise"), CampaignError)):
+        first = next(line for line in text.splitlines() if line.startswith("name = "))
+        bad = text.replace(first, 'name = "../outside"', 1)
+        with pytest.raises(err, match=r"name = '\.\./outside': expected letters"):
+            load(bad)

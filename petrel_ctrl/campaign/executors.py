@@ -68,6 +68,9 @@ class DaskExecutor:
         if self._address is not None:
             try:
                 self.client = Client(self._address, timeout="10s")
+            except ValueError as exc:  # not an address at all (distributed's parser)
+                raise CampaignError(f"--scheduler {self._address!r}: not a scheduler address ({exc}); expected "
+                                    "e.g. tcp://10.0.0.5:8786") from None
             except (OSError, TimeoutError) as exc:
                 raise CampaignError(f"--scheduler {self._address!r}: cannot connect ({exc})") from None
         else:

@@ -48,3 +48,11 @@ def test_a_failed_connection_is_not_taken_for_an_entered_executor():
         with pytest.raises(CampaignError, match=r"--scheduler 'tcp://127\.0\.0\.1:9': cannot connect"):
             with ex:
                 pass
+
+
+@pytest.mark.parametrize("address", ["notanaddress", "tcp://", "::"])
+def test_a_scheduler_that_is_not_an_address_is_named(address):
+    # distributed's own ValueError used to escape as a traceback
+    with pytest.raises(CampaignError, match=r"--scheduler .*: (not a scheduler address|cannot connect)"):
+        with cp.DaskExecutor(address=address):
+            pass

@@ -102,7 +102,10 @@ class DaskExecutor:
         from dask.distributed import as_completed
 
         assert self.client is not None, "use DaskExecutor as a context manager"
-        shared = [self.client.scatter(a, broadcast=True) for a in args]
+        # hash=False: a unique key per map.  With the content hash, a second campaign run on
+        # the same cluster re-scattered under the key the first run's futures were still
+        # releasing, and its tasks were cancelled for "lost dependencies" (seen in CI).
+        shared = [self.client.scatter(a, broadcast=True, hash=False) for a in args]
         futures = [self.client.submit(fn, *shared, item, pure=False) for item in items]
         for fut in as_completed(futures):
             yield fut.result()

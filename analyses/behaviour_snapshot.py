@@ -24,7 +24,7 @@ from pathlib import Path
 from petrel_ctrl import autopilots, closed_loop, params, report, stability_report
 from petrel_ctrl.scenario import BUNDLED_SCENARIOS, load_scenario
 
-_MACHINE = ("wall_time_s", "median_solve_ms", "max_solve_ms", "build_time_s", "non_solved_log")
+_MACHINE = ("wall_time_s", "median_solve_ms", "max_solve_ms", "build_time_s", "non_solved_log", "section_times_s")
 
 
 def _strip(d):

@@ -1,6 +1,7 @@
-"""The autopilots of a scenario: each controller built for a scenario file's mode, trims,
-sample time, noise and options (the wiring between :mod:`petrel_ctrl.scenario` and the
-controllers of :mod:`petrel_ctrl.control`, which know nothing of scenario files).
+"""The autopilots of a design request: each controller built for a request's mode, trim,
+sample time, noise and options (:class:`petrel_ctrl.request.DesignRequest`, made by a
+scenario or a mission leg): the wiring between requests and the controllers of
+:mod:`petrel_ctrl.control`, which know nothing of them.
 
 The controller's design model is the ``vehicle`` given here; the plant it flies is
 whatever :func:`petrel_ctrl.closed_loop.run` is given (the same set, or another: a
@@ -27,6 +28,7 @@ from .control import autopilot, mpc
 from .diskcache import persistent
 from .errors import GainsError
 from .params import Vehicle
+from .request import DesignRequest
 from .scenario import Noise, Scenario
 from .trim import trim_cruise, trim_glide
 
@@ -34,46 +36,50 @@ __all__ = ["pid_autopilot", "mpc_autopilot", "mpc_models", "mpc_weights", "pid_d
            "noise_vector", "GLIDE_WEIGHTS"]
 
 
-def pid_autopilot(vehicle: Vehicle, sc: Scenario, gains: autopilot.AutopilotGains | None = None,
+def pid_autopilot(vehicle: Vehicle, req: DesignRequest | Scenario, gains: autopilot.AutopilotGains | None = None,
                   *, schedule: bool = False) -> autopilot.CruiseAutopilot | autopilot.GlideAutopilot:
-    """The PID autopilot for a scenario: tuned now at its trim, or from given gains.
+    """The PID autopilot for a design request (or a scenario's): tuned now at its trim, or
+    from given gains.
 
     ``schedule`` (cruise) gain-schedules over speeds 0.8-2.0 m/s on the measured speed.
-    In cruise the depth loop's pitch-command limit is the scenario's pitch bound (the one
+    In cruise the depth loop's pitch-command limit is the request's pitch bound (the one
     every controller flies under); a gains file with another limit is refused.
     """
-    if gains is not None and gains.mode != sc.mode:
-        raise GainsError(f"gains are for mode {gains.mode!r}, the scenario {sc.name!r} is {sc.mode!r}")
-    if sc.mode == "cruise":
-        bound = sc.pitch_bound_deg
+    req = DesignRequest.of(req)
+    if gains is not None and gains.mode != req.mode:
+        raise GainsError(f"gains are for mode {gains.mode!r}, {req.origin} is {req.mode!r}")
+    if req.mode == "cruise":
+        bound = req.pitch_bound_deg
         if gains is None:
-            design = _cruise_design(vehicle, sc.initial_speed, sc.dt)
-            sched = _cruise_schedule(vehicle, sc.dt) if schedule else None
+            design = _cruise_design(vehicle, req.speed, req.dt)
+            sched = _cruise_schedule(vehicle, req.dt) if schedule else None
             g = design.autopilot_gains()
             g = dataclasses.replace(g, settings=dataclasses.replace(g.settings, theta_max_deg=bound))
             return autopilot.CruiseAutopilot(g, design.trim, sched)
         if gains.settings.theta_max_deg != bound:
-            raise GainsError(f"the gains' settings.theta_max_deg = {gains.settings.theta_max_deg!r} deg, the "
-                             f"scenario {sc.name!r} flies every controller under a pitch bound of {bound:g} deg "
+            raise GainsError(f"the gains' settings.theta_max_deg = {gains.settings.theta_max_deg!r} deg, "
+                             f"{req.origin} flies every controller under a pitch bound of {bound:g} deg "
                              "([limits] pitch_max_deg): make them the same")
         tp = trim_cruise(vehicle, float(gains.trims["cruise"]["speed"]))
         return autopilot.CruiseAutopilot(gains, tp)
-    assert sc.glide is not None
-    g = sc.glide
+    assert req.glide is not None
+    g = req.glide
     if gains is None:
-        design = _glide_design(vehicle, g.path_angle_deg, g.m0, sc.dt)
+        design = _glide_design(vehicle, g.path_angle_deg, g.m0, req.dt)
         return autopilot.GlideAutopilot.from_design(design, g.depth_top, g.depth_bottom)
     dive = trim_glide(vehicle, **gains.trims["dive"])
     climb = trim_glide(vehicle, **gains.trims["climb"])
     return autopilot.GlideAutopilot(gains, dive, climb, g.depth_top, g.depth_bottom)
 
 
-def pid_design(vehicle: Vehicle, sc: Scenario) -> autopilot.CruiseDesign | autopilot.GlideDesign:
-    """The PID design :func:`pid_autopilot` tunes for a scenario (cached)."""
-    if sc.mode == "cruise":
-        return _cruise_design(vehicle, sc.initial_speed, sc.dt)
-    assert sc.glide is not None
-    return _glide_design(vehicle, sc.glide.path_angle_deg, sc.glide.m0, sc.dt)
+def pid_design(vehicle: Vehicle, req: DesignRequest | Scenario) -> autopilot.CruiseDesign | autopilot.GlideDesign:
+    """The PID design :func:`pid_autopilot` tunes for a design request (or a scenario's);
+    cached."""
+    req = DesignRequest.of(req)
+    if req.mode == "cruise":
+        return _cruise_design(vehicle, req.speed, req.dt)
+    assert req.glide is not None
+    return _glide_design(vehicle, req.glide.path_angle_deg, req.glide.m0, req.dt)
 
 
 @functools.lru_cache(maxsize=16)
@@ -114,16 +120,18 @@ def noise_vector(noise: Noise, m: mpc.MPCModel) -> np.ndarray:
     return np.array([sig.get(n, 1e-4) for n in m.measured])
 
 
-def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None = None) -> mpc.MPCAutopilot:
-    """The MPC autopilot for a scenario, built at its trim(s), with its ``[mpc]`` options
-    (output bounds, hard bounds, cruise speed scheduling, depth leash).
+def mpc_autopilot(vehicle: Vehicle, req: DesignRequest | Scenario,
+                  weights: mpc.MPCWeights | None = None) -> mpc.MPCAutopilot:
+    """The MPC autopilot for a design request (or a scenario's), built at its trim(s), with
+    its ``[mpc]`` options (output bounds, hard bounds, cruise speed scheduling, depth leash).
 
     Built with one BLAS thread: its dense algebra is small (Riccati equations of ~50
     states), and with the two cores loaded by other work a multithreaded BLAS made the
     build 25 % slower (0.17 against 0.13 s at horizon 40, analyses/bench_mpc.py).
     """
+    req = DesignRequest.of(req)
     with threadpool_limits(limits=1, user_api="blas"):
-        return _mpc_autopilot(vehicle, sc, weights)
+        return _mpc_autopilot(vehicle, req, weights)
 
 
 #: the glide MPC's weights (the cruise MPC's are MPCWeights' defaults).  The buoyancy pump's
@@ -136,38 +144,42 @@ def mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None
 GLIDE_WEIGHTS = mpc.MPCWeights(horizon=40, q_y=(400.0, 100.0, 10.0), r_du=(1e3, 30.0, 1e3), r_u=(10.0, 1.0, 0.1))
 
 
-def mpc_weights(sc: Scenario, weights: mpc.MPCWeights | None = None) -> mpc.MPCWeights:
-    """The MPC weights a scenario's mode uses (``weights`` if given)."""
-    return weights or (mpc.MPCWeights() if sc.mode == "cruise" else GLIDE_WEIGHTS)
+def mpc_weights(req: DesignRequest | Scenario, weights: mpc.MPCWeights | None = None) -> mpc.MPCWeights:
+    """The MPC weights a request's mode uses (``weights`` if given)."""
+    req = DesignRequest.of(req)
+    return weights or (mpc.MPCWeights() if req.mode == "cruise" else GLIDE_WEIGHTS)
 
 
-def pitch_bound_deg(sc: Scenario) -> float:
-    """The MPC's soft pitch bound |theta| for a scenario [deg]: the scenario's pitch bound,
-    the same for every controller (:attr:`petrel_ctrl.scenario.Scenario.pitch_bound_deg`)."""
-    return sc.pitch_bound_deg
+def pitch_bound_deg(req: DesignRequest | Scenario) -> float:
+    """The MPC's soft pitch bound |theta| for a design request (or a scenario's) [deg]: the
+    request's pitch bound, the same for every controller
+    (:attr:`petrel_ctrl.request.DesignRequest.pitch_bound_deg`)."""
+    req = DesignRequest.of(req)
+    return req.pitch_bound_deg
 
 
-def _model_specs(sc: Scenario) -> dict[str, tuple]:
+def _model_specs(req: DesignRequest) -> dict[str, tuple]:
     """The arguments of each phase's prediction model after the vehicle (mode, trim spec,
-    sample time, output bounds): all a model, and its QP, depend on in a scenario."""
+    sample time, output bounds): all a model, and its QP, depend on in a request."""
     d2r = math.radians
-    o = sc.mpc
-    pitch = d2r(pitch_bound_deg(sc))
+    o = req.mpc
+    pitch = d2r(pitch_bound_deg(req))
     bounds = (("theta", (-pitch, pitch)), ("z", (o.depth_min, o.depth_max)))
-    if sc.mode == "cruise":
-        speeds = o.schedule_speeds if o.schedule else (sc.initial_speed,)
-        return {f"cruise@{v:g}" if o.schedule else "cruise": ("cruise", (v, sc.initial_depth, 0.0), sc.dt, bounds)
+    if req.mode == "cruise":
+        speeds = o.schedule_speeds if o.schedule else (req.speed,)
+        return {f"cruise@{v:g}" if o.schedule else "cruise": ("cruise", (v, req.depth, 0.0), req.dt, bounds)
                 for v in speeds}
-    g = sc.glide
+    g = req.glide
     assert g is not None
-    return {ph: ("glide", (sign * d2r(g.path_angle_deg), g.m0, sc.initial_depth), sc.dt, bounds)
+    return {ph: ("glide", (sign * d2r(g.path_angle_deg), g.m0, req.depth), req.dt, bounds)
             for ph, sign in (("dive", -1.0), ("climb", 1.0))}
 
 
-def mpc_models(vehicle: Vehicle, sc: Scenario) -> dict[str, mpc.MPCModel]:
-    """The MPC's prediction models for a scenario, by phase ('cruise', 'cruise@<speed>' when
+def mpc_models(vehicle: Vehicle, req: DesignRequest | Scenario) -> dict[str, mpc.MPCModel]:
+    """The MPC's prediction models for a design request (or a scenario's), by phase ('cruise', 'cruise@<speed>' when
     scheduled; 'dive' and 'climb' in glide), with its ``[mpc]`` output bounds."""
-    return {ph: _mpc_model(vehicle, *spec) for ph, spec in _model_specs(sc).items()}
+    req = DesignRequest.of(req)
+    return {ph: _mpc_model(vehicle, *spec) for ph, spec in _model_specs(req).items()}
 
 
 # Built once per model, weights and bound option, and handed out as fresh() copies (a new
@@ -192,21 +204,21 @@ def _hashable(x: object) -> bool:
     return True
 
 
-def _mpc_autopilot(vehicle: Vehicle, sc: Scenario, weights: mpc.MPCWeights | None) -> mpc.MPCAutopilot:
-    o = sc.mpc
-    w = mpc_weights(sc, weights)
+def _mpc_autopilot(vehicle: Vehicle, req: DesignRequest, weights: mpc.MPCWeights | None) -> mpc.MPCAutopilot:
+    o = req.mpc
+    w = mpc_weights(req, weights)
     # weights given as lists are not hashable: their QPs are built for this autopilot alone
     build = (lambda *a: _linear_mpc(*a).fresh()) if _hashable(w) else _linear_mpc.__wrapped__
-    mpcs = {ph: build(vehicle, spec, w, o.hard_bounds) for ph, spec in _model_specs(sc).items()}
-    if sc.mode == "cruise":
+    mpcs = {ph: build(vehicle, spec, w, o.hard_bounds) for ph, spec in _model_specs(req).items()}
+    if req.mode == "cruise":
         first = next(iter(mpcs.values())).model
         schedule = tuple(zip(o.schedule_speeds, mpcs)) if o.schedule else ()
-        return mpc.MPCAutopilot(mpcs, noise_vector(sc.noise, first), "cruise", schedule=schedule,
+        return mpc.MPCAutopilot(mpcs, noise_vector(req.noise, first), "cruise", schedule=schedule,
                                 phase=next(iter(mpcs)), depth_leash=o.depth_leash,
                                 heading_leash=math.radians(o.heading_leash_deg),
                                 heading_leash_level=None if o.heading_leash_level_deg is None else
                                 math.radians(o.heading_leash_level_deg))
-    g = sc.glide
+    g = req.glide
     assert g is not None
-    nm = noise_vector(sc.noise, mpcs["dive"].model)
+    nm = noise_vector(req.noise, mpcs["dive"].model)
     return mpc.MPCAutopilot(mpcs, nm, "glide", (g.depth_top, g.depth_bottom))

@@ -147,8 +147,10 @@ def run_case(campaign: Campaign, case: Case) -> dict[str, Any]:
     return fly_case(campaign, case)[0]
 
 
-def fly_case(campaign: Campaign, case: Case) -> tuple[dict[str, Any], closed_loop.ClosedLoopResult | None]:
-    """:func:`run_case`'s record and the closed-loop result (None if the run failed)."""
+def fly_case(campaign: Campaign, case: Case, setup: tuple[Vehicle, Vehicle, Scenario] | None = None
+             ) -> tuple[dict[str, Any], closed_loop.ClosedLoopResult | None]:
+    """:func:`run_case`'s record and the closed-loop result (None if the run failed);
+    ``setup`` the case's :func:`case_setup` if the caller has it (else made here)."""
     res = None
     t0 = time.perf_counter()
     rec: dict[str, Any] = {
@@ -161,7 +163,7 @@ def fly_case(campaign: Campaign, case: Case) -> tuple[dict[str, Any], closed_loo
         "error_type": "", "error_message": "", "error_where": "",
     }
     try:
-        design, plant, sc = case_setup(campaign, case)
+        design, plant, sc = setup or case_setup(campaign, case)
         with threadpool_limits(limits=1, user_api="blas"):
             ctrl = _controller(design, sc, case.controller)
             rec[TIMING_PREFIX + "design_s"] = time.perf_counter() - t0

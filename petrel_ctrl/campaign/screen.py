@@ -30,16 +30,18 @@ __all__ = ["pid_closed_loop", "screen_case", "run_and_screen", "fly_and_screen",
 SCREEN_PREFIX = "screen."
 
 
-def screen_case(campaign: Campaign, case: Case) -> dict[str, Any]:
+def screen_case(campaign: Campaign, case: Case, setup: tuple[Any, Any, Any] | None = None) -> dict[str, Any]:
     """The screen of one case's plant and controller (its kind's ``screen``, every key
     prefixed ``screen.``): ``screen.stable``, the smallest input margins
     ``screen.disk_margin`` [-] and ``screen.phase_margin_deg`` [deg], and the kind's own
     figures (PID ``screen.max_real`` [1/s]; MPC ``screen.max_abs_z`` and
     ``screen.max_abs_z_state_feedback``, with and without its estimator); or
-    ``screen.error`` when the plant has no trim or linearisation there."""
+    ``screen.error`` when the plant has no trim or linearisation there.  ``setup``: the
+    case's (design model, plant, scenario) as it was flown (:func:`fly_and_screen`), else
+    made here."""
     out: dict[str, Any] = {"case_id": case.case_id}
     try:
-        design_v, plant, sc = case_setup(campaign, case)
+        design_v, plant, sc = setup or case_setup(campaign, case)
         # one BLAS thread, as the run itself and Dask's workers: a threaded BLAS sums in
         # another order, and the serial executor's screen of a case differed from a
         # worker's in the last bits (an MPC state-feedback radius, 1e-15)
@@ -54,10 +56,15 @@ def screen_case(campaign: Campaign, case: Case) -> dict[str, Any]:
 
 def fly_and_screen(campaign: Campaign, case: Case) -> tuple[dict[str, Any], Any]:
     """The nonlinear run's record with the case's screen merged in, and the closed-loop
-    result (None if the run failed)."""
-    rec, res = fly_case(campaign, case)
+    result (None if the run failed).  The screen is handed the plant and scenario the run
+    flew, not a second setup of the case."""
+    try:
+        setup = case_setup(campaign, case)
+    except Exception:  # noqa: BLE001  each of the run and the screen records the setup's error itself
+        setup = None
+    rec, res = fly_case(campaign, case, setup)
     t0 = time.perf_counter()
-    scr = screen_case(campaign, case)
+    scr = screen_case(campaign, case, setup)
     scr.pop("case_id")
     rec.update(scr)
     rec[TIMING_PREFIX + "screen_s"] = time.perf_counter() - t0

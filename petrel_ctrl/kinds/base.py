@@ -9,6 +9,7 @@ trim for the LTI forms, the body and NED frames of docs/model.md sec. 1.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -17,6 +18,7 @@ from ..control.interface import Controller
 from ..loops.checks import DesignLoop, Review
 from ..loops.lti import ControllerLTI
 from ..params import Vehicle
+from ..request import DesignRequest
 from ..scenario import Scenario
 
 __all__ = ["ControllerKind"]
@@ -26,6 +28,12 @@ __all__ = ["ControllerKind"]
 class ControllerKind:
     """One kind of controller and what the workbench needs of it.
 
+    The design parts (``build``, ``design_loops``, ``screen``, ``fixed_phase``,
+    ``scheduled``) are called with a :class:`~petrel_ctrl.request.DesignRequest` or a
+    :class:`~petrel_ctrl.scenario.Scenario`; the kind's own function is always handed the
+    request (a scenario's is :meth:`DesignRequest.of` it), so a kind is written once for
+    scenarios and mission legs alike.
+
     Attributes
     ----------
     name : str
@@ -34,29 +42,30 @@ class ControllerKind:
     summary : str
         One line for help texts and reports.
     build : callable
-        ``build(vehicle, sc, *, gains=None, schedule=False) -> Controller``: the controller
-        designed on ``vehicle`` for the scenario (its mode, trims, sample time, noise and
-        options), with fresh state.  ``gains`` (a loaded gains file) and ``schedule``
+        ``build(vehicle, req, *, gains=None, schedule=False) -> Controller``: the controller
+        designed on ``vehicle`` for the design request ``req`` (its mode, trim, sample
+        time, noise, limits and options), with fresh state.  ``gains`` (a loaded gains file) and ``schedule``
         (cruise speed scheduling) are refused with an :class:`~petrel_ctrl.errors.InputError`
         by a kind that has none.
     design_loops : callable
-        ``design_loops(vehicle, sc, plant_vehicle) -> list[DesignLoop]``: one (sampled
+        ``design_loops(vehicle, req, plant_vehicle) -> list[DesignLoop]``: one (sampled
         plant, LTI controller) pair per phase the controller runs, designed on ``vehicle``
         and closed on ``plant_vehicle``'s linearisation at the same trim specification.
     review : callable
         ``review(vehicle, sc, plant_vehicle) -> Review``: the closed-loop checks of every
-        phase and the kind's own design checks.
+        phase and the kind's own design checks, designed on the scenario's request and
+        judged against the scenario (its spec and references).
     screen : callable
-        ``screen(design_vehicle, plant_vehicle, sc) -> dict``: the campaign's linear screen
+        ``screen(design_vehicle, plant_vehicle, req) -> dict``: the campaign's linear screen
         of one sampled plant closed by the nominal design (``stable``, ``disk_margin`` [-],
         ``phase_margin_deg`` and the kind's own figures).
     fixed_phase : callable
-        ``fixed_phase(vehicle, sc) -> (Controller, ControllerLTI)``: the controller held in
+        ``fixed_phase(vehicle, req) -> (Controller, ControllerLTI)``: the controller held in
         its first phase (a glide never turning its dive), and that phase's LTI form, for a
         frequency response measured over runs longer than a yo.
     scheduled : callable
-        ``scheduled(sc) -> bool``: whether the controller switches its design with the
-        measured speed in this scenario (then no fixed-design speed check applies).
+        ``scheduled(req) -> bool``: whether the controller switches its design with the
+        measured speed under this request (then no fixed-design speed check applies).
     metrics : frozenset of str
         Campaign metrics (``m.`` keys) only this kind reports.
     own_metrics : callable
@@ -69,11 +78,32 @@ class ControllerKind:
     name: str
     summary: str
     build: Callable[..., Controller]
-    design_loops: Callable[[Vehicle, Scenario, Vehicle], list[DesignLoop]]
+    design_loops: Callable[[Vehicle, DesignRequest, Vehicle], list[DesignLoop]]
     review: Callable[[Vehicle, Scenario, Vehicle | None], Review]
-    screen: Callable[[Vehicle, Vehicle, Scenario], dict[str, Any]]
-    fixed_phase: Callable[[Vehicle, Scenario], tuple[Controller, ControllerLTI]]
-    scheduled: Callable[[Scenario], bool]
+    screen: Callable[[Vehicle, Vehicle, DesignRequest], dict[str, Any]]
+    fixed_phase: Callable[[Vehicle, DesignRequest], tuple[Controller, ControllerLTI]]
+    scheduled: Callable[[DesignRequest], bool]
     metrics: frozenset[str] = frozenset()
     own_metrics: Callable[[Scenario, Any], dict[str, float]] = lambda sc, result: {}
     color: str = "k"
+
+    def __post_init__(self) -> None:
+        # each design part is handed a DesignRequest, whatever its caller gave (argument
+        # position of the request in its signature)
+        for part, pos in (("build", 1), ("design_loops", 1), ("fixed_phase", 1), ("screen", 2), ("scheduled", 0)):
+            object.__setattr__(self, part, _requesting(getattr(self, part), pos))
+
+
+def _requesting(fn: Callable[..., Any], pos: int) -> Callable[..., Any]:
+    """``fn`` with its positional argument ``pos`` made a :class:`DesignRequest`."""
+    if getattr(fn, "_requesting", False):
+        return fn
+
+    @functools.wraps(fn)
+    def call(*args: Any, **kw: Any) -> Any:
+        if len(args) > pos:
+            args = (*args[:pos], DesignRequest.of(args[pos]), *args[pos + 1:])
+        return fn(*args, **kw)
+
+    call._requesting = True  # type: ignore[attr-defined]
+    return call

@@ -58,6 +58,7 @@ from ..frames import heading_setpoint
 from ..loops.checks import Check, DesignLoop, Review, loop_checks, lti_screen, plant_trim
 from ..loops.lti import REF_PREFIX, ControllerLTI, sampled_plant
 from ..params import Vehicle
+from ..request import DesignRequest
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES
 from ..validate import positive, real_array
@@ -326,45 +327,45 @@ class LQIAutopilot:
         return {**self.counts, "switches": self.switches}
 
 
-def _phases(vehicle: Vehicle, sc: Scenario) -> dict[str, LQIPhase]:
-    w = LQIWeights.cruise() if sc.mode == "cruise" else LQIWeights.glide()
-    models = autopilots.mpc_models(vehicle, dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=False)))
-    noise = autopilots.noise_vector(sc.noise, next(iter(models.values())))
-    return {ph: design_phase(m, sc.mode, w, noise) for ph, m in models.items()}
+def _phases(vehicle: Vehicle, req: DesignRequest) -> dict[str, LQIPhase]:
+    w = LQIWeights.cruise() if req.mode == "cruise" else LQIWeights.glide()
+    models = autopilots.mpc_models(vehicle, dataclasses.replace(req, mpc=dataclasses.replace(req.mpc, schedule=False)))
+    noise = autopilots.noise_vector(req.noise, next(iter(models.values())))
+    return {ph: design_phase(m, req.mode, w, noise) for ph, m in models.items()}
 
 
-def build(vehicle: Vehicle, sc: Scenario, *, gains: object = None, schedule: bool = False) -> LQIAutopilot:
+def build(vehicle: Vehicle, req: DesignRequest, *, gains: object = None, schedule: bool = False) -> LQIAutopilot:
     """The LQI autopilot designed on ``vehicle`` for a scenario (at its trim; in glide its
     dive and climb).  It takes no gains file and no speed schedule."""
     if gains is not None:
         raise InputError("gains: a gains file holds PID gains; the LQI is designed from the scenario")
     if schedule:
         raise InputError("schedule = True: the LQI is designed at the scenario's trim; it has no speed schedule")
-    o = sc.mpc
-    phases = _phases(vehicle, sc)
-    if sc.mode == "cruise":
-        bound = autopilots.pitch_bound_deg(sc)
+    o = req.mpc
+    phases = _phases(vehicle, req)
+    if req.mode == "cruise":
+        bound = autopilots.pitch_bound_deg(req)
         path = math.radians(max(bound - PITCH_MARGIN_DEG, bound / 2))
         speed = trim_value(phases["cruise"].model.trim, "u")
         return LQIAutopilot(phases, "cruise", depth_leash=o.depth_leash, heading_leash=math.radians(o.heading_leash_deg),
                             depth_rate_max=speed * math.sin(path))
-    g = sc.glide
+    g = req.glide
     # no governor in glide (as the MPC's, the [mpc] leashes are cruise options): a glide turns
     # at 0.09 deg/s at the roll mass's limit (R1), and a heading held 5 deg ahead with its
     # integrator frozen never put the roll mass over far enough (glide_sawtooth: 50 deg short)
     return LQIAutopilot(phases, "glide", (g.depth_top, g.depth_bottom), phase="dive")
 
 
-def design_loops(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle) -> list[DesignLoop]:
+def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle) -> list[DesignLoop]:
     """The design's loop per phase, closed on ``plant_vehicle``'s sampled plant."""
-    return _loops(_phases(vehicle, sc), sc, plant_vehicle)
+    return _loops(_phases(vehicle, req), req, plant_vehicle)
 
 
-def _loops(phases: dict[str, LQIPhase], sc: Scenario, plant_vehicle: Vehicle) -> list[DesignLoop]:
+def _loops(phases: dict[str, LQIPhase], req: DesignRequest, plant_vehicle: Vehicle) -> list[DesignLoop]:
     out = []
     for phase, ph in phases.items():
         K = lqi_controller(ph, phase)
-        tp = plant_trim(plant_vehicle, K.trim, sc)
+        tp = plant_trim(plant_vehicle, K.trim, req.mode)
         out.append(DesignLoop(phase, sampled_plant(tp, K.h, CONTROL_NAMES, K.measured), K))
     return out
 
@@ -374,8 +375,9 @@ def review(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle | None = None)
     reachable in steady state ([[A - I, B], [C_i, 0]] of full row rank), and the estimator
     stable."""
     checks: list[Check] = []
-    phases = _phases(vehicle, sc)
-    for d in _loops(phases, sc, vehicle if plant_vehicle is None else plant_vehicle):
+    req = DesignRequest.of(sc)
+    phases = _phases(vehicle, req)
+    for d in _loops(phases, req, vehicle if plant_vehicle is None else plant_vehicle):
         ph, m = phases[d.phase], phases[d.phase].model
         nx, nu = m.B.shape
         T = np.block([[m.A - np.eye(nx), m.B], [ph.C_i, np.zeros((len(ph.integrated), nu))]])
@@ -390,23 +392,23 @@ def review(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle | None = None)
     return Review(KIND.name, sc.mode, sc.name, tuple(checks))
 
 
-def fixed_phase(vehicle: Vehicle, sc: Scenario) -> tuple[LQIAutopilot, ControllerLTI]:
+def fixed_phase(vehicle: Vehicle, req: DesignRequest) -> tuple[LQIAutopilot, ControllerLTI]:
     """The autopilot held in its first phase (the glide's band opened: it never turns the
     dive), and that phase's LTI form."""
-    ap = build(vehicle, sc)
-    if sc.mode == "glide":
+    ap = build(vehicle, req)
+    if req.mode == "glide":
         ap.depth_band = (-math.inf, math.inf)
-    phase = "cruise" if sc.mode == "cruise" else "dive"
+    phase = "cruise" if req.mode == "cruise" else "dive"
     return ap, lqi_controller(ap.phases[phase], phase)
 
 
-def screen(design_v: Vehicle, plant: Vehicle, sc: Scenario) -> dict[str, Any]:
+def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest) -> dict[str, Any]:
     """The campaign's linear screen: the LTI form closed on the plant's sampled
     linearisation (``stable``, ``max_abs_z``, ``disk_margin`` [-], ``phase_margin_deg`` [deg])."""
-    return lti_screen(design_loops(design_v, sc, plant))
+    return lti_screen(design_loops(design_v, req, plant))
 
 
 KIND = ControllerKind(
     name="lqi", summary="LQR with integral action on the exact discrete linearisation, Kalman estimate, anti-windup",
     build=build, design_loops=design_loops, review=review, screen=screen, fixed_phase=fixed_phase,
-    scheduled=lambda sc: False, color="tab:green")
+    scheduled=lambda req: False, color="tab:green")

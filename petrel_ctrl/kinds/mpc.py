@@ -24,7 +24,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import control
@@ -36,6 +35,7 @@ from ..errors import InputError
 from ..loops.checks import Check, DesignLoop, Review, loop_checks, lti_screen, plant_trim
 from ..loops.lti import ControllerLTI, mpc_controller, sampled_plant
 from ..params import Vehicle
+from ..request import DesignRequest
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES
 from .base import ControllerKind
@@ -44,7 +44,7 @@ from .mpc_checks import model_checks
 __all__ = ["KIND", "build", "design_loops", "review", "screen", "fixed_phase", "own_metrics"]
 
 
-def build(vehicle: Vehicle, sc: Scenario, *, gains: object = None, schedule: bool = False) -> MPCAutopilot:
+def build(vehicle: Vehicle, req: DesignRequest, *, gains: object = None, schedule: bool = False) -> MPCAutopilot:
     """The MPC autopilot for a scenario (:func:`petrel_ctrl.autopilots.mpc_autopilot`);
     ``schedule`` turns on the scenario's cruise speed scheduling.  The MPC is designed from
     the scenario and its weights: a gains file is refused."""
@@ -52,46 +52,29 @@ def build(vehicle: Vehicle, sc: Scenario, *, gains: object = None, schedule: boo
         raise InputError("gains: a gains file holds PID gains; the MPC is designed from the scenario "
                          "(its [mpc] table and weights), so it takes none")
     if schedule:
-        if sc.mode != "cruise":
-            raise InputError(f"schedule = True: scenario {sc.name!r} is a {sc.mode} scenario; the MPC schedules "
+        if req.mode != "cruise":
+            raise InputError(f"schedule = True: {req.origin} is a {req.mode} design; the MPC schedules "
                              "its cruise models over speed only")
-        sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, schedule=True))
-    return autopilots.mpc_autopilot(vehicle, sc)
-
-
-@dataclass(frozen=True)
-class _MPCDesign:
-    """What the MPC's design reads from a scenario (autopilots.mpc_autopilot), as a cache
-    key: the references, currents and seeds a campaign varies between cases are not in it."""
-
-    vehicle: Vehicle
-    mode: str
-    dt: float
-    speed: float
-    depth: float
-    glide: object
-    noise: object
-    options: object
-    limits: object
-    scenario: Scenario = dataclasses.field(compare=False, hash=False, repr=False)
+        req = dataclasses.replace(req, mpc=dataclasses.replace(req.mpc, schedule=True))
+    return autopilots.mpc_autopilot(vehicle, req)
 
 
 @functools.lru_cache(maxsize=16)
-def _mpc_controllers(key: _MPCDesign) -> tuple[tuple[str, ControllerLTI], ...]:
-    """(phase, controller) of the MPC designed on ``key.vehicle`` for ``key.scenario``;
-    cached: a robust screen closes the one nominal design on every sampled plant, and
-    building the autopilot (its QP matrices) was two thirds of the MPC screen's time.  The
-    controllers are immutable, so sharing them is safe."""
-    ap = autopilots.mpc_autopilot(key.vehicle, key.scenario)
+def _mpc_controllers(vehicle: Vehicle, req: DesignRequest) -> tuple[tuple[str, ControllerLTI], ...]:
+    """(phase, controller) of the MPC designed on ``vehicle`` for ``req``; cached (the
+    request is the key: the references, currents and seeds a campaign varies between cases
+    are not in it): a robust screen closes the one nominal design on every sampled plant,
+    and building the autopilot (its QP matrices) was two thirds of the MPC screen's time.
+    The controllers are immutable, so sharing them is safe."""
+    ap = autopilots.mpc_autopilot(vehicle, req)
     return tuple((ph, mpc_controller(mpc, ap.noise_meas, ph)) for ph, mpc in ap.mpcs.items())
 
 
-def design_loops(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle) -> list[DesignLoop]:
+def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle) -> list[DesignLoop]:
     """The design's loop per prediction model, closed on ``plant_vehicle`` (module docstring)."""
     out: list[DesignLoop] = []
-    key = _MPCDesign(vehicle, sc.mode, sc.dt, sc.initial_speed, sc.initial_depth, sc.glide, sc.noise, sc.mpc, sc.limits, sc)
-    for ph, K in _mpc_controllers(key):
-        tp = plant_trim(plant_vehicle, K.trim, sc)
+    for ph, K in _mpc_controllers(vehicle, req):
+        tp = plant_trim(plant_vehicle, K.trim, req.mode)
         out.append(DesignLoop(ph, sampled_plant(tp, K.h, CONTROL_NAMES, K.measured), K))
     return out
 
@@ -105,7 +88,8 @@ def review(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle | None = None,
     ap = autopilots.mpc_autopilot(vehicle, sc, weights)
     mpcs = ap.mpcs if mpcs is None else mpcs
     checks: list[Check] = []
-    loops = {d.phase: d for d in design_loops(vehicle, sc, vehicle if plant_vehicle is None else plant_vehicle)}
+    req = DesignRequest.of(sc)
+    loops = {d.phase: d for d in design_loops(vehicle, req, vehicle if plant_vehicle is None else plant_vehicle)}
     for phase, m in mpcs.items():
         checks += model_checks(phase, m, ap.noise_meas, sc, mpcs, estimator_gain)
         try:
@@ -117,28 +101,28 @@ def review(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle | None = None,
     return Review(KIND.name, sc.mode, sc.name, tuple(checks))
 
 
-def fixed_phase(vehicle: Vehicle, sc: Scenario) -> tuple[MPCAutopilot, ControllerLTI]:
+def fixed_phase(vehicle: Vehicle, req: DesignRequest) -> tuple[MPCAutopilot, ControllerLTI]:
     """The autopilot held in its first model (cruise, or the glide's dive), and its LTI form.
     In glide the depth bounds are opened too (0-1000 m, their widest): a dive of the length a
     slow heading sinusoid needs would otherwise ride the soft bottom bound, a constraint and
     not the loop being measured.  A speed-scheduled MPC switches models: refused."""
-    if sc.mode == "glide":
-        sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, depth_min=0.0, depth_max=1000.0))
-    ap = autopilots.mpc_autopilot(vehicle, sc)
-    if sc.mode == "glide":
+    if req.mode == "glide":
+        req = dataclasses.replace(req, mpc=dataclasses.replace(req.mpc, depth_min=0.0, depth_max=1000.0))
+    ap = autopilots.mpc_autopilot(vehicle, req)
+    if req.mode == "glide":
         ap.depth_band = (-math.inf, math.inf)
-    phase = next(iter(ap.mpcs)) if sc.mode == "cruise" else "dive"
+    phase = next(iter(ap.mpcs)) if req.mode == "cruise" else "dive"
     if ap.schedule:
         raise InputError("fixed_phase_autopilot: a speed-scheduled MPC switches models; give a scenario without "
                          "[mpc] schedule")
     return ap, mpc_controller(ap.mpcs[phase], ap.noise_meas, phase)
 
 
-def screen(design_v: Vehicle, plant: Vehicle, sc: Scenario) -> dict[str, Any]:
+def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest) -> dict[str, Any]:
     """The linear screen of one plant (module docstring): ``stable``, ``max_abs_z``,
     ``max_abs_z_state_feedback``, ``disk_margin`` [-], ``phase_margin_deg`` [deg]."""
-    w = autopilots.mpc_weights(sc)
-    nominal, perturbed = autopilots.mpc_models(design_v, sc), autopilots.mpc_models(plant, sc)
+    w = autopilots.mpc_weights(req)
+    nominal, perturbed = autopilots.mpc_models(design_v, req), autopilots.mpc_models(plant, req)
     state_feedback = 0.0
     for phase, m in nominal.items():
         mp = perturbed[phase]
@@ -151,7 +135,7 @@ def screen(design_v: Vehicle, plant: Vehicle, sc: Scenario) -> dict[str, Any]:
         state_feedback = max(state_feedback, float(np.max(np.abs(np.linalg.eigvals(Ap - Bp @ K)))))
     # the controller as it runs on the perturbed plant's full sampled linearisation with the
     # actuators (the prediction model is a reduced one)
-    scr = lti_screen(design_loops(design_v, sc, plant))
+    scr = lti_screen(design_loops(design_v, req, plant))
     return {"stable": scr["stable"], "max_abs_z": scr["max_abs_z"], "max_abs_z_state_feedback": state_feedback,
             "disk_margin": scr["disk_margin"], "phase_margin_deg": scr["phase_margin_deg"]}
 
@@ -166,6 +150,6 @@ def own_metrics(sc: Scenario, result: Any) -> dict[str, float]:
 KIND = ControllerKind(
     name="mpc", summary="OSQP model-predictive control with soft output bounds and an offset-free estimator",
     build=build, design_loops=design_loops, review=review, screen=screen, fixed_phase=fixed_phase,
-    scheduled=lambda sc: bool(sc.mpc.schedule), metrics=frozenset({"m.pitch_past_soft_bound_deg"}),
+    scheduled=lambda req: bool(req.mpc.schedule), metrics=frozenset({"m.pitch_past_soft_bound_deg"}),
     own_metrics=own_metrics,
     color="tab:orange")

@@ -30,9 +30,11 @@ import numpy as np
 from .. import autopilots
 from ..analysis import margins, siso
 from ..control import autopilot
+from ..control.autopilot import topology
 from ..control.tuning import close_loop_on
 from ..linearization import linearize
 from ..params import Vehicle
+from ..request import DesignRequest
 from ..scenario import Scenario
 from ..signals import CONTROL_NAMES
 from ..trim import trim_cruise, trim_glide
@@ -44,27 +46,25 @@ __all__ = ["KIND", "build", "design_loops", "review", "screen", "fixed_phase", "
 
 _GLIDE_OUTPUTS = ("phi", "theta", "psi", "u", "q", "r")
 _CRUISE_OUTPUTS = ("z", "phi", "theta", "psi", "u", "q", "r")
-#: the screen's loops by mode, and each loop's (command, measurement)
-_SCREEN_LOOPS = {"cruise": ("pitch", "heading", "speed"), "glide": ("pitch dive", "heading dive")}
-_LOOP_SIGNALS = {"pitch": ("delta_h", "theta"), "heading": ("delta_v", "psi"), "speed": ("n", "u"),
-                 "pitch dive": ("lp", "theta"), "heading dive": ("gamma_r", "psi")}
+#: the phase whose loops the screen closes, by mode (the glide's dive)
+_SCREEN_PHASE = {"cruise": "cruise", "glide": "dive"}
 
 
-def build(vehicle: Vehicle, sc: Scenario, *, gains: autopilot.AutopilotGains | None = None,
+def build(vehicle: Vehicle, req: DesignRequest, *, gains: autopilot.AutopilotGains | None = None,
           schedule: bool = False) -> autopilot.CruiseAutopilot | autopilot.GlideAutopilot:
     """The PID autopilot for a scenario, tuned on ``vehicle`` at its trim or from ``gains``
     (:func:`petrel_ctrl.autopilots.pid_autopilot`)."""
-    return autopilots.pid_autopilot(vehicle, sc, gains, schedule=schedule)
+    return autopilots.pid_autopilot(vehicle, req, gains, schedule=schedule)
 
 
-def design_loops(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle) -> list[DesignLoop]:
+def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle) -> list[DesignLoop]:
     """The design's loop per phase, closed on ``plant_vehicle`` (module docstring)."""
-    design = autopilots.pid_design(vehicle, sc)
+    design = autopilots.pid_design(vehicle, req)
     out: list[DesignLoop] = []
-    for ph in ("cruise",) if sc.mode == "cruise" else ("dive", "climb"):
-        K = pid_controller(design, ph if sc.mode == "glide" else "dive")
-        tp = plant_trim(plant_vehicle, K.trim, sc)
-        if sc.mode == "cruise":
+    for ph in ("cruise",) if req.mode == "cruise" else ("dive", "climb"):
+        K = pid_controller(design, ph if req.mode == "glide" else "dive")
+        tp = plant_trim(plant_vehicle, K.trim, req.mode)
+        if req.mode == "cruise":
             P = sampled_plant(tp, K.h, CONTROL_NAMES, _CRUISE_OUTPUTS)
         else:
             P = sampled_plant(tp, K.h, CONTROL_NAMES, _GLIDE_OUTPUTS, drop=("x", "y", "z"))
@@ -76,7 +76,7 @@ def review(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle | None = None)
     """The PID design review of a scenario (module docstring)."""
     design = autopilots.pid_design(vehicle, sc)
     checks: list[Check] = []
-    for d in design_loops(vehicle, sc, vehicle if plant_vehicle is None else plant_vehicle):
+    for d in design_loops(vehicle, DesignRequest.of(sc), vehicle if plant_vehicle is None else plant_vehicle):
         checks += loop_checks(d.phase, d.plant, d.controller, sc, vehicle)[0]
     for name, loop in design.loops.items():
         lag = math.degrees(loop.crossover * design.h / 2)
@@ -91,28 +91,31 @@ def review(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle | None = None)
     return Review(KIND.name, sc.mode, sc.name, tuple(checks))
 
 
-def fixed_phase(vehicle: Vehicle, sc: Scenario) -> tuple[Any, ControllerLTI]:
+def fixed_phase(vehicle: Vehicle, req: DesignRequest) -> tuple[Any, ControllerLTI]:
     """The autopilot held in its first phase (the glide's sawtooth band opened, so that it
     never turns the dive), and that phase's LTI form."""
-    ap = autopilots.pid_autopilot(vehicle, sc)
-    if sc.mode == "glide":
+    ap = autopilots.pid_autopilot(vehicle, req)
+    if req.mode == "glide":
         ap.depth_top, ap.depth_bottom = -math.inf, math.inf
-    return ap, pid_controller(autopilots.pid_design(vehicle, sc), "dive")
+    return ap, pid_controller(autopilots.pid_design(vehicle, req), "dive")
 
 
 def pid_closed_loop(design: Any, plant_sys: control.StateSpace, mode: str) -> control.StateSpace:
     """The nominal PID design closed on a plant's linearisation (actuators included)."""
-    return _close(plant_sys, design, _SCREEN_LOOPS[mode])
+    return _close(plant_sys, design, mode, topology.actuator_loops(mode))
 
 
-def _close(sys: control.StateSpace, design: Any, loops: tuple[str, ...]) -> control.StateSpace:
-    """Close the named nominal loops on sys (cruise: 'pitch' closes the depth cascade too)."""
-    L = design.loops
-    for name in loops:
-        inp, meas = _LOOP_SIGNALS[name]
-        sys = close_loop_on(sys, inp, meas, L[name].controller, f"{name}_ref")
-        if name == "pitch" and "depth" in L:
-            sys = close_loop_on(sys, "pitch_ref", "z", L["depth"].controller, "depth_ref")
+def _close(sys: control.StateSpace, design: Any, mode: str,
+           loops: tuple[topology.PIDLoop, ...]) -> control.StateSpace:
+    """Close the given loops of the nominal design on sys, each with its outer loop (cruise
+    pitch: the depth cascade), in the topology's wiring (control.autopilot.topology)."""
+    L, phase = design.loops, _SCREEN_PHASE[mode]
+    for lp in loops:
+        sys = close_loop_on(sys, lp.command, lp.sensor, L[topology.gains_key(lp, phase)].controller, f"{lp.name}_ref")
+        outer = topology.outer_loop(mode, lp)
+        if outer is not None:
+            sys = close_loop_on(sys, f"{lp.name}_ref", outer.sensor, L[topology.gains_key(outer, phase)].controller,
+                                f"{outer.name}_ref")
     return sys
 
 
@@ -121,44 +124,46 @@ def _input_margins(design: Any, plant_sys: control.StateSpace, mode: str) -> tup
     plant input (the other loops closed).  The disk margin, not the gain margin: the depth
     cascade's loop is conditionally stable (two integrators), so its classical gain margin
     is a gain *reduction*, and the smallest of such numbers says little."""
-    L = design.loops
-    loops = _SCREEN_LOOPS[mode]
+    L, phase = design.loops, _SCREEN_PHASE[mode]
+    loops = topology.actuator_loops(mode)
     dm_min, pm_min = math.inf, math.inf
-    for name in loops:
-        sys = _close(plant_sys, design, tuple(n for n in loops if n != name))
-        inp, meas = _LOOP_SIGNALS[name]
-        if name == "pitch":
-            # u = -C_p (theta + C_d z) with the references at zero: the loop is C_p (G_theta + C_d G_z)
-            Lg = L["pitch"].controller * (siso(sys, inp, "theta") + L["depth"].controller * siso(sys, inp, "z"))
+    for lp in loops:
+        sys = _close(plant_sys, design, mode, tuple(o for o in loops if o is not lp))
+        C = L[topology.gains_key(lp, phase)].controller
+        outer = topology.outer_loop(mode, lp)
+        if outer is not None:
+            # u = -C_i (y_i + C_o y_o) with the references at zero: the loop is C_i (G_i + C_o G_o)
+            C_o = L[topology.gains_key(outer, phase)].controller
+            Lg = C * (siso(sys, lp.command, lp.sensor) + C_o * siso(sys, lp.command, outer.sensor))
         else:
-            Lg = L[name].controller * siso(sys, inp, meas)
+            Lg = C * siso(sys, lp.command, lp.sensor)
         m = margins(Lg)
         dm_min = min(dm_min, m.disk_margin)
         pm_min = min(pm_min, m.phase_margin)
     return dm_min, pm_min
 
 
-def screen(design_v: Vehicle, plant: Vehicle, sc: Scenario) -> dict[str, Any]:
+def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest) -> dict[str, Any]:
     """The linear screen of one plant (module docstring): ``stable``, ``max_real`` [1/s],
     ``disk_margin`` [-], ``phase_margin_deg`` [deg]."""
-    design = autopilots.pid_design(design_v, sc)
-    if sc.mode == "cruise":
-        tp = trim_cruise(plant, sc.initial_speed, depth=sc.initial_depth)
+    design = autopilots.pid_design(design_v, req)
+    if req.mode == "cruise":
+        tp = trim_cruise(plant, req.speed, depth=req.depth)
     else:
-        tp = trim_glide(plant, -math.radians(sc.glide.path_angle_deg), m0=sc.glide.m0, depth=sc.initial_depth)
+        tp = trim_glide(plant, -math.radians(req.glide.path_angle_deg), m0=req.glide.m0, depth=req.depth)
     # x, y (and in glide z: the sawtooth supervisor, not a loop, turns the dive) are pure
     # integrators no loop feeds back; kept, they would put eigenvalues at 0
-    sys = linearize(tp, drop=("x", "y") if sc.mode == "cruise" else ("x", "y", "z"), actuators=True)
-    cl = pid_closed_loop(design, sys, sc.mode)
+    sys = linearize(tp, drop=("x", "y") if req.mode == "cruise" else ("x", "y", "z"), actuators=True)
+    cl = pid_closed_loop(design, sys, req.mode)
     ev = np.linalg.eigvals(np.asarray(cl.A))
     stable = bool(np.max(ev.real) < 0.0)
     # an unstable closed loop has no margin (as the MPC's and loops.analyse_loop say): a
     # loop-at-a-time margin of it describes nothing that flies
-    dm, pm = _input_margins(design, sys, sc.mode) if stable else (0.0, 0.0)
+    dm, pm = _input_margins(design, sys, req.mode) if stable else (0.0, 0.0)
     return {"stable": stable, "max_real": float(np.max(ev.real)), "disk_margin": dm, "phase_margin_deg": pm}
 
 
 KIND = ControllerKind(
     name="pid", summary="cascaded PID autopilots tuned from the linear models (PM, GM, damping, noise gain)",
     build=build, design_loops=design_loops, review=review, screen=screen, fixed_phase=fixed_phase,
-    scheduled=lambda sc: False, color="tab:blue")
+    scheduled=lambda req: False, color="tab:blue")

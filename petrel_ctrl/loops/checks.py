@@ -169,11 +169,11 @@ class DesignLoop:
         return analyse_loop(self.plant, self.controller)
 
 
-def plant_trim(plant_vehicle: Vehicle, tp: TrimPoint, sc: Scenario) -> TrimPoint:
-    """The plant's trim at the design trim's specification (speed and depth, or path angle,
-    m0 and depth)."""
+def plant_trim(plant_vehicle: Vehicle, tp: TrimPoint, mode: str) -> TrimPoint:
+    """The plant's trim at the design trim's specification (``mode`` 'cruise': speed and
+    depth; 'glide': path angle, m0 and depth)."""
     depth = float(tp.x[STATE_INDEX["z"]])
-    if sc.mode == "cruise":
+    if mode == "cruise":
         return trim_cruise(plant_vehicle, float(tp.outputs["speed"]), depth=depth)
     return trim_glide(plant_vehicle, float(tp.outputs["path_angle"]), m0=abs(float(tp.u[0])), depth=depth)
 

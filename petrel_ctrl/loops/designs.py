@@ -139,7 +139,7 @@ def measure_design_channels(vehicle: Vehicle, sc: Scenario, controller: str, ana
     Table 3 limit of the command."""
     ap, lti = fixed_phase_autopilot(vehicle, sc, controller)
     pv = vehicle if plant_vehicle is None else plant_vehicle
-    tp = plant_trim(pv, lti.trim, sc)
+    tp = plant_trim(pv, lti.trim, sc.mode)
     crossover = {c.channel: c.gain_crossover for c in analysis.inputs}
     out: dict[str, MeasuredResponse] = {}
     refs = None

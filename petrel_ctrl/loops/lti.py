@@ -35,6 +35,7 @@ import control
 import numpy as np
 
 from ..control.autopilot import CruiseDesign, GlideDesign
+from ..control.autopilot.topology import LOOPS, gains_key
 from ..control.mpc import LinearMPC, kalman
 from ..control.pid import PIDGains
 from ..errors import InputError
@@ -121,31 +122,19 @@ def pid_controller(design: CruiseDesign | GlideDesign, phase: str = "dive") -> C
     """
     h, L = design.h, design.loops
     if isinstance(design, CruiseDesign):
-        blocks = [
-            pid_loop_lti(L["depth"].gains, h, gyro=False, name="depth", ref="ref:z", meas="z", rate=None,
-                         out="theta_cmd"),
-            pid_loop_lti(L["pitch"].gains, h, gyro=True, name="pitch", ref="theta_cmd", meas="theta", rate="q",
-                         out="delta_h"),
-            pid_loop_lti(L["heading"].gains, h, gyro=True, name="heading", ref="ref:psi", meas="psi", rate="r",
-                         out="delta_v"),
-            pid_loop_lti(L["speed"].gains, h, gyro=False, name="speed", ref="ref:u", meas="u", rate=None, out="n"),
-        ]
-        measured, refs, cmds = ("z", "theta", "q", "psi", "r", "u"), ("ref:z", "ref:psi", "ref:u"), \
-            ("delta_h", "delta_v", "n")
-        tp, kind = design.trim, "pid cruise"
+        mode, tp, kind, phase = "cruise", design.trim, "pid cruise", "cruise"
     elif isinstance(design, GlideDesign):
         if phase not in ("dive", "climb"):
             raise InputError(f"phase = {phase!r}: expected 'dive' or 'climb'")
-        blocks = [
-            pid_loop_lti(L[f"pitch {phase}"].gains, h, gyro=True, name="pitch", ref="ref:theta", meas="theta",
-                         rate="q", out="lp"),
-            pid_loop_lti(L[f"heading {phase}"].gains, h, gyro=True, name="heading", ref="ref:psi", meas="psi",
-                         rate="r", out="gamma_r"),
-        ]
-        measured, refs, cmds = ("theta", "q", "psi", "r"), ("ref:theta", "ref:psi"), ("lp", "gamma_r")
-        tp, kind = (design.dive if phase == "dive" else design.climb), f"pid {phase}"
+        mode, tp, kind = "glide", (design.dive if phase == "dive" else design.climb), f"pid {phase}"
     else:
         raise InputError(f"pid_controller: expected a CruiseDesign or GlideDesign, got {type(design).__name__}")
+    table = LOOPS[mode]  # the loop topology, as data (control.autopilot.topology)
+    blocks = [pid_loop_lti(L[gains_key(lp, phase)].gains, h, gyro=lp.rate is not None, name=lp.name,
+                           ref=lp.reference, meas=lp.sensor, rate=lp.rate, out=lp.command) for lp in table]
+    measured = tuple(s for lp in table for s in (lp.sensor, lp.rate) if s is not None)
+    refs = tuple(lp.reference for lp in table if lp.reference.startswith("ref:"))
+    cmds = tuple(lp.command for lp in table if lp.drives_actuator)
     sys = control.interconnect(blocks, inplist=[*measured, *refs], outlist=list(cmds),
                                inputs=[*measured, *refs], outputs=list(cmds), name=kind)
     # states named <loop>.<state> (interconnect prefixes each block's name)

@@ -1,7 +1,7 @@
-"""What a mission leg's controller is designed from: the one-leg scenario of a glide or
-cruise leg (its design trims, sample time, noise model: the controllers know scenarios,
-not missions), the leg's controller of a registered kind, and the turn rate a glide can
-make at all (which the guidance's heading reference is held under).
+"""What a mission leg's controller is designed from: the design request of a glide or
+cruise leg (its trim, sample time, noise model and limits: the controllers know design
+requests, not missions), the leg's controller of a registered kind, and the turn rate a
+glide can make at all (which the guidance's heading reference is held under).
 
 Units: SI, angles in degrees where a name says so (``path_angle_deg``), rates in rad/s.
 """
@@ -16,28 +16,28 @@ from ..control.autopilot import GlideTargets
 from ..control.interface import Controller
 from ..errors import TrimError
 from ..params import Vehicle
-from ..scenario import Glide, Scenario, Spec
+from ..request import DesignRequest
+from ..scenario import Glide
 from ..trim import trim_glide, trim_spiral
 from .spec import CruiseLeg, GlideLeg, Mission
 
-__all__ = ["leg_scenario", "leg_controller", "glide_turn_rate", "GLIDE_TURN_FRACTION"]
+__all__ = ["leg_request", "leg_controller", "glide_turn_rate", "GLIDE_TURN_FRACTION"]
 
 
-def leg_scenario(mission: Mission, leg: GlideLeg | CruiseLeg, h: float, *,
-                  band: tuple[float, float] | None = None) -> Scenario:
-    """The one-leg scenario the autopilots are built from (their design trims, sample time,
-    noise model; the autopilots know scenarios, not missions)."""
-    common = dict(name=f"{mission.name}: {leg.label}", description=leg.label, duration=86400.0, dt=h, seed=0,
-                  initial_heading_deg=0.0, heading_ref_deg=((0.0, 0.0),), current=mission.current,
-                  noise=mission.noise, spec=Spec())
+def leg_request(mission: Mission, leg: GlideLeg | CruiseLeg, h: float, *,
+                band: tuple[float, float] | None = None) -> DesignRequest:
+    """The design request of a glide or cruise leg: its trim (the cruise leg's speed [m/s]
+    and depth [m]; the glide leg's path angle [deg], m0 [kg] and band [m], or ``band``),
+    the autopilots' sample time ``h`` [s], the mission's sensor noise, and the default
+    limits and ``[mpc]`` options (a mission has no table of its own for them)."""
+    where = f"mission {mission.name!r}" + (f", leg {leg.label!r}" if leg.label else "")
     if isinstance(leg, CruiseLeg):
-        return Scenario(mode="cruise", initial_speed=leg.speed, initial_depth=leg.depth,
-                        depth_ref=((0.0, leg.depth),), speed_ref=((0.0, leg.speed),), glide=None, **common)
+        return DesignRequest(origin=where, mode="cruise", dt=h, speed=leg.speed, depth=leg.depth, glide=None,
+                             noise=mission.noise)
     top, bottom = band or (leg.depth_top, leg.depth_bottom)
     glide = Glide(path_angle_deg=leg.path_angle_deg, m0=leg.m0, depth_top=top, depth_bottom=bottom,
                   heading_deg=0.0, yos=1)
-    return Scenario(mode="glide", initial_depth=top, depth_ref=((0.0, top),), speed_ref=((0.0, 0.0),),
-                    glide=glide, **common)
+    return DesignRequest(origin=where, mode="glide", dt=h, speed=None, depth=top, glide=glide, noise=mission.noise)
 
 
 #: the glide heading reference turns at most this fraction of the steady spiral's rate at
@@ -64,7 +64,7 @@ def glide_turn_rate(vehicle: Vehicle, path_angle_deg: float, m0: float) -> float
     return min(rates) if rates else math.nan
 
 
-def leg_controller(vehicle: Vehicle, sc: Scenario, kind: str) -> Controller:
+def leg_controller(vehicle: Vehicle, req: DesignRequest, kind: str) -> Controller:
     """A leg's controller of the registered kind ``kind``, designed on ``vehicle`` for its
-    one-leg scenario (:func:`leg_scenario`)."""
-    return kinds.get(kind).build(vehicle, sc)
+    design request (:func:`leg_request`)."""
+    return kinds.get(kind).build(vehicle, req)

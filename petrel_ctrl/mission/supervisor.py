@@ -51,7 +51,7 @@ from ..signals import CONTROL_NAMES, STATE_INDEX
 from ..frames import heading_setpoint
 from ..trim import TrimPoint, trim_cruise, trim_glide
 from .guard import GUARD_EXEMPT, excursion_event, handover_ready
-from .design import GLIDE_TURN_FRACTION, glide_turn_rate, leg_controller, leg_scenario
+from .design import GLIDE_TURN_FRACTION, glide_turn_rate, leg_controller, leg_request
 from .guidance import ilos_rate, los_heading, rate_limited_heading
 from .navigation import Navigator
 from .spec import CruiseLeg, GlideLeg, Leg, Mission, SurfaceLeg
@@ -173,8 +173,7 @@ class MissionSupervisor:
         """Start the leg's controller, bumpless from the last command."""
         leg = self._leg
         assert isinstance(leg, (GlideLeg, CruiseLeg)) and self._u_out is not None
-        sc = leg_scenario(self.mission, leg, self.h)
-        self.controller = leg_controller(self.vehicle, sc, leg.controller)
+        self.controller = leg_controller(self.vehicle, leg_request(self.mission, leg, self.h), leg.controller)
         self._active = "cruise" if isinstance(leg, CruiseLeg) else "glide"
         self._psi_ref = meas.psi
         refs = self._references(meas)
@@ -196,8 +195,8 @@ class MissionSupervisor:
                         GlideLeg(yos=1, heading_deg=0.0))
             # a climb to the surface: the band's bottom just below the surface, so the
             # autopilot starts (and stays) in its climb
-            sc = leg_scenario(self.mission, prev, self.h, band=(g.surface_depth, g.surface_depth + 0.5))
-            self.controller = leg_controller(self.vehicle, sc, leg.controller)
+            req = leg_request(self.mission, prev, self.h, band=(g.surface_depth, g.surface_depth + 0.5))
+            self.controller = leg_controller(self.vehicle, req, leg.controller)
         elif self.controller is None:
             raise RuntimeError("ascent from a transition: no controller")  # not reachable: legs start flying
         self._ascent_kind = self._active

@@ -194,7 +194,7 @@ def test_the_mpc_takes_no_gains_file(r1):
     sc = load_scenario("cruise_depth_step")
     with pytest.raises(InputError, match="gains: a gains file holds PID gains"):
         kinds.get("mpc").build(r1, sc, gains=object())
-    with pytest.raises(InputError, match="schedule = True: scenario 'glide_sawtooth' is a glide scenario"):
+    with pytest.raises(InputError, match="schedule = True: scenario 'glide_sawtooth' is a glide design"):
         kinds.get("mpc").build(r1, load_scenario("glide_sawtooth"), schedule=True)
 
 

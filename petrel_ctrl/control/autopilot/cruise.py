@@ -20,6 +20,7 @@ from ..interface import Measurement, References
 from ..pid import PID, PIDGains, PIDLimits
 from ..tuning import LoopTarget, TunedLoop, close_loop_on, tune_pid
 from .settings import AutopilotGains, AutopilotSettings, _limits
+from .topology import PIDLoop, inner_loop, loop_named
 
 __all__ = [
     "CruiseTargets", "CruiseDesign", "design_cruise", "GainSchedule", "schedule_cruise",
@@ -65,13 +66,18 @@ def design_cruise(vehicle: Vehicle, speed: float, h: float,
     """Tune the cruise loops at the level cruise trim of ``speed`` [m/s], sample time h [s]."""
     tp = trim_cruise(vehicle, speed)
     sys = linearize(tp, drop=("x", "y"), actuators=True)
-    pitch = tune_pid(siso(sys, "delta_h", "theta"), targets.pitch, h=h, name="pitch (delta_h <- theta)")
-    outer = close_loop_on(sys, "delta_h", "theta", pitch.controller, "theta_cmd")
-    depth = tune_pid(siso(outer, "theta_cmd", "z"), targets.depth, h=h, name="depth (theta_cmd <- z)",
-                     max_crossover=pitch.crossover / targets.separation)
-    heading = tune_pid(siso(sys, "delta_v", "psi"), targets.heading, h=h, name="heading (delta_v <- psi)")
-    spd = tune_pid(siso(sys, "n", "u"), targets.speed, h=h, name="speed (n <- u)")
-    return CruiseDesign(tp, h, {"pitch": pitch, "depth": depth, "heading": heading, "speed": spd}, targets)
+    P, D, H, S = (loop_named("cruise", n) for n in ("pitch", "depth", "heading", "speed"))
+
+    def tune(lp: PIDLoop, plant, **kw) -> TunedLoop:
+        return tune_pid(siso(plant, lp.command, lp.sensor), getattr(targets, lp.name), h=h,
+                        name=f"{lp.name} ({lp.command} <- {lp.sensor})", **kw)
+
+    pitch = tune(P, sys)
+    # the depth loop is tuned on the pitch loop closed: its command is the pitch set-point
+    outer = close_loop_on(sys, P.command, P.sensor, pitch.controller, P.reference)
+    depth = tune(D, outer, max_crossover=pitch.crossover / targets.separation)
+    return CruiseDesign(tp, h, {"pitch": pitch, "depth": depth, "heading": tune(H, sys), "speed": tune(S, sys)},
+                        targets)
 
 
 @dataclass(frozen=True)
@@ -129,13 +135,15 @@ class CruiseAutopilot:
         aw = g.settings.anti_windup
         u = self.trim.u_named
         th = math.radians(g.settings.theta_max_deg)
-        self.pids = {
-            "pitch": PID(g.gains["pitch"], _limits(v, "delta_h", aw), h, u["delta_h"]),
-            "depth": PID(g.gains["depth"], PIDLimits(u_min=-th, u_max=th, anti_windup=aw), h,
-                         self.trim.x_named["theta"]),
-            "heading": PID(g.gains["heading"], _limits(v, "delta_v", aw), h, u["delta_v"]),
-            "speed": PID(g.gains["speed"], _limits(v, "n", aw, lo=0.0), h, u["n"]),
-        }
+        self.pids = {}
+        for name in g.gains:  # the gains' order (pitch, depth, heading, speed)
+            lp = loop_named("cruise", name)
+            if lp.drives_actuator:  # Table 3's limits; forward thrust only
+                lim, u_trim = _limits(v, lp.command, aw, **({"lo": 0.0} if lp.command == "n" else {})), u[lp.command]
+            else:  # the depth loop's pitch command: the settings' pitch limit, about the trim pitch
+                inner = inner_loop("cruise", lp)
+                lim, u_trim = PIDLimits(u_min=-th, u_max=th, anti_windup=aw), self.trim.x_named[inner.sensor]
+            self.pids[name] = PID(g.gains[name], lim, h, u_trim)
         self.saturated_steps = {k: 0 for k in self.pids}
 
     def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:

@@ -21,6 +21,7 @@ from ..interface import Measurement, References, sawtooth_phase, sawtooth_start
 from ..pid import PID
 from ..tuning import LoopTarget, TunedLoop, tune_pid
 from .settings import AutopilotGains, AutopilotSettings, _limits
+from .topology import LOOPS, gains_key, loop_named
 
 __all__ = ["GlideTargets", "GlideDesign", "design_glide", "GlideAutopilot"]
 
@@ -76,10 +77,11 @@ def design_glide(vehicle: Vehicle, path_angle_deg: float, m0: float, h: float,
     loops = {}
     for name, tp in (("dive", dive), ("climb", climb)):
         sys = linearize(tp, drop=("x", "y"), actuators=True)
-        loops[f"pitch {name}"] = _tune_with_floor(siso(sys, "lp", "theta"), targets.pitch, h,
-                                                  f"pitch, {name} (lp <- theta)")
-        loops[f"heading {name}"] = tune_pid(siso(sys, "gamma_r", "psi"), targets.heading, h=h,
-                                            name=f"heading, {name} (gamma_r <- psi)")
+        P, H = loop_named("glide", "pitch"), loop_named("glide", "heading")
+        loops[gains_key(P, name)] = _tune_with_floor(siso(sys, P.command, P.sensor), targets.pitch, h,
+                                                     f"pitch, {name} ({P.command} <- {P.sensor})")
+        loops[gains_key(H, name)] = tune_pid(siso(sys, H.command, H.sensor), targets.heading, h=h,
+                                             name=f"heading, {name} ({H.command} <- {H.sensor})")
     return GlideDesign(dive, climb, h, loops, targets, path_angle_deg, m0)
 
 
@@ -134,9 +136,11 @@ class GlideAutopilot:
         g = math.radians(gs.settings.gamma_r_max_deg)
         self.pids = {}
         for ph, tp in (("dive", self.dive), ("climb", self.climb)):
-            self.pids[f"pitch {ph}"] = PID(gs.gains[f"pitch {ph}"], _limits(v, "lp", aw), h, tp.u_named["lp"])
-            self.pids[f"heading {ph}"] = PID(gs.gains[f"heading {ph}"],
-                                             _limits(v, "gamma_r", aw, -g, g), h, tp.u_named["gamma_r"])
+            for lp in LOOPS["glide"]:
+                # the roll mass within the settings' angle, inside Table 3
+                bounds = (-g, g) if lp.command == "gamma_r" else ()
+                self.pids[gains_key(lp, ph)] = PID(gs.gains[gains_key(lp, ph)], _limits(v, lp.command, aw, *bounds),
+                                                   h, tp.u_named[lp.command])
         self.saturated_steps = {k: 0 for k in self.pids}
 
     def _trim(self) -> TrimPoint:

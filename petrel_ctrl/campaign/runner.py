@@ -62,8 +62,8 @@ def case_setup(campaign: Campaign, case: Case) -> tuple[Vehicle, Vehicle, Scenar
     return design, plant, sc
 
 
-def _controller(design: Vehicle, sc: Scenario, name: str):
-    return kinds.get(name).build(design, sc)
+def _controller(design: Vehicle, sc: Scenario, name: str, options: dict[str, Any]):
+    return kinds.get(name).build(design, sc, **options)
 
 
 #: a step smaller than this is judged as if it were this large (m, deg, m/s): the spec's
@@ -165,7 +165,7 @@ def fly_case(campaign: Campaign, case: Case, setup: tuple[Vehicle, Vehicle, Scen
     try:
         design, plant, sc = setup or case_setup(campaign, case)
         with threadpool_limits(limits=1, user_api="blas"):
-            ctrl = _controller(design, sc, case.controller)
+            ctrl = _controller(design, sc, case.controller, campaign.build_options(case.controller))
             rec[TIMING_PREFIX + "design_s"] = time.perf_counter() - t0
             res = closed_loop.run(plant, sc, ctrl, guard=campaign_guard(sc))
     except DivergenceError as exc:

@@ -46,7 +46,7 @@ def screen_case(campaign: Campaign, case: Case, setup: tuple[Any, Any, Any] | No
         # another order, and the serial executor's screen of a case differed from a
         # worker's in the last bits (an MPC state-feedback radius, 1e-15)
         with threadpool_limits(limits=1, user_api="blas"):
-            r = kinds.get(case.controller).screen(design_v, plant, sc)
+            r = kinds.get(case.controller).screen(design_v, plant, sc, **campaign.build_options(case.controller))
         out.update({SCREEN_PREFIX + k: v for k, v in r.items()})
         out[SCREEN_PREFIX + "error"] = ""
     except Exception as exc:  # noqa: BLE001  a plant the screen cannot judge is recorded, not fatal

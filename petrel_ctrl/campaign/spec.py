@@ -27,6 +27,11 @@ the key, its value and the valid range)::
         current_direction_deg   direction it flows toward, clockwise from north
         current_down        [m/s] vertical current, positive down
 
+    [gains]                 optional: a gains file per controller kind that takes one (the
+    pid = "robust.json"     PID: ``petrel-ctrl tune pid --out``), flown instead of its nominal
+                            design; or the file's JSON object itself as a string (what
+                            ``campaign run --gains`` stores with the results)
+
     [plant]
     alternatives = ["petrel", "petrel_turn_calibrated"]  discrete plant bases (bundled names
                             or params files), one drawn per sample
@@ -142,6 +147,8 @@ class Campaign:
     scenarios: tuple[ScenarioVariation, ...] = ()
     alternatives: tuple[str, ...] = ("petrel",)
     uncertain: tuple[Uncertain, ...] = ()
+    #: (controller, gains) flown instead of the controller's nominal design
+    gains: tuple[tuple[str, Any], ...] = ()
     origin: str = "<string>"
     #: the file's text (kept with the results, so they can be reported and re-run alone)
     text: str = ""
@@ -180,6 +187,11 @@ class Campaign:
         if self.sampler == "saltelli":
             return self.samples * (len(self.dimensions(scenario)) + 2)
         return self.samples
+
+    def build_options(self, controller: str) -> dict[str, Any]:
+        """What the controller kind is built with in this campaign: its ``gains`` if the
+        campaign gives some (else nothing: its nominal design)."""
+        return {"gains": g for c, g in self.gains if c == controller}
 
     @property
     def n_runs(self) -> int:
@@ -245,11 +257,46 @@ def _expect(origin: str, where: str, table: dict[str, Any], allowed: set[str], r
     check_keys(origin, where, table, allowed, required, CampaignError)
 
 
+def _gains(origin: str, table: Any, controllers: list, scenarios: list, path: Any) -> tuple[tuple[str, Any], ...]:
+    """The ``[gains]`` table: controller -> a gains file, or its JSON object as a string;
+    each for a controller of the campaign, of its scenarios' mode and pitch bound."""
+    import json
+
+    from ..control.autopilot import gains_from_dict, load_gains
+    from ..errors import GainsError
+
+    if not isinstance(table, dict):
+        raise CampaignError(f"{origin}: [gains] = {table!r}: expected a table, e.g. pid = \"gains.json\"")
+    out = []
+    for ctrl, v in table.items():
+        if ctrl not in controllers:
+            raise CampaignError(f"{origin}: gains.{ctrl}: not one of the campaign's controllers {list(controllers)}")
+        if not isinstance(v, str):
+            raise CampaignError(f"{origin}: gains.{ctrl} = {v!r}: expected a gains file's name or its JSON text")
+        try:
+            if v.lstrip().startswith("{"):
+                g = gains_from_dict(json.loads(v), f"gains.{ctrl}")
+            else:
+                g = load_gains(path(v, f"gains.{ctrl}", ()))
+        except (GainsError, json.JSONDecodeError) as exc:
+            raise CampaignError(f"{origin}: gains.{ctrl}: {exc}") from None
+        for sv in scenarios:
+            sc = sv.scenario
+            if g.mode != sc.mode:
+                raise CampaignError(f"{origin}: gains.{ctrl} are {g.mode} gains; scenario {sc.name!r} is {sc.mode}")
+            if sc.mode == "cruise" and g.settings.theta_max_deg != sc.pitch_bound_deg:
+                raise CampaignError(f"{origin}: gains.{ctrl}: settings.theta_max_deg = {g.settings.theta_max_deg:g} "
+                                    f"deg; scenario {sc.name!r} flies every controller under {sc.pitch_bound_deg:g} "
+                                    "deg ([limits] pitch_max_deg)")
+        out.append((ctrl, g))
+    return tuple(out)
+
+
 def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None) -> Campaign:
     """Parse and validate campaign text; relative file names are relative to ``base``."""
     data = parse_toml(text, origin, CampaignError)
     _expect(origin, "top level", data, {"name", "description", "samples", "seed", "sampler", "controllers",
-                                        "design", "duration", "scenario", "plant"},
+                                        "design", "duration", "scenario", "plant", "gains"},
             {"name", "description", "samples", "seed", "scenario"})
 
     def path(s: Any, what: str, bundled_names: tuple[str, ...] | dict) -> str:
@@ -304,6 +351,7 @@ def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None
     controllers = data.get("controllers", list(CONTROLLERS))
     if not isinstance(controllers, list):
         raise CampaignError(f"{origin}: controllers = {controllers!r}: expected a list, e.g. ['pid', 'mpc']")
+    gains = _gains(origin, data.get("gains", {}), controllers, scenarios, path)
     for k in ("name", "description", "sampler"):
         if k in data and not isinstance(data[k], str):
             raise CampaignError(f"{origin}: {k} = {data[k]!r}: expected a string")
@@ -311,7 +359,7 @@ def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None
         return Campaign(name=data["name"], description=data["description"], samples=data["samples"],
                         seed=data["seed"], sampler=data.get("sampler", "lhs"), controllers=tuple(controllers),
                         design=design, duration=data.get("duration"), scenarios=tuple(scenarios),
-                        alternatives=alts, uncertain=tuple(unc), origin=origin, text=text)
+                        alternatives=alts, uncertain=tuple(unc), gains=gains, origin=origin, text=text)
     except CampaignError as exc:
         raise CampaignError(f"{origin}: {exc}") from None
 

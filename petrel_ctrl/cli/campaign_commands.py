@@ -32,18 +32,27 @@ def campaign_group() -> None:
 @click.option("--samples", type=click.IntRange(min=1, max=1_000_000), default=None,
               help="Override the file's samples per scenario (for the saltelli sampler its base sample N, "
                    "a power of 2; recorded with the results).")
+@click.option("--gains", "gains_opts", multiple=True, metavar="CONTROLLER=FILE",
+              help="Fly CONTROLLER (pid) with these gains (e.g. 'tune pid --robust --out') instead of its nominal "
+                   "design; stored with the results (default folder reports/campaigns/<name>-<file stem>).")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, address: str | None, serial: bool,
-            resume: bool, limit: int | None, samples: int | None, no_progress: bool) -> None:
+            resume: bool, limit: int | None, samples: int | None, gains_opts: tuple[str, ...],
+            no_progress: bool) -> None:
     """Run a campaign (a bundled NAME: robust_cruise, robust_glide; or a campaign file) and
     write its results, then its report."""
     from .. import campaign as cp
 
     c = cp.load_campaign(campaign_file)
     default = Path("reports/campaigns") / c.name
+    suffix = ""
+    if gains_opts:  # other designs' results are not the campaign's own either
+        c = _with_gains(c, gains_opts)
+        suffix += "".join(f"-{Path(o.partition('=')[2]).stem}" for o in gains_opts)
     if samples is not None and samples != c.samples:
         c = dataclasses.replace(c, samples=samples)
-        default = default.with_name(f"{c.name}-{samples}samples")  # a trial is not the campaign's own results
+        suffix += f"-{samples}samples"  # a trial is not the campaign's own results
+    default = default.with_name(c.name + suffix)
     target = out_dir or default
     if not resume and (target / "report" / "summary.json").exists() and not (target / "campaign.json").exists():
         raise click.BadParameter(f"{target} holds a campaign report but no campaign.json (a curated result, or "
@@ -58,6 +67,29 @@ def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, addre
                f"{r.skipped} already recorded; {r.total} in the campaign")
     summary, written = cp.write_campaign_report(out)
     click.echo(f"results: {out}/runs/; report: {out / 'report' / 'index.html'}")
+
+
+def _with_gains(c, opts: tuple[str, ...]):
+    """The campaign with ``[gains]`` added to its text: each gains file's JSON object
+    embedded, so the results folder holds what was flown (resume, rerun, report)."""
+    from .. import campaign as cp
+    from ..control.autopilot import gains_dict, load_gains
+
+    if c.gains:
+        raise click.BadParameter(f"{c.origin} has a [gains] table already: give the gains there or here, not both",
+                                 param_hint="--gains")
+    lines = ["", "[gains]  # added by campaign run --gains"]
+    seen = set()
+    for o in opts:
+        ctrl, eq, file = o.partition("=")
+        if not eq or not ctrl or not file or ctrl in seen:
+            raise click.BadParameter(f"{o!r}: expected CONTROLLER=FILE, one per controller, e.g. pid=robust.json",
+                                     param_hint="--gains")
+        seen.add(ctrl)
+        lines.append(f"{ctrl} = '''{json.dumps(gains_dict(load_gains(file)))}'''")
+    text = c.text.rstrip("\n") + "\n" + "\n".join(lines) + "\n"
+    base = None if c.origin.startswith("bundled:") else Path(c.origin).parent
+    return cp.loads_campaign(text, c.origin, base)
 
 
 @campaign_group.command("report")

@@ -36,12 +36,25 @@ _ENVELOPE_UNIT = {"cruise": "m/s", "glide": "deg"}
               help="Also measure each design channel's closed-loop response on the nonlinear model (minutes).")
 @click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
               help="Folder for review.json and the figures [default: reports/review/<controller>_<mode>].")
+@click.option("--robust", "robust_set", default=None, metavar="CAMPAIGN",
+              help="Instead: the worst case over this campaign's plants (its nominal sets and --set-samples / "
+                   "--set-corners of its box per alternative) and the robust stability margin over its box.")
+@click.option("--gains", "gains_file", type=click.Path(path_type=Path), default=None,
+              help="With --robust: PID gains to review (e.g. 'tune pid --robust --out') instead of the nominal design.")
+@click.option("--set-samples", type=click.IntRange(0, 1000), default=8, show_default=True,
+              help="With --robust: box samples per alternative.")
+@click.option("--set-corners", type=click.IntRange(0, 1000), default=2, show_default=True,
+              help="With --robust: box corners per alternative.")
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=1, show_default=True,
+              help="With --robust: the design set's seed (review on another seed than you tuned on).")
 @click.option("--json", "as_json", is_flag=True, help="Print the checks as JSON on stdout.")
 def review_cmd(controller: str, mode: str | None, scenario: str | None, params_file: Path | None,
-               plant_file: Path | None, envelope: bool, frequency: bool, out_dir: Path | None, as_json: bool) -> None:
+               plant_file: Path | None, envelope: bool, frequency: bool, out_dir: Path | None, robust_set: str | None,
+               gains_file: Path | None, set_samples: int, set_corners: int, seed: int, as_json: bool) -> None:
     """Review a controller kind's design (PID, MPC, LQI): checks with pass/warn/fail and the numbers.
 
-    Exit status 1 if any check fails (2 for a usage or input error).
+    Exit status 1 if any check fails, or with --robust if any plant's closed loop is
+    unstable or could not be analysed (2 for a usage or input error).
     """
     from .. import loops, report
 
@@ -51,8 +64,19 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
         sc = load_scenario(scenario)
         if mode is not None and mode != sc.mode:
             raise click.BadParameter(f"the scenario {sc.name!r} is {sc.mode}, not {mode}", param_hint="--mode")
-    out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}")
     vehicle = _load(params_file)
+    if gains_file is not None and robust_set is None:
+        raise click.BadParameter("--gains goes with --robust (sim --gains flies gains)", param_hint="--gains")
+    if robust_set is not None:
+        for option, given in (("--plant-params", plant_file), ("--envelope", envelope), ("--frequency", frequency)):
+            if given:
+                raise click.BadParameter(f"{option} is the single-plant review's; --robust closes the loops on "
+                                         "every plant of the set", param_hint=option)
+        out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}_robust")
+        _robust_review(controller, vehicle, sc, robust_set, gains_file, set_samples, set_corners, seed, out_dir,
+                       as_json)
+        return
+    out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}")
     plant = _load(plant_file) if plant_file else None
     with _stage(f"designing and reviewing the {controller} ({sc.mode}, {sc.name})"):
         rev = loops.review(vehicle, sc, controller, plant_vehicle=plant)
@@ -99,4 +123,40 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
             click.echo(f"  measured response to {inp}: 10 % departure from linear at amplitude {lim}")
     click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
     if rev.status == "fail":
+        sys.exit(1)
+
+
+def _robust_review(controller: str, vehicle, sc, robust_set: str, gains_file: Path | None, samples: int,
+                   corners: int, seed: int, out_dir: Path, as_json: bool) -> None:
+    """``review --robust``: the worst case over a design set and the robust stability margin."""
+    from .. import report, robust
+    from ..control.autopilot import load_gains
+
+    build = {} if gains_file is None else {"gains": load_gains(str(gains_file))}
+    with _stage(f"building the design set of {robust_set}"):
+        ds = robust.design_set(robust_set, samples=samples, seed=seed, corners=corners)
+    with _stage(f"closing the {controller} on {len(ds.members)} plants"):
+        rv = robust.robust_review(controller, vehicle, sc, ds, **build)
+    with _stage("searching the box for the robust stability margin"):
+        sm = robust.stability_margin(controller, vehicle, sc, ds, review=rv, **build)
+    summary = {**rv.summary(), "stability_margin": sm.summary(), "design": str(gains_file or "nominal"),
+               "design_set_members": ds.summary()["members"]}
+    path = out_dir / "robust.json"
+    path.write_text(json.dumps(report.jsonable(summary), indent=2) + "\n", encoding="utf-8")
+    if as_json:
+        click.echo(json.dumps(report.jsonable(summary), indent=2))
+    else:
+        verdict = {True: "stable on every plant", False: "UNSTABLE on some plant", None: "incomplete"}[rv.all_stable]
+        click.echo(f"{controller} ({gains_file or 'nominal design'}) over {len(ds.members)} plants of {ds.name}, "
+                   f"{sc.mode} ({sc.name}): {verdict}")
+        for name, w in rv.worst().items():
+            click.echo(f"  worst {name:32s} {_g(float(w['value']), 4):>10s}  on {w['member']} ({w['phase']})")
+        k = ("at least " if sm.at_least else "") + _g(sm.k, 3)
+        click.echo(f"  robust stability margin: {k} times the box"
+                   + ("" if sm.at_least else f" (unstable at {sm.alternative} with the box scaled {_g(sm.k, 3)}x)")
+                   + f"; {sm.evaluations} closed loops searched")
+        for label in summary["members_failed"]:
+            click.echo(f"  not analysed: {label}")
+    click.echo(f"wrote {path}", err=True)
+    if rv.all_stable is not True:
         sys.exit(1)

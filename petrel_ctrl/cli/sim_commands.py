@@ -142,9 +142,25 @@ def tune_group() -> None:
 @click.option("--params", "params_file", type=click.Path(path_type=Path), help=_PARAMS_HELP)
 @click.option("--out", type=click.Path(path_type=Path), help="Write the gains (JSON) for 'sim --gains'.")
 @click.option("--force", is_flag=True, help=_FORCE_HELP)
+@click.option("--robust", "robust_set", default=None, metavar="CAMPAIGN",
+              help="Tune for every plant of this campaign's [plant] description (a bundled campaign or a file): "
+                   "its nominal sets, --set-samples Latin-hypercube samples and --set-corners corners of its box "
+                   "per alternative, drawn from their own stream (not the campaign's). Cruise only; the design "
+                   "request is --scenario's.")
+@click.option("--scenario", default="cruise_depth_heading", show_default=True,
+              help="With --robust: the scenario whose design request (trim, sample time, noise, pitch bound) is tuned.")
+@click.option("--set-samples", type=click.IntRange(0, 1000), default=8, show_default=True,
+              help="With --robust: box samples per alternative.")
+@click.option("--set-corners", type=click.IntRange(0, 1000), default=2, show_default=True,
+              help="With --robust: box corners per alternative.")
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True,
+              help="With --robust: the design set's and the search's seed.")
+@click.option("--restarts", type=click.IntRange(0, 50), default=2, show_default=True,
+              help="With --robust: seeded random starts per loop, besides the nominal gains.")
 @click.option("--json", "as_json", is_flag=True)
 def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: float | None,
-                 params_file: Path | None, out: Path | None, force: bool, as_json: bool) -> None:
+                 params_file: Path | None, out: Path | None, force: bool, robust_set: str | None, scenario: str,
+                 set_samples: int, set_corners: int, seed: int, restarts: int, as_json: bool) -> None:
     """Tune the PID loops (inner first) to their targets and print what they achieve.
 
     Targets per loop (CruiseTargets, GlideTargets): every loop PM >= 60 deg (accepted down
@@ -160,6 +176,10 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
     if out is not None:
         _out_file(out, (".json",), {"--params": params_file}, force)
     vehicle = _load(params_file)
+    if robust_set is not None:
+        _tune_robust(vehicle, mode, robust_set, scenario, set_samples, set_corners, seed, restarts, out, force,
+                     as_json, {"--speed": speed != 1.5, "--dt": dt is not None})
+        return
     with _stage(f"tuning the {mode} loops"):
         if mode == "cruise":
             design = autopilot.design_cruise(vehicle, speed, dt or 0.1)
@@ -196,6 +216,49 @@ def tune_pid_cmd(mode: str, speed: float, path_angle_deg: float, m0: float, dt: 
                            f"crossover, {_g(r['crossover_radps'], 3)} rad/s, is the highest its targets allow)")
     if out:
         click.echo(f"wrote gains to {out}", err=True)
+
+
+def _tune_robust(vehicle: Any, mode: str, robust_set: str, scenario: str, samples: int, corners: int, seed: int,
+                 restarts: int, out: Path | None, force: bool, as_json: bool, given: dict[str, bool]) -> None:
+    """``tune pid --robust``: the multi-model tuner (petrel_ctrl.robust.pidtune)."""
+    from .. import report, robust
+    from ..control import autopilot
+    from ..robust import pidtune
+    from ..scenario import load_scenario
+
+    if mode != "cruise":
+        raise click.BadParameter("the robust tuner tunes the cruise autopilot (the glide's is not built yet)",
+                                 param_hint="--mode")
+    for option, was in given.items():
+        if was:
+            raise click.BadParameter(f"{option} is the nominal tuner's; with --robust the design request is "
+                                     "--scenario's (its speed and sample time)", param_hint=option)
+    sc = load_scenario(scenario)
+    if sc.mode != "cruise":
+        raise click.BadParameter(f"scenario {sc.name!r} is a {sc.mode} scenario", param_hint="--scenario")
+    side = None if out is None else _out_file(out.with_suffix(".robust.json"), (".json",), {}, force)
+    with _stage(f"building the design set of {robust_set}"):
+        ds = robust.design_set(robust_set, samples=samples, seed=seed, corners=corners)
+    with _stage(f"tuning the cruise loops on {len(ds.members)} plants"):
+        res = pidtune.tune_robust_cruise(vehicle, sc, ds, seed=seed, restarts=restarts)
+    summary = {**res.summary(), "design_set_members": ds.summary()["members"], "scenario": sc.name}
+    if out is not None:
+        autopilot.save_gains(res.gains, str(out))
+        side.write_text(json.dumps(report.jsonable(summary), indent=2) + "\n", encoding="utf-8")
+    if as_json:
+        click.echo(json.dumps(report.jsonable(summary), indent=2))
+    else:
+        click.echo(f"robust cruise PID on {len(ds.members)} plants of {ds.name} (scenario {sc.name}, seed {seed}): "
+                   + ("every constraint met" if res.feasible else "NOT every constraint met (see 'binds')"))
+        for name, r in res.loops.items():
+            g = r.gains
+            click.echo(f"{name}: kp {_g(g.kp, 4)}  ki {_g(g.ki, 4)}  kd {_g(g.kd, 4)}  b {_g(g.b, 3)}  "
+                       f"worst IAE {_g(r.worst_iae, 3)} s (nominal gains {_g(r.nominal_worst_iae, 3)} s)"
+                       + ("" if r.feasible else "  CONSTRAINT NOT MET"))
+            for c, b in r.binding.items():
+                click.echo(f"  binds  {c:24s} {_g(b['value'], 3):>8s} against {_g(b['limit'], 3)} on {b['member']}")
+    if out is not None:
+        click.echo(f"wrote gains to {out} and the tuning's record to {side}", err=True)
 
 
 @tune_group.command("mpc")

@@ -356,8 +356,11 @@ def build(vehicle: Vehicle, req: DesignRequest, *, gains: object = None, schedul
     return LQIAutopilot(phases, "glide", (g.depth_top, g.depth_bottom), phase="dive")
 
 
-def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle) -> list[DesignLoop]:
+def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle, *,
+                 gains: object = None) -> list[DesignLoop]:
     """The design's loop per phase, closed on ``plant_vehicle``'s sampled plant."""
+    if gains is not None:
+        raise InputError("gains: a gains file holds PID gains; the LQI is designed from the request")
     return _loops(_phases(vehicle, req), req, plant_vehicle)
 
 
@@ -402,9 +405,11 @@ def fixed_phase(vehicle: Vehicle, req: DesignRequest) -> tuple[LQIAutopilot, Con
     return ap, lqi_controller(ap.phases[phase], phase)
 
 
-def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest) -> dict[str, Any]:
+def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest, *, gains: object = None) -> dict[str, Any]:
     """The campaign's linear screen: the LTI form closed on the plant's sampled
     linearisation (``stable``, ``max_abs_z``, ``disk_margin`` [-], ``phase_margin_deg`` [deg])."""
+    if gains is not None:
+        raise InputError("gains: a gains file holds PID gains; the LQI is designed from the request")
     return lti_screen(design_loops(design_v, req, plant))
 
 

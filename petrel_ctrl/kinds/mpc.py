@@ -70,8 +70,11 @@ def _mpc_controllers(vehicle: Vehicle, req: DesignRequest) -> tuple[tuple[str, C
     return tuple((ph, mpc_controller(mpc, ap.noise_meas, ph)) for ph, mpc in ap.mpcs.items())
 
 
-def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle) -> list[DesignLoop]:
+def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle, *,
+                 gains: object = None) -> list[DesignLoop]:
     """The design's loop per prediction model, closed on ``plant_vehicle`` (module docstring)."""
+    if gains is not None:
+        raise InputError("gains: a gains file holds PID gains; the MPC is designed from the request")
     out: list[DesignLoop] = []
     for ph, K in _mpc_controllers(vehicle, req):
         tp = plant_trim(plant_vehicle, K.trim, req.mode)
@@ -118,9 +121,11 @@ def fixed_phase(vehicle: Vehicle, req: DesignRequest) -> tuple[MPCAutopilot, Con
     return ap, mpc_controller(ap.mpcs[phase], ap.noise_meas, phase)
 
 
-def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest) -> dict[str, Any]:
+def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest, *, gains: object = None) -> dict[str, Any]:
     """The linear screen of one plant (module docstring): ``stable``, ``max_abs_z``,
     ``max_abs_z_state_feedback``, ``disk_margin`` [-], ``phase_margin_deg`` [deg]."""
+    if gains is not None:
+        raise InputError("gains: a gains file holds PID gains; the MPC is designed from the request")
     w = autopilots.mpc_weights(req)
     nominal, perturbed = autopilots.mpc_models(design_v, req), autopilots.mpc_models(plant, req)
     state_feedback = 0.0

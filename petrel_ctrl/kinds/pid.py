@@ -21,6 +21,7 @@ reviews them.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -32,6 +33,8 @@ from ..analysis import margins, siso
 from ..control import autopilot
 from ..control.autopilot import topology
 from ..control.tuning import close_loop_on
+from ..control.tuning.loop import pid_tf
+from ..errors import GainsError
 from ..linearization import linearize
 from ..params import Vehicle
 from ..request import DesignRequest
@@ -42,7 +45,7 @@ from ..loops.checks import Check, DesignLoop, Review, loop_checks, plant_trim
 from ..loops.lti import ControllerLTI, pid_controller, sampled_plant
 from .base import ControllerKind
 
-__all__ = ["KIND", "build", "design_loops", "review", "screen", "fixed_phase", "pid_closed_loop"]
+__all__ = ["KIND", "build", "design_loops", "design_with_gains", "review", "screen", "fixed_phase", "pid_closed_loop"]
 
 _GLIDE_OUTPUTS = ("phi", "theta", "psi", "u", "q", "r")
 _CRUISE_OUTPUTS = ("z", "phi", "theta", "psi", "u", "q", "r")
@@ -57,9 +60,11 @@ def build(vehicle: Vehicle, req: DesignRequest, *, gains: autopilot.AutopilotGai
     return autopilots.pid_autopilot(vehicle, req, gains, schedule=schedule)
 
 
-def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle) -> list[DesignLoop]:
-    """The design's loop per phase, closed on ``plant_vehicle`` (module docstring)."""
-    design = autopilots.pid_design(vehicle, req)
+def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle, *,
+                 gains: autopilot.AutopilotGains | None = None) -> list[DesignLoop]:
+    """The design's loop per phase, closed on ``plant_vehicle`` (module docstring); with
+    ``gains`` (a gains file at the request's trims) the loops those gains fly."""
+    design = autopilots.pid_design(vehicle, req) if gains is None else design_with_gains(vehicle, req, gains)
     out: list[DesignLoop] = []
     for ph in ("cruise",) if req.mode == "cruise" else ("dive", "climb"):
         K = pid_controller(design, ph if req.mode == "glide" else "dive")
@@ -70,6 +75,34 @@ def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle) -
             P = sampled_plant(tp, K.h, CONTROL_NAMES, _GLIDE_OUTPUTS, drop=("x", "y", "z"))
         out.append(DesignLoop(ph, P, K))
     return out
+
+
+def design_with_gains(vehicle: Vehicle, req: DesignRequest, gains: autopilot.AutopilotGains) -> Any:
+    """The request's PID design with every loop's gains replaced by ``gains``' (a gains
+    file tuned at the request's trims: another mode or trim is refused, naming both)."""
+    design = autopilots.pid_design(vehicle, req)
+    if gains.mode != req.mode:
+        raise GainsError(f"gains are for mode {gains.mode!r}, {req.origin} is {req.mode!r}")
+    if req.mode == "cruise":
+        here = {"cruise": {"speed": float(req.speed)}}
+    else:
+        pa = math.radians(req.glide.path_angle_deg)
+        here = {"dive": {"path_angle": -pa, "m0": req.glide.m0}, "climb": {"path_angle": pa, "m0": req.glide.m0}}
+    given = {ph: {k: float(v) for k, v in t.items()} for ph, t in gains.trims.items()}
+    if any(not math.isclose(given.get(ph, {}).get(k, math.nan), v, rel_tol=1e-9, abs_tol=1e-12)
+           for ph, t in here.items() for k, v in t.items()):
+        raise GainsError(f"the gains were tuned at {given}; {req.origin}'s design is at {here}: tune them there")
+    missing = sorted(set(design.loops) - set(gains.gains))
+    if missing:
+        raise GainsError(f"the gains have no loop {missing[0]!r} (a {req.mode} design's loops: {sorted(design.loops)})")
+    def swapped(v: Any, g: Any) -> Any:
+        # the loop's controller and loop transfer functions follow the gains (the screen
+        # closes them); its achieved margins, step and poles are the nominal tuning's record
+        C = pid_tf(g)
+        return dataclasses.replace(v, gains=g, controller=C, loop=v.plant * C,
+                                   explanation=f"gains from a gains file (the nominal tuning: {v.explanation})")
+
+    return dataclasses.replace(design, loops={k: swapped(v, gains.gains[k]) for k, v in design.loops.items()})
 
 
 def review(vehicle: Vehicle, sc: Scenario, plant_vehicle: Vehicle | None = None) -> Review:
@@ -143,10 +176,11 @@ def _input_margins(design: Any, plant_sys: control.StateSpace, mode: str) -> tup
     return dm_min, pm_min
 
 
-def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest) -> dict[str, Any]:
+def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest, *,
+           gains: autopilot.AutopilotGains | None = None) -> dict[str, Any]:
     """The linear screen of one plant (module docstring): ``stable``, ``max_real`` [1/s],
-    ``disk_margin`` [-], ``phase_margin_deg`` [deg]."""
-    design = autopilots.pid_design(design_v, req)
+    ``disk_margin`` [-], ``phase_margin_deg`` [deg]; of the design ``gains`` give, if given."""
+    design = autopilots.pid_design(design_v, req) if gains is None else design_with_gains(design_v, req, gains)
     if req.mode == "cruise":
         tp = trim_cruise(plant, req.speed, depth=req.depth)
     else:

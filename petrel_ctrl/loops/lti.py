@@ -42,7 +42,8 @@ from ..errors import InputError
 from ..linearization import linearize
 from ..trim import TrimPoint
 
-__all__ = ["REF_PREFIX", "ControllerLTI", "mpc_controller", "pid_controller", "pid_loop_lti", "sampled_plant"]
+__all__ = ["REF_PREFIX", "ControllerLTI", "mpc_controller", "pid_controller", "pid_loop_lti", "pid_matrices",
+           "sampled_plant"]
 
 REF_PREFIX = "ref:"
 
@@ -86,6 +87,24 @@ class ControllerLTI:
 # --- PID ------------------------------------------------------------------------------------
 
 
+def pid_matrices(g: PIDGains, h: float, *, gyro: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                                               tuple[str, ...]]:
+    """The (A, B, C, D) of :func:`pid_loop_lti` as arrays, inputs (ref, meas[, rate]), and
+    its state names (the robust tuner evaluates thousands of gain sets on them)."""
+    states = ["I", "D"] + (["y_f"] if g.t_y > 0 else []) + ([] if gyro else ["y_prev"])
+    inputs = ["ref", "meas"] + (["rate"] if gyro else [])
+    ns, ni = len(states), len(inputs)
+    S = {s: np.eye(ns + ni)[k] for k, s in enumerate(states)}  # each quantity: a row over [states; inputs]
+    W = {s: np.eye(ns + ni)[ns + k] for k, s in enumerate(inputs)}
+    y_f = (g.t_y * S["y_f"] + h * W["meas"]) / (g.t_y + h) if g.t_y > 0 else W["meas"]
+    dy = h * W["rate"] if gyro else y_f - S["y_prev"]
+    d_new = (g.t_f * S["D"] - g.kd * dy) / (g.t_f + h)
+    u = g.kp * (g.b * W["ref"] - y_f) + S["I"] + d_new
+    nxt = {"I": S["I"] + h * g.ki * (W["ref"] - y_f), "D": d_new, "y_f": y_f, "y_prev": y_f}
+    M = np.array([nxt[s] for s in states])
+    return M[:, :ns], M[:, ns:], u[None, :ns], u[None, ns:], tuple(states)
+
+
 def pid_loop_lti(g: PIDGains, h: float, *, gyro: bool, name: str, ref: str, meas: str, rate: str | None,
                  out: str) -> control.StateSpace:
     """One :class:`petrel_ctrl.control.pid.PID` at sample time ``h`` [s] as a discrete
@@ -96,19 +115,9 @@ def pid_loop_lti(g: PIDGains, h: float, *, gyro: bool, name: str, ref: str, meas
     ``D = (t_f D - kd dy) / (t_f + h)``; ``u = kp (b r - y_f) + I + D``;
     ``I += h ki (r - y_f)``.  States: I, D, y_f (if t_y > 0), y_prev (without a gyro).
     """
-    states = ["I", "D"] + (["y_f"] if g.t_y > 0 else []) + ([] if gyro else ["y_prev"])
+    A, B, C, D, states = pid_matrices(g, h, gyro=gyro)
     inputs = [ref, meas] + ([rate] if gyro else [])
-    ns, ni = len(states), len(inputs)
-    S = {s: np.eye(ns + ni)[k] for k, s in enumerate(states)}  # each quantity: a row over [states; inputs]
-    W = {s: np.eye(ns + ni)[ns + k] for k, s in enumerate(inputs)}
-    y_f = (g.t_y * S["y_f"] + h * W[meas]) / (g.t_y + h) if g.t_y > 0 else W[meas]
-    dy = h * W[rate] if gyro else y_f - S["y_prev"]
-    d_new = (g.t_f * S["D"] - g.kd * dy) / (g.t_f + h)
-    u = g.kp * (g.b * W[ref] - y_f) + S["I"] + d_new
-    nxt = {"I": S["I"] + h * g.ki * (W[ref] - y_f), "D": d_new, "y_f": y_f, "y_prev": y_f}
-    M = np.array([nxt[s] for s in states])
-    return control.ss(M[:, :ns], M[:, ns:], u[None, :ns], u[None, ns:], h, inputs=inputs, outputs=[out],
-                      states=[f"{name}.{s}" for s in states], name=name)
+    return control.ss(A, B, C, D, h, inputs=inputs, outputs=[out], states=[f"{name}.{s}" for s in states], name=name)
 
 
 def pid_controller(design: CruiseDesign | GlideDesign, phase: str = "dive") -> ControllerLTI:

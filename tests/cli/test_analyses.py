@@ -34,12 +34,15 @@ RUNS = {
     "identify_coverage.py": (["--seeds", "2", "--duration", "30", "--serial", "--out", "cov.json"], ["cov.json"]),
     "hybrid_missions.py": (["--missions", "glide_then_sprint", "--currents", "0.3", "--out", "hm"],
                            ["hm/summary.json", "hm/glide_then_sprint_pid/index.html", "hm/plan/fig_energy_per_km.png"]),
+    "robust_design.py": (["--set-samples", "0", "--set-corners", "0", "--restarts", "0", "--samples", "1",
+                          "--workers", "1", "--out", "r", "--campaigns", "c"],
+                         ["r/robust_cruise_pid.json", "r/review_robust.json", "r/summary.json"]),
     "robustness_campaigns.py": (["--samples", "1", "--duration", "20", "--workers", "1", "--out", "c"],
                                 ["c/robust_cruise/report/index.html", "c/robust_glide/report/summary.json"]),
 }
 #: scripts that take more than a few seconds even on their short horizon
 SLOW = {"identify_coverage.py", "trim_families.py", "paper_scenarios.py", "bench_report.py", "bench_mpc.py", "stability_report.py", "behaviour_snapshot.py",
-        "bench_campaign.py", "robustness_campaigns.py", "synthetic_dive.py", "hybrid_missions.py"}
+        "bench_campaign.py", "robustness_campaigns.py", "synthetic_dive.py", "hybrid_missions.py", "robust_design.py"}
 
 
 def test_every_script_is_covered():

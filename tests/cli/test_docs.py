@@ -108,8 +108,9 @@ def test_the_readme_command_table_lists_every_command_and_option():
     missing = []
     for path, cmd in _leaf_commands(main):
         words = " ".join(path)
-        row = next((r for r in rows if re.search(rf"`petrel-ctrl {re.escape(words)}[ `\\]", r)
-                    or (len(path) > 1 and re.search(rf"`petrel-ctrl {re.escape(path[0])} \{{", r))), None)
+        # a command may have a row per use (tune pid, and tune pid --robust): their cells together
+        row = " ".join(r for r in rows if re.search(rf"`petrel-ctrl {re.escape(words)}[ `\\]", r)
+                       or (len(path) > 1 and re.search(rf"`petrel-ctrl {re.escape(path[0])} \{{", r))) or None
         if row is not None and path[0] == "linearize":  # it takes the trim's options, listed there
             row += next((r for r in rows if r.startswith("| `petrel-ctrl trim {")), "")
         if row is None:

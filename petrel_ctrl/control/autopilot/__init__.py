@@ -26,10 +26,10 @@ from __future__ import annotations
 
 from .cruise import CruiseAutopilot, CruiseDesign, CruiseTargets, GainSchedule, design_cruise, schedule_cruise
 from .glide import GlideAutopilot, GlideDesign, GlideTargets, design_glide
-from .settings import AutopilotGains, AutopilotSettings, load_gains, save_gains
+from .settings import AutopilotGains, AutopilotSettings, gains_dict, gains_from_dict, load_gains, save_gains
 
 __all__ = [
-    "AutopilotSettings", "AutopilotGains", "save_gains", "load_gains", "CruiseTargets",
+    "AutopilotSettings", "AutopilotGains", "save_gains", "load_gains", "gains_dict", "gains_from_dict", "CruiseTargets",
     "CruiseDesign", "design_cruise", "GainSchedule", "schedule_cruise", "CruiseAutopilot",
     "GlideTargets", "GlideDesign", "design_glide", "GlideAutopilot"
 ]

@@ -13,7 +13,7 @@ from ...params import Vehicle
 from ...signals import CONTROL_NAMES
 from ..pid import ANTI_WINDUP, PIDGains, PIDLimits
 
-__all__ = ["AutopilotSettings", "AutopilotGains", "save_gains", "load_gains"]
+__all__ = ["AutopilotSettings", "AutopilotGains", "save_gains", "load_gains", "gains_dict", "gains_from_dict"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -66,14 +66,19 @@ _TRIMS = {"cruise": ("cruise",), "glide": ("dive", "climb")}
 _TRIM_KEYS = {"cruise": ("speed",), "glide": ("path_angle", "m0")}
 
 
+def gains_dict(g: AutopilotGains) -> dict:
+    """The gains as the JSON object a gains file holds (:func:`gains_from_dict` reads it)."""
+    return {"mode": g.mode, "h": float(g.h), "trims": {k: {n: float(x) for n, x in t.items()} for k, t in g.trims.items()},
+            "settings": dataclasses.asdict(g.settings),
+            "gains": {k: {n: float(getattr(v, n)) for n in _GAIN_KEYS} for k, v in g.gains.items()}}
+
+
 def save_gains(g: AutopilotGains, path: str) -> None:
     """Write gains as JSON (the file ``petrel-ctrl sim --gains`` reads)."""
     import json
 
-    data = {"mode": g.mode, "h": g.h, "trims": g.trims, "settings": dataclasses.asdict(g.settings),
-            "gains": {k: {n: getattr(v, n) for n in _GAIN_KEYS} for k, v in g.gains.items()}}
     with open(path, "w", encoding="utf-8") as fh:
-        json.dump(data, fh, indent=2, default=float)
+        json.dump(gains_dict(g), fh, indent=2, default=float)
         fh.write("\n")
 
 
@@ -96,6 +101,12 @@ def load_gains(path: str) -> AutopilotGains:
         raise GainsError(f"{where} cannot be read: {exc.strerror or exc}") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise GainsError(f"{where} is not JSON: {exc}") from None
+    return gains_from_dict(d, where)
+
+
+def gains_from_dict(d: object, where: str = "gains") -> AutopilotGains:
+    """Gains from the JSON object of a gains file (:func:`load_gains`' checks and messages,
+    ``where`` naming the source)."""
 
     def need(obj: object, key: str, kind: type | tuple[type, ...], what: str, at: str) -> object:
         if not isinstance(obj, dict):

@@ -12,7 +12,11 @@ its worst case on plants it was not tuned on, and robust_cruise flown with it.
    the curated part), and reports/robust/summary.json: the spec fractions and median
    depth RMS error of nominal (the curated robust_cruise) and robust designs, per family.
 
-    python analyses/robust_design.py [--steps tune,review,fly] [--samples 900] [--workers 2]
+4. ``tradeoff``: the heading loop tuned for disk-margin floors 0.4-0.8 on the tuning set ->
+   reports/robust/tradeoff.json.
+5. ``report``: reports/robust/index.html with its figures, from the files above.
+
+    python analyses/robust_design.py [--steps tune,review,fly,tradeoff,report] [--samples 900] [--workers 2]
         [--set-samples 8] [--set-corners 2] [--restarts 2] [--out reports/robust]
         [--campaigns reports/campaigns]
 
@@ -59,7 +63,7 @@ def _family_figures(folder: Path) -> dict[str, dict[str, float]]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", default="tune,review,fly")
+    ap.add_argument("--steps", default="tune,review,fly,tradeoff,report")
     ap.add_argument("--samples", type=int, default=900)
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--set-samples", type=int, default=8, help="design set: box samples per alternative")
@@ -101,6 +105,62 @@ def main() -> None:
         for k, v in summary["robust"]["families"].items():
             print(f"  robust design, {k}: meets spec {v['meets_spec']}/{v['runs']} ({100 * v['fraction']:.1f} %), "
                   f"median depth RMS error {v['median_depth_rmse_m']:.3g} m")
+    if "tradeoff" in steps:
+        _tradeoff(out, args)
+    if "report" in steps:
+        _report(out)
+
+
+def _tradeoff(out: Path, args: argparse.Namespace) -> None:
+    from petrel_ctrl import params, report, robust
+    from petrel_ctrl.robust import pidtune
+    from petrel_ctrl.scenario import load_scenario
+
+    ds = robust.design_set("robust_cruise", samples=args.set_samples, corners=args.set_corners, seed=0)
+    floors = (0.4, 0.5, 0.55, 0.65, 0.8)
+    print(f"trade-off: the heading loop at disk-margin floors {floors} on {len(ds.members)} plants", flush=True)
+    rows = pidtune.tradeoff(params.bundled(), load_scenario("cruise_depth_heading"), ds, "heading", floors,
+                            restarts=min(args.restarts, 1))
+    report.write_json(out / "tradeoff.json", {"loop": "heading", "members": len(ds.members), "rows": rows})
+    for r in rows:
+        print(f"  floor {r['disk_floor']:.2f}: worst IAE {r['worst_iae_s']:.3g} s, met {r['feasible']}")
+
+
+def _report(out: Path) -> None:
+    from petrel_ctrl import autopilots, params, report
+    from petrel_ctrl.robust.loop import RobustTargets
+    from petrel_ctrl.scenario import load_scenario
+
+    import dataclasses
+
+    load = lambda name: json.loads((out / name).read_text()) if (out / name).is_file() else None  # noqa: E731
+    tuning = load("robust_cruise_pid.robust.json")
+    nom, rob = load("review_nominal.json"), load("review_robust.json")
+    trade, camp = load("tradeoff.json"), load("summary.json")
+    nominal = autopilots.pid_autopilot(params.bundled(), load_scenario("cruise_depth_heading")).gains
+    summary = {
+        "title": "Robust design: the cruise PID for robust_cruise's plants",
+        "description": "Designed on reading R1 at 1.5 m/s (cruise_depth_heading's request); tuned on the design set "
+                       "of robust_cruise's plant description (R1 and B, Table 2 coefficients and z_w +-30 %), its "
+                       "samples drawn apart from the campaign's; reviewed on a second design set; flown on the "
+                       "campaign's own samples. Regenerate with python analyses/robust_design.py.",
+        "tuning": tuning, "tuning_members": len(tuning["design_set_members"]),
+        "nominal_gains": {k: dataclasses.asdict(g) for k, g in nominal.gains.items()},
+        "targets": dataclasses.asdict(RobustTargets()),
+        "review_nominal": nom, "review_robust": rob, "review_members": len(rob["members"]),
+        "review_seed": 1, "tradeoff": trade["rows"] if trade else [], "tradeoff_loop": "heading",
+        "campaign": None if camp is None else {"nominal": camp["nominal"]["families"],
+                                               "robust": camp["robust"]["families"]},
+        "campaign_note": "" if camp is None else f"robust_cruise's own samples ({camp['robust']['folder']}), both "
+                         "designs on the same cases; the MPC flown again beside the robust PID is its nominal design.",
+        "not_done": ["the robust MPC (weights, back-off, estimator, schedule): the MPC here is the nominal design",
+                     "the glide autopilot's robust tuning (robust_glide): the tuner refuses the glide",
+                     "a gain schedule over speed with the margin floor at every trim point: the robust gains are "
+                     "tuned at 1.5 m/s only",
+                     "design sets from an identify result's covariance and from the trim family's operating points"],
+    }
+    written = report.write_robust_report(summary, out)
+    print(f"wrote {len(written)} files; {out / 'index.html'}")
 
 
 if __name__ == "__main__":

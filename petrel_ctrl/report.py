@@ -22,7 +22,7 @@ from .trim import Family, TrimPoint
 
 __all__ = ["jsonable", "write_json", "write_paper_report", "write_trim_report", "trim_point_dict",
            "write_closed_loop_report", "closed_loop_summary", "write_review_report", "render_html", "write_identify_report",
-           "mission_summary", "write_mission_report", "write_plan_report"]
+           "mission_summary", "write_mission_report", "write_plan_report", "write_robust_report"]
 
 
 def render_html(template: str, summary: dict[str, Any], path: Path, filters: dict[str, Any],
@@ -300,4 +300,55 @@ def write_plan_report(vehicle: Vehicle, plan: Any, out_dir: Path, depth_top: flo
                                      f"hotel {vehicle.energy.hotel_load:g} W")
     written = [_save(fig, out_dir / "fig_energy_per_km.png")]
     written.append(write_json(out_dir / "plan.json", plan.as_dict()))
+    return written
+
+
+def _families(f: Any) -> dict[str, float]:
+    """Spec fractions [%] by '<controller> <family>' from a campaign summary's groups (a
+    list) or the robust-design script's family figures (a dict)."""
+    if isinstance(f, dict):
+        return {k: 100 * v["fraction"] for k, v in f.items()}
+    return {f"{g['controller']} {Path(g['plant']).stem}": 100 * g["meets_spec_fraction"] for g in f or []}
+
+
+def write_robust_report(summary: dict[str, Any], out_dir: Path) -> list[Path]:
+    """The robust-design report into ``out_dir`` (``index.html`` and its figures) from its
+    summary: ``tuning`` (the tuner's record), ``review_nominal`` and ``review_robust``
+    (``review --robust`` of each design on plants not tuned on), ``tradeoff`` (a loop's
+    worst IAE against its margin floor) and ``campaign`` (``nominal`` and ``robust``
+    family figures, either may be None)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written, figs = [], {}
+    nom, rob = summary["review_nominal"], summary["review_robust"]
+    labels = [m["label"] for m in nom["members"]]
+    panels = (("heading_overshoot_pct", 10.0, False), ("depth_overshoot_pct", 10.0, False),
+              ("input_disk_margin", 0.5, True), ("multiloop_output_disk_margin", 0.3, True))
+    values = {}
+    for design, rv in (("nominal", nom), ("robust", rob)):
+        by = {m["label"]: m for m in rv["members"]}
+        values[design] = {
+            name: [(by[lb]["overshoot_pct"].get(name.split("_")[0], float("nan")) if "overshoot" in name
+                    else by[lb][name]) if lb in by and by[lb]["error"] == "" else float("nan") for lb in labels]
+            for name, _, _ in panels}
+    fig = plotting.robust_members(f"Nominal and robust design on the {len(labels)} plants of the review set "
+                                  f"(seed {summary['review_seed']}: not the tuner's)", labels, panels, values)
+    written.append(_save(fig, out_dir / "fig_members.png"))
+    figs["members"] = "fig_members.png"
+    if summary.get("tradeoff"):
+        fig = plotting.robust_tradeoff(f"What robustness costs: the {summary['tradeoff_loop']} loop tuned over the\n"
+                                       "design set for each disk-margin floor", summary["tradeoff"])
+        written.append(_save(fig, out_dir / "fig_tradeoff.png"))
+        figs["tradeoff"] = "fig_tradeoff.png"
+    camp = summary.get("campaign") or {}
+    n, r = _families(camp.get("nominal")), _families(camp.get("robust"))
+    if n or r:
+        keys = sorted(set(n) | set(r))
+        fig = plotting.robust_spec_fractions("robust_cruise flown on the nonlinear model (the campaign's own samples)",
+                                             [(k, n.get(k, float("nan")), r.get(k)) for k in keys])
+        written.append(_save(fig, out_dir / "fig_campaign.png"))
+        figs["campaign"] = "fig_campaign.png"
+        summary = {**summary, "campaign_rows": [{"group": k, "nominal": n.get(k), "robust": r.get(k)} for k in keys]}
+    summary = {**summary, "figures": figs}
+    num = lambda v: "—" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))  # noqa: E731
+    written.append(render_html("robust.html", jsonable(summary), out_dir / "index.html", {"num": num}))
     return written

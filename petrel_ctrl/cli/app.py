@@ -135,6 +135,14 @@ def _number_list(text: str, option: str, kind: type, ok: Callable[[Any], bool]) 
 _FORCE_HELP = "Replace the --out file if it exists (without it, an existing file is refused)."
 
 
+def _design_set_options(f):
+    """The design set's size options of ``tune pid --robust`` and ``review --robust``."""
+    f = click.option("--set-corners", type=click.IntRange(0, 1000), default=2, show_default=True,
+                     help="With --robust: box corners per alternative.")(f)
+    return click.option("--set-samples", type=click.IntRange(0, 1000), default=8, show_default=True,
+                        help="With --robust: box samples per alternative.")(f)
+
+
 def _out_file(path: Path, suffixes: tuple[str, ...], inputs: dict[str, Any] | None = None,
               force: bool = False) -> Path:
     """Check an output file name before any work: its suffix, a folder it can go in, that it

@@ -11,7 +11,7 @@ import click
 
 from .. import kinds
 from ..scenario import load_scenario
-from .app import _PARAMS_HELP, _g, _load, _out_dir, _stage, main
+from .app import _PARAMS_HELP, _design_set_options, _g, _load, _out_dir, _stage, main
 
 __all__: list[str] = []
 
@@ -41,10 +41,7 @@ _ENVELOPE_UNIT = {"cruise": "m/s", "glide": "deg"}
                    "--set-corners of its box per alternative) and the robust stability margin over its box.")
 @click.option("--gains", "gains_file", type=click.Path(path_type=Path), default=None,
               help="With --robust: PID gains to review (e.g. 'tune pid --robust --out') instead of the nominal design.")
-@click.option("--set-samples", type=click.IntRange(0, 1000), default=8, show_default=True,
-              help="With --robust: box samples per alternative.")
-@click.option("--set-corners", type=click.IntRange(0, 1000), default=2, show_default=True,
-              help="With --robust: box corners per alternative.")
+@_design_set_options
 @click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=1, show_default=True,
               help="With --robust: the design set's seed (review on another seed than you tuned on).")
 @click.option("--json", "as_json", is_flag=True, help="Print the checks as JSON on stdout.")

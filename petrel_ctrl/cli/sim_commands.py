@@ -11,7 +11,9 @@ from typing import Any
 import click
 
 from .. import kinds
-from .app import _FORCE_HELP, _PARAMS_HELP, _g, _load, _number_list, _out_dir, _out_file, _stage, main
+from .app import (
+    _FORCE_HELP, _PARAMS_HELP, _design_set_options, _g, _load, _number_list, _out_dir, _out_file, _stage, main,
+)
 
 __all__ = []
 
@@ -149,10 +151,7 @@ def tune_group() -> None:
                    "request is --scenario's.")
 @click.option("--scenario", default="cruise_depth_heading", show_default=True,
               help="With --robust: the scenario whose design request (trim, sample time, noise, pitch bound) is tuned.")
-@click.option("--set-samples", type=click.IntRange(0, 1000), default=8, show_default=True,
-              help="With --robust: box samples per alternative.")
-@click.option("--set-corners", type=click.IntRange(0, 1000), default=2, show_default=True,
-              help="With --robust: box corners per alternative.")
+@_design_set_options
 @click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True,
               help="With --robust: the design set's and the search's seed.")
 @click.option("--restarts", type=click.IntRange(0, 50), default=2, show_default=True,

@@ -10,7 +10,8 @@ runs), :mod:`.maps` (trim and eigenvalue maps across the envelope), :mod:`.desig
 sensitivities, disk margins across the envelope, the measured nonlinear frequency response),
 :mod:`.identify` (correlations and residuals of a fit), :mod:`.campaign` (a campaign's
 distributions and sensitivities), :mod:`.mission` (a mission's track,
-timeline, controls and energy; the planner's energy-per-km map).
+timeline, controls and energy; the planner's energy-per-km map), :mod:`.robust` (nominal
+against robust design on every plant, the cost of robustness, the flown spec fractions).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from .design import bode_channels, mpc_tradeoff, validity_steps
 from .identify import correlation_heatmap, residual_bars
 from .loops import margin_envelope, measured_bode, sensitivity_sigma
 from .maps import TRIM_QUANTITIES, eigen_map, trim_map
+from .robust import robust_members, robust_spec_fractions, robust_tradeoff
 from .mission import energy_per_km_map, mission_controls, mission_energy, mission_timeline, mission_track
 from .time_histories import closed_loop_figure, sim_time_histories
 
@@ -33,5 +35,6 @@ __all__ = [
     "TRIM_QUANTITIES", "close", "sim_time_histories", "trim_map", "eigen_map",
     "bode_channels", "validity_steps", "closed_loop_figure", "mpc_tradeoff", "sensitivity_sigma",
     "margin_envelope", "measured_bode", "correlation_heatmap", "residual_bars",
-    "mission_track", "mission_timeline", "mission_controls", "mission_energy", "energy_per_km_map"
+    "mission_track", "mission_timeline", "mission_controls", "mission_energy", "energy_per_km_map",
+    "robust_members", "robust_tradeoff", "robust_spec_fractions"
 ]

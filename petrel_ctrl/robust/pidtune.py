@@ -48,7 +48,7 @@ from ..validate import integer_in
 from .designset import DesignSet
 from .loop import LoopEvaluation, LoopPlant, RobustTargets, evaluate_loop, frequency_grid, loop_plants
 
-__all__ = ["LoopResult", "RobustPID", "tune_loop", "tune_robust_cruise", "MET_TOLERANCE"]
+__all__ = ["LoopResult", "RobustPID", "tune_loop", "tune_robust_cruise", "tradeoff", "MET_TOLERANCE"]
 
 
 @dataclass(frozen=True)
@@ -229,3 +229,33 @@ def tune_robust_cruise(design_vehicle: Vehicle, sc: Scenario | DesignRequest, ds
     nominal = autopilots.pid_autopilot(design_vehicle, req).gains
     gains = AutopilotGains("cruise", h, nominal.trims, {k: results[k].gains for k in nominal.gains}, nominal.settings)
     return RobustPID(gains, results, ds.name, seed)
+
+
+def tradeoff(design_vehicle: Vehicle, sc: Scenario | DesignRequest, ds: DesignSet, loop: str,
+             floors: tuple[float, ...], *, targets: RobustTargets = RobustTargets(), seed: int = 0,
+             restarts: int = 1, maxiter: int = 150) -> list[dict[str, object]]:
+    """What robustness costs: the cruise ``loop`` tuned over ``ds`` (the other loops at
+    their nominal gains) for each disk-margin floor of ``floors``, the strictest first and
+    each next from the last met gains; per floor (ascending) the worst member's IAE [s],
+    whether every constraint was met, the worst disk margin reached, and the gains."""
+    req = DesignRequest.of(sc)
+    design: CruiseDesign = autopilots.pid_design(design_vehicle, req)
+    h, lp = design.h, topology.loop_named("cruise", loop)
+    current = {k: v.gains for k, v in design.loops.items()}
+    plants = [p.with_response(frequency_grid(h), h) for p in loop_plants(ds, req, loop, h, current)]
+    rows = []
+    start = current[loop]
+    # the strictest floor first, each next one started from the last one's gains (met under
+    # a laxer floor too): the curve cannot get worse as the floor drops, as a local search
+    # from independent starts let it (0.40: 5.14 s against 0.55: 5.03 s, measured)
+    for floor in sorted(floors, reverse=True):
+        t = dataclasses.replace(targets, disk_floor=float(floor))
+        r = tune_loop(loop, start, plants, h, gyro=lp.rate is not None, band=0.02,
+                      derivative_filter=getattr(design.targets, loop).derivative_filter, targets=t, seed=seed,
+                      restarts=restarts, maxiter=maxiter, nominal=current[loop])
+        if r.feasible:
+            start = r.gains
+        rows.append({"disk_floor": float(floor), "worst_iae_s": r.worst_iae, "feasible": r.feasible,
+                     "worst_disk_margin": min(e.disk_margin for e in r.evaluations),
+                     "nominal_worst_iae_s": r.nominal_worst_iae, "gains": dataclasses.asdict(r.gains)})
+    return sorted(rows, key=lambda row: row["disk_floor"])

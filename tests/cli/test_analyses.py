@@ -36,7 +36,8 @@ RUNS = {
                            ["hm/summary.json", "hm/glide_then_sprint_pid/index.html", "hm/plan/fig_energy_per_km.png"]),
     "robust_design.py": (["--set-samples", "0", "--set-corners", "0", "--restarts", "0", "--samples", "1",
                           "--workers", "1", "--out", "r", "--campaigns", "c"],
-                         ["r/robust_cruise_pid.json", "r/review_robust.json", "r/summary.json"]),
+                         ["r/robust_cruise_pid.json", "r/review_robust.json", "r/summary.json", "r/tradeoff.json",
+                          "r/index.html", "r/fig_members.png", "r/fig_tradeoff.png", "r/fig_campaign.png"]),
     "robustness_campaigns.py": (["--samples", "1", "--duration", "20", "--workers", "1", "--out", "c"],
                                 ["c/robust_cruise/report/index.html", "c/robust_glide/report/summary.json"]),
 }

@@ -79,7 +79,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("mission",),
     ("mpc_sweep", "plotting.common"),
     ("plotting.time_histories", "plotting.maps", "plotting.design", "plotting.loops", "plotting.campaign",
-     "plotting.identify", "plotting.mission"),
+     "plotting.identify", "plotting.mission", "plotting.robust"),
     ("plotting",),
     ("report",),
     ("stability_report.context",),

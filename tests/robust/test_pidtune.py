@@ -153,3 +153,18 @@ def test_the_glide_is_refused_until_it_is_built(r1):
     with pytest.raises(InputError, match="the robust PID tuner tunes the cruise autopilot"):
         pidtune.tune_robust_cruise(r1, load_scenario("glide_sawtooth"), ds)
 
+
+
+def test_the_tradeoff_never_gets_worse_as_the_floor_drops(r1):
+    """Each laxer floor starts from the stricter one's gains, met there: its worst IAE is no
+    larger (a curve a user reads as the price of margin)."""
+    ds = robust.design_set("robust_cruise", samples=0)
+    rows = pidtune.tradeoff(r1, load_scenario("cruise_depth_heading"), ds, "speed", (0.5, 0.9, 1.2),
+                            restarts=0, maxiter=60)
+    assert [r["disk_floor"] for r in rows] == [0.5, 0.9, 1.2]
+    met = [r for r in rows if r["feasible"]]
+    assert met
+    for lax, strict in zip(met, met[1:]):
+        assert lax["worst_iae_s"] <= strict["worst_iae_s"] * (1 + 1e-9)
+    for r in met:
+        assert r["worst_disk_margin"] >= r["disk_floor"] * (1 - pidtune.MET_TOLERANCE)

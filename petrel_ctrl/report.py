@@ -343,7 +343,7 @@ def write_robust_report(summary: dict[str, Any], out_dir: Path) -> list[Path]:
     n, r = _families(camp.get("nominal")), _families(camp.get("robust"))
     if n or r:
         keys = sorted(set(n) | set(r))
-        fig = plotting.robust_spec_fractions("robust_cruise flown on the nonlinear model (the campaign's own samples)",
+        fig = plotting.robust_spec_fractions("robust_cruise flown on the nonlinear model\n(the campaign's own samples)",
                                              [(k, n.get(k, float("nan")), r.get(k)) for k in keys])
         written.append(_save(fig, out_dir / "fig_campaign.png"))
         figs["campaign"] = "fig_campaign.png"

@@ -70,12 +70,12 @@ def robust_tradeoff(title: str, rows: Sequence[dict]) -> Figure:
 
 def robust_spec_fractions(title: str, groups: Sequence[tuple[str, float, float | None]]) -> Figure:
     """Spec fractions [%] per (controller and plant family): (label, nominal, robust or None)."""
-    fig, ax = plt.subplots(figsize=(6.4, 0.5 * len(groups) + 1.6), layout="constrained")
+    fig, ax = plt.subplots(figsize=(7.2, 0.55 * len(groups) + 2.0), layout="constrained")
     y = np.arange(len(groups))
     nominal = [g[1] for g in groups]
     robust = [np.nan if g[2] is None else g[2] for g in groups]
     ax.barh(y + 0.2, nominal, height=0.4, color=_COLORS["nominal"], label="nominal design")
-    ax.barh(y - 0.2, robust, height=0.4, color=_COLORS["robust"], label="robust design (flown again: MPC unchanged)")
+    ax.barh(y - 0.2, robust, height=0.4, color=_COLORS["robust"], label="robust PID (the MPC flown again, unchanged)")
     for yi, (a, b) in enumerate(zip(nominal, robust)):
         ax.text(a + 0.5, yi + 0.2, f"{a:.1f}", va="center", fontsize=7)
         if np.isfinite(b):
@@ -85,6 +85,6 @@ def robust_spec_fractions(title: str, groups: Sequence[tuple[str, float, float |
     ax.invert_yaxis()
     ax.set_xlim(0, 105)
     ax.set_xlabel("runs meeting the scenario's spec [%]")
-    ax.legend(fontsize=7, loc="lower left")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=7)
     ax.set_title(title, fontsize=10)
     return fig

@@ -21,7 +21,8 @@ its worst case on plants it was not tuned on, and robust_cruise flown with it.
         [--campaigns reports/campaigns]
 
 About 6 + 2 + 25 minutes on 2 cores at the default sizes; CI runs it with an empty box
-(``--set-samples 0 --set-corners 0 --restarts 0 --samples 1``), a smoke run.
+(``--set-samples 0 --set-corners 0 --restarts 0 --samples 1 --floors 0.5,0.8``), a
+smoke run.
 """
 
 from __future__ import annotations
@@ -69,6 +70,7 @@ def main() -> None:
     ap.add_argument("--set-samples", type=int, default=8, help="design set: box samples per alternative")
     ap.add_argument("--set-corners", type=int, default=2, help="design set: box corners per alternative")
     ap.add_argument("--restarts", type=int, default=2, help="the tuner's seeded starts per loop")
+    ap.add_argument("--floors", default="0.4,0.5,0.55,0.65,0.8", help="the trade-off's disk-margin floors")
     ap.add_argument("--out", type=Path, default=Path("reports/robust"))
     ap.add_argument("--campaigns", type=Path, default=Path("reports/campaigns"))
     args = ap.parse_args()
@@ -117,7 +119,7 @@ def _tradeoff(out: Path, args: argparse.Namespace) -> None:
     from petrel_ctrl.scenario import load_scenario
 
     ds = robust.design_set("robust_cruise", samples=args.set_samples, corners=args.set_corners, seed=0)
-    floors = (0.4, 0.5, 0.55, 0.65, 0.8)
+    floors = tuple(float(f) for f in args.floors.split(","))
     print(f"trade-off: the heading loop at disk-margin floors {floors} on {len(ds.members)} plants", flush=True)
     rows = pidtune.tradeoff(params.bundled(), load_scenario("cruise_depth_heading"), ds, "heading", floors,
                             restarts=min(args.restarts, 1))

@@ -18,7 +18,8 @@ from petrel_ctrl.scenario import load_scenario
 
 @pytest.fixture(scope="module")
 def small(r1):
-    return robust.design_set("robust_cruise", samples=1, corners=0, seed=4), load_scenario("cruise_depth_heading")
+    # the two readings' nominal sets: the worst of two plants is still a choice between them
+    return robust.design_set("robust_cruise", samples=0), load_scenario("cruise_depth_heading")
 
 
 @pytest.mark.parametrize("controller", ["pid", "lqi"])

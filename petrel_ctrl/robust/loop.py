@@ -21,6 +21,7 @@ import control
 import numpy as np
 import scipy.linalg
 
+from ..closed_loop import step_metrics
 from ..control.autopilot import topology
 from ..control.pid import PIDGains
 from ..errors import TrimError
@@ -32,7 +33,7 @@ from ..validate import finite_real
 from .designset import DesignSet
 
 __all__ = ["RobustTargets", "LoopPlant", "LoopEvaluation", "disk_margin_siso", "minimal", "loop_plants",
-           "evaluate_loop", "frequency_grid"]
+           "evaluate_loop", "frequency_grid", "unit_step"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -175,7 +176,11 @@ def loop_plants(ds: DesignSet, req: DesignRequest, loop: str, h: float,
 def _close(Ap, Bp, Cy, g: PIDGains, h: float, gyro: bool):
     """The plant (Ap, Bp, Cy: measurement[, rate] rows) closed by the PID ``g``: the closed
     loop's (A, B from the reference, the controller's output row)."""
-    Ak, Bk, Ck, Dk, _ = pid_matrices(g, h, gyro=gyro)
+    return _close_with(Ap, Bp, Cy, *pid_matrices(g, h, gyro=gyro)[:4])
+
+
+def _close_with(Ap, Bp, Cy, Ak, Bk, Ck, Dk):
+    """:func:`_close` with the PID's matrices (:func:`pid_matrices`) already at hand."""
     d_r, Dfb = Dk[:, :1], Dk[:, 1:]
     b_r, Bfb = Bk[:, :1], Bk[:, 1:]
     A = np.block([[Ap + Bp @ Dfb @ Cy, Bp @ Ck], [Bfb @ Cy, Ak]])
@@ -207,10 +212,26 @@ def _iterate(A: np.ndarray, b: np.ndarray, C: np.ndarray, n: int) -> np.ndarray:
     return y
 
 
+def unit_step(A: np.ndarray, B: np.ndarray, C: np.ndarray, n: int, D: float = 0.0) -> np.ndarray:
+    """The unit step response y_0 ... y_n of a stable discrete SISO system (A, B (nx, 1),
+    C (1, nx), D): from its modes, or by iteration if they are ill-conditioned."""
+    Y = _responses(A, B, C, n)
+    return (Y[:, 0] if Y is not None else _iterate(A, B, C, n)) + D
+
+
 def _settle(y: np.ndarray, final: float, band: float, h: float) -> float:
     """The time [s] after which |y - final| stays within ``band``; inf if never."""
     outside = np.nonzero(np.abs(y - final) > band)[0]
     return 0.0 if len(outside) == 0 else (math.inf if outside[-1] == len(y) - 1 else float(outside[-1] + 1) * h)
+
+
+def _reference_step(y: np.ndarray, h: float, band: float) -> tuple[float, float]:
+    """Overshoot [%] and settling time [s] of a unit reference step's samples ``y`` (at
+    ``h`` [s] from the step): the closed-loop runs' own step metrics
+    (:func:`petrel_ctrl.closed_loop.step_metrics`), a step never settled in the window inf."""
+    m = step_metrics(np.arange(len(y)) * h, y, 0.0, 0.0, 1.0, band)
+    st = m["settling_time_s"]
+    return m["overshoot_pct"], (st if math.isfinite(st) else math.inf)
 
 
 def evaluate_loop(g: PIDGains, p: LoopPlant, h: float, gyro: bool, band: float,
@@ -218,7 +239,7 @@ def evaluate_loop(g: PIDGains, p: LoopPlant, h: float, gyro: bool, band: float,
     """One member's closed loop with gains ``g`` (module docstring's criteria)."""
     Ak, Bk, Ck, Dk, _ = pid_matrices(g, h, gyro=gyro)
     Cy = p.C
-    A, B, Cu = _close(p.A, p.B, Cy, g, h, gyro)
+    A, B, Cu = _close_with(p.A, p.B, Cy, Ak, Bk, Ck, Dk)
     rho = float(np.max(np.abs(np.linalg.eigvals(A))))
     nan = math.nan
     if not rho < 1.0:
@@ -234,8 +255,7 @@ def evaluate_loop(g: PIDGains, p: LoopPlant, h: float, gyro: bool, band: float,
     y, yd = Y[:, 0], Y[:, 1]
     if not (np.all(np.isfinite(y)) and np.all(np.isfinite(yd))):
         return LoopEvaluation(p.label, rho, 0.0, nan, math.inf, math.inf, math.inf, math.inf)
-    ov = max(0.0, float(np.max(y)) - 1.0) * 100.0
-    st = _settle(y, 1.0, band, h)
+    ov, st = _reference_step(y, h, band)
     iae = float(np.sum(np.abs(y - 1.0)) * h)
     peak = float(np.max(np.abs(yd)))
     dst = _settle(yd, 0.0, band * peak, h) if peak > 0 else 0.0

@@ -41,8 +41,9 @@ from ..scenario import Scenario
 from ..signals import CONTROL_NAMES
 from ..campaign.spec import load_vehicle
 from .designset import DesignSet, box_parameters, box_plant
+from .loop import _reference_step, unit_step
 
-__all__ = ["MemberResult", "RobustReview", "robust_review", "member_result", "step_metrics", "StabilityMargin",
+__all__ = ["MemberResult", "RobustReview", "robust_review", "member_result", "StabilityMargin",
            "stability_margin", "CRITERIA"]
 
 #: criterion -> (the member result's attribute, True if larger is worse)
@@ -127,28 +128,6 @@ class RobustReview:
                 "worst": self.worst(), "members": [m.summary() for m in self.members]}
 
 
-def step_metrics(sys_A: np.ndarray, sys_B: np.ndarray, sys_C: np.ndarray, sys_D: np.ndarray, h: float,
-                 band: float, duration: float) -> tuple[float, float, float]:
-    """Overshoot [% of the final value], settling time [s] into ``band`` (a fraction of the
-    final value) and IAE [s, of the error from 1] of a discrete SISO system's unit step
-    over ``duration`` [s]; NaN overshoot if it does not reach a finite non-zero final value."""
-    n = int(round(duration / h))
-    x = np.zeros(sys_A.shape[0])
-    y = np.empty(n + 1)
-    b, c, d = sys_B.ravel(), sys_C.ravel(), float(np.squeeze(sys_D))
-    for k in range(n + 1):
-        y[k] = c @ x + d
-        x = sys_A @ x + b
-    if not np.all(np.isfinite(y)):
-        return math.nan, math.inf, math.inf
-    final = 1.0  # a loop with integral action settles to the reference
-    over = max(0.0, float(np.max(y)) - final) / final * 100.0
-    outside = np.nonzero(np.abs(y - final) > band * abs(final))[0]
-    settle = 0.0 if len(outside) == 0 else (math.inf if outside[-1] == n else float(outside[-1] + 1) * h)
-    iae = float(np.sum(np.abs(y - final)) * h)
-    return over, settle, iae
-
-
 def member_result(label: str, phase: str, plant, ctrl, sc: Scenario, vehicle: Vehicle,
                   step_duration: float = 400.0) -> MemberResult:
     """One member's :class:`MemberResult` of the loop (``plant``, ``ctrl``) (module docstring)."""
@@ -163,9 +142,9 @@ def member_result(label: str, phase: str, plant, ctrl, sc: Scenario, vehicle: Ve
             if ref not in ctrl.references or out not in cl.output_labels:
                 continue
             i, o = list(cl.input_labels).index(ref), list(cl.output_labels).index(out)
-            ov, st, _ = step_metrics(A, np.asarray(cl.B)[:, [i]], np.asarray(cl.C)[[o]], np.asarray(cl.D)[o, i],
-                                     ctrl.h, sc.spec.settle_band, step_duration)
-            over[name], settle[name] = ov, st
+            y = unit_step(A, np.asarray(cl.B)[:, [i]], np.asarray(cl.C)[[o]], int(round(step_duration / ctrl.h)),
+                          float(np.asarray(cl.D)[o, i]))
+            over[name], settle[name] = _reference_step(y, ctrl.h, sc.spec.settle_band)
         dn = noise_to_command(plant, ctrl, sc.noise.sigmas())
         rates = dict(zip(CONTROL_NAMES, vehicle.actuators.rate))
         noise = max(v / (rates[c] * ctrl.h) for c, v in dn.items())
@@ -185,7 +164,7 @@ def robust_review(controller: str, design_vehicle: Vehicle, sc: Scenario, ds: De
     results: list[MemberResult] = []
     for k, m in enumerate(ds.members):
         try:
-            for d in _loops(kind, design_vehicle, req, m.vehicle, build):
+            for d in kind.design_loops(design_vehicle, req, m.vehicle, **build):
                 results.append(member_result(m.label, d.phase, d.plant, d.controller, sc, design_vehicle))
         except Exception as exc:  # noqa: BLE001  an unanalysable member is reported, not fatal
             nan = math.nan
@@ -194,11 +173,6 @@ def robust_review(controller: str, design_vehicle: Vehicle, sc: Scenario, ds: De
         if progress is not None:
             progress(k + 1, len(ds.members))
     return RobustReview(controller, sc.name, ds.name, tuple(results))
-
-
-def _loops(kind, design_vehicle: Vehicle, req: DesignRequest, plant: Vehicle, build: dict):
-    """The kind's loops closed on ``plant``, with its build options (a PID gains file)."""
-    return kind.design_loops(design_vehicle, req, plant, **build)
 
 
 @dataclass(frozen=True)
@@ -246,7 +220,7 @@ def stability_margin(controller: str, design_vehicle: Vehicle, sc: Scenario, ds:
         nonlocal evaluations
         evaluations += 1
         try:
-            loops = _loops(kind, design_vehicle, req, box_plant(ds, alt, q), build)
+            loops = kind.design_loops(design_vehicle, req, box_plant(ds, alt, q), **build)
             return max(float(np.max(np.abs(np.linalg.eigvals(np.asarray(closed_loop(lp.plant, lp.controller).A)))))
                        for lp in loops)
         except (ParameterError, TrimError):
@@ -257,22 +231,20 @@ def stability_margin(controller: str, design_vehicle: Vehicle, sc: Scenario, ds:
     review = review or robust_review(controller, design_vehicle, sc, ds, **build)
     by_member = {m.label: m for m in ds.members}
     ranked = sorted((r for r in review.members if not r.error), key=lambda r: -r.spectral_radius)
-    picks: list[tuple[str, np.ndarray]] = []
+    picks: list[tuple[str, np.ndarray]] = []  # (alternative, unit coordinates) to start from
+    picked: set[str] = set()  # a glide member has a result per phase: started from once
     for r in ranked:
         m = by_member[r.label]
-        if len(picks) < starts and all(m.label != p for p, _ in picks) and any(abs(x - 0.5) > 1e-12 for x in m.q):
-            picks.append((m.label, np.asarray(m.q)))
+        if len(picks) < starts and m.label not in picked and any(abs(x - 0.5) > 1e-12 for x in m.q):
+            picked.add(m.label)
+            picks.append((m.alternative, np.asarray(m.q)))
     # too few members off the box's centre (a set of nominals): seeded random corners too,
     # so that the margin is always searched for, never claimed from nothing
     rng = np.random.default_rng(np.random.SeedSequence([ds.seed, 104729]))
-    k = 0
-    while len(picks) < starts:
-        alt = ds.alternatives[k % len(ds.alternatives)]
-        picks.append((f"{alt} random corner {k}", rng.integers(0, 2, d).astype(float)))
-        k += 1
+    for k in range(starts - len(picks)):
+        picks.append((ds.alternatives[k % len(ds.alternatives)], rng.integers(0, 2, d).astype(float)))
     best_k, best, searched = k_max, None, k_max
-    for label, q0 in picks:
-        alt = by_member[label].alternative if label in by_member else label.split(" random corner ")[0]
+    for alt, q0 in picks:
         corner = _worst_corner(lambda q, a=alt: rho(a, q), q0)
         direction = corner - 0.5  # unit box: |direction|_inf = 0.5 at k = 1
         t, reach, t_bad = _first_unstable(lambda t, a=alt: rho(a, 0.5 + t * direction), best_k, tol)

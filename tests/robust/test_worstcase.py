@@ -12,6 +12,7 @@ import pytest
 
 from petrel_ctrl import kinds, robust
 from petrel_ctrl.robust import worstcase
+from petrel_ctrl.robust.loop import _reference_step, unit_step
 from petrel_ctrl.robust.designset import Member
 from petrel_ctrl.scenario import load_scenario
 
@@ -43,11 +44,15 @@ def test_each_members_numbers_are_the_single_plant_analysis(r1, small, controlle
 def test_the_step_metrics_are_a_first_order_lags_closed_form():
     # y_k = 1 - a^k: no overshoot, settles into 2 % after ln(0.02) / ln(a) steps
     a, h = 0.9, 0.5
-    ov, st, iae = worstcase.step_metrics(np.array([[a]]), np.array([[1 - a]]), np.array([[1.0]]),
-                                         np.zeros((1, 1)), h, 0.02, 200.0)
+    y = unit_step(np.array([[a]]), np.array([[1 - a]]), np.array([[1.0]]), 400)
+    np.testing.assert_allclose(y, 1 - a ** np.arange(401), atol=1e-12)
+    ov, st = _reference_step(y, h, 0.02)
+    iae = float(np.sum(np.abs(y - 1.0)) * h)
     k = math.ceil(math.log(0.02) / math.log(a))
     assert ov == 0.0 and st == pytest.approx(k * h)
     assert iae == pytest.approx(h / (1 - a), rel=1e-6)
+    # a response still outside the band at the window's end has not settled: inf
+    assert _reference_step(y[:k - 1], h, 0.02)[1] == math.inf
 
 
 def test_an_unanalysable_member_makes_the_verdict_incomplete(r1, small):

@@ -66,6 +66,7 @@ class DaskExecutor:
         # the scheduler's and nannies' INFO lines (start, retire, close) are not the user's news
         logging.getLogger("distributed").setLevel(logging.ERROR)
         if self._address is not None:
+            _check_address(self._address)
             try:
                 self.client = Client(self._address, timeout="10s")
             except ValueError as exc:  # not an address at all (distributed's parser)
@@ -114,6 +115,23 @@ class DaskExecutor:
     def describe(self) -> str:
         where = self._address or "LocalCluster"
         return f"Dask ({where}, {self.workers} workers)"
+
+
+def _check_address(address: str) -> None:
+    """Refuse an address that cannot name a scheduler before a client is started for it.
+
+    A Client started for a malformed address only fails once its IO loop runs, and on a
+    loaded machine that loop's own 10 s start-up wait can fail first (an AssertionError
+    from inside distributed, seen in CI); distributed's parser answers at once."""
+    from distributed.comm.addressing import get_address_host_port, parse_address
+
+    try:
+        scheme, _ = parse_address(address)
+        if scheme in ("tcp", "tls", "ws", "wss"):  # the schemes that need a host and a port
+            get_address_host_port(address)
+    except ValueError as exc:
+        raise CampaignError(f"--scheduler {address!r}: not a scheduler address ({exc}); expected "
+                            "e.g. tcp://10.0.0.5:8786") from None
 
 
 def executor(kind: str = "dask", workers: int | None = None, address: str | None = None):

@@ -53,6 +53,6 @@ def test_a_failed_connection_is_not_taken_for_an_entered_executor():
 @pytest.mark.parametrize("address", ["notanaddress", "tcp://", "::"])
 def test_a_scheduler_that_is_not_an_address_is_named(address):
     # distributed's own ValueError used to escape as a traceback
-    with pytest.raises(CampaignError, match=r"--scheduler .*: (not a scheduler address|cannot connect)"):
+    with pytest.raises(CampaignError, match=r"--scheduler .*: not a scheduler address"):
         with cp.DaskExecutor(address=address):
             pass

@@ -35,17 +35,19 @@ def _strip(d):
     return d
 
 
-def snapshot(duration: float | None = None) -> dict:
+def snapshot(duration: float | None = None, scenarios=BUNDLED_SCENARIOS, sections=None) -> dict:
+    """The metrics of ``scenarios`` (PID and MPC) and the quick report's summary (only
+    ``sections`` of it, if given)."""
     v = params.load()
     out: dict = {"scenarios": {}}
-    for name in BUNDLED_SCENARIOS:
+    for name in scenarios:
         sc = load_scenario(name)
         for c in ("pid", "mpc"):
             ctrl = autopilots.pid_autopilot(v, sc) if c == "pid" else autopilots.mpc_autopilot(v, sc)
             res = closed_loop.run(v, sc, ctrl, duration=duration)
             out["scenarios"][f"{name}/{c}"] = _strip(report.closed_loop_summary(res))
     with tempfile.TemporaryDirectory() as tmp:
-        rep = stability_report.build(v, Path(tmp), quick=True, progress=False)
+        rep = stability_report.build(v, Path(tmp), quick=True, progress=False, sections=sections)
         out["report"] = _strip(report.jsonable(rep.summary))
     return out
 
@@ -74,8 +76,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--compare", type=Path, default=None, help="an earlier snapshot to compare with")
     ap.add_argument("--rtol", type=float, default=1e-6)
     ap.add_argument("--duration", type=float, default=None, help="shorten every run [s] (a quick look)")
+    ap.add_argument("--scenarios", default=",".join(BUNDLED_SCENARIOS),
+                    help="comma-separated bundled scenarios (default: all)")
+    ap.add_argument("--sections", default=None, help="comma-separated report sections (default: all)")
     args = ap.parse_args(argv)
-    snap = snapshot(args.duration)
+    names = [s.strip() for s in args.scenarios.split(",") if s.strip()]
+    unknown = sorted(set(names) - set(BUNDLED_SCENARIOS))
+    if unknown:
+        ap.error(f"--scenarios: {', '.join(unknown)} not bundled; expected some of {', '.join(BUNDLED_SCENARIOS)}")
+    sections = None if args.sections is None else stability_report.sections_named(args.sections.split(","))
+    snap = snapshot(args.duration, names, sections)
     args.out.write_text(json.dumps(snap, indent=1) + "\n")
     print(f"wrote {args.out}")
     if args.compare is None:

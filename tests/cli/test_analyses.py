@@ -25,7 +25,8 @@ RUNS = {
                             ["out/index.html", "out/summary.json"]),
     "design_channels.py": (["glide", "--speed", "0.4"], []),
     "synthetic_dive.py": (["--out", "sd", "--duration", "20"], ["sd/synthetic_dive.toml", "sd/synthetic_dive.csv"]),
-    "behaviour_snapshot.py": (["--duration", "20", "--out", "snap.json"], ["snap.json"]),
+    "behaviour_snapshot.py": (["--duration", "20", "--scenarios", "cruise_depth_step,glide_sawtooth", "--sections",
+                              "trim families,modes", "--out", "snap.json"], ["snap.json"]),
     "bench_campaign.py": (["--quick"], []),
     # mutation testing takes hours and the mutation extra: here only that it starts and says how to use it
     "mutation.py": (["--help"], []),

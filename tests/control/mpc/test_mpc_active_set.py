@@ -48,7 +48,7 @@ def _qp_with_osqp_reference(m, w, x0, u_prev, r, y_shift=None):
     return q, res, (P, qv, A, l, u)
 
 
-@pytest.mark.slow  # ~20 s: each reference is a cold, polished OSQP solve of the horizon-40 QP
+@pytest.mark.slow  # ~30 s: each reference is a cold, polished OSQP solve of the horizon-40 QP
 def test_active_set_plans_along_a_saturating_closed_loop_are_the_optimum(r1):
     """Along the depth-and-heading run with the heading asked at once (rudder and rates
     saturate): every active-set plan, states, inputs and slacks, equals the tight OSQP
@@ -70,11 +70,13 @@ def test_active_set_plans_along_a_saturating_closed_loop_are_the_optimum(r1):
     cl.run(r1, sc, a, duration=120.0)
     assert len(seen) > 20
     held = 0
-    for (P, q, A, l, u), z, side in seen[::3]:
+    # every 8th plan (48 of about 385): the badly conditioned ones take OSQP seconds each
+    checked = seen[::8]
+    for (P, q, A, l, u), z, side in checked:
         np.testing.assert_allclose(z, _tight(P, q, A, l, u), atol=1e-7)
         assert _within_bounds(A, z, l, u, 1e-9)
         held += int(np.count_nonzero(side) > 0)
-    assert held == len(seen[::3])  # each held some bound (else the unconstrained optimum)
+    assert held == len(checked)  # each held some bound (else the unconstrained optimum)
 
 
 def test_a_plan_past_a_soft_bound_carries_its_slack(small):

@@ -12,7 +12,7 @@ import pytest
 
 matplotlib.use("Agg")
 # the tests design everything afresh and never write the user's cache folder
-# (tests/test_diskcache.py points it at a temporary one)
+# (tests/closed_loop/test_diskcache.py points it at a temporary one)
 os.environ["PETREL_CTRL_CACHE"] = "off"
 
 from petrel_ctrl import params  # noqa: E402

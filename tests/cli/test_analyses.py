@@ -18,7 +18,7 @@ RUNS = {
     "trim_families.py": (["--quick", "--out", "out"], ["out/trim_families.json", "out/trim_glide.png"]),
     "bench_simulate.py": (["--quick", "--repeat", "1"], []),
     "bench_trim.py": (["--quick"], []),
-    # a smoke run of the report (two sections): the whole report is built by tests/test_report.py
+    # a smoke run of the report (two sections): the whole report is built by tests/stability_report/test_report.py
     "bench_report.py": (["--quick", "--sections", "trim families,modes"], []),
     "bench_mpc.py": (["--quick"], []),
     "stability_report.py": (["--quick", "--sections", "trim families,modes", "--out", "out", "--no-progress"],

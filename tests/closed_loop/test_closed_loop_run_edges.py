@@ -14,8 +14,9 @@ import pytest
 from petrel_ctrl import autopilots, simulate
 from petrel_ctrl import closed_loop as cl
 from petrel_ctrl.errors import DivergenceError, InputError
+from petrel_ctrl.model import N_STATES
 from petrel_ctrl.scenario import load_scenario
-from petrel_ctrl.signals import CONTROL_NAMES
+from petrel_ctrl.signals import CONTROL_NAMES, STATE_INDEX
 
 
 class Held:
@@ -108,3 +109,84 @@ def test_max_duration_itself_is_accepted(r1, monkeypatch):
 def test_the_saturation_times_are_empty_without_saturation_events(r1):
     res = cl.run(r1, load_scenario("cruise_depth_step"), Held(0.0), duration=1.0)
     assert res.metrics["saturation_time_s"] == {}
+
+
+# --- test_closed_loop_in_a_current ------------------------------------------------
+# A closed loop in a uniform horizontal current: the motion through the water is the same
+# as in still water (the model's forces act on the water-relative velocity), and the track
+# over the ground is shifted by the current's drift, c t.
+
+def test_a_uniform_current_drifts_the_track_and_leaves_the_motion_through_the_water(r1):
+    still = dataclasses.replace(load_scenario("cruise_depth_step"), duration=20.0)
+    c, direction = 0.3, 30.0  # m/s, deg (towards, from north)
+    flowing = dataclasses.replace(still, current=dataclasses.replace(
+        still.current, speed_surface=c, speed_deep=c, direction_surface_deg=direction, direction_deep_deg=direction))
+    a = cl.run(r1, still, autopilots.pid_autopilot(r1, still))
+    b = cl.run(r1, flowing, autopilots.pid_autopilot(r1, flowing))
+    i = STATE_INDEX
+    body = [i[n] for n in ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "z")]
+    np.testing.assert_allclose(b.x[:, body], a.x[:, body], atol=1e-9)
+    drift_n, drift_e = c * math.cos(math.radians(direction)) * a.t, c * math.sin(math.radians(direction)) * a.t
+    np.testing.assert_allclose(b.x[:, i["x"]] - a.x[:, i["x"]], drift_n, atol=1e-9)
+    np.testing.assert_allclose(b.x[:, i["y"]] - a.x[:, i["y"]], drift_e, atol=1e-9)
+    assert abs(drift_e[-1]) > 1.0  # the test sees a drift of metres
+
+
+# --- test_measurement_noise_stream ------------------------------------------------
+# The sensors' noise is the seeded standard-normal stream, seven draws a sample in the order
+# depth, pitch, roll, heading, speed, pitch rate, yaw rate: a run's noise is reproducible from
+# its seed alone.
+
+def test_two_samples_take_draws_1_to_7_and_8_to_14():
+    noise = load_scenario("cruise_depth_step").noise
+    x = np.arange(1.0, N_STATES + 7.0) * 0.01
+    rng = np.random.default_rng(42)
+    first, second = cl.measure(x, noise, rng), cl.measure(x, noise, rng)
+    e = np.random.default_rng(42).standard_normal(14)
+    d = math.radians
+    i = STATE_INDEX
+    for m, k in ((first, 0), (second, 7)):
+        assert m.z == pytest.approx(x[i["z"]] + noise.depth * e[k], abs=1e-15)
+        assert m.theta == pytest.approx(x[i["theta"]] + d(noise.pitch_deg) * e[k + 1], abs=1e-15)
+        assert m.phi == pytest.approx(x[i["phi"]] + d(noise.roll_deg) * e[k + 2], abs=1e-15)
+        assert m.psi == pytest.approx(x[i["psi"]] + d(noise.heading_deg) * e[k + 3], abs=1e-15)
+        assert m.u == pytest.approx(x[i["u"]] + noise.speed * e[k + 4], abs=1e-15)
+        assert m.q == pytest.approx(x[i["q"]] + d(noise.rate_degps) * e[k + 5], abs=1e-15)
+        assert m.r == pytest.approx(x[i["r"]] + d(noise.rate_degps) * e[k + 6], abs=1e-15)
+        np.testing.assert_array_equal(m.act, x[N_STATES:])  # the encoders: exact
+
+
+# --- test_pump_energy_near_the_surface --------------------------------------------
+# The buoyancy pump's work is g z dm against the ambient pressure: it scales with the depth
+# from the surface down (0.5 m deep costs half of 1 m), and pumping at or above the surface
+# (z <= 0, NED) costs nothing.
+
+def _run(sc, z_of_t, m0_of_t):
+    t = np.arange(0.0, 20.0 + sc.dt / 2, sc.dt)
+    x = np.zeros((len(t), 18))
+    x[:, 0] = 0.5
+    x[:, STATE_INDEX["z"]] = z_of_t(t)
+    x[:, 12] = m0_of_t(t)
+    return cl.ClosedLoopResult(t=t, x=x, u=np.zeros((len(t), 6)), scenario=sc.name, controller="synthetic",
+                               refs={"depth": np.full(len(t), np.nan),
+                                     "heading": np.full(len(t), math.radians(sc.glide.heading_deg)),
+                                     "speed": np.full(len(t), np.nan)}, metrics={})
+
+
+@pytest.mark.parametrize("depth, expected_per_kg", [(0.5, 0.5), (0.25, 0.25), (0.0, 0.0), (-0.3, 0.0)])
+def test_pumping_a_kilogram_out_near_the_surface(r1, depth, expected_per_kg):
+    sc = load_scenario("glide_sawtooth")
+    res = _run(sc, lambda t: np.full(len(t), depth), lambda t: np.linspace(0.5, -0.5, len(t)))
+    e = cl._metrics(r1, sc, res)["energy_buoyancy_J"]
+    assert e == pytest.approx(r1.environment.g * expected_per_kg, rel=1e-9, abs=1e-12)
+
+
+def test_the_work_follows_the_depth_where_each_step_is_pumped(r1):
+    # 1 kg out while rising from 0.8 m to 0.2 m at a constant rate: g * mean depth of the steps
+    sc = load_scenario("glide_sawtooth")
+    res = _run(sc, lambda t: 0.8 - 0.6 * t / 20.0, lambda t: 0.5 - t / 20.0)
+    z = res.x[:-1, STATE_INDEX["z"]]
+    dm = -np.diff(res.x[:, 12])
+    e = cl._metrics(r1, sc, res)["energy_buoyancy_J"]
+    assert e == pytest.approx(r1.environment.g * float(np.sum(z * dm)), rel=1e-12)
+    assert e == pytest.approx(r1.environment.g * 0.5, rel=0.02)

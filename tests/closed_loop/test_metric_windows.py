@@ -10,7 +10,12 @@ import numpy as np
 import pytest
 
 from petrel_ctrl import closed_loop as cl
-from petrel_ctrl.scenario import ScenarioError, bundled_scenario_text, load_scenario, loads_scenario
+from petrel_ctrl.scenario import (
+    ScenarioError,
+    bundled_scenario_text,
+    load_scenario,
+    loads_scenario,
+)
 from petrel_ctrl.signals import STATE_INDEX
 
 
@@ -75,3 +80,39 @@ def test_an_unknown_key_names_its_scenario_table(table):
     text = bundled_scenario_text("glide_sawtooth_current").replace(f"[{table}]", f"[{table}]\nbogus = 1\n", 1)
     with pytest.raises(ScenarioError, match=rf"x\.toml: \[{table}\] unknown key\(s\) \['bogus'\]"):
         loads_scenario(text, origin="x.toml")
+
+
+# --- test_steady_state_window -----------------------------------------------------
+# step_metrics' steady-state error is the mean |y - y1| over the last tenth of the time after
+# the step, on a coarse grid where one sample more or less changes it.
+
+def test_the_mean_error_over_the_last_tenth():
+    t = np.arange(0.0, 101.0, 10.0)  # 0, 10, ..., 100 s; the last tenth after t = 0: t >= 90
+    y = np.ones_like(t)
+    y[8], y[9], y[10] = 5.0, 1.2, 1.0  # at 80, 90, 100 s
+    m = cl.step_metrics(t, y, 0.0, 0.0, 1.0, 0.02)
+    assert m["steady_state_error"] == pytest.approx(0.1)  # mean(0.2, 0.0): 80 s is outside
+    # a later step: the window is a tenth of the time after it (t >= 96 with a step at 60 s)
+    t2 = np.arange(0.0, 100.5, 1.0)
+    y2 = np.where(t2 >= 96.0, 1.5, 1.0)
+    assert cl.step_metrics(t2, y2, 60.0, 0.0, 1.0, 0.02)["steady_state_error"] == pytest.approx(0.5)
+
+
+# --- test_step_window_start -------------------------------------------------------
+# The step metrics' window starts at the step's own sample: a response still at y0 there
+# and at y1 from the next sample on settles in one sample.
+
+@pytest.mark.parametrize("dt", [0.1, 0.5])
+def test_a_one_sample_delay_settles_in_one_sample(dt):
+    t = np.arange(0.0, 50.0, dt)
+    t_step = t[40]
+    y = np.where(t > t_step, 3.0, 1.0)  # y0 = 1 at the step's sample, y1 = 3 after
+    m = cl.step_metrics(t, y, t_step, 1.0, 3.0, 0.02)
+    assert m["settling_time_s"] == pytest.approx(dt, abs=1e-12)
+    assert m["rise_time_s"] == 0.0 and m["overshoot_pct"] == 0.0
+
+
+def test_a_response_already_there_at_the_step_settles_at_once():
+    t = np.arange(0.0, 50.0, 0.1)
+    y = np.where(t >= t[40], 3.0, 1.0)
+    assert cl.step_metrics(t, y, t[40], 1.0, 3.0, 0.02)["settling_time_s"] == 0.0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import control
 import numpy as np
@@ -11,7 +12,8 @@ import pytest
 from petrel_ctrl import linearization as lin
 from petrel_ctrl.control import autopilot as ap
 from petrel_ctrl.control.pid import PID, PIDGains, PIDLimits
-from petrel_ctrl.control.tuning import LoopTarget, TuningError, tune_pid
+from petrel_ctrl.control.tuning import LoopTarget, TuningError, pid_tf, tune_pid
+from petrel_ctrl.errors import InputError
 
 
 def test_pid_terms_against_closed_forms():
@@ -224,3 +226,124 @@ def test_the_glide_pid_designed_on_r1_holds_heading_on_reading_b(r1, reading_b):
     res = closed_loop.run(reading_b, sc, autopilots.pid_autopilot(r1, sc), duration=1500.0)
     psi = np.degrees(res["psi"][res.t > 900.0])
     assert np.ptp(psi) < 2 * sc.spec.heading_tol_deg and abs(psi.mean() - 45.0) < sc.spec.heading_tol_deg
+
+
+# --- test_pid_non_finite_inputs ---------------------------------------------------
+# PID.step refuses a set point, measurement or rate that is not finite, and a refused
+# sample leaves the controller's state as it was (the next good sample gives what it would
+# have given).
+
+def _pid():
+    return PID(PIDGains(kp=2.0, ki=0.5, kd=1.0, t_f=0.2), PIDLimits(u_min=-1.0, u_max=1.0, rate_max=2.0), 0.1)
+
+
+@pytest.mark.parametrize("args, shown", [
+    ((math.nan, 0.0, None), "r = nan, y = 0.0, y_rate = None"),
+    ((0.0, math.inf, None), "r = 0.0, y = inf, y_rate = None"),
+    ((0.0, 0.0, -math.inf), "r = 0.0, y = 0.0, y_rate = -inf"),
+    ((0.0, 0.1, math.nan), "r = 0.0, y = 0.1, y_rate = nan"),
+])
+def test_a_non_finite_sample_is_named_and_changes_nothing(args, shown):
+    good, hit = _pid(), _pid()
+    for p in (good, hit):
+        p.step(0.5, 0.1)
+    with pytest.raises(InputError, match="^" + re.escape(f"PID.step: {shown}: expected finite numbers")):
+        hit.step(*args)
+    assert hit.step(0.5, 0.12, 0.3) == good.step(0.5, 0.12, 0.3)
+    assert hit.integral == good.integral and math.isfinite(hit.integral)
+
+
+# --- test_pid_gains_messages ------------------------------------------------------
+# PID gains that are not numbers, not finite, or a set-point weight outside [0, 1] are
+# refused with the gain's name, its value and what is expected.
+
+@pytest.mark.parametrize("name", ["kp", "ki", "kd", "t_f", "b", "t_y"])
+@pytest.mark.parametrize("value", [math.nan, math.inf, "1.0", True])
+def test_a_gain_that_is_no_finite_number_is_named(name, value):
+    with pytest.raises(InputError, match="^" + re.escape(f"PID gain {name} = {value!r}: expected a finite number") + "$"):
+        PIDGains(**{"kp": 1.0, name: value})
+
+
+@pytest.mark.parametrize("b", [-0.1, 1.5])
+def test_a_set_point_weight_outside_0_1_is_named(b):
+    with pytest.raises(InputError, match="^" + re.escape(f"PID set-point weight b = {b!r}: expected a value in [0, 1]") + "$"):
+        PIDGains(kp=1.0, b=b)
+    assert PIDGains(kp=1.0, b=0.0).b == 0.0 and PIDGains(kp=1.0, b=1.0).b == 1.0
+
+
+# --- test_pid_reset_defaults ------------------------------------------------------
+# A PID reset without a measurement starts from y = 0: the first sample at y = 0 has no
+# derivative kick (and no low-pass transient), and a bumpless reset to u0 with the default
+# measurement gives u0 at (r, y) = (0, 0).
+
+GAINS = PIDGains(kp=2.0, ki=0.5, kd=3.0, t_f=0.2, t_y=0.3)
+
+
+def _pid_pid_reset_defaults():
+    return PID(GAINS, PIDLimits(u_min=-10.0, u_max=10.0), h=0.1, u_ff=0.4)
+
+
+def test_a_reset_without_y_has_no_derivative_kick_at_y_zero():
+    pid = _pid_pid_reset_defaults()
+    pid.step(1.0, 5.0)  # leave state behind
+    pid.reset()
+    assert pid.step(0.0, 0.0) == pytest.approx(0.4, abs=1e-15)  # u_ff alone
+
+
+def test_a_bumpless_reset_without_y_gives_u0_at_the_origin():
+    pid = _pid_pid_reset_defaults()
+    pid.step(1.0, 5.0)
+    pid.reset(u0=-1.3)
+    assert pid.step(0.0, 0.0) == pytest.approx(-1.3, abs=1e-12)
+
+
+# --- test_pid_sample_time ---------------------------------------------------------
+# A PID runs at a positive, finite sample time: 0, a negative and a non-finite h are
+# refused with the value and what is expected; a very short one is accepted.
+
+@pytest.mark.parametrize("h", [0.0, -0.1, math.inf, math.nan, "0.1", True])
+def test_a_non_positive_or_non_finite_sample_time_is_refused(h):
+    unit = " s" if isinstance(h, float) else ""  # a non-number is not one of seconds
+    with pytest.raises(InputError, match="^" + re.escape(f"PID sample time h = {h!r}{unit}: expected a value > 0 s") + "$"):
+        PID(PIDGains(kp=1.0), PIDLimits(), h)
+
+
+def test_a_short_sample_time_is_accepted():
+    assert PID(PIDGains(kp=1.0), PIDLimits(), 1e-6).step(1.0, 0.0) == pytest.approx(1.0)
+
+
+# --- test_pid_tf_and_tuned_step ---------------------------------------------------
+# The PID's transfer function against its formula evaluated pointwise, the measurement
+# low-pass t_y included; and a tuned loop's step metrics against the closed loop's step
+# response read off by hand (10-90 % rise, overshoot, the last exit from a 2 % band).
+
+@pytest.mark.parametrize("g", [PIDGains(kp=1.5, ki=0.2, kd=0.8, t_f=0.1, t_y=0.5),
+                               PIDGains(kp=0.7, t_y=2.0), PIDGains(kp=2.0, ki=0.5)])
+def test_the_pid_transfer_function_is_its_formula(g):
+    C = pid_tf(g)
+    for w in (0.01, 0.3, 1.0, 7.0):
+        s = 1j * w
+        want = (g.kp + g.ki / s + g.kd * s / (g.t_f * s + 1)) / (g.t_y * s + 1)
+        assert complex(C(s)) == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("P, target, t_end", [
+    (control.tf([1.0], [1.0, 0.1, 1.0]), LoopTarget(max_crossover=2.0, min_damping=0.4, derivative_filter=5.0), 200.0),
+    # a 100 s lag crossing at 0.01 rad/s: a loop settling in minutes whose sample-delay
+    # poles are fast (|p| ~ 20 /s), from which python-control's default step horizon
+    # (2.3 s) never reaches the 10 % crossing
+    (control.tf([1.0], [100.0, 1.0]), LoopTarget(max_crossover=0.01), 5000.0),
+])
+def test_a_tuned_loops_step_metrics_are_its_step_response_read_off(P, target, t_end):
+    loop = tune_pid(P, target, h=0.5)
+    T = control.feedback(loop.loop, 1)
+    t = np.linspace(0.0, t_end, 200001)
+    _, y = control.step_response(T, t)
+    yf = float(y[-1])
+    outside = np.flatnonzero(np.abs(y - yf) > 0.02 * abs(yf))
+    settling = t[outside[-1] + 1]
+    rise = t[np.argmax(y >= 0.9 * yf)] - t[np.argmax(y >= 0.1 * yf)]
+    overshoot = 100.0 * (y.max() - yf) / yf
+    assert loop.step["settling_time_s"] == pytest.approx(settling, rel=0.02)
+    assert loop.step["rise_time_s"] == pytest.approx(rise, rel=0.02)
+    assert loop.step["overshoot_pct"] == pytest.approx(overshoot, abs=0.5)

@@ -1,4 +1,4 @@
-"""The LQI kind's own promises, beyond the contract every kind keeps (tests/test_kinds.py):
+"""The LQI kind's own promises, beyond the contract every kind keeps (tests/kinds/test_kinds.py):
 its gain is the LQR of the integrator-augmented model (against python-control's dlqr, an
 independent Riccati solver), the integrators neither wind up under the governor nor when
 clipped, the depth governor holds the pitch inside the scenario's bound on the design model

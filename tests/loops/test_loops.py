@@ -4,6 +4,7 @@ frequency response against the exact linear one."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import control
@@ -20,6 +21,7 @@ from petrel_ctrl.loops import (
     analyse_loop,
     broken_loop,
     classical_margins,
+    design_loops,
     disk_margin,
     measure_response,
     mpc_controller,
@@ -412,6 +414,7 @@ def test_review_flags_a_two_step_horizon(r1):
 def test_review_flags_conflicting_hard_bounds(r1):
     """Hard depth bounds that exclude the trim's own depth (10 m, bounds from 20 m)."""
     import dataclasses
+
     from petrel_ctrl.kinds.mpc import review as review_mpc
     sc = load_scenario("cruise_depth_heading")
     sc = dataclasses.replace(sc, mpc=dataclasses.replace(sc.mpc, hard_bounds=True, depth_min=20.0))
@@ -424,6 +427,7 @@ def test_review_flags_an_undetectable_disturbance_model(r1):
     """A disturbance model with one disturbance entering twice (two identical columns of E):
     no measurement can tell them apart."""
     import dataclasses
+
     from petrel_ctrl.control.mpc import LinearMPC
     from petrel_ctrl.kinds.mpc import review as review_mpc
     sc = load_scenario("cruise_depth_heading")
@@ -486,8 +490,8 @@ def test_envelope_margins_mark_a_missing_trim_incomplete(r1):
     13.6): that row is 'incomplete' with the reason, not stable; the 1 m/s row is analysed.
     A speed outside the scenario's range is an input error naming it."""
     from petrel_ctrl import params
-    from petrel_ctrl.loops import envelope_margins
     from petrel_ctrl.errors import ScenarioError
+    from petrel_ctrl.loops import envelope_margins
     text = params.bundled_text().replace('n = { min = -17.0, max = 17.0,', 'n = { min = -10.0, max = 10.0,')
     weak = params.loads(text, "weak propeller")
     sc = load_scenario("cruise_depth_heading")
@@ -504,6 +508,7 @@ def test_review_flags_a_speed_the_fixed_mpc_is_unstable_at(r1):
     the 0.8 m/s plant is unstable (the nonlinear run's heading oscillation grows); the PID's
     fixed design holds there; a scheduled MPC is not judged on its design speed's model."""
     import dataclasses
+
     from petrel_ctrl.loops import speed_range_checks
     sc = load_scenario("cruise_speed_step")
     sc = dataclasses.replace(sc, initial_speed=1.5, speed_ref=((0.0, 1.5), (20.0, 0.8)),
@@ -542,3 +547,30 @@ def test_envelope_checks_judge_each_trim_as_the_point_is_judged():
     }
     (missing,) = [c for c in envelope_checks(rows, "m/s") if c.name.endswith("analysed")]
     assert "TrimError: no cruise trim" in missing.detail and missing.value is None
+
+
+# --- test_design_cache ------------------------------------------------------------
+# The MPC design cache of loops.design_loops is keyed on what the design reads: a case
+# that varies only the references reuses the design, one that changes what the design reads
+# (noise, trim depth, options) gets its own.
+
+def _K(v, sc):
+    ((loop,),) = [design_loops(v, sc, "mpc")]
+    return loop.controller
+
+
+def test_the_mpc_design_is_shared_only_by_scenarios_it_cannot_tell_apart(r1):
+    sc = load_scenario("cruise_depth_step")
+    K = _K(r1, sc)
+    varied = dataclasses.replace(sc, depth_ref=((0.0, 10.0), (5.0, 60.0)), heading_ref_deg=((0.0, 40.0),), seed=9,
+                                 name="another")
+    assert _K(r1, varied) is K
+    noisier = dataclasses.replace(sc, noise=dataclasses.replace(sc.noise, depth=0.5))
+    deeper = dataclasses.replace(sc, initial_depth=40.0)
+    bounded = dataclasses.replace(sc, limits=dataclasses.replace(sc.limits, pitch_max_deg=30.0))
+    for other in (noisier, deeper, bounded):
+        K2 = _K(r1, other)
+        assert K2 is not K
+    # the Kalman gain follows the depth noise; the trim follows the initial depth
+    assert not np.allclose(np.asarray(_K(r1, noisier).sys.B), np.asarray(K.sys.B))
+    assert _K(r1, deeper).trim.x[11] == 40.0 and K.trim.x[11] == sc.initial_depth

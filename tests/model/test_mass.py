@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import warnings
+
+import casadi as ca
 import numpy as np
 import pytest
-
-from petrel_ctrl import mass
-
 import spec_model
+
+from petrel_ctrl import linearization as lin
+from petrel_ctrl import mass, trim
 
 
 def test_neutral_mass_properties_match_model_md(r1):
@@ -80,8 +83,9 @@ def test_mass_properties_equal_an_independent_evaluation(odd_mass, roll_unit, ro
 
 @pytest.mark.parametrize("u", [(0.8, 0.17, 1.1), (-0.6, -0.09, -0.7)])
 def test_symbolic_mass_properties_evaluate_to_the_numeric_ones(odd_mass, u):
-    import casadi as ca
     from dataclasses import replace
+
+    import casadi as ca
     v = replace(odd_mass, model=replace(odd_mass.model, roll_unit="p+r", roll_inertia_rotates=True))
     s = ca.SX.sym("s", 3)
     m_v, r_G, J = mass.mass_properties(v, s[0], s[1], s[2])
@@ -102,3 +106,74 @@ def test_rigid_body_mass_matrix_maps_velocities_to_momenta():
     M = np.asarray(mass.M_RB(m, r_G, J))
     expected = np.concatenate([m * (nu + np.cross(om, r_G)), m * np.cross(r_G, nu) + J @ om])
     np.testing.assert_allclose(M @ np.concatenate([nu, om]), expected, rtol=1e-13)
+
+
+# --- test_mass_symbolic -----------------------------------------------------------
+# M_RB with any one of its arguments a CasADi symbol (the others numbers): a symbolic
+# matrix that evaluates to the numeric one (identification makes single parameters symbols).
+
+M_V, R_G = 131.5, np.array([0.03, -0.02, 0.05])
+J_B = np.array([[2.0, 0.1, 0.3], [0.1, 90.0, -0.2], [0.3, -0.2, 91.0]])
+
+
+@pytest.mark.parametrize("which", ["m_v", "r_G", "J_B"])
+def test_one_symbolic_argument_gives_a_symbolic_matrix(which):
+    numeric = np.asarray(mass.M_RB(M_V, R_G, J_B))
+    args = {"m_v": M_V, "r_G": R_G, "J_B": J_B}
+    shape = {"m_v": (1, 1), "r_G": (3, 1), "J_B": (3, 3)}[which]
+    s = ca.SX.sym("s", *shape)
+    args[which] = s
+    M = mass.M_RB(args["m_v"], args["r_G"], args["J_B"])
+    assert isinstance(M, ca.SX) and M.shape == (6, 6)
+    value = {"m_v": M_V, "r_G": R_G, "J_B": J_B}[which]
+    got = np.array(ca.Function("M", [s], [M])(np.reshape(value, shape, order="F")))
+    np.testing.assert_allclose(got, numeric, rtol=1e-14)
+
+
+@pytest.mark.parametrize("which", [0, 1, 2], ids=["m_b", "l_p", "gamma_r"])
+def test_one_symbolic_control_gives_symbolic_mass_properties(r1, which):
+    u = [0.4, 0.1, 0.6]
+    numeric = mass.mass_properties(r1, *u)
+    s = ca.SX.sym("s")
+    args = list(u)
+    args[which] = s
+    out = mass.mass_properties(r1, *args)
+    assert all(isinstance(o, ca.SX) for o in out[1:])
+    got = ca.Function("mp", [s], list(out))(u[which])
+    for g, n in zip(got, numeric):
+        np.testing.assert_allclose(np.array(g).reshape(np.shape(n)), n, rtol=1e-13, atol=1e-15)
+
+
+# --- test_mass_contract -----------------------------------------------------------
+# Shapes and warnings of the numeric mass-distribution and Jacobian paths, which the
+# numbers alone cannot show (CasADi broadcasts a 3x1 zero against a 3x3 in a sum, and
+# np.ravel on a CasADi matrix works today through a legacy path CasADi says will change).
+
+def test_every_body_has_a_position_vector_and_a_3x3_inertia(r1):
+    bodies = mass.bodies(r1, 0.3, 0.01, 0.2)
+    assert len(bodies) == 5
+    for m, r, J in bodies:
+        assert np.shape(np.array(r, dtype=float)) in ((3, 1), (3,))
+        assert np.array(J, dtype=float).shape == (3, 3)
+    # the ballast is a point mass: no inertia of its own
+    np.testing.assert_array_equal(np.array(bodies[-1][2], dtype=float), np.zeros((3, 3)))
+
+
+def test_numeric_mass_properties_are_plain_arrays_without_warnings(r1):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # CasADi's FutureWarning on a numpy call on a DM included
+        r = mass.r_cg_b(r1, 0.3, 0.01, 0.2)
+        m_v, r_G, J = mass.mass_properties(r1, 0.3, 0.01, 0.2)
+    assert isinstance(r, np.ndarray) and r.dtype == np.float64 and r.shape == (3,)
+    np.testing.assert_array_equal(r, r_G)
+    assert isinstance(J, np.ndarray) and J.shape == (3, 3)
+
+
+def test_jacobians_default_to_the_model_without_actuators(r1):
+    tp = trim.trim_cruise(r1, n=13.3)
+    A, B, Cy, Dy = lin.jacobians(tp)
+    assert A.shape == (12, 12) and B.shape == (12, 6)
+    assert Cy.shape == (len(lin.EXTRA_OUTPUTS), 12) and Dy.shape == (len(lin.EXTRA_OUTPUTS), 6)
+    Aa = lin.jacobians(tp, actuators=True)[0]
+    assert Aa.shape == (18, 18)
+    np.testing.assert_allclose(Aa[:12, :12], A, rtol=1e-12, atol=1e-12)

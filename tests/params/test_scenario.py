@@ -8,14 +8,16 @@ import dataclasses
 import math
 import re
 
+import numpy as np
 import pytest
 
+from petrel_ctrl import trim
+from petrel_ctrl.errors import ScenarioError
 from petrel_ctrl.scenario import (
     Current,
     Glide,
     MPCOptions,
     Scenario,
-    ScenarioError,
     bundled_scenario_text,
     load_scenario,
     loads_scenario,
@@ -123,3 +125,214 @@ def test_a_cruise_needs_its_initial_speed_when_built_directly():
         dataclasses.replace(sc, initial_speed=None)
     g = load_scenario("glide_sawtooth")
     assert dataclasses.replace(g, initial_speed=None).initial_speed is None
+
+
+# --- test_reference_table_errors_name_the_file ------------------------------------
+# A bad reference table in a scenario file is refused naming the file first, for each of
+# the three references (depth, heading, speed), whichever way the table is wrong.
+
+CRUISE_REFERENCE_TABLE_ERRORS_NAME_THE_FILE = bundled_scenario_text("cruise_depth_step")
+LINES = {"depth": "depth = [[0.0, 10.0], [20.0, 30.0]]", "heading_deg": "heading_deg = [[0.0, 0.0]]",
+         "speed": "speed = [[0.0, 1.5]]"}
+
+
+@pytest.mark.parametrize("key", sorted(LINES))
+@pytest.mark.parametrize("bad, why", [
+    ("[[5.0, 1.0]]", "times must start at 0 and increase"),
+    ("[[0.0, 1.0], [9.0, 1.2], [4.0, 1.3]]", "times must start at 0 and increase"),
+    ("[]", "expected [[time_s, value], ...]"),
+    ("[[0.0]]", "expected [[time_s, value], ...]"),
+])
+def test_a_bad_table_names_the_file_and_the_reference(key, bad, why):
+    assert LINES[key] in CRUISE_REFERENCE_TABLE_ERRORS_NAME_THE_FILE
+    text = CRUISE_REFERENCE_TABLE_ERRORS_NAME_THE_FILE.replace(LINES[key], f"{key} = {bad}")
+    with pytest.raises(ScenarioError) as err:
+        loads_scenario(text, origin="mission.toml")
+    msg = str(err.value)
+    assert msg.startswith(f"mission.toml: reference.{key}"), msg
+    assert msg.endswith(why), msg
+
+
+@pytest.mark.parametrize("key, value", [("depth", -5.0), ("heading_deg", 900.0), ("speed", 9.0)])
+def test_a_reference_value_out_of_range_names_the_file(key, value):
+    text = CRUISE_REFERENCE_TABLE_ERRORS_NAME_THE_FILE.replace(LINES[key], f"{key} = [[0.0, {value}]]")
+    with pytest.raises(ScenarioError) as err:
+        loads_scenario(text, origin="mission.toml")
+    assert str(err.value).startswith(f"mission.toml: reference.{key} = {value}"), str(err.value)
+
+
+# --- test_reference_times_name_the_file -------------------------------------------
+# A reference table's time that is not a time (negative, or not a number) is refused naming
+# the file, the reference and the value, for each of the three references.
+
+CRUISE_REFERENCE_TIMES_NAME_THE_FILE = bundled_scenario_text("cruise_depth_step")
+LINES_REFERENCE_TIMES_NAME_THE_FILE = {"depth": ("depth = [[0.0, 10.0], [20.0, 30.0]]", "10.0"), "heading_deg": ("heading_deg = [[0.0, 0.0]]", "0.0"),
+         "speed": ("speed = [[0.0, 1.5]]", "1.5")}
+
+
+@pytest.mark.parametrize("key", sorted(LINES_REFERENCE_TIMES_NAME_THE_FILE))
+@pytest.mark.parametrize("time, why", [("-20.0", "-20.0: expected a value >= 0"),
+                                       ('"later"', "'later': expected a number")])
+def test_a_bad_time_names_the_file_the_reference_and_the_value(key, time, why):
+    line, value = LINES_REFERENCE_TIMES_NAME_THE_FILE[key]
+    text = CRUISE_REFERENCE_TIMES_NAME_THE_FILE.replace(line, f"{key} = [[0.0, {value}], [{time}, {value}]]")
+    with pytest.raises(ScenarioError) as err:
+        loads_scenario(text, origin="plan.toml")
+    assert str(err.value) == f"plan.toml: reference.{key} time = {why}"
+
+
+# --- test_scenario_origin_and_newton_count ----------------------------------------
+# Edges a mutation sample found untested: a scenario read from a string names
+# "<string>" in its errors; a trim reports the Newton iterations CasADi's
+# rootfinder took (a warm start from the answer needs fewer than a cold one, and a cold one
+# needs some).
+
+def test_a_scenario_string_names_its_origin_as_string():
+    with pytest.raises(ScenarioError) as err:
+        loads_scenario("x = 1")
+    assert str(err.value) == "<string>: name is missing or not a string"
+
+
+def test_a_trim_counts_its_newton_iterations(r1):
+    cold = trim.trim_glide(r1, -0.5, speed=0.4)
+    warm = trim.trim_glide(r1, -0.5, speed=0.4, guess=cold)
+    assert cold.iterations >= 2 and warm.iterations < cold.iterations
+    np.testing.assert_allclose(warm.x, cold.x, atol=1e-9)
+
+
+# --- test_scenario_refusals_name_the_file -----------------------------------------
+# Every kind of refusal of a scenario file, in each of its tables, starts with the file it is
+# in and names the key at fault.
+
+CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE = bundled_scenario_text("cruise_depth_step")
+GLIDE_SCENARIO_REFUSALS_NAME_THE_FILE = bundled_scenario_text("glide_sawtooth")
+
+
+def _edit(text, old, new):
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+CASES = [
+    # (text, the key named right after the file)
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "duration = 300.0", "duration = -1.0"), "duration = -1.0"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "seed = 1 ", "seed = 1.5 "), "seed = 1.5"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "depth = 10.0         # m", "depth = -3.0"), "initial.depth = -3.0"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "heading_deg = 0.0\n", "heading_deg = 1000.0\n"), "initial.heading_deg = 1000.0"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "speed = 1.5          # m/s", "speed = 9.0"), "initial.speed = 9.0"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "depth = 0.02", "depth = -0.02"), "noise.depth = -0.02"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "heading_tol_deg = 2.0", "heading_tol_deg = 0.0"), "spec.heading_tol_deg = 0.0"),
+    (CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE + "\n[current]\nspeed_surface = 3.0\n", "current.speed_surface = 3.0"),
+    (CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE + "\n[mpc]\ndepth_min = -4.0\n", "mpc.depth_min = -4.0"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, 'mode = "cruise"', 'mode = "hover"'), "mode = 'hover'"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, 'name = "cruise_depth_step"', "name = 3"), "name is missing"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "[noise]", "[glide]\npath_angle_deg = 30.0\n[noise]"), "[glide] is for mode = 'glide' only"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "depth = [[0.0, 10.0], [20.0, 30.0]]", ""), "a cruise scenario needs reference.depth"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "[reference]", "[reference]\npitch = [[0.0, 1.0]]"), "[reference] unknown key(s) ['pitch']"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE, "[noise]", "[spare]"), "[top level] unknown key(s) ['spare']"),
+    (_edit(CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE.split("[noise]")[0], "seed = 1 ", "noise = 3\nseed = 1 ") + "[spec]" + CRUISE_SCENARIO_REFUSALS_NAME_THE_FILE.split("[spec]")[1],
+     "[noise] = 3: expected a table"),
+    (_edit(GLIDE_SCENARIO_REFUSALS_NAME_THE_FILE, "[glide]", "[glide_]"), "[top level] unknown key(s) ['glide_']"),
+    (GLIDE_SCENARIO_REFUSALS_NAME_THE_FILE.split("[glide]")[0] + "[noise]" + GLIDE_SCENARIO_REFUSALS_NAME_THE_FILE.split("[noise]")[1], "a glide scenario needs a [glide] table"),
+]
+
+
+@pytest.mark.parametrize("text, head", CASES, ids=[c[1] for c in CASES])
+def test_a_refusal_starts_with_the_file_and_the_key(text, head):
+    with pytest.raises(ScenarioError) as err:
+        loads_scenario(text, origin="plan.toml")
+    assert str(err.value).startswith(f"plan.toml: {head}"), str(err.value)
+
+
+# --- test_scenario_table_keys -----------------------------------------------------
+# An unknown key in an optional scenario table is named with its table.
+
+def test_an_unknown_current_key_names_the_current_table():
+    text = bundled_scenario_text("cruise_depth_step") + "\n[current]\nspeed_top = 0.2\n"
+    with pytest.raises(ScenarioError, match=re.escape("s.toml: [current] unknown key(s) ['speed_top']")):
+        loads_scenario(text, origin="s.toml")
+
+
+def test_an_unknown_noise_key_names_the_noise_table():
+    text = bundled_scenario_text("cruise_depth_step").replace("[noise]", "[noise]\nyaw_deg = 0.1", 1)
+    with pytest.raises(ScenarioError, match=re.escape("s.toml: [noise] unknown key(s) ['yaw_deg']")):
+        loads_scenario(text, origin="s.toml")
+
+
+# --- test_scenario_files_and_tables -----------------------------------------------
+# Scenario files by name or path (with or without a suffix), and the optional tables'
+# errors naming their table.
+
+def test_a_file_without_a_suffix_is_read(tmp_path):
+    p = tmp_path / "my_glide"
+    p.write_text(bundled_scenario_text("glide_sawtooth"), encoding="utf-8")
+    sc = load_scenario(p)
+    assert sc.mode == "glide" and sc == load_scenario("glide_sawtooth")
+
+
+def test_a_missing_file_with_a_suffix_is_an_unreadable_file(tmp_path):
+    p = tmp_path / "nope.toml"
+    with pytest.raises(ScenarioError, match=re.escape(f"scenario file {str(p)!r} cannot be read")):
+        load_scenario(p)
+
+
+def test_a_name_neither_bundled_nor_a_file_lists_the_bundled_ones():
+    with pytest.raises(ScenarioError, match=r"scenario 'glide_sawtoth': not a bundled scenario \[.*'glide_sawtooth'.*\] and no such file"):
+        load_scenario("glide_sawtoth")
+
+
+def test_a_bad_current_names_its_table():
+    text = bundled_scenario_text("cruise_depth_step")
+    assert "[current]" not in text
+    with pytest.raises(ScenarioError, match=r"^s\.toml: current\.speed_surface = 2\.0 m/s"):
+        loads_scenario(text + "\n[current]\nspeed_surface = 2.0\n", origin="s.toml")
+
+
+def test_a_bad_noise_names_its_table():
+    text = bundled_scenario_text("cruise_depth_step")
+    assert "\ndepth = 0.02\n" in text
+    with pytest.raises(ScenarioError, match=r"^s\.toml: noise\.depth = -1\.0 m"):
+        loads_scenario(text.replace("\ndepth = 0.02\n", "\ndepth = -1.0\n"), origin="s.toml")
+
+
+def test_the_description_is_kept():
+    text = bundled_scenario_text("cruise_depth_step")
+    desc = re.search(r'^description = "(.*)"$', text, flags=re.M).group(1)
+    assert loads_scenario(text).description == desc and desc
+
+
+# --- test_scenario_messages -------------------------------------------------------
+# Scenario-file errors name the file, the table and what is wrong, for tables left out and
+# options that do not fit the mode.
+
+def _without_table(text: str, table: str) -> str:
+    """The text with one [table] and its lines removed."""
+    out, skip = [], False
+    for line in text.splitlines():
+        if line.startswith("["):
+            skip = line.split("]")[0] == f"[{table}"
+        if not skip:
+            out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_an_unknown_top_level_key_names_the_file():
+    text = bundled_scenario_text("glide_sawtooth").replace("mode = ", "colour = 'red'\nmode = ", 1)
+    with pytest.raises(ScenarioError, match=r"^my\.toml: \[top level\] unknown key\(s\) \['colour'\]"):
+        loads_scenario(text, origin="my.toml")
+
+
+def test_a_missing_initial_table_names_its_missing_keys():
+    text = _without_table(bundled_scenario_text("glide_sawtooth"), "initial")
+    assert "[initial]" not in text
+    with pytest.raises(ScenarioError, match=re.escape("my.toml: [initial] missing key(s) ['depth', 'heading_deg']")):
+        loads_scenario(text, origin="my.toml")
+
+
+def test_speed_scheduling_in_a_glide_is_refused_with_why():
+    text = bundled_scenario_text("glide_sawtooth") + "\n[mpc]\nschedule = true\n"
+    if text.count("[mpc]") > 1:  # the file has its own [mpc]: add the key there instead
+        text = bundled_scenario_text("glide_sawtooth").replace("[mpc]", "[mpc]\nschedule = true", 1)
+    with pytest.raises(ScenarioError, match=re.escape(
+            "my.toml: mpc.schedule is for mode = 'cruise' only (the glide MPC switches its dive and climb models)")):
+        loads_scenario(text, origin="my.toml")

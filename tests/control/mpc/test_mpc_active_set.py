@@ -12,15 +12,13 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from qp_reference import tight_qp
 
-from petrel_ctrl import autopilots
+from petrel_ctrl import autopilots, trim
 from petrel_ctrl import closed_loop as cl
-from petrel_ctrl import trim
 from petrel_ctrl.control import mpc
 from petrel_ctrl.control.mpc import active_set as qp_module
 from petrel_ctrl.scenario import load_scenario
-from qp_reference import tight_qp
-
 
 _tight = tight_qp
 
@@ -213,3 +211,68 @@ def test_a_guess_on_the_wrong_twin_swaps_to_the_other(small, seed, held):
     np.testing.assert_allclose(z, _tight(q.H, q._q0 + q._Mq @ p_q, q.Acon, l, u), atol=1e-7)
     assert side[i_bound] == 0 or side[i_rate] == 0
     assert _within_bounds(q.Acon, z, l, u, 1e-9)
+
+
+# --- test_mpc_active_set_round_off ------------------------------------------------
+# The QP's unconstrained optimum past a bound by round-off only: the strict unconstrained
+# check turns it down, and the active set, whose tolerance is 1e-9 in the scaled rows, takes
+# it as it is with no row held (the exact optimum to that tolerance), not a crash or OSQP.
+
+@pytest.fixture(scope="module")
+def qp(r1):
+    tp = trim.trim_cruise(r1, 1.5, depth=50.0)
+    m = mpc.mpc_model(tp, 0.1, ("delta_h", "delta_v", "n"), ("z", "psi", "u"),
+                      {"z": (45.0, 55.0), "theta": (-0.35, 0.35)})
+    return mpc.LinearMPC(m, mpc.MPCWeights(horizon=8))
+
+
+def test_an_optimum_a_round_off_past_its_bound_is_taken_with_no_row_held(qp):
+    rng = np.random.default_rng(4)
+    x0 = 0.3 * rng.standard_normal(qp.nx)
+    u_prev, d, r = np.zeros(qp.nu), np.zeros(qp.nd), np.zeros(3)
+    p_q, p_b = qp._data(x0, u_prev, d, r)
+    l, u = qp._bound_vectors(p_b)
+    n_eq, n_g = qp._n_eq, qp.maps.n_g
+    # the unconstrained optimum's rows, from its own variable vector (not the affine map)
+    z_free = qp._z_unconstrained(p_q, p_b)
+    rows = (qp.Acon @ z_free)[n_eq: n_eq + n_g]
+    lo, hi = l[n_eq: n_eq + n_g], u[n_eq: n_eq + n_g]
+    assert np.all(rows > lo) and np.all(rows < hi)  # feasible: a step of steady cruise
+    # move the upper bound of the row nearest its bound to just under the optimum
+    k = int(np.argmin(hi - rows))
+    u2 = u.copy()
+    u2[n_eq + k] = rows[k] - 0.1 * qp_module.ACTIVE_SET_TOL
+    assert qp._unconstrained(p_q, p_b, l, u2) is None
+    found = qp._active_set(p_q, p_b, l, u2, np.zeros(n_g, dtype=np.int8))
+    assert found is not None
+    z, side = found
+    assert not side.any()
+    np.testing.assert_allclose(z, z_free, rtol=0, atol=1e-12)
+
+
+# --- test_mpc_osqp_guess_on_slack -------------------------------------------------
+# After an OSQP solve the MPC keeps, as the next step's active-set guess, the rows OSQP
+# holds at a bound, and marks those of a soft bound that sit on their slack (side +-2): from
+# 8 m below a 55 m floor (3 m past it) the guess OSQP leaves is the working set the exact
+# active-set step finds at the same optimum.
+
+@pytest.fixture(scope="module")
+def model(r1):
+    tp = trim.trim_cruise(r1, 1.5, depth=50.0)
+    return mpc.mpc_model(tp, 0.1, ("delta_h", "delta_v", "n"), ("z", "psi", "u"),
+                         {"z": (45.0, 55.0), "theta": (-0.35, 0.35)})
+
+
+def test_the_osqp_guess_is_the_exact_working_set_with_its_slack_rows(model):
+    w = mpc.MPCWeights(horizon=8)
+    x0 = np.zeros(len(model.states))
+    x0[model.states.index("z")] = 1.6  # scaled by 5 m: 8 m below the trim
+    nd = mpc.LinearMPC(model, w).nd
+    args = (x0, np.zeros(3), np.zeros(nd), np.zeros(3))
+    exact = mpc.LinearMPC(model, w)
+    assert exact.solve(*args).path == "active set"
+    by_osqp = mpc.LinearMPC(model, w, active_set=False)
+    res = by_osqp.solve(*args)
+    assert res.path == "osqp" and res.solved and res.max_slack > 0
+    assert np.any(np.abs(exact.last_side) == 2)  # some held rows are on their slack ...
+    np.testing.assert_array_equal(by_osqp.last_side, exact.last_side)  # ... and OSQP's guess says so

@@ -180,14 +180,18 @@ def _classical(resp: Response, w: np.ndarray, L: np.ndarray) -> tuple[float, flo
 def _perron_scaling(M: np.ndarray) -> np.ndarray:
     """Log-scalings log d (first at 0) from the Perron vectors of |M| (Safonov 1982): with
     D = diag(sqrt(y / x)), x and y |M|'s right and left Perron vectors, sigma_max(D M D^-1)
-    is at most the Perron root of |M|; a good start for the optimisation."""
-    Am = np.abs(M) + 1e-14 * np.max(np.abs(M), initial=1.0)
+    is at most the Perron root of |M|; a good start for the optimisation.  ``M`` may be a
+    stack (..., n, n): one scaling per matrix."""
+    Am = np.abs(M)
+    Am = Am + 1e-14 * np.maximum(np.max(Am, axis=(-2, -1), keepdims=True), 1.0)
     lam, X = np.linalg.eig(Am)
-    lamT, Y = np.linalg.eig(Am.T)
-    x = np.abs(X[:, int(np.argmax(lam.real))])
-    y = np.abs(Y[:, int(np.argmax(lamT.real))])
+    lamT, Y = np.linalg.eig(np.swapaxes(Am, -1, -2))
+    k = np.argmax(lam.real, axis=-1)[..., None, None]
+    kT = np.argmax(lamT.real, axis=-1)[..., None, None]
+    x = np.abs(np.take_along_axis(X, k, axis=-1))[..., 0]
+    y = np.abs(np.take_along_axis(Y, kT, axis=-1))[..., 0]
     ld = 0.5 * (np.log(np.maximum(y, 1e-300)) - np.log(np.maximum(x, 1e-300)))
-    return (ld - ld[0])[1:]
+    return (ld - ld[..., :1])[..., 1:]
 
 
 def _scaled_norm(M: np.ndarray, ld: np.ndarray) -> tuple[float, np.ndarray]:
@@ -235,7 +239,8 @@ def disk_margin(S: np.ndarray, omega: np.ndarray, S_at=None) -> DiskMargin:
         mu_of = mu_upper
         # a cheap upper bound at every frequency (the Perron scaling's sigma_max), then the
         # optimised bound where the cheap one could still beat the best found so far
-        cheap = np.array([_scaled_norm(Mk, _perron_scaling(Mk))[0] for Mk in M])
+        d_all = np.exp(np.concatenate([np.zeros((len(M), 1)), _perron_scaling(M)], axis=1))
+        cheap = np.linalg.svd(d_all[:, :, None] * M / d_all[:, None, :], compute_uv=False)[:, 0]
         best, w_best, d, k_best = 0.0, math.nan, None, 0
         for k in np.argsort(-cheap):
             if cheap[k] <= best:

@@ -11,6 +11,7 @@ objects.
 from __future__ import annotations
 
 import logging
+import math
 import os
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
@@ -42,9 +43,15 @@ class SerialExecutor:
 
 class DaskExecutor:
     """Runs tasks on Dask distributed: a new LocalCluster of ``workers`` processes (default:
-    the machine's cores), or the scheduler at ``address``."""
+    the machine's cores), or the scheduler at ``address``, waiting at most
+    ``connect_timeout_s`` [s] for it."""
 
-    def __init__(self, workers: int | None = None, address: str | None = None) -> None:
+    def __init__(self, workers: int | None = None, address: str | None = None,
+                 connect_timeout_s: float = 10.0) -> None:
+        if (isinstance(connect_timeout_s, bool) or not isinstance(connect_timeout_s, (int, float))
+                or not 0 < connect_timeout_s < math.inf):
+            raise CampaignError(f"connect_timeout_s = {connect_timeout_s!r}: expected a positive, finite time [s]")
+        self._timeout = float(connect_timeout_s)
         if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
             raise CampaignError(f"workers = {workers!r}: expected an integer >= 1")
         if address is not None and workers is not None:
@@ -68,7 +75,7 @@ class DaskExecutor:
         if self._address is not None:
             _check_address(self._address)
             try:
-                self.client = Client(self._address, timeout="10s")
+                self.client = Client(self._address, timeout=f"{self._timeout}s")
             except ValueError as exc:  # not an address at all (distributed's parser)
                 raise CampaignError(f"--scheduler {self._address!r}: not a scheduler address ({exc}); expected "
                                     "e.g. tcp://10.0.0.5:8786") from None

@@ -3,6 +3,7 @@ cluster (its workers' designs warm), not on a second one started and closed insi
 
 from __future__ import annotations
 
+import math
 import os
 
 import pytest
@@ -43,11 +44,17 @@ def test_a_campaign_runs_on_the_cluster_it_is_handed(tmp_path):
 def test_a_failed_connection_is_not_taken_for_an_entered_executor():
     """Entering again after a refused connection tries again (and fails again), rather
     than returning an executor with no client."""
-    ex = cp.DaskExecutor(address="tcp://127.0.0.1:9")
+    ex = cp.DaskExecutor(address="tcp://127.0.0.1:9", connect_timeout_s=1.0)
     for _ in range(2):
         with pytest.raises(CampaignError, match=r"--scheduler 'tcp://127\.0\.0\.1:9': cannot connect"):
             with ex:
                 pass
+
+
+@pytest.mark.parametrize("timeout", [0.0, -1.0, math.inf, math.nan, True, "10s"])
+def test_a_connect_timeout_that_is_not_a_time_is_refused(timeout):
+    with pytest.raises(CampaignError, match=r"^connect_timeout_s = .*: expected a positive, finite time \[s\]$"):
+        cp.DaskExecutor(address="tcp://127.0.0.1:9", connect_timeout_s=timeout)
 
 
 @pytest.mark.parametrize("address", ["notanaddress", "tcp://", "::"])

@@ -233,14 +233,14 @@ def main(argv: list[str] | None = None) -> dict:
                   f"range {np.min(q):.1f}-{np.max(q):.1f}x)")
     if t_cvx is None:
         print("CVXPY not installed (pip install -e '.[bench]'): no CVXPY ratio")
-    steps = 2 if args.quick else 5
+    steps = 1 if args.quick else 5  # each python-control step is seconds
     t_pc = _python_control_times(M40, steps, 40)
     ratio_pc = float(np.median(t_pc) / np.median(t_ours[""]))
     ratio_pc_osqp = float(np.median(t_pc) / np.median(t_ours["_osqp_only"]))
     print(f"python-control optimal.solve_ocp (horizon 40, input bounds only, SLSQP): "
           f"{1e3 * np.median(t_pc):.0f} ms a step over {steps} steps: ratio {ratio_pc:.0f}x "
           f"({ratio_pc_osqp:.0f}x against OSQP every step)")
-    T = 60.0 if args.quick else 600.0
+    T = 30.0 if args.quick else 600.0
     walls = {}
     for suffix, shortcut in modes.items():
         a = _autopilot(v, sc, 40, shortcut)

@@ -1,6 +1,6 @@
 """The package's layering holds: each module imports only from layers below it (an ast
 walk of every import, including those inside functions), and every public name is
-documented and exported."""
+documented and exported; and no module or function outgrows issue 35's sizes."""
 
 from __future__ import annotations
 
@@ -154,3 +154,16 @@ def test_public_names_are_exported_and_documented(path):
         obj = getattr(mod, n)
         if inspect.isfunction(obj) or inspect.isclass(obj):
             assert obj.__doc__ and obj.__doc__.strip(), f"{name}.{n} has no docstring"
+
+
+#: issue 35's sizes: a module one can read in a sitting, a function one can hold in the head
+MODULE_LINES, FUNCTION_LINES = 450, 80
+
+
+@pytest.mark.parametrize("path", MODULES, ids=_module)
+def test_modules_and_functions_stay_small(path):
+    text = path.read_text()
+    assert len(text.splitlines()) <= MODULE_LINES, f"{_module(path)}: {len(text.splitlines())} lines"
+    long = [(n.name, n.end_lineno - n.lineno + 1) for n in ast.walk(ast.parse(text))
+            if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef)) and n.end_lineno - n.lineno + 1 > FUNCTION_LINES]
+    assert not long, f"{_module(path)}: functions over {FUNCTION_LINES} lines: {long}"

@@ -33,7 +33,10 @@ from .scenario import Noise, Scenario
 from .trim import trim_cruise, trim_glide
 
 __all__ = ["pid_autopilot", "mpc_autopilot", "mpc_models", "mpc_weights", "pid_design", "pitch_bound_deg",
-           "noise_vector", "GLIDE_WEIGHTS"]
+           "noise_vector", "GLIDE_WEIGHTS", "cruise_schedule", "SCHEDULE_SPEEDS"]
+
+#: the scheduled cruise PID's design speeds [m/s] (its nodes; gains interpolated between)
+SCHEDULE_SPEEDS = (0.8, 1.2, 1.6, 2.0)
 
 
 def pid_autopilot(vehicle: Vehicle, req: DesignRequest | Scenario, gains: autopilot.AutopilotGains | None = None,
@@ -52,7 +55,7 @@ def pid_autopilot(vehicle: Vehicle, req: DesignRequest | Scenario, gains: autopi
         bound = req.pitch_bound_deg
         if gains is None:
             design = _cruise_design(vehicle, req.speed, req.dt)
-            sched = _cruise_schedule(vehicle, req.dt) if schedule else None
+            sched = cruise_schedule(vehicle, req.dt) if schedule else None
             g = design.autopilot_gains()
             g = dataclasses.replace(g, settings=dataclasses.replace(g.settings, theta_max_deg=bound))
             return autopilot.CruiseAutopilot(g, design.trim, sched)
@@ -90,8 +93,10 @@ def _cruise_design(vehicle: Vehicle, speed: float, dt: float) -> autopilot.Cruis
 
 @functools.lru_cache(maxsize=16)
 @persistent
-def _cruise_schedule(vehicle: Vehicle, dt: float) -> autopilot.GainSchedule:
-    return autopilot.schedule_cruise(vehicle, np.array([0.8, 1.2, 1.6, 2.0]), dt)
+def cruise_schedule(vehicle: Vehicle, dt: float) -> autopilot.GainSchedule:
+    """The scheduled cruise PID's gain schedule: the nominal cruise design at each of
+    :data:`SCHEDULE_SPEEDS` [m/s], sample time ``dt`` [s]."""
+    return autopilot.schedule_cruise(vehicle, np.array(SCHEDULE_SPEEDS), dt)
 
 
 @functools.lru_cache(maxsize=16)

@@ -1,7 +1,8 @@
 """Robust design: the plants a design must hold on (:mod:`.designset`), the worst case of any
 controller kind over them and the robust stability margin over their box
 (:mod:`.worstcase`), and PID gains tuned for every member at once (:mod:`.pidtune`, each
-loop evaluated on every member by :mod:`.loop`).
+loop evaluated on every member by :mod:`.loop`), and the cruise gain schedule judged across
+the speed envelope (:mod:`.schedule`).
 
 Every kind is analysed through the registry (:mod:`petrel_ctrl.kinds`); units are SI.
 """

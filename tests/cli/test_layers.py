@@ -70,7 +70,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("campaign.engine",),
     ("robust.designset",),
     ("robust.loop",),
-    ("robust.worstcase", "robust.pidtune"),
+    ("robust.worstcase", "robust.pidtune", "robust.schedule"),
     ("robust",),
     ("mission.spec", "mission.guidance", "mission.navigation", "mission.energy"),
     ("mission.design", "mission.guard"),

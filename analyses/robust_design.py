@@ -14,13 +14,16 @@ its worst case on plants it was not tuned on, and robust_cruise flown with it.
 
 4. ``tradeoff``: the heading loop tuned for disk-margin floors 0.4-0.8 on the tuning set ->
    reports/robust/tradeoff.json.
-5. ``report``: reports/robust/index.html with its figures, from the files above.
+5. ``schedule``: the scheduled cruise PID judged at every loop break at ``--schedule-density``
+   (3) times the stability report's cruise speeds, on R1 and reading B ->
+   reports/robust/schedule.json.
+6. ``report``: reports/robust/index.html with its figures, from the files above.
 
-    python analyses/robust_design.py [--steps tune,review,fly,tradeoff,report] [--samples 900] [--workers 2]
-        [--set-samples 8] [--set-corners 2] [--restarts 2] [--out reports/robust]
+    python analyses/robust_design.py [--steps tune,review,fly,tradeoff,schedule,report] [--samples 900]
+        [--workers 2] [--set-samples 8] [--set-corners 2] [--restarts 2] [--schedule-density 3] [--out reports/robust]
         [--campaigns reports/campaigns]
 
-About 6 + 2 + 25 minutes on 2 cores at the default sizes; CI runs it with an empty box
+About 6 + 2 + 25 + 1 minutes on 2 cores at the default sizes; CI runs it with an empty box
 (``--set-samples 0 --set-corners 0 --restarts 0 --samples 1 --floors 0.5,0.8``), a
 smoke run.
 """
@@ -33,6 +36,7 @@ import statistics
 import subprocess
 import sys
 from pathlib import Path
+
 
 
 
@@ -64,13 +68,15 @@ def _family_figures(folder: Path) -> dict[str, dict[str, float]]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", default="tune,review,fly,tradeoff,report")
+    ap.add_argument("--steps", default="tune,review,fly,tradeoff,schedule,report")
     ap.add_argument("--samples", type=int, default=900)
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--set-samples", type=int, default=8, help="design set: box samples per alternative")
     ap.add_argument("--set-corners", type=int, default=2, help="design set: box corners per alternative")
     ap.add_argument("--restarts", type=int, default=2, help="the tuner's seeded starts per loop")
     ap.add_argument("--floors", default="0.4,0.5,0.55,0.65,0.8", help="the trade-off's disk-margin floors")
+    ap.add_argument("--schedule-density", type=int, default=3,
+                    help="the gain schedule judged at this many times the stability report's cruise speeds")
     ap.add_argument("--out", type=Path, default=Path("reports/robust"))
     ap.add_argument("--campaigns", type=Path, default=Path("reports/campaigns"))
     args = ap.parse_args()
@@ -109,6 +115,8 @@ def main() -> None:
                   f"median depth RMS error {v['median_depth_rmse_m']:.3g} m")
     if "tradeoff" in steps:
         _tradeoff(out, args)
+    if "schedule" in steps:
+        _schedule(out, args)
     if "report" in steps:
         _report(out)
 
@@ -128,6 +136,26 @@ def _tradeoff(out: Path, args: argparse.Namespace) -> None:
         print(f"  floor {r['disk_floor']:.2f}: worst IAE {r['worst_iae_s']:.3g} s, met {r['feasible']}")
 
 
+def _schedule(out: Path, args: argparse.Namespace) -> None:
+    from petrel_ctrl import params, report
+    from petrel_ctrl.loops import ENVELOPE
+    from petrel_ctrl.request import DesignRequest
+    from petrel_ctrl.robust import schedule as rs
+    from petrel_ctrl.scenario import load_scenario
+
+    v, req = params.bundled(), DesignRequest.of(load_scenario("cruise_depth_heading"))
+    sched = rs.nominal_schedule(v, req)
+    speeds = rs.dense_speeds(ENVELOPE["cruise"], args.schedule_density)
+    checks = {}
+    for label, plant in (("R1 (the design model)", v), ("reading B", params.bundled("petrel_turn_calibrated"))):
+        c = rs.check_schedule(v, sched, req, speeds, plant_vehicle=plant)
+        checks[label] = c.summary()
+        w = c.worst
+        print(f"gain schedule on {label}: {c.verdict} at {len(speeds)} speeds; worst loop break "
+              f"{w.min_break} {w.min_break_margin:.3f} at {w.speed:.3g} m/s", flush=True)
+    report.write_json(out / "schedule.json", {"density": args.schedule_density, "checks": checks})
+
+
 def _report(out: Path) -> None:
     from petrel_ctrl import autopilots, params, report
     from petrel_ctrl.robust.loop import RobustTargets
@@ -138,7 +166,7 @@ def _report(out: Path) -> None:
     load = lambda name: json.loads((out / name).read_text()) if (out / name).is_file() else None  # noqa: E731
     tuning = load("robust_cruise_pid.robust.json")
     nom, rob = load("review_nominal.json"), load("review_robust.json")
-    trade, camp = load("tradeoff.json"), load("summary.json")
+    trade, camp, sched = load("tradeoff.json"), load("summary.json"), load("schedule.json")
     nominal = autopilots.pid_autopilot(params.bundled(), load_scenario("cruise_depth_heading")).gains
     summary = {
         "title": "Robust design: the cruise PID for robust_cruise's plants",
@@ -155,10 +183,17 @@ def _report(out: Path) -> None:
                                                "robust": camp["robust"]["families"]},
         "campaign_note": "" if camp is None else f"robust_cruise's own samples ({camp['robust']['folder']}), both "
                          "designs on the same cases; the MPC flown again beside the robust PID is its nominal design.",
+        "schedule": None if sched is None else {
+            "checks": sched["checks"],
+            "note": f"The scheduled cruise PID (sim --schedule; review pid --schedule): the nominal design at each "
+                    f"node, gains interpolated in the measured speed, judged at {sched['density']} times the stability "
+                    "report's cruise speeds, designed on R1 and closed on R1 and on reading B. Every loop break's "
+                    "disk margin, one at a time, against the review's floor 0.5; all measurements at once "
+                    "(the multi-loop output margin) the review judges against 0.3, a warning below."},
         "not_done": ["the robust MPC (weights, back-off, estimator, schedule): the MPC here is the nominal design",
                      "the glide autopilot's robust tuning (robust_glide): the tuner refuses the glide",
-                     "a gain schedule over speed with the margin floor at every trim point: the robust gains are "
-                     "tuned at 1.5 m/s only",
+                     "a robust gain schedule: the schedule above is the nominal design's at its nodes (it holds the "
+                     "floor on R1 and B); the robust gains are tuned at 1.5 m/s only, not on every member at every speed",
                      "design sets from an identify result's covariance and from the trim family's operating points"],
     }
     written = report.write_robust_report(summary, out)

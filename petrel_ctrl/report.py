@@ -315,8 +315,9 @@ def write_robust_report(summary: dict[str, Any], out_dir: Path) -> list[Path]:
     """The robust-design report into ``out_dir`` (``index.html`` and its figures) from its
     summary: ``tuning`` (the tuner's record), ``review_nominal`` and ``review_robust``
     (``review --robust`` of each design on plants not tuned on), ``tradeoff`` (a loop's
-    worst IAE against its margin floor) and ``campaign`` (``nominal`` and ``robust``
-    family figures, either may be None)."""
+    worst IAE against its margin floor), ``campaign`` (``nominal`` and ``robust`` family
+    figures, either may be None) and, if given, ``schedule`` (``note``, and ``checks``: plant
+    label -> the gain schedule's :class:`~petrel_ctrl.robust.schedule.ScheduleCheck` summary)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     written, figs = [], {}
     nom, rob = summary["review_nominal"], summary["review_robust"]
@@ -348,6 +349,11 @@ def write_robust_report(summary: dict[str, Any], out_dir: Path) -> list[Path]:
         written.append(_save(fig, out_dir / "fig_campaign.png"))
         figs["campaign"] = "fig_campaign.png"
         summary = {**summary, "campaign_rows": [{"group": k, "nominal": n.get(k), "robust": r.get(k)} for k in keys]}
+    if summary.get("schedule"):
+        fig = plotting.schedule_margins("The cruise gain schedule across the speed envelope (three times the "
+                                        "stability report's grid)", summary["schedule"]["checks"])
+        written.append(_save(fig, out_dir / "fig_schedule.png"))
+        figs["schedule"] = "fig_schedule.png"
     summary = {**summary, "figures": figs}
     num = lambda v: "—" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))  # noqa: E731
     written.append(render_html("robust.html", jsonable(summary), out_dir / "index.html", {"num": num}))

@@ -16,9 +16,8 @@ from .app import _PARAMS_HELP, _design_set_options, _g, _load, _out_dir, _stage,
 __all__: list[str] = []
 
 _DEFAULT_SCENARIO = {"cruise": "cruise_depth_heading", "glide": "glide_sawtooth"}
-#: the trim family swept by --envelope: cruise speeds [m/s], glide path angles [deg]
-_ENVELOPE = {"cruise": ((0.8, 1.0, 1.25, 1.5, 1.75, 2.0), "cruise speed [m/s]"),
-             "glide": ((22.0, 26.0, 30.0, 35.0, 40.0, 45.0), "glide path angle [deg]")}
+#: the axis of the trim family --envelope sweeps (loops.ENVELOPE: the stability report's)
+_ENVELOPE_LABEL = {"cruise": "cruise speed [m/s]", "glide": "glide path angle [deg]"}
 _ENVELOPE_UNIT = {"cruise": "m/s", "glide": "deg"}
 
 
@@ -32,6 +31,9 @@ _ENVELOPE_UNIT = {"cruise": "m/s", "glide": "deg"}
 @click.option("--plant-params", "plant_file", type=click.Path(path_type=Path),
               help="Close the loops on this plant instead of the design model (e.g. the other reading).")
 @click.option("--envelope", is_flag=True, help="Also the disk margins across the trim family, fixed and rescheduled.")
+@click.option("--schedule", is_flag=True,
+              help="Also the scheduled cruise PID (sim --schedule): every loop break's disk margin across the "
+                   "speed envelope, on a grid three times as dense as --envelope's (PID, cruise).")
 @click.option("--frequency", is_flag=True,
               help="Also measure each design channel's closed-loop response on the nonlinear model (minutes).")
 @click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
@@ -46,7 +48,8 @@ _ENVELOPE_UNIT = {"cruise": "m/s", "glide": "deg"}
               help="With --robust: the design set's seed (review on another seed than you tuned on).")
 @click.option("--json", "as_json", is_flag=True, help="Print the checks as JSON on stdout.")
 def review_cmd(controller: str, mode: str | None, scenario: str | None, params_file: Path | None,
-               plant_file: Path | None, envelope: bool, frequency: bool, out_dir: Path | None, robust_set: str | None,
+               plant_file: Path | None, envelope: bool, schedule: bool, frequency: bool, out_dir: Path | None,
+               robust_set: str | None,
                gains_file: Path | None, set_samples: int, set_corners: int, seed: int, as_json: bool) -> None:
     """Review a controller kind's design (PID, MPC, LQI): checks with pass/warn/fail and the numbers.
 
@@ -65,7 +68,8 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
     if gains_file is not None and robust_set is None:
         raise click.BadParameter("--gains goes with --robust (sim --gains flies gains)", param_hint="--gains")
     if robust_set is not None:
-        for option, given in (("--plant-params", plant_file), ("--envelope", envelope), ("--frequency", frequency)):
+        for option, given in (("--plant-params", plant_file), ("--envelope", envelope), ("--schedule", schedule),
+                              ("--frequency", frequency)):
             if given:
                 raise click.BadParameter(f"{option} is the single-plant review's; --robust closes the loops on "
                                          "every plant of the set", param_hint=option)
@@ -73,6 +77,9 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
         _robust_review(controller, vehicle, sc, robust_set, gains_file, set_samples, set_corners, seed, out_dir,
                        as_json)
         return
+    if schedule and (controller != "pid" or sc.mode != "cruise"):
+        raise click.BadParameter(f"the gain schedule is the cruise PID's, not the {controller} {sc.mode}'s",
+                                 param_hint="--schedule")
     out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}")
     plant = _load(plant_file) if plant_file else None
     with _stage(f"designing and reviewing the {controller} ({sc.mode}, {sc.name})"):
@@ -80,7 +87,7 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
         analyses = {f"{controller} {d.phase}": d.analyse() for d in loops.design_loops(vehicle, sc, controller, plant)}
     env = None
     if envelope:
-        values, label = _ENVELOPE[sc.mode]
+        values, label = loops.ENVELOPE[sc.mode], _ENVELOPE_LABEL[sc.mode]
         env = {}
         for how, scheduled in (("fixed", False), ("rescheduled", True)):
             with _stage(f"{how} design across the {label} family ({len(values)} points)"):
@@ -89,13 +96,26 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
         # the fixed design is what flies: its margins across the family are judged like the point's
         rev = dataclasses.replace(rev, checks=rev.checks + tuple(
             loops.envelope_checks(env[f"{controller.upper()} fixed"], _ENVELOPE_UNIT[sc.mode])))
+    if schedule:
+        rev = dataclasses.replace(rev, checks=rev.checks + (_schedule_check(controller, vehicle, sc, plant, out_dir),))
     measured = None
     if frequency:
         first = next(iter(analyses.values()))
         with _stage("measuring the design channels' nonlinear frequency response"):
             measured = loops.measure_design_channels(vehicle, sc, controller, first, plant_vehicle=plant)
     written = report.write_review_report(rev, analyses, out_dir, envelope=env,
-                                         envelope_label=_ENVELOPE[sc.mode][1], measured=measured)
+                                         envelope_label=_ENVELOPE_LABEL[sc.mode], measured=measured)
+    written += [out_dir / "schedule.json"] if schedule else []
+    _print_review(rev, controller, sc, env, measured, as_json)
+    click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
+    if rev.status == "fail":
+        sys.exit(1)
+
+
+def _print_review(rev, controller: str, sc, env: dict | None, measured: dict | None, as_json: bool) -> None:
+    """The review's checks (and the envelope and measured responses asked for) on stdout."""
+    from .. import report
+
     if as_json:
         click.echo(json.dumps(report.jsonable(rev.summary()), indent=2))
     else:
@@ -107,7 +127,7 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
             if c.status != "pass":
                 click.echo(f"  {'':4s}  {'':9s} {'':<{w}s}  {'':>10s}  {c.detail}")
         for design, rows in (env or {}).items():
-            click.echo(f"  envelope, {design} ({_ENVELOPE[sc.mode][1]}; disk margins: loop-at-a-time inputs / "
+            click.echo(f"  envelope, {design} ({_ENVELOPE_LABEL[sc.mode]}; disk margins: loop-at-a-time inputs / "
                        "all inputs / all outputs)" + ("" if design.endswith("fixed") else ", not judged: a what-if"))
             for r in rows:
                 dm = " / ".join(_g(float(r[k]), 3) for k in ("input_disk_margin", "multiloop_input_disk_margin",
@@ -118,9 +138,38 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
             lim = ", ".join(f"{o}: {'beyond ' + _g(max(r.amplitudes), 3) if a is None else _g(a, 3)}"
                             for o, a in r.amplitude_limit().items())
             click.echo(f"  measured response to {inp}: 10 % departure from linear at amplitude {lim}")
-    click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
-    if rev.status == "fail":
-        sys.exit(1)
+
+
+def _schedule_check(controller: str, vehicle, sc, plant, out_dir: Path):
+    """``review --schedule``: the gain schedule across the envelope, as one check (its rows
+    printed and written to schedule.json)."""
+    from .. import report
+    from ..loops import ENVELOPE
+    from ..loops.checks import Check
+    from ..request import DesignRequest
+    from ..robust import schedule as rsched
+
+    req = DesignRequest.of(sc)
+    speeds = rsched.dense_speeds(ENVELOPE["cruise"], 3)
+    with _stage(f"the gain schedule at {len(speeds)} speeds"):
+        c = rsched.check_schedule(vehicle, rsched.nominal_schedule(vehicle, req), req, speeds,
+                                           plant_vehicle=plant)
+    (out_dir / "schedule.json").write_text(json.dumps(report.jsonable(c.summary()), indent=1) + "\n")
+    w = c.worst
+    click.echo(f"  gain schedule (nodes {', '.join(_g(v, 3) for v in c.nodes)} m/s): smallest loop-break disk "
+               "margin / all inputs / all outputs", err=True)
+    for r in c.rows:
+        nums = " / ".join(_g(x, 3) for x in (r.min_break_margin, r.multiloop_input, r.multiloop_output))
+        click.echo(f"    {_g(r.speed, 4):>6s} m/s  {r.verdict:10s}  {nums}  {r.min_break or r.reason}", err=True)
+    detail = ("no speed analysed" if w is None else
+              f"worst at {_g(w.speed, 4)} m/s, {w.min_break}; {len(c.rows)} speeds from {_g(c.rows[0].speed, 3)} "
+              f"to {_g(c.rows[-1].speed, 3)} m/s")
+    status = {"pass": "pass", "fail": "fail", "incomplete": "fail"}[c.verdict]
+    if c.verdict == "incomplete":
+        detail += "; incomplete: " + "; ".join(f"{_g(r.speed, 4)} m/s: {r.reason}" for r in c.rows
+                                               if r.verdict == "incomplete")
+    return Check("gain schedule: disk margin at every loop break", "cruise", status,
+                 None if w is None else w.min_break_margin, f">= {c.floor} at every speed", detail)
 
 
 def _robust_review(controller: str, vehicle, sc, robust_set: str, gains_file: Path | None, samples: int,

@@ -16,7 +16,7 @@ judged in the z-plane.
 """
 
 from .checks import DesignLoop
-from .designs import (FREQUENCY_CHANNELS, design_loops, envelope_margins,
+from .designs import (ENVELOPE, FREQUENCY_CHANNELS, design_loops, envelope_margins,
                       fixed_phase_autopilot, measure_design_channels)
 from .frequency import HARMONICS, MeasuredResponse, disturbance_response, measure_response
 from .lti import REF_PREFIX, ControllerLTI, mpc_controller, pid_controller, pid_loop_lti, sampled_plant
@@ -30,6 +30,6 @@ __all__ = ["ControllerLTI", "pid_controller", "mpc_controller", "pid_loop_lti", 
            "closed_loop", "disk_margin", "evaluate", "Response", "frequency_grid", "mu_upper",
            "HARMONICS", "MeasuredResponse", "disturbance_response", "measure_response",
            "DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
-           "FREQUENCY_CHANNELS", "measure_design_channels",
+           "FREQUENCY_CHANNELS", "measure_design_channels", "ENVELOPE",
            "DISK_FLOOR", "STATUSES", "Check", "Review", "envelope_checks", "noise_to_command", "review",
            "speed_range_checks"]

@@ -33,7 +33,12 @@ from .lti import ControllerLTI, sampled_plant
 from .sensitivity import LoopAnalysis, analyse_loop
 
 __all__ = ["DesignLoop", "design_loops", "envelope_margins", "fixed_phase_autopilot",
-           "FREQUENCY_CHANNELS", "measure_design_channels"]
+           "FREQUENCY_CHANNELS", "measure_design_channels", "ENVELOPE"]
+
+#: the trim families the envelope is judged on (the stability report's, review --envelope's):
+#: cruise speeds [m/s], glide path angles [deg]
+ENVELOPE: dict[str, tuple[float, ...]] = {"cruise": (0.8, 1.0, 1.25, 1.5, 1.75, 2.0),
+                                          "glide": (22.0, 26.0, 30.0, 35.0, 40.0, 45.0)}
 
 # the registry (petrel_ctrl.kinds) imports loops.checks and loops.lti, so this module reads
 # it only when called: at import time it may be half built

@@ -26,7 +26,7 @@ from .design import bode_channels, mpc_tradeoff, validity_steps
 from .identify import correlation_heatmap, residual_bars
 from .loops import margin_envelope, measured_bode, sensitivity_sigma
 from .maps import TRIM_QUANTITIES, eigen_map, trim_map
-from .robust import robust_members, robust_spec_fractions, robust_tradeoff
+from .robust import robust_members, robust_spec_fractions, robust_tradeoff, schedule_margins
 from .mission import energy_per_km_map, mission_controls, mission_energy, mission_timeline, mission_track
 from .time_histories import closed_loop_figure, sim_time_histories
 
@@ -36,5 +36,5 @@ __all__ = [
     "bode_channels", "validity_steps", "closed_loop_figure", "mpc_tradeoff", "sensitivity_sigma",
     "margin_envelope", "measured_bode", "correlation_heatmap", "residual_bars",
     "mission_track", "mission_timeline", "mission_controls", "mission_energy", "energy_per_km_map",
-    "robust_members", "robust_tradeoff", "robust_spec_fractions"
+    "robust_members", "robust_tradeoff", "robust_spec_fractions", "schedule_margins"
 ]

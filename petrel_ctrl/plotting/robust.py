@@ -1,6 +1,7 @@
 """Robust-design figures: nominal against robust design on every plant of a design set,
 what robustness costs (a loop's worst performance against its margin floor), and the
-nonlinear campaign's spec fractions by plant family."""
+nonlinear campaign's spec fractions by plant family, and the cruise gain schedule's margins
+across speed."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["robust_members", "robust_tradeoff", "robust_spec_fractions"]
+__all__ = ["robust_members", "robust_tradeoff", "robust_spec_fractions", "schedule_margins"]
 
 _COLORS = {"nominal": "0.6", "robust": "tab:blue"}
 
@@ -88,3 +89,33 @@ def robust_spec_fractions(title: str, groups: Sequence[tuple[str, float, float |
     fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=7)
     ax.set_title(title, fontsize=10)
     return fig
+
+
+def schedule_margins(title: str, checks: dict[str, dict]) -> Figure:
+    """The gain schedule's smallest loop-break disk margin (left) and its multi-loop margins
+    (right) against speed [m/s], one line per plant (``checks``: label -> a
+    :meth:`~petrel_ctrl.robust.schedule.ScheduleCheck.summary`), the schedule's nodes and
+    the review's floors marked."""
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.6, 3.8), layout="constrained", sharex=True)
+    floor = next(iter(checks.values()))["floor"] if checks else 0.5
+    for (label, c), color in zip(checks.items(), ("tab:blue", "tab:orange", "tab:green", "tab:red")):
+        v = [r["speed"] for r in c["rows"]]
+        ax.plot(v, [r["min_break_margin"] for r in c["rows"]], "o-", ms=3, color=color, label=label)
+        bx.plot(v, [r["multiloop_input"] for r in c["rows"]], "o-", ms=3, color=color, label=f"{label}, all inputs")
+        bx.plot(v, [r["multiloop_output"] for r in c["rows"]], "s--", ms=3, color=color, label=f"{label}, all outputs")
+    nodes = next(iter(checks.values()))["nodes_mps"] if checks else []
+    for a in (ax, bx):
+        for n in nodes:
+            a.axvline(n, color="0.8", lw=0.8, zorder=0)
+        a.set_xlabel("cruise speed [m/s] (grey: the schedule's nodes)")
+        a.grid(alpha=0.3)
+    ax.axhline(floor, color="tab:red", ls=":", label=f"floor {floor:g}")
+    bx.axhline(0.5, color="tab:red", ls=":", label="inputs' pass floor 0.5")
+    bx.axhline(0.3, color="0.4", ls=":", label="outputs' pass floor 0.3")
+    ax.set_ylabel("smallest loop-at-a-time disk margin [-]")
+    bx.set_ylabel("multi-loop disk margin [-]")
+    ax.legend(fontsize=8)
+    bx.legend(fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=10)
+    return fig
+

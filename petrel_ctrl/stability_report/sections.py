@@ -259,8 +259,8 @@ def _closed_loops(c: _Context) -> None:
     out: dict[str, Any] = {"loops": [], "reviews": [], "envelope": {}, "measured": {},
                            "floor": {"alpha": floor.alpha, "gain_lo": floor.gain_range[0],
                                      "gain_hi": floor.gain_range[1], "phase_deg": floor.phase_deg}}
-    family = {"cruise": ((1.0, 1.5, 2.0) if quick else (0.8, 1.0, 1.25, 1.5, 1.75, 2.0), "cruise speed [m/s]"),
-              "glide": ((25.0, 35.0) if quick else (22.0, 26.0, 30.0, 35.0, 40.0, 45.0), "glide path angle [deg]")}
+    family = {"cruise": ((1.0, 1.5, 2.0) if quick else loops.ENVELOPE["cruise"], "cruise speed [m/s]"),
+              "glide": ((25.0, 35.0) if quick else loops.ENVELOPE["glide"], "glide path angle [deg]")}
     first: dict[str, loops.LoopAnalysis] = {}
     for mode, name in (("cruise", "cruise_depth_heading"), ("glide", "glide_sawtooth")):
         sc = load_scenario(name)

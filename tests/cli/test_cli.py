@@ -255,3 +255,28 @@ def test_refused_before_any_work(args, match):
 def test_an_unknown_design_set_is_named():
     r = CliRunner().invoke(main, ["review", "pid", "--robust", "no_such_campaign"])
     assert r.exit_code == 2 and "no_such_campaign" in r.output, r.output
+
+
+@pytest.mark.parametrize("args, match", [
+    (["review", "mpc", "--schedule"], "the gain schedule is the cruise PID's, not the mpc cruise's"),
+    (["review", "pid", "--mode", "glide", "--schedule"], "the gain schedule is the cruise PID's, not the pid glide's"),
+    (["review", "pid", "--robust", "robust_cruise", "--schedule"], "--schedule is the single-plant review's"),
+])
+def test_review_schedule_refusals_name_the_option(tmp_path, args, match):
+    res = CliRunner().invoke(main, [*args, "--out", str(tmp_path / "r")])
+    assert res.exit_code == 2 and match in res.output and "--schedule" in res.output
+    assert not (tmp_path / "r").exists()  # refused before anything was designed or written
+
+
+@pytest.mark.slow  # the schedule at 16 speeds: about 25 s
+def test_review_schedule_judges_the_schedule_and_writes_its_rows(tmp_path):
+    res = CliRunner().invoke(main, ["review", "pid", "--schedule", "--out", str(tmp_path / "r")])
+    assert res.exit_code == 0, res.output
+    d = json.loads((tmp_path / "r" / "schedule.json").read_text())
+    assert d["verdict"] == "pass" and d["speeds"] == 16 and d["nodes_mps"] == [0.8, 1.2, 1.6, 2.0]
+    worst = min(r["min_break_margin"] for r in d["rows"])
+    assert d["worst_break_margin"] == worst >= 0.5
+    review = json.loads((tmp_path / "r" / "review.json").read_text())
+    [c] = [c for c in review["checks"] if c["name"].startswith("gain schedule")]
+    assert c["status"] == "pass" and c["value"] == pytest.approx(worst)
+    assert "wrote 3 files" in res.output

@@ -17,8 +17,8 @@ from petrel_ctrl.request import DesignRequest
 from petrel_ctrl.robust import schedule as rs
 from petrel_ctrl.scenario import load_scenario
 
-#: the stability report's cruise trim family (stability_report.sections)
-REPORT_SPEEDS = (0.8, 1.0, 1.25, 1.5, 1.75, 2.0)
+#: the stability report's cruise trim family
+REPORT_SPEEDS = loops.ENVELOPE["cruise"]
 
 
 @pytest.fixture(scope="module")

@@ -61,9 +61,9 @@ def run_campaign(campaign: Campaign, out_dir: Path, executor: Any = None, *, res
         Run at most this many of the missing cases (a first look; resume for the rest).
     """
     t0 = time.perf_counter()
+    cases = campaign_cases(campaign)
     store = ResultStore(Path(out_dir), campaign.text, campaign.origin, resume=resume,
                         effective={"samples": campaign.samples, "duration": campaign.duration})
-    cases = campaign_cases(campaign)
     done = store.done()
     missing = [c for c in cases if c.case_id not in done]
     todo = missing if limit is None else missing[:limit]
@@ -73,7 +73,10 @@ def run_campaign(campaign: Campaign, out_dir: Path, executor: Any = None, *, res
     last = time.perf_counter()
     bar = tqdm(total=len(todo), desc=f"campaign {campaign.name}", unit="run", file=sys.stderr,
                disable=not progress)
-    with ex:
+    if store.parts_found:
+        print(f"resuming {out_dir}: {store.parts_found} parts hold {len(done)} of the {len(cases)} runs; "
+              f"flying {len(todo)} of the {len(missing)} missing", file=sys.stderr)
+    with ex, store:
         try:
             for rec in ex.map_unordered(run_and_screen, todo, campaign):
                 pending.append(rec)
@@ -85,6 +88,7 @@ def run_campaign(campaign: Campaign, out_dir: Path, executor: Any = None, *, res
                     pending, last = [], time.perf_counter()
         finally:  # an interrupted campaign keeps every run it completed
             store.write(pending)
+            store.unify()
             bar.close()
         name = ex.describe()
     return CampaignRun(len(cases), len(cases) - len(missing), len(todo),

@@ -158,15 +158,20 @@ def closed_loop_summary(res: Any) -> dict[str, Any]:
 
 
 def write_closed_loop_report(vehicle: Vehicle, res: Any, description: str, out_dir: Path,
-                             band: tuple[float, float] | None = None) -> list[Path]:
-    """``closed_loop.png`` and ``metrics.json`` of a closed-loop run into ``out_dir``."""
+                             band: tuple[float, float] | None = None,
+                             provenance: dict[str, Any] | None = None) -> list[Path]:
+    """``closed_loop.png`` and ``metrics.json`` of a closed-loop run into ``out_dir``
+    (``provenance``, what produced the run, in metrics.json when given)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     fig = plotting.closed_loop_figure(vehicle, res, f"{res.scenario} — {res.controller} — {description}",
                                       band)
     png = out_dir / "closed_loop.png"
     fig.savefig(png, dpi=100)
     plotting.close(fig)
-    return [png, write_json(out_dir / "metrics.json", closed_loop_summary(res))]
+    summary = closed_loop_summary(res)
+    if provenance is not None:
+        summary = {**summary, "provenance": provenance}
+    return [png, write_json(out_dir / "metrics.json", summary)]
 
 
 def _save(fig: Any, path: Path) -> Path:
@@ -177,9 +182,11 @@ def _save(fig: Any, path: Path) -> Path:
 
 def write_review_report(review: Any, analyses: dict[str, Any], out_dir: Path, *,
                         envelope: dict[str, list[dict[str, Any]]] | None = None, envelope_label: str = "",
-                        measured: dict[str, Any] | None = None) -> list[Path]:
+                        measured: dict[str, Any] | None = None,
+                        provenance: dict[str, Any] | None = None) -> list[Path]:
     """A design review into ``out_dir``: ``review.json`` (the checks, every loop's
-    analysis summary, the envelope rows and the measured responses' summaries),
+    analysis summary, the envelope rows, the measured responses' summaries and, when
+    given, ``provenance``: what produced the review),
     ``fig_sensitivity.png``, and with them ``fig_margins_envelope.png`` and
     ``fig_frequency_<input>.png``."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -197,6 +204,8 @@ def write_review_report(review: Any, analyses: dict[str, Any], out_dir: Path, *,
                              out_dir / f"fig_frequency_{inp}.png"))
     data = {**review.summary(), "loops": {k: a.summary() for k, a in analyses.items()},
             "envelope": envelope or {}, "measured_response": {k: r.summary() for k, r in (measured or {}).items()}}
+    if provenance is not None:
+        data["provenance"] = provenance
     written.append(write_json(out_dir / "review.json", data))
     return written
 

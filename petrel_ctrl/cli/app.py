@@ -175,6 +175,39 @@ def _out_dir(path: Path) -> Path:
     return path
 
 
+def _provenance(**inputs: Path | str | bool | float | None) -> dict[str, Any]:
+    """What produced an output: each input file (option -> its path and SHA-256; a bundled
+    name as given; None where the default was used), the flags and values given, and the
+    code version.  Written into the output's metadata (metrics.json, review.json)."""
+    import hashlib
+
+    from .. import __version__
+
+    out: dict[str, Any] = {"code_version": __version__}
+    for name, value in inputs.items():
+        if isinstance(value, Path) or (isinstance(value, str) and Path(value).is_file()):
+            path = Path(value)
+            out[name] = {"path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+        else:
+            out[name] = value
+    return out
+
+
+def _run_tag(prov: dict[str, Any], files: tuple[str, ...], flags: tuple[str, ...] = ()) -> str:
+    """A folder-name suffix that tells runs with other inputs apart: ``-<option>-<file
+    stem>-<6 hex of its hash>`` per input file given, ``-<flag>`` per flag set; '' for the
+    defaults (so the nominal run keeps its plain name)."""
+    tag = ""
+    for name in files:
+        v = prov.get(name)
+        if isinstance(v, dict):
+            tag += f"-{name.replace('_', '-')}-{Path(v['path']).stem}-{v['sha256'][:6]}"
+    for name in flags:
+        if prov.get(name):
+            tag += f"-{name.replace('_', '-')}"
+    return tag
+
+
 def _g(v: float, digits: int = 5) -> str:
     """A number to the model's precision: |v| below 1e-9 (round-off of a symmetric trim,
     far below any tolerance of the model) is 0, with no '-0'."""

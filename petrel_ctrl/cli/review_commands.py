@@ -11,7 +11,7 @@ import click
 
 from .. import kinds
 from ..scenario import load_scenario
-from .app import _PARAMS_HELP, _design_set_options, _g, _load, _out_dir, _stage, main
+from .app import _PARAMS_HELP, _design_set_options, _g, _load, _out_dir, _provenance, _run_tag, _stage, main
 
 __all__: list[str] = []
 
@@ -65,6 +65,9 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
         if mode is not None and mode != sc.mode:
             raise click.BadParameter(f"the scenario {sc.name!r} is {sc.mode}, not {mode}", param_hint="--mode")
     vehicle = _load(params_file)
+    prov = _provenance(scenario=scenario or sc.name, controller=controller, params=params_file, plant_params=plant_file,
+                       gains=gains_file, robust=robust_set, seed=seed if robust_set else None)
+    tag = _run_tag(prov, ("scenario", "params", "plant_params", "gains"))  # other inputs, another folder
     if gains_file is not None and robust_set is None:
         raise click.BadParameter("--gains goes with --robust (sim --gains flies gains)", param_hint="--gains")
     if robust_set is not None:
@@ -73,14 +76,14 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
             if given:
                 raise click.BadParameter(f"{option} is the single-plant review's; --robust closes the loops on "
                                          "every plant of the set", param_hint=option)
-        out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}_robust")
+        out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}_robust{tag}")
         _robust_review(controller, vehicle, sc, robust_set, gains_file, set_samples, set_corners, seed, out_dir,
-                       as_json)
+                       as_json, {**prov, "set_samples": set_samples, "set_corners": set_corners})
         return
     if schedule and (controller != "pid" or sc.mode != "cruise"):
         raise click.BadParameter(f"the gain schedule is the cruise PID's, not the {controller} {sc.mode}'s",
                                  param_hint="--schedule")
-    out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}")
+    out_dir = _out_dir(out_dir or Path("reports/review") / f"{controller}_{sc.mode}{tag}")
     plant = _load(plant_file) if plant_file else None
     with _stage(f"designing and reviewing the {controller} ({sc.mode}, {sc.name})"):
         rev = loops.review(vehicle, sc, controller, plant_vehicle=plant)
@@ -104,7 +107,9 @@ def review_cmd(controller: str, mode: str | None, scenario: str | None, params_f
         with _stage("measuring the design channels' nonlinear frequency response"):
             measured = loops.measure_design_channels(vehicle, sc, controller, first, plant_vehicle=plant)
     written = report.write_review_report(rev, analyses, out_dir, envelope=env,
-                                         envelope_label=_ENVELOPE_LABEL[sc.mode], measured=measured)
+                                         envelope_label=_ENVELOPE_LABEL[sc.mode], measured=measured,
+                                         provenance={**prov, "envelope": envelope, "schedule": schedule,
+                                                     "frequency": frequency})
     written += [out_dir / "schedule.json"] if schedule else []
     _print_review(rev, controller, sc, env, measured, as_json)
     click.echo(f"wrote {len(written)} files to {out_dir}/", err=True)
@@ -173,7 +178,7 @@ def _schedule_check(controller: str, vehicle, sc, plant, out_dir: Path):
 
 
 def _robust_review(controller: str, vehicle, sc, robust_set: str, gains_file: Path | None, samples: int,
-                   corners: int, seed: int, out_dir: Path, as_json: bool) -> None:
+                   corners: int, seed: int, out_dir: Path, as_json: bool, prov: dict | None = None) -> None:
     """``review --robust``: the worst case over a design set and the robust stability margin."""
     from .. import report, robust
     from ..control.autopilot import load_gains
@@ -186,7 +191,7 @@ def _robust_review(controller: str, vehicle, sc, robust_set: str, gains_file: Pa
     with _stage("searching the box for the robust stability margin"):
         sm = robust.stability_margin(controller, vehicle, sc, ds, review=rv, **build)
     summary = {**rv.summary(), "stability_margin": sm.summary(), "design": str(gains_file or "nominal"),
-               "design_set_members": ds.summary()["members"]}
+               "design_set_members": ds.summary()["members"], "provenance": prov}
     path = out_dir / "robust.json"
     path.write_text(json.dumps(report.jsonable(summary), indent=2) + "\n", encoding="utf-8")
     if as_json:

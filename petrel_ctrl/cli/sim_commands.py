@@ -12,7 +12,8 @@ import click
 
 from .. import kinds
 from .app import (
-    _FORCE_HELP, _PARAMS_HELP, _design_set_options, _g, _load, _number_list, _out_dir, _out_file, _stage, main,
+    _FORCE_HELP, _PARAMS_HELP, _design_set_options, _g, _load, _number_list, _out_dir, _out_file, _provenance,
+    _run_tag, _stage, main,
 )
 
 __all__ = []
@@ -59,7 +60,8 @@ def _metrics_table(summary: dict[str, Any]) -> str:
 @click.option("--schedule", is_flag=True,
               help="Cruise only: schedule the PID gains, or the MPC's model, on the measured speed.")
 @click.option("--out", "out_root", type=click.Path(path_type=Path), default=Path("reports/closed_loop"),
-              show_default=True, help="Root folder; the run goes into <root>/<scenario>-<controller>[-<T>s]/.")
+              show_default=True, help="Root folder; the run goes into <root>/<scenario>-<controller>[-<input>-<stem>-<hash>...]"
+                   "[-schedule][-<T>s]/: a parameter, plant, gains or scenario file given names the folder.")
 @click.option("--duration", type=click.FloatRange(min=0.01, max=86400.0), default=None,
               help="Override the scenario's duration [s] (a short look; its own folder, -<T>s).")
 @click.option("--json", "as_json", is_flag=True, help="Print {scenario, controller, metrics, events}.")
@@ -104,9 +106,13 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
             bar.update(k - bar.n)
 
         res = closed_loop.run(plant, sc, ctrl, duration=duration, progress=progress)
-    out = out_root / (f"{sc.name}-{controller}" + (f"-{duration:g}s" if duration is not None else ""))
+    prov = _provenance(scenario=scenario, controller=controller, params=params_file, plant_params=plant_file,
+                       gains=gains_file, schedule=schedule, duration_s=duration)
+    # every input that changes the run names its folder: a robustness run never replaces the nominal one
+    tag = _run_tag(prov, ("scenario", "params", "plant_params", "gains"), ("schedule",))
+    out = out_root / (f"{sc.name}-{controller}{tag}" + (f"-{duration:g}s" if duration is not None else ""))
     band = (sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None
-    report.write_closed_loop_report(vehicle, res, sc.description, out, band)
+    report.write_closed_loop_report(vehicle, res, sc.description, out, band, provenance=prov)
     res.save(out / "timeseries.csv")
     summary = report.closed_loop_summary(res)
     ev = res.events

@@ -280,3 +280,39 @@ def test_review_schedule_judges_the_schedule_and_writes_its_rows(tmp_path):
     [c] = [c for c in review["checks"] if c["name"].startswith("gain schedule")]
     assert c["status"] == "pass" and c["value"] == pytest.approx(worst)
     assert "wrote 3 files" in res.output
+
+
+def test_a_run_on_another_plant_gets_its_own_folder_and_says_what_made_it(tmp_path):
+    """Issue 39: sim used to write every run of a scenario and controller to one folder,
+    whatever the plant, so a robustness run silently replaced the nominal one."""
+    import hashlib
+    from importlib.resources import files
+
+    plant = files("petrel_ctrl") / "data" / "petrel_turn_calibrated.toml"
+    args = ["sim", "cruise_depth_step", "--duration", "5", "--out", str(tmp_path)]
+    assert CliRunner().invoke(main, args).exit_code == 0
+    nominal = tmp_path / "cruise_depth_step-pid-5s" / "metrics.json"
+    before = nominal.read_bytes()
+    res = CliRunner().invoke(main, [*args, "--plant-params", str(plant)])
+    assert res.exit_code == 0, res.output
+    sha = hashlib.sha256(plant.read_bytes()).hexdigest()
+    other = tmp_path / f"cruise_depth_step-pid-plant-params-petrel_turn_calibrated-{sha[:6]}-5s" / "metrics.json"
+    assert nominal.read_bytes() == before  # the nominal run is left as it was
+    prov = json.loads(other.read_text())["provenance"]
+    assert prov["plant_params"] == {"path": str(plant), "sha256": sha}
+    assert prov["params"] is None and prov["gains"] is None and prov["schedule"] is False
+    assert prov["duration_s"] == 5.0 and prov["code_version"]
+    assert json.loads(before)["provenance"]["plant_params"] is None
+
+
+def test_a_review_on_another_plant_gets_its_own_folder(tmp_path, monkeypatch):
+    from importlib.resources import files
+
+    plant = files("petrel_ctrl") / "data" / "petrel_turn_calibrated.toml"
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(main, ["review", "lqi", "--plant-params", str(plant)])
+    assert res.exit_code in (0, 1), res.output
+    [folder] = (tmp_path / "reports" / "review").iterdir()
+    assert folder.name.startswith("lqi_cruise-plant-params-petrel_turn_calibrated-")
+    prov = json.loads((folder / "review.json").read_text())["provenance"]
+    assert prov["plant_params"]["path"] == str(plant) and prov["controller"] == "lqi"

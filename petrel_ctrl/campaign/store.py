@@ -264,12 +264,15 @@ def unify_parts(runs: Path, chash: str | None = None) -> int:
 
 def rewrite_results(out_dir: Path, recs: list[dict[str, Any]], batch: int = 256) -> None:
     """Replace a results folder's runs by ``recs`` (e.g. with a column recomputed): written
-    to a new folder, then swapped in, so an interruption leaves the old runs whole."""
+    to a new folder, then swapped in, so an interruption leaves the old runs whole.  The
+    temporary folders have names of their own (a folder of the user's beside ``runs/`` is
+    never touched: ``runs.new`` and ``runs.old`` once were, and deleted)."""
+    import tempfile
+
     runs = Path(out_dir) / "runs"
     chash = _load_meta(Path(out_dir)).get("hash")
-    new, old = runs.with_name("runs.new"), runs.with_name("runs.old")
-    shutil.rmtree(new, ignore_errors=True)
-    new.mkdir()
+    new = Path(tempfile.mkdtemp(prefix=".runs-new-", dir=out_dir))
+    old = new.with_name(new.name.replace(".runs-new-", ".runs-old-"))
     for k in range(0, len(recs), batch):
         _write_part(new / f"part-{k // batch:05d}.parquet", recs[k:k + batch], chash)
     unify_parts(new, chash)

@@ -204,3 +204,18 @@ def test_a_killed_and_resumed_campaign_records_what_an_uninterrupted_one_does(fl
     run = cp.run_campaign(c, out, progress=False, batch=1, resume=True)
     assert run.skipped >= 2 and run.skipped + run.ran == 8
     assert _records(out) == _records(flown)
+
+
+def test_rewriting_the_runs_leaves_the_users_folders_beside_them(flown, tmp_path):
+    import shutil
+
+    out = tmp_path / "c"
+    shutil.copytree(flown, out)
+    for name in ("runs.new", "runs.old"):  # the names the rewrite once used, and deleted
+        (out / name).mkdir()
+        (out / name / "mine.txt").write_text("the user's")
+    before = _records(out)
+    store.rewrite_results(out, store.records(cp.read_results(out)[1]))
+    assert _records(out) == before
+    assert all((out / n / "mine.txt").read_text() == "the user's" for n in ("runs.new", "runs.old"))
+    assert sorted(p.name for p in out.iterdir()) == ["campaign.json", "runs", "runs.new", "runs.old"]

@@ -74,6 +74,10 @@ def main() -> None:
                 timings[workers] = (t_start, t_warm, time.perf_counter() - t1)
     per = {ctrl: [r["time.wall_s"] for r in recs if r["controller"] == ctrl] for ctrl in controllers}
     print(f"plain loop (baseline)     {t_plain:7.1f} s  {60 * n / t_plain:6.1f} runs/min")
+    est = cp.cost_estimate(c)
+    # campaign run's cost estimate (each kind's sim_cost_s) against this run's own loop
+    print(f"cost estimate             {est.worker_s:7.1f} worker-s  {est.worker_s / t_plain:.2f}x the plain loop "
+          "(campaign run refuses above its limit without --accept-cost; > 1 is the safe side)")
     print(f"engine, serial            {t_serial:7.1f} s  overhead {100 * (t_serial / t_plain - 1):+5.1f} % "
           "of the plain loop (target <= 10 %)")
     for w, (ts, tw, tr) in timings.items():

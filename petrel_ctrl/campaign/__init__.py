@@ -13,9 +13,11 @@ from __future__ import annotations
 from .cases import Case, perturbed_plant, sample_cases, varied_scenario
 from .engine import (
     CampaignRun,
+    CostEstimate,
     Rerun,
     campaign_cases,
     campaign_of_results,
+    cost_estimate,
     record_differences,
     rerun_case,
     rescreen,
@@ -31,6 +33,6 @@ __all__ = [
     "Campaign", "Uncertain", "load_campaign", "loads_campaign", "bundled_campaign_text", "BUNDLED_CAMPAIGNS",
     "Case", "sample_cases", "perturbed_plant", "varied_scenario", "run_case", "fly_case", "meets_spec",
     "campaign_guard", "SerialExecutor", "DaskExecutor", "executor", "ResultStore", "read_results",
-    "CampaignRun", "run_campaign", "campaign_cases", "rerun_case", "campaign_of_results", "Rerun",
+    "CampaignRun", "CostEstimate", "cost_estimate", "run_campaign", "campaign_cases", "rerun_case", "campaign_of_results", "Rerun",
     "record_differences", "case_setup", "summarize", "write_campaign_report", "rescreen",
 ]

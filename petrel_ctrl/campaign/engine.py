@@ -22,7 +22,38 @@ from .spec import Campaign, load_vehicle, loads_campaign
 from .store import ResultStore, read_meta, read_results, records, rewrite_results
 
 __all__ = ["CampaignRun", "Rerun", "campaign_cases", "run_campaign", "rerun_case", "record_differences",
-           "campaign_of_results", "rescreen"]
+           "campaign_of_results", "rescreen", "CostEstimate", "cost_estimate"]
+
+
+@dataclass(frozen=True)
+class CostEstimate:
+    """What a campaign will cost before it starts: its runs, the simulated time [s] and the
+    worker time [s] (each controller kind's measured cost per simulated second,
+    :attr:`petrel_ctrl.kinds.ControllerKind.sim_cost_s`)."""
+
+    runs: int
+    simulated_s: float
+    worker_s: float
+
+    def describe(self) -> str:
+        return (f"{self.runs} runs, {self.simulated_s / 3600:.3g} simulated hours, about "
+                f"{self.worker_s / 3600:.3g} worker-hours")
+
+
+def cost_estimate(campaign: Campaign, runs: int | None = None) -> CostEstimate:
+    """The campaign's :class:`CostEstimate` (of its first ``runs`` runs, if given: their
+    share of the whole), computed from its counts alone (no case is sampled)."""
+    from .. import kinds
+
+    sim = work = 0.0
+    for j, sv in enumerate(campaign.scenarios):
+        dur = campaign.duration if campaign.duration is not None else sv.scenario.duration
+        n = campaign.scenario_samples(j)
+        sim += n * dur * len(campaign.controllers)
+        work += n * dur * sum(kinds.get(c).cost_s(sv.scenario.mode) for c in campaign.controllers)
+    total = campaign.n_runs
+    share = 1.0 if runs is None or total == 0 else min(runs, total) / total
+    return CostEstimate(total if runs is None else min(runs, total), sim * share, work * share)
 
 
 @dataclass(frozen=True)

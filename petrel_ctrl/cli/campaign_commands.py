@@ -19,6 +19,10 @@ def campaign_group() -> None:
     """Closed-loop Monte Carlo over the model's uncertainty (on Dask)."""
 
 
+#: a campaign estimated above this much worker time needs --accept-cost [h]
+COST_LIMIT_WORKER_H = 8.0
+
+
 @campaign_group.command("run")
 @click.argument("campaign_file")
 @click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
@@ -35,10 +39,12 @@ def campaign_group() -> None:
 @click.option("--gains", "gains_opts", multiple=True, metavar="CONTROLLER=FILE",
               help="Fly CONTROLLER (pid) with these gains (e.g. 'tune pid --robust --out') instead of its nominal "
                    "design; stored with the results (default folder reports/campaigns/<name>-<file stem>).")
+@click.option("--accept-cost", is_flag=True,
+              help=f"Fly a campaign estimated at more than {COST_LIMIT_WORKER_H:g} worker-hours (refused otherwise).")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, address: str | None, serial: bool,
             resume: bool, limit: int | None, samples: int | None, gains_opts: tuple[str, ...],
-            no_progress: bool) -> None:
+            accept_cost: bool, no_progress: bool) -> None:
     """Run a campaign (a bundled NAME: robust_cruise, robust_glide; or a campaign file) and
     write its results, then its report."""
     from .. import campaign as cp
@@ -53,6 +59,12 @@ def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, addre
         c = dataclasses.replace(c, samples=samples)
         suffix += f"-{samples}samples"  # a trial is not the campaign's own results
     default = default.with_name(c.name + suffix)
+    cost = cp.cost_estimate(c, limit)
+    if cost.worker_s > COST_LIMIT_WORKER_H * 3600 and not accept_cost:
+        raise click.UsageError(f"{c.name}: {cost.describe()} (each kind's measured cost per simulated second), "
+                               f"more than the {COST_LIMIT_WORKER_H:g} worker-hours a campaign starts without "
+                               "asking: pass --accept-cost to fly it (on a cluster: --scheduler), or --limit N or "
+                               "--samples N for a first look")
     target = out_dir or default
     if not resume and (target / "report" / "summary.json").exists() and not (target / "campaign.json").exists():
         raise click.BadParameter(f"{target} holds a campaign report but no campaign.json (a curated result, or "

@@ -73,6 +73,10 @@ class ControllerKind:
         :class:`~petrel_ctrl.closed_loop.ClosedLoopResult`), keyed as in ``metrics``.
     color : str
         Its colour in the comparison figures (a matplotlib colour).
+    sim_cost_s : tuple of float
+        Worker seconds per simulated second of one of its closed-loop runs on the
+        nonlinear model, (cruise, glide), measured (cruise_depth_heading and glide_sawtooth,
+        300 s each, the 2-core machine under load): what a campaign's cost estimate multiplies.
     """
 
     name: str
@@ -86,6 +90,11 @@ class ControllerKind:
     metrics: frozenset[str] = frozenset()
     own_metrics: Callable[[Scenario, Any], dict[str, float]] = lambda sc, result: {}
     color: str = "k"
+    sim_cost_s: tuple[float, float] = (0.01, 0.01)
+
+    def cost_s(self, mode: str) -> float:
+        """Worker seconds per simulated second in ``mode`` ('cruise' or 'glide')."""
+        return self.sim_cost_s[0 if mode == "cruise" else 1]
 
     def __post_init__(self) -> None:
         # each design part is handed a DesignRequest, whatever its caller gave (argument

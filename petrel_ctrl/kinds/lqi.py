@@ -416,4 +416,4 @@ def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest, *, gains: obje
 KIND = ControllerKind(
     name="lqi", summary="LQR with integral action on the exact discrete linearisation, Kalman estimate, anti-windup",
     build=build, design_loops=design_loops, review=review, screen=screen, fixed_phase=fixed_phase,
-    scheduled=lambda req: False, color="tab:green")
+    scheduled=lambda req: False, color="tab:green", sim_cost_s=(0.0037, 0.0020))

@@ -157,4 +157,4 @@ KIND = ControllerKind(
     build=build, design_loops=design_loops, review=review, screen=screen, fixed_phase=fixed_phase,
     scheduled=lambda req: bool(req.mpc.schedule), metrics=frozenset({"m.pitch_past_soft_bound_deg"}),
     own_metrics=own_metrics,
-    color="tab:orange")
+    color="tab:orange", sim_cost_s=(0.0097, 0.0045))

@@ -200,4 +200,4 @@ def screen(design_v: Vehicle, plant: Vehicle, req: DesignRequest, *,
 KIND = ControllerKind(
     name="pid", summary="cascaded PID autopilots tuned from the linear models (PM, GM, damping, noise gain)",
     build=build, design_loops=design_loops, review=review, screen=screen, fixed_phase=fixed_phase,
-    scheduled=lambda req: False, color="tab:blue")
+    scheduled=lambda req: False, color="tab:blue", sim_cost_s=(0.0034, 0.0022))

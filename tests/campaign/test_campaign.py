@@ -476,3 +476,31 @@ def test_a_report_of_older_results_shows_the_metric_for_the_mpc_alone():
     s = report._sensitivity(runs)["by_controller"]
     assert "m.pitch_past_soft_bound_deg" in s["mpc"] and "m.pitch_past_soft_bound_deg" not in s["pid"]
     assert "m.pitch_max_deg" in s["pid"]
+
+
+def test_the_cost_estimate_is_the_counts_times_each_kinds_cost():
+    import dataclasses
+
+    from petrel_ctrl import kinds
+
+    c = cp.load_campaign("robust_cruise")
+    est = cp.cost_estimate(c)
+    dur = c.duration if c.duration is not None else c.scenarios[0].scenario.duration
+    n = sum(c.scenario_samples(j) for j in range(len(c.scenarios)))
+    assert est.runs == c.n_runs == n * len(c.controllers)
+    assert est.simulated_s == pytest.approx(n * dur * len(c.controllers), rel=1e-12)
+    assert est.worker_s == pytest.approx(n * dur * sum(kinds.get(k).cost_s("cruise") for k in c.controllers),
+                                         rel=1e-12)
+    first = cp.cost_estimate(c, runs=10)  # a --limit: its share
+    assert first.runs == 10 and first.worker_s == pytest.approx(est.worker_s * 10 / est.runs, rel=1e-12)
+    big = cp.cost_estimate(dataclasses.replace(c, samples=1_000_000))
+    assert big.worker_s == pytest.approx(est.worker_s * 1_000_000 / c.samples, rel=1e-9)
+
+
+def test_a_campaign_past_the_cost_limit_is_refused_before_anything_runs(tmp_path):
+    out = tmp_path / "big"
+    res = CliRunner().invoke(main, ["campaign", "run", "robust_cruise", "--samples", "1000000", "--out", str(out)])
+    assert res.exit_code == 2
+    assert "robust_cruise: 2000000 runs" in res.output and "worker-hours" in res.output
+    assert "--accept-cost" in res.output and "--limit N" in res.output
+    assert not out.exists()  # refused before the folder, the cases or a cluster

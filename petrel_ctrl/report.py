@@ -258,7 +258,8 @@ def mission_summary(res: Any, mission: Any) -> dict[str, Any]:
             "events": list(res.events)}
 
 
-def write_mission_report(res: Any, mission: Any, out_dir: Path, states: Any) -> list[Path]:
+def write_mission_report(res: Any, mission: Any, out_dir: Path, states: Any,
+                         provenance: dict[str, Any] | None = None) -> list[Path]:
     """A mission's figures (track, timeline, controls, energy), ``metrics.json``,
     ``timeseries.csv`` and ``index.html`` into ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -271,6 +272,8 @@ def write_mission_report(res: Any, mission: Any, out_dir: Path, states: Any) -> 
     written = [_save(fig, out_dir / name) for name, fig in figs.values()]
     summary = mission_summary(res, mission)
     summary["figures"] = {k: name for k, (name, _) in figs.items()}
+    if provenance is not None:
+        summary["provenance"] = provenance
     written.append(write_json(out_dir / "metrics.json", summary))
     written.append(res.save(out_dir / "timeseries.csv"))
     # |v| below 1e-9 is 0 (round-off: a current's zero component, an idle drive's joules)

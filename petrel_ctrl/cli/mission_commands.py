@@ -10,7 +10,7 @@ from pathlib import Path
 import click
 
 from .. import kinds
-from .app import _PARAMS_HELP, _g, _load, _out_dir, main
+from .app import _PARAMS_HELP, _g, _load, _out_dir, _provenance, _run_tag, main
 
 __all__: list[str] = []
 
@@ -26,7 +26,7 @@ __all__: list[str] = []
               help="Stop with an error if the mission is not done by then [s].")
 @click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
               help="Folder for index.html, metrics.json, timeseries.csv and the figures "
-                   "[default: reports/missions/<name>_<controller>].")
+                   "[default: reports/missions/<name>_<controller>[-<input>-<file stem>-<hash>...]].")
 @click.option("--json", "as_json", is_flag=True, help="Print the metrics as JSON on stdout.")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def mission_cmd(mission_file: str, controller: str | None, params_file: Path | None, plant_file: Path | None,
@@ -42,12 +42,15 @@ def mission_cmd(mission_file: str, controller: str | None, params_file: Path | N
     vehicle = _load(params_file)
     plant = _load(plant_file) if plant_file else None
     tag = controller or "+".join(sorted({lg.controller for lg in m.legs}))
+    prov = _provenance(mission=mission_file, controller=controller, params=params_file, plant_params=plant_file,
+                       max_duration_s=max_duration)
+    tag += _run_tag(prov, ("mission", "params", "plant_params"))  # another plant never replaces the nominal run
     out_dir = _out_dir(out_dir or Path("reports/missions") / f"{m.name}_{tag}")
     with tqdm(desc=m.name, unit="s sim", file=sys.stderr, leave=False, disable=no_progress,
               bar_format="{desc}: {n:.0f} s simulated [{elapsed}]") as bar:
         res = run_mission(vehicle, m, plant=plant, controller=controller, max_duration=max_duration,
                           progress=None if no_progress else lambda t, _: bar.update(t - bar.n))
-    written = report.write_mission_report(res, m, out_dir, STATES)
+    written = report.write_mission_report(res, m, out_dir, STATES, provenance=prov)
     mt = res.metrics
     if as_json:
         click.echo(json.dumps(report.jsonable(report.mission_summary(res, m)), indent=2))

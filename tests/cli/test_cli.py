@@ -316,3 +316,17 @@ def test_a_review_on_another_plant_gets_its_own_folder(tmp_path, monkeypatch):
     assert folder.name.startswith("lqi_cruise-plant-params-petrel_turn_calibrated-")
     prov = json.loads((folder / "review.json").read_text())["provenance"]
     assert prov["plant_params"]["path"] == str(plant) and prov["controller"] == "lqi"
+
+
+def test_a_mission_on_another_plant_gets_its_own_folder(tmp_path, monkeypatch):
+    from importlib.resources import files
+
+    plant = files("petrel_ctrl") / "data" / "petrel_turn_calibrated.toml"
+    monkeypatch.chdir(tmp_path)
+    args = ["mission", "glide_then_sprint", "--controller", "pid", "--max-duration", "200", "--no-progress"]
+    for extra in ([], ["--plant-params", str(plant)]):
+        res = CliRunner().invoke(main, [*args, *extra])
+        assert res.exit_code in (0, 1, 2), res.output
+    folders = sorted(p.name for p in (tmp_path / "reports" / "missions").iterdir())
+    assert folders[0] == "glide_then_sprint_pid"
+    assert folders[1].startswith("glide_then_sprint_pid-plant-params-petrel_turn_calibrated-")

@@ -187,7 +187,9 @@ def _provenance(**inputs: Path | str | bool | float | None) -> dict[str, Any]:
     for name, value in inputs.items():
         if isinstance(value, Path) or (isinstance(value, str) and Path(value).is_file()):
             path = Path(value)
-            out[name] = {"path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+            # a file that is not there is the command's own error to give, after this
+            digest = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
+            out[name] = {"path": str(path), "sha256": digest}
         else:
             out[name] = value
     return out
@@ -200,7 +202,7 @@ def _run_tag(prov: dict[str, Any], files: tuple[str, ...], flags: tuple[str, ...
     tag = ""
     for name in files:
         v = prov.get(name)
-        if isinstance(v, dict):
+        if isinstance(v, dict) and v["sha256"] is not None:
             tag += f"-{name.replace('_', '-')}-{Path(v['path']).stem}-{v['sha256'][:6]}"
     for name in flags:
         if prov.get(name):

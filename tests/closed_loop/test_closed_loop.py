@@ -198,9 +198,13 @@ def test_cli_tune_then_sim_with_the_gains(tmp_path):
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert set(d) == {"scenario", "controller", "metrics", "events"} and d["controller"] == "pid"
-    run = tmp_path / "cruise_depth_step-pid-60s"  # a shortened run has its own folder
+    # a shortened run has its own folder, and so has a run of a gains file (named after it and its hash)
+    import hashlib
+    run = tmp_path / f"cruise_depth_step-pid-gains-gains-{hashlib.sha256(g.read_bytes()).hexdigest()[:6]}-60s"
     assert run.joinpath("closed_loop.png").stat().st_size > 10_000
-    assert json.loads(run.joinpath("metrics.json").read_text()) == d
+    written = json.loads(run.joinpath("metrics.json").read_text())
+    assert written.pop("provenance")["gains"] == {"path": str(g), "sha256": hashlib.sha256(g.read_bytes()).hexdigest()}
+    assert written == d
     header = run.joinpath("timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[:2] == ["t [s]", "u [m/s]"] and "depth_ref [m]" in header and "delta_h_actual [rad]" in header
     r = CliRunner().invoke(main, ["sim", "no_such_scenario"])

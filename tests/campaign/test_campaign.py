@@ -263,33 +263,6 @@ def test_the_mpc_screen_on_the_design_plant_is_the_design_lqr(r1):
     assert got["screen.stable"] is True and got["screen.max_abs_z"] < 1.0
 
 
-def test_the_mpc_screen_closes_the_estimator_on_the_perturbed_plant(r1):
-    """screen.max_abs_z against the loop wired by hand: the perturbed plant's sampled
-    linearisation (x_P+ = A_P x_P + B_P u, y = C_P x_P) and the MPC's LTI form with its Kalman
-    estimator (x_K+ = A_K x_K + B_K y, u = C_K x_K + D_K y, references at zero)."""
-    from petrel_ctrl.loops import mpc_controller, sampled_plant
-
-    c = small(1)
-    case = next(x for x in cp.campaign_cases(c) if x.controller == "mpc")
-    design_v, plant, sc = cp.case_setup(c, case)
-    got = screen.screen_case(c, case)
-    ap = autopilots.mpc_autopilot(design_v, sc)
-    ((phase, mpc),) = ap.mpcs.items()
-    K = mpc_controller(mpc, ap.noise_meas, phase)
-    tp = trim_cruise(plant, sc.initial_speed, depth=sc.initial_depth)
-    P = sampled_plant(tp, K.h, list(K.commands), list(K.measured))
-    ny = len(K.measured)
-    A_P, B_P, C_P, D_P = (np.asarray(x) for x in (P.A, P.B, P.C, P.D))
-    assert np.all(D_P == 0.0)  # no direct feedthrough from a command to a measurement
-    A_K, B_K, C_K, D_K = (np.asarray(x) for x in (K.sys.A, K.sys.B[:, :ny], K.sys.C, K.sys.D[:, :ny]))
-    A = np.block([[A_P + B_P @ D_K @ C_P, B_P @ C_K], [B_K @ C_P, A_K]])
-    rho = float(np.max(np.abs(np.linalg.eigvals(A))))
-    assert got["screen.max_abs_z"] == pytest.approx(rho, rel=1e-9)
-    assert got["screen.stable"] is (rho < 1.0)
-    # the estimator is in the loop: not the state-feedback number
-    assert got["screen.max_abs_z"] != pytest.approx(got["screen.max_abs_z_state_feedback"], rel=1e-9)
-
-
 @pytest.mark.parametrize("controller", ["pid", "mpc"])
 def test_the_glide_screen_judges_the_nominal_design_stable(controller):
     """The glide loops leave z (and x, y) to the sawtooth supervisor: the screen must not

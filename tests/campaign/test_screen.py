@@ -26,7 +26,9 @@ from petrel_ctrl.trim import trim_cruise
 # B_P u, y = C_P x_P) closed by the MPC's LTI form with its Kalman estimator (x_K+ = A_K x_K +
 # B_K y, u = C_K x_K + D_K y, references at zero).
 
-def test_the_mpc_screen_margins_are_the_input_sensitivitys():
+def _wired_by_hand():
+    """A sampled MPC case's screen and its loop wired by hand: the perturbed plant's
+    sampled linearisation and the MPC's LTI form (module comment), and the closed loop's A."""
     c = small(1)
     case = next(x for x in cp.campaign_cases(c) if x.controller == "mpc")
     design_v, plant, sc = cp.case_setup(c, case)
@@ -37,9 +39,25 @@ def test_the_mpc_screen_margins_are_the_input_sensitivitys():
     P = sampled_plant(trim_cruise(plant, sc.initial_speed, depth=sc.initial_depth), K.h, list(K.commands),
                       list(K.measured))
     ny = len(K.measured)
-    A_P, B_P, C_P = (np.asarray(x) for x in (P.A, P.B, P.C))
+    A_P, B_P, C_P, D_P = (np.asarray(x) for x in (P.A, P.B, P.C, P.D))
+    assert np.all(D_P == 0.0)  # no direct feedthrough from a command to a measurement
     A_K, B_K, C_K, D_K = (np.asarray(x) for x in (K.sys.A, K.sys.B[:, :ny], K.sys.C, K.sys.D[:, :ny]))
     A = np.block([[A_P + B_P @ D_K @ C_P, B_P @ C_K], [B_K @ C_P, A_K]])
+    return got, K, (A_P, B_P, C_P), (A_K, B_K, C_K, D_K), A
+
+
+def test_the_mpc_screen_closes_the_estimator_on_the_perturbed_plant():
+    """screen.max_abs_z against the loop wired by hand, with the estimator in it."""
+    got, _, _, _, A = _wired_by_hand()
+    rho = float(np.max(np.abs(np.linalg.eigvals(A))))
+    assert got["screen.max_abs_z"] == pytest.approx(rho, rel=1e-9)
+    assert got["screen.stable"] is (rho < 1.0)
+    # the estimator is in the loop: not the state-feedback number
+    assert got["screen.max_abs_z"] != pytest.approx(got["screen.max_abs_z_state_feedback"], rel=1e-9)
+
+
+def test_the_mpc_screen_margins_are_the_input_sensitivitys():
+    got, K, (A_P, B_P, C_P), (A_K, B_K, C_K, D_K), A = _wired_by_hand()
     assert np.max(np.abs(np.linalg.eigvals(A))) < 1.0  # margins are only defined for a stable loop
     nu = B_P.shape[1]
     B_d, C_u = np.vstack([B_P, np.zeros((A_K.shape[0], nu))]), np.hstack([D_K @ C_P, C_K])

@@ -18,7 +18,7 @@ from scipy.stats import qmc
 
 from ..params import Vehicle
 from ..scenario import Current, Scenario
-from .spec import Campaign, parameter_value
+from .spec import Campaign, parameter_value, perturbed_plant
 
 __all__ = ["Case", "sample_cases", "perturbed_plant", "varied_scenario", "saltelli_design", "sobol_design_values"]
 
@@ -121,17 +121,6 @@ def sample_cases(campaign: Campaign, nominal: dict[str, Vehicle]) -> list[Case]:
             for c in campaign.controllers:
                 cases.append(Case(f"{j}-{i:05d}-{c}", j, i, c, alt, pars, var, seed))
     return cases
-
-
-def perturbed_plant(nominal: Vehicle, parameters: tuple[tuple[str, float], ...]) -> Vehicle:
-    """The nominal set with the sampled parameter values (validated as any parameter set:
-    a value outside a parameter's valid range raises :class:`ParameterError`)."""
-    by_section: dict[str, dict[str, float]] = {}
-    for key, v in parameters:
-        section, _, name = key.partition(".")
-        by_section.setdefault(section, {})[name] = v
-    changes = {s: dataclasses.replace(getattr(nominal, s), **kv) for s, kv in by_section.items()}
-    return dataclasses.replace(nominal, **changes) if changes else nominal
 
 
 def varied_scenario(sc: Scenario, variations: tuple[tuple[str, float], ...], seed: int,

@@ -49,6 +49,7 @@ as an error of its runs, never silently clipped.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -65,7 +66,8 @@ from ..scenario import BUNDLED_SCENARIOS, Scenario, load_scenario
 from ..validate import folder_name
 
 __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads_campaign", "BUNDLED_CAMPAIGNS",
-           "bundled_campaign_text", "load_vehicle", "parameter_value", "DISTRIBUTIONS", "VARIATIONS"]
+           "bundled_campaign_text", "load_vehicle", "parameter_value", "perturbed_plant", "check_box", "DISTRIBUTIONS",
+           "VARIATIONS", "NORMAL_EDGE_Q", "CORNER_CHECK_MAX"]
 
 #: the bundled campaign files' names (``petrel_ctrl/data/campaigns/``)
 BUNDLED_CAMPAIGNS = bundled_names("campaigns")
@@ -202,6 +204,46 @@ class Campaign:
 def load_vehicle(name_or_path: str) -> Vehicle:
     """A bundled parameter set by name, or a parameter file."""
     return bundled(name_or_path) if name_or_path in BUNDLED_SETS else load(name_or_path)
+
+
+def perturbed_plant(nominal: Vehicle, parameters: tuple[tuple[str, float], ...]) -> Vehicle:
+    """The nominal set with the sampled parameter values (validated as any parameter set:
+    a value outside a parameter's valid range raises :class:`ParameterError`)."""
+    by_section: dict[str, dict[str, float]] = {}
+    for key, v in parameters:
+        section, _, name = key.partition(".")
+        by_section.setdefault(section, {})[name] = v
+    changes = {s: dataclasses.replace(getattr(nominal, s), **kv) for s, kv in by_section.items()}
+    return dataclasses.replace(nominal, **changes) if changes else nominal
+
+
+#: a normal's edges as the box check takes them: +-4 sigma (q = 3.2e-5 and 1 - 3.2e-5)
+NORMAL_EDGE_Q = float(norm.cdf(-4.0))
+#: up to this many uncertain parameters every corner of the box is checked; beyond, each edge alone
+CORNER_CHECK_MAX = 8
+
+
+def check_box(origin: str, nominal: dict[str, Vehicle], uncertain: tuple[Uncertain, ...]) -> None:
+    """Refuse a box whose edges are no valid vehicle on some alternative, before any run:
+    every corner (one parameter's edge at a time past :data:`CORNER_CHECK_MAX` parameters),
+    a uniform's edges at lo and hi, a normal's at +-4 sigma."""
+    if not uncertain:
+        return
+    edges = [(0.0, 1.0) if u.dist.startswith("uniform") else (NORMAL_EDGE_Q, 1.0 - NORMAL_EDGE_Q) for u in uncertain]
+    mid = [0.5] * len(uncertain)
+    if len(uncertain) <= CORNER_CHECK_MAX:
+        points = [list(p) for p in itertools.product(*edges)]
+    else:
+        points = [mid[:k] + [e] + mid[k + 1:] for k, pair in enumerate(edges) for e in pair]
+    for alt, v in nominal.items():
+        for q in points:
+            pars = tuple((u.key, u.value(parameter_value(v, u.key), qk)) for u, qk in zip(uncertain, q))
+            try:
+                perturbed_plant(v, pars)
+            except ParameterError as exc:
+                at = ", ".join(f"{k} = {x:.6g}" for (k, x), qk in zip(pars, q) if qk != 0.5)
+                raise CampaignError(f"{origin}: [plant.uncertain] reaches a plant that is not a valid vehicle on "
+                                    f"{alt!r} (at {at}): {exc}; narrow the box") from None
 
 
 def parameter_value(vehicle: Vehicle, key: str) -> float:
@@ -348,6 +390,7 @@ def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None
             unc.append(Uncertain(key=key, **d))
         except CampaignError as exc:
             raise CampaignError(f"{origin}: {exc}") from None
+    check_box(origin, {a: nominal[a] for a in alts}, tuple(unc))
     controllers = data.get("controllers", list(CONTROLLERS))
     if not isinstance(controllers, list):
         raise CampaignError(f"{origin}: controllers = {controllers!r}: expected a list, e.g. ['pid', 'mpc']")

@@ -477,3 +477,40 @@ def test_a_campaign_past_the_cost_limit_is_refused_before_anything_runs(tmp_path
     assert "robust_cruise: 2000000 runs" in res.output and "worker-hours" in res.output
     assert "--accept-cost" in res.output and "--limit N" in res.output
     assert not out.exists()  # refused before the folder, the cases or a cluster
+
+
+_BOX = """
+name = "box"
+description = "a test campaign"
+samples = 1
+seed = 3
+controllers = ["pid"]
+duration = 10.0
+[[scenario]]
+name = "cruise_depth_step"
+[plant.uncertain]
+{lines}
+"""
+
+
+@pytest.mark.parametrize("lines, match", [
+    ('"viscous.X0" = { dist = "uniform_factor", lo = -1.0, hi = 1.0 }',
+     r"on 'petrel' \(at viscous\.X0 = 0\.34\): viscous\.X0 = 0\.34: expected a value in \[-10, 0\)"),
+    ('"mass.z_w" = { dist = "normal_offset", sigma = 1.0 }',  # its +-4 sigma edge
+     r"\(at mass\.z_w = -3\.877\d*\): mass\.z_w = -3\.877\d* m: expected a value in \[-2, 2\] m"),
+    # each edge alone is a valid vehicle (120-140 kg, 121-139 kg against 117-143): their corner is not
+    ('"mass.m_h" = { dist = "uniform_factor", lo = 0.9, hi = 1.1 }\n'
+     '"mass.m_w" = { dist = "uniform_factor", lo = 0.5, hi = 1.5 }',
+     r"\(at mass\.m_h = 90, mass\.m_w = 9\): mass: m_h \+ m_w \+ m_p \+ m_r = 111 kg against m_displaced = 130 kg"),
+])
+def test_a_box_reaching_an_invalid_plant_is_refused_when_the_campaign_is_read(lines, match):
+    with pytest.raises(CampaignError, match=r"^box\.toml: \[plant\.uncertain\] reaches a plant that is not a valid "
+                                            r"vehicle .*" + match + r".*; narrow the box$"):
+        cp.loads_campaign(_BOX.format(lines=lines), origin="box.toml")
+
+
+def test_a_box_inside_the_valid_ranges_is_read():
+    c = cp.loads_campaign(_BOX.format(lines='"mass.m_h" = { dist = "uniform_factor", lo = 0.9, hi = 1.1 }\n'
+                                            '"mass.m_w" = { dist = "uniform_factor", lo = 0.9, hi = 1.1 }'),
+                          origin="box.toml")
+    assert [u.key for u in c.uncertain] == ["mass.m_h", "mass.m_w"]

@@ -87,16 +87,29 @@ def paper_cmd(params_file: Path | None, out_dir: Path, as_json: bool) -> None:
 @click.option("--sections", default=None, metavar="NAMES",
               help="Build only these sections (comma-separated names, e.g. 'trim families,modes'); the verdict "
                    "then says what was not analysed.")
+@click.option("--gains", "gains_opts", multiple=True, metavar="pid=FILE",
+              help="Show this PID gains file's design (e.g. 'tune pid --robust --out') beside the nominal one, "
+                   "in the PID and closed-loop sections.")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
-def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, sections: str | None, no_progress: bool) -> None:
+def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, sections: str | None,
+               gains_opts: tuple[str, ...], no_progress: bool) -> None:
     """Trim across the envelope, linearise, analyse and write the stability report."""
     from .. import stability_report
+    from ..control.autopilot import load_gains
+
+    gains = {}
+    for o in gains_opts:
+        ctrl, eq, file = o.partition("=")
+        if ctrl != "pid" or not eq or not file:
+            raise click.BadParameter(f"{o!r}: expected pid=FILE (a PID gains file)", param_hint="--gains")
+        gains[Path(file).stem] = load_gains(file)
 
     chosen = None if sections is None else stability_report.sections_named(
         [n.strip() for n in sections.split(",") if n.strip()])
     _out_dir(out_dir)
     vehicle = _load(params_file)
-    res = stability_report.build(vehicle, out_dir, quick=quick, progress=not no_progress, sections=chosen)
+    res = stability_report.build(vehicle, out_dir, quick=quick, progress=not no_progress, sections=chosen,
+                                 gains=gains)
     head = res.summary.get("headline")
     click.echo(f"{head['status'].upper()}: {head['text']}" if head else "no verdict (see failures)")
     for f in (head or {}).get("failed", []):

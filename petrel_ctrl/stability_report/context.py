@@ -182,6 +182,8 @@ class _Context:
     families: dict[str, trim.Family] = field(default_factory=dict)
     points_modes: dict[str, list[list[analysis.Mode]]] = field(default_factory=dict)
     unanalysed: dict[str, str] = field(default_factory=dict)  # family -> why it has no modes
+    #: designs shown beside the nominal ones: label -> a PID gains file (AutopilotGains)
+    gains: dict[str, Any] = field(default_factory=dict)
 
 
 def _channel_row(c: analysis.Channel) -> dict[str, Any]:

@@ -40,10 +40,14 @@ class ReportResult:
 
 
 def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: bool = True,
-          sections: tuple[tuple[str, Callable[[_Context], None]], ...] | None = None) -> ReportResult:
+          sections: tuple[tuple[str, Callable[[_Context], None]], ...] | None = None,
+          gains: dict[str, Any] | None = None) -> ReportResult:
     """Build the stability report into ``out_dir`` (see the module docstring).
 
     ``quick`` uses short families and fewer validity steps (for tests and a first look).
+    ``gains`` (label -> a PID gains file, :class:`~petrel_ctrl.control.autopilot.AutopilotGains`,
+    e.g. the robust design of ``tune pid --robust``): shown beside the nominal designs, in the
+    PID section (its gains) and the closed loops (its loops at the bundled scenario's trim).
     ``sections`` replaces :data:`SECTIONS` (e.g. a subset).  A failing section is recorded in
     ``failures`` (and in the report); the rest is kept.
     """
@@ -59,7 +63,7 @@ def build(vehicle: Vehicle, out_dir: Path, *, quick: bool = False, progress: boo
         "reachability_scales": ", ".join(f"{v:g} {u}" for u, v in analysis.STATE_SCALES.items()),
         "validity_threshold_pct": 100 * VALIDITY_THRESHOLD,
     }
-    ctx = _Context(vehicle, quick, out_dir, run, S)
+    ctx = _Context(vehicle, quick, out_dir, run, S, gains=dict(gains or {}))
     for name, section in SECTIONS if sections is None else sections:
         with run.section(name):
             section(ctx)

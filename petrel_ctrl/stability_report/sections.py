@@ -4,6 +4,7 @@ function here, added to :data:`SECTIONS` (and a block in the HTML template)."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from typing import Any
 
@@ -191,6 +192,10 @@ def _pid(c: _Context) -> None:
         rows = [loop.summary() for loop in design.loops.values()]
         pid[label] = {"h_s": design.h, "loops": rows}
     S["pid"] = pid
+    # a gains file's design beside the nominal tuning: its gains (its loops are in the closed loops)
+    S["pid_gains"] = {label: {"mode": g.mode, "h_s": g.h, "trims": g.trims,
+                              "loops": [{"loop": k, **dataclasses.asdict(v)} for k, v in g.gains.items()]}
+                      for label, g in c.gains.items()}
 
 
 def _mpc(c: _Context) -> None:
@@ -272,6 +277,12 @@ def _closed_loops(c: _Context) -> None:
                 if d.phase in ("cruise", "dive"):
                     shown[f"{ctrl.upper()} {d.phase}"] = a
                     first.setdefault(f"{ctrl} {mode}", a)
+            if ctrl == "pid":
+                for label, g in c.gains.items():
+                    if g.mode != mode:
+                        continue
+                    for d in kinds.get("pid").design_loops(vehicle, sc, vehicle, gains=g):
+                        out["loops"].append(_loop_row(mode, f"pid ({label})", d.phase, d.analyse()))
             rev = loops.review(vehicle, sc, ctrl)
             counts = {st: sum(ch.status == st for ch in rev.checks) for st in loops.STATUSES}
             out["reviews"].append({"mode": mode, "controller": ctrl, "status": rev.status, **counts,

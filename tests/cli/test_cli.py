@@ -330,3 +330,8 @@ def test_a_mission_on_another_plant_gets_its_own_folder(tmp_path, monkeypatch):
     folders = sorted(p.name for p in (tmp_path / "reports" / "missions").iterdir())
     assert folders[0] == "glide_then_sprint_pid"
     assert folders[1].startswith("glide_then_sprint_pid-plant-params-petrel_turn_calibrated-")
+
+
+def test_report_gains_takes_pid_files_only(tmp_path):
+    res = CliRunner().invoke(main, ["report", "--gains", "mpc=w.json", "--out", str(tmp_path / "r")])
+    assert res.exit_code == 2 and "expected pid=FILE (a PID gains file)" in res.output

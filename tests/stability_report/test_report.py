@@ -150,3 +150,38 @@ def test_sections_are_chosen_by_name_in_the_reports_order():
     with pytest.raises(InputError):
         stability_report.sections_named([])
     assert len(names) == 10
+
+
+@pytest.mark.slow  # two sections: about 45 s
+def test_a_gains_file_is_shown_beside_the_nominal_design(tmp_path, r1):
+    """report --gains: the robust PID's gains in the PID section and its loops among the
+    closed loops, analysed on this vehicle at the bundled cruise trim."""
+    from pathlib import Path
+
+    from petrel_ctrl.control.autopilot import load_gains
+    from petrel_ctrl.loops import analyse_loop, pid_controller, sampled_plant
+    from petrel_ctrl.kinds.pid import design_with_gains
+    from petrel_ctrl.request import DesignRequest
+    from petrel_ctrl.scenario import load_scenario
+    from petrel_ctrl.signals import CONTROL_NAMES
+    from petrel_ctrl.trim import trim_cruise
+
+    path = Path(__file__).resolve().parents[2] / "reports" / "robust" / "robust_cruise_pid.json"
+    g = load_gains(str(path))
+    res = stability_report.build(r1, tmp_path, quick=True, progress=False, gains={"robust": g},
+                                 sections=stability_report.sections_named(["PID autopilots", "closed loops"]))
+    s = res.summary
+    assert [r["loop"] for r in s["pid_gains"]["robust"]["loops"]] == list(g.gains)
+    assert s["pid_gains"]["robust"]["loops"][0]["kp"] == g.gains["pitch"].kp
+    [row] = [r for r in s["loops"]["loops"] if r["controller"] == "pid (robust)"]
+    [nominal] = [r for r in s["loops"]["loops"] if r["controller"] == "pid" and r["mode"] == "cruise"]
+    # the same loop built by hand: the gains on the scenario's design, closed on the sampled plant
+    req = DesignRequest.of(load_scenario("cruise_depth_heading"))
+    K = pid_controller(design_with_gains(r1, req, g))
+    P = sampled_plant(trim_cruise(r1, req.speed, depth=req.depth), K.h, CONTROL_NAMES, list(K.measured))
+    a = analyse_loop(P, K)
+    assert row["multiloop_input"] == pytest.approx(a.multiloop_input.alpha, rel=1e-9)
+    assert row["input_disk_margin"] == pytest.approx(min(c.disk.alpha for c in a.inputs), rel=1e-9)
+    assert row["input_disk_margin"] != pytest.approx(nominal["input_disk_margin"], rel=1e-3)  # another design
+    page = (tmp_path / "index.html").read_text()
+    assert "Beside it: robust (cruise, a gains file" in page and "pid (robust)" in page

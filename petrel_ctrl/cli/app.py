@@ -29,12 +29,15 @@ def _load(params_file: Path | None) -> params.Vehicle:
 
 class _Group(click.Group):
     """Turn petrel-ctrl's own errors into a one-line message and exit status 2 (with
-    ``--verbose``, the solver's account too)."""
+    ``--verbose``, the solver's account too); a command that fails leaves none of the
+    output folders it created empty behind."""
 
     def invoke(self, ctx: click.Context) -> object:
+        _CREATED.clear()
         try:
             return super().invoke(ctx)
         except PetrelError as exc:
+            _remove_empty_created()
             click.echo(f"petrel-ctrl: error: {exc}", err=True)
             details = getattr(exc, "details", None)
             if details:
@@ -43,6 +46,30 @@ class _Group(click.Group):
                 else:
                     click.echo("petrel-ctrl: (run with --verbose for what the solver tried)", err=True)
             sys.exit(2)
+        except SystemExit as exc:
+            if exc.code not in (0, None):
+                _remove_empty_created()
+            raise
+        except BaseException:
+            _remove_empty_created()
+            raise
+        finally:
+            _CREATED.clear()
+
+
+#: output folders this command created (``_out_dir``), outermost first
+_CREATED: list[Path] = []
+
+
+def _remove_empty_created() -> None:
+    """Remove the folders this command created that are still empty (innermost first);
+    a folder holding anything, or one that existed before, is left as it is."""
+    for p in reversed(_CREATED):
+        try:
+            if p.is_dir() and not any(p.iterdir()):
+                p.rmdir()
+        except OSError:
+            pass
 
 
 @click.group(cls=_Group)
@@ -181,10 +208,12 @@ def _out_dir(path: Path) -> Path:
     for p in (path, *path.parents):
         if p.exists() and not p.is_dir():
             raise click.BadParameter(f"{path}: {p} is a file, not a folder", param_hint="--out")
+    missing = [p for p in (path, *path.parents) if not p.exists()]
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise click.BadParameter(f"{path}: cannot create the folder: {exc.strerror}", param_hint="--out") from None
+    _CREATED.extend(reversed(missing))  # outermost first
     return path
 
 

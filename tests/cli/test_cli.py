@@ -318,18 +318,32 @@ def test_a_review_on_another_plant_gets_its_own_folder(tmp_path, monkeypatch):
     assert prov["plant_params"]["path"] == str(plant) and prov["controller"] == "lqi"
 
 
+@pytest.mark.slow  # glide_then_sprint flown twice: about 25 s
 def test_a_mission_on_another_plant_gets_its_own_folder(tmp_path, monkeypatch):
     from importlib.resources import files
 
     plant = files("petrel_ctrl") / "data" / "petrel_turn_calibrated.toml"
     monkeypatch.chdir(tmp_path)
-    args = ["mission", "glide_then_sprint", "--controller", "pid", "--max-duration", "200", "--no-progress"]
+    args = ["mission", "glide_then_sprint", "--controller", "pid", "--no-progress"]
     for extra in ([], ["--plant-params", str(plant)]):
         res = CliRunner().invoke(main, [*args, *extra])
-        assert res.exit_code in (0, 1, 2), res.output
-    folders = sorted(p.name for p in (tmp_path / "reports" / "missions").iterdir())
-    assert folders[0] == "glide_then_sprint_pid"
-    assert folders[1].startswith("glide_then_sprint_pid-plant-params-petrel_turn_calibrated-")
+        assert res.exit_code == 0, res.output
+    folders = sorted((tmp_path / "reports" / "missions").iterdir())
+    assert [p.name for p in folders][0] == "glide_then_sprint_pid"
+    assert folders[1].name.startswith("glide_then_sprint_pid-plant-params-petrel_turn_calibrated-")
+    provs = [json.loads((p / "metrics.json").read_text())["provenance"] for p in folders]
+    assert provs[0]["plant_params"] is None and provs[1]["plant_params"]["path"] == str(plant)
+
+
+def test_a_failed_command_leaves_no_empty_folder_behind(tmp_path, monkeypatch):
+    """Issue 39: a mission that is not done by --max-duration used to leave its output
+    folders, empty; one that existed before is kept."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "reports").mkdir()
+    res = CliRunner().invoke(main, ["mission", "glide_then_sprint", "--controller", "pid", "--max-duration", "60",
+                                    "--no-progress"])
+    assert res.exit_code == 2 and "not done after max_duration = 60 s" in res.output
+    assert [p.name for p in tmp_path.iterdir()] == ["reports"] and not any((tmp_path / "reports").iterdir())
 
 
 def test_report_gains_takes_pid_files_only(tmp_path):

@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import random
 import re
@@ -50,6 +49,8 @@ import sys
 import tomllib
 from collections import defaultdict
 from pathlib import Path
+
+from petrel_ctrl.identify.coverage import wilson_interval
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the modules the test-suite issue names as the core
@@ -94,14 +95,6 @@ def _breaks_import(name: str) -> bool:
     env = {**os.environ, "MUTANT_UNDER_TEST": name}
     return subprocess.run([sys.executable, "-c", code], cwd=ROOT / "mutants", env=env, capture_output=True,
                           timeout=300).returncode != 0
-
-
-def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95 % Wilson score interval of a proportion k / n (n > 0)."""
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return max(0.0, centre - half), min(1.0, centre + half)
 
 
 def _run_before() -> set[str]:
@@ -246,7 +239,7 @@ def main() -> None:
         interval = ""
         if c["not checked"] and denom:
             # a sample of the module's mutants: the score is an estimate
-            lo, hi = _wilson(killed, denom)
+            lo, hi = wilson_interval(killed, denom)
             summary[mod]["sampled"] = {"run": denom, "of": denom + c["not checked"], "score_95ci": [lo, hi]}
             interval = f"  (sample of {denom}/{denom + c['not checked']}: 95 % CI {100 * lo:.1f}-{100 * hi:.1f}%)"
         print(f"{mod:32s} {killed:7d} {c['survived']:9d} {c['no tests']:9d} {c['timeout']:8d} "
@@ -258,7 +251,7 @@ def main() -> None:
             c = this_run[mod]
             killed, denom = _tally(c)
             if denom:
-                lo, hi = _wilson(killed, denom)
+                lo, hi = wilson_interval(killed, denom)
                 summary[mod]["this_sample"] = {"seed": args.seed, "killed": killed, "scored": denom,
                                                "equivalent": c["equivalent"], "score_95ci": [lo, hi]}
                 print(f"  {mod:30s} {killed} of {denom} killed ({100 * killed / denom:.1f} %, 95 % CI "

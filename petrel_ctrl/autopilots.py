@@ -32,7 +32,7 @@ from .request import DesignRequest
 from .scenario import Noise, Scenario
 from .trim import trim_cruise, trim_glide
 
-__all__ = ["pid_autopilot", "mpc_autopilot", "mpc_models", "mpc_weights", "pid_design", "pitch_bound_deg",
+__all__ = ["pid_autopilot", "mpc_autopilot", "mpc_models", "mpc_weights", "pid_design",
            "noise_vector", "GLIDE_WEIGHTS", "cruise_schedule", "SCHEDULE_SPEEDS"]
 
 #: the scheduled cruise PID's design speeds [m/s] (its nodes; gains interpolated between)
@@ -155,20 +155,12 @@ def mpc_weights(req: DesignRequest | Scenario, weights: mpc.MPCWeights | None = 
     return weights or (mpc.MPCWeights() if req.mode == "cruise" else GLIDE_WEIGHTS)
 
 
-def pitch_bound_deg(req: DesignRequest | Scenario) -> float:
-    """The MPC's soft pitch bound |theta| for a design request (or a scenario's) [deg]: the
-    request's pitch bound, the same for every controller
-    (:attr:`petrel_ctrl.request.DesignRequest.pitch_bound_deg`)."""
-    req = DesignRequest.of(req)
-    return req.pitch_bound_deg
-
-
 def _model_specs(req: DesignRequest) -> dict[str, tuple]:
     """The arguments of each phase's prediction model after the vehicle (mode, trim spec,
     sample time, output bounds): all a model, and its QP, depend on in a request."""
     d2r = math.radians
     o = req.mpc
-    pitch = d2r(pitch_bound_deg(req))
+    pitch = d2r(req.pitch_bound_deg)
     bounds = (("theta", (-pitch, pitch)), ("z", (o.depth_min, o.depth_max)))
     if req.mode == "cruise":
         speeds = o.schedule_speeds if o.schedule else (req.speed,)

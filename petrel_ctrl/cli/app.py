@@ -190,7 +190,8 @@ def _out_file(path: Path, suffixes: tuple[str, ...], inputs: dict[str, Any] | No
     overwrites what the command reads, even with ``force``), and that it does not exist
     unless ``force`` (the one convention of every command that writes a file)."""
     for option, given in (inputs or {}).items():
-        if given is not None and Path(given).exists() and path.exists() and path.resolve() == Path(given).resolve():
+        # the same existing file (path exists, and resolves to the input's path)
+        if given is not None and path.exists() and path.resolve() == Path(given).resolve():
             raise click.BadParameter(f"{path} is the command's {option} input: the output would overwrite it; "
                                      "give another file name", param_hint="--out")
     if path.suffix not in suffixes:

@@ -344,7 +344,7 @@ def build(vehicle: Vehicle, req: DesignRequest, *, gains: object = None, schedul
     o = req.mpc
     phases = _phases(vehicle, req)
     if req.mode == "cruise":
-        bound = autopilots.pitch_bound_deg(req)
+        bound = req.pitch_bound_deg
         path = math.radians(max(bound - PITCH_MARGIN_DEG, bound / 2))
         speed = trim_value(phases["cruise"].model.trim, "u")
         return LQIAutopilot(phases, "cruise", depth_leash=o.depth_leash, heading_leash=math.radians(o.heading_leash_deg),

@@ -149,7 +149,7 @@ def own_metrics(sc: Scenario, result: Any) -> dict[str, float]:
     """``m.pitch_past_soft_bound_deg``: the run's largest |pitch| past the soft pitch bound
     [deg], 0 if it never went past."""
     pitch_max = float(np.degrees(np.max(np.abs(result["theta"]))))
-    return {"m.pitch_past_soft_bound_deg": max(0.0, pitch_max - autopilots.pitch_bound_deg(sc))}
+    return {"m.pitch_past_soft_bound_deg": max(0.0, pitch_max - sc.pitch_bound_deg)}
 
 
 KIND = ControllerKind(

@@ -81,7 +81,7 @@ def test_a_governed_channel_is_not_integrated_and_the_depth_target_moves_at_its_
     assert unclipped >= 10
     steps = np.diff(targets)
     assert np.allclose(steps, ap.depth_rate_max * sc.dt)  # the target walks at the rate, no faster
-    bound = autopilots.pitch_bound_deg(sc)
+    bound = sc.pitch_bound_deg
     speed = float(tp.x[STATE_INDEX["u"]])
     assert ap.depth_rate_max == pytest.approx(speed * math.sin(math.radians(bound - PITCH_MARGIN_DEG)), rel=1e-3)
     assert ap.events["reference_governed"] >= 60 and ap.events["heading_governed"] == 60
@@ -112,7 +112,7 @@ def test_a_large_depth_step_stays_inside_the_pitch_bound(request, r1, plant):
     sc = dataclasses.replace(sc, depth_ref=((0.0, d0), (5.0, d0 + 60.0)))
     res = closed_loop.run(pv, sc, LQI.build(r1, sc), duration=250.0)
     theta = np.degrees(np.abs(res.x[:, STATE_INDEX["theta"]]))
-    assert np.max(theta) < autopilots.pitch_bound_deg(sc)
+    assert np.max(theta) < sc.pitch_bound_deg
     assert abs(res.x[-1, STATE_INDEX["z"]] - (d0 + 60.0)) < 1.0
 
 

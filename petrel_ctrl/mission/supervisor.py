@@ -50,7 +50,7 @@ from ..params import Vehicle
 from ..signals import CONTROL_NAMES, STATE_INDEX
 from ..frames import heading_setpoint
 from ..trim import TrimPoint, trim_cruise, trim_glide
-from .guard import GUARD_EXEMPT, excursion_event, handover_ready
+from .guard import GuardWatch, excursion_event, handover_ready
 from .design import GLIDE_TURN_FRACTION, glide_turn_rate, leg_controller, leg_request
 from .guidance import ilos_rate, los_heading, rate_limited_heading
 from .navigation import Navigator
@@ -109,7 +109,7 @@ class MissionSupervisor:
         self.refs = References(depth=math.nan, heading=math.nan, speed=math.nan)
         self._handover_why: str | None = None
         self._above = False
-        self._departing = False     # left the surface, the guard's depth not reached yet
+        self._watch = GuardWatch(self.mission.guidance.min_depth)
         self.pinned = False
         self.cross_track = math.nan
         self.crab = 0.0
@@ -412,15 +412,11 @@ class MissionSupervisor:
 
     def _guard(self, t: float, z: float) -> None:
         """An event when the true depth ``z`` [m] goes above the surface guard (:mod:`.guard`)."""
-        floor = self.mission.guidance.min_depth
-        if self.state in GUARD_EXEMPT:
-            self._departing = True       # from the surface (or on the way to it)
-        elif z >= floor:
-            self._departing = False
-        text = excursion_event(self.state, z, floor, self.leg_index, self._departing)
-        if text is not None and not self._above:
-            self.events.append({"t": t, "event": text})
-        self._above = text is not None
+        above = bool(self._watch.above(self.state, z))
+        if above and not self._above:
+            self.events.append({"t": t, "event": excursion_event(self.state, z, self._watch.min_depth,
+                                                                 self.leg_index)})
+        self._above = above
 
     def _slew(self, u: np.ndarray) -> np.ndarray:
         """The command moved from the last by at most one sample of the actuator rate limit."""

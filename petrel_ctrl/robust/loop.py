@@ -21,6 +21,7 @@ import control
 import numpy as np
 import scipy.linalg
 
+from ..analysis.channels import batched_response
 from ..closed_loop import step_metrics
 from ..control.autopilot import topology
 from ..control.pid import PIDGains
@@ -74,9 +75,8 @@ class LoopPlant:
         """The plant with its frequency response on ``omega`` (computed once: it does not
         depend on the gains)."""
         z = np.exp(1j * omega * h)
-        n = self.A.shape[0]
-        R = np.linalg.solve(z[:, None, None] * np.eye(n)[None] - self.A[None], np.broadcast_to(self.B, (len(z), n, 1)))
-        return dataclasses.replace(self, omega=omega, response=(self.C[None] @ R)[:, :, 0])
+        response = batched_response(self.A, self.B, self.C, np.zeros((self.C.shape[0], 1)), z)[:, :, 0]
+        return dataclasses.replace(self, omega=omega, response=response)
 
 
 @dataclass(frozen=True)
@@ -173,14 +173,10 @@ def loop_plants(ds: DesignSet, req: DesignRequest, loop: str, h: float,
     return out
 
 
-def _close(Ap, Bp, Cy, g: PIDGains, h: float, gyro: bool):
-    """The plant (Ap, Bp, Cy: measurement[, rate] rows) closed by the PID ``g``: the closed
-    loop's (A, B from the reference, the controller's output row)."""
-    return _close_with(Ap, Bp, Cy, *pid_matrices(g, h, gyro=gyro)[:4])
-
-
 def _close_with(Ap, Bp, Cy, Ak, Bk, Ck, Dk):
-    """:func:`_close` with the PID's matrices (:func:`pid_matrices`) already at hand."""
+    """The plant (Ap, Bp, Cy: measurement[, rate] rows) closed by the PID of matrices
+    (Ak, Bk, Ck, Dk) (:func:`pid_matrices`): the closed loop's (A, B from the reference,
+    the controller's output row)."""
     d_r, Dfb = Dk[:, :1], Dk[:, 1:]
     b_r, Bfb = Bk[:, :1], Bk[:, 1:]
     A = np.block([[Ap + Bp @ Dfb @ Cy, Bp @ Ck], [Bfb @ Cy, Ak]])
@@ -262,11 +258,7 @@ def evaluate_loop(g: PIDGains, p: LoopPlant, h: float, gyro: bool, band: float,
     # the loop broken at the command: L = -K_fb P on the unit circle (P computed once)
     if p.response.shape[0] != len(omega):
         p = p.with_response(omega, h)
-    z = np.exp(1j * p.omega * h)
-    nk = Ak.shape[0]
-    R = np.linalg.solve(z[:, None, None] * np.eye(nk)[None] - Ak[None], np.broadcast_to(Bk[:, 1:], (len(z), nk,
-                                                                                                   Bk.shape[1] - 1)))
-    Kfb = (Ck[None] @ R)[:, 0, :] + Dk[0, 1:]
+    Kfb = batched_response(Ak, Bk[:, 1:], Ck, Dk[:, 1:], np.exp(1j * p.omega * h))[:, 0, :]
     L = -np.sum(Kfb * p.response, axis=1)
     dm = disk_margin_siso(L)
     noise = nan

@@ -16,7 +16,7 @@ from petrel_ctrl import autopilots, robust
 from petrel_ctrl.control.pid import PIDGains
 from petrel_ctrl.errors import InputError
 from petrel_ctrl.loops import pid_controller
-from petrel_ctrl.loops.lti import sampled_plant
+from petrel_ctrl.loops.lti import pid_matrices, sampled_plant
 from petrel_ctrl.loops.sensitivity import analyse_loop
 from petrel_ctrl.request import DesignRequest
 from petrel_ctrl.robust import loop as rloop
@@ -78,7 +78,7 @@ def test_a_loops_numbers_equal_the_mimo_loop_analysis(heading_case):
 def test_the_modal_step_equals_the_iterated_step(heading_case):
     sc, req, design, ds, gains = heading_case
     p = rloop.loop_plants(ds, req, "heading", design.h, gains)[0]
-    A, B, _ = rloop._close(p.A, p.B, p.C, gains["heading"], design.h, True)
+    A, B, _ = rloop._close_with(p.A, p.B, p.C, *pid_matrices(gains["heading"], design.h, gyro=True)[:4])
     C = np.hstack([p.C[:1], np.zeros((1, A.shape[0] - p.A.shape[0]))])
     modal = rloop._responses(A, B, C, 1500)[:, 0]
     np.testing.assert_allclose(modal, rloop._iterate(A, B, C, 1500), rtol=1e-7, atol=1e-9)

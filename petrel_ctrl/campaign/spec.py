@@ -55,10 +55,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from scipy.stats import norm
 
 from .. import kinds
-from ..errors import CampaignError, ParameterError, ScenarioError
+from ..errors import CampaignError, InputError, ParameterError, ScenarioError
 from ..params import (
     BUNDLED_SETS, Vehicle, bundled, bundled_names, check_keys, check_number, load, named_toml, parse_toml, ranged, validate_fields,
 )
@@ -66,7 +67,7 @@ from ..scenario import BUNDLED_SCENARIOS, Scenario, load_scenario
 from ..validate import folder_name
 
 __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads_campaign", "BUNDLED_CAMPAIGNS",
-           "bundled_campaign_text", "load_vehicle", "parameter_value", "perturbed_plant", "check_box", "DISTRIBUTIONS",
+           "bundled_campaign_text", "load_vehicle", "parameter_value", "perturbed_plant", "box_parameters", "check_box", "DISTRIBUTIONS",
            "VARIATIONS", "NORMAL_EDGE_Q", "CORNER_CHECK_MAX"]
 
 #: the bundled campaign files' names (``petrel_ctrl/data/campaigns/``)
@@ -217,6 +218,20 @@ def perturbed_plant(nominal: Vehicle, parameters: tuple[tuple[str, float], ...])
     return dataclasses.replace(nominal, **changes) if changes else nominal
 
 
+def box_parameters(uncertain: tuple[Uncertain, ...], nominal: Vehicle, q: np.ndarray) -> tuple[tuple[str, float], ...]:
+    """The uncertain parameters' values at unit coordinates ``q`` (any real for a uniform
+    distribution: the box extended linearly; in [0, 1) for a normal one, its quantile)."""
+    q = np.asarray(q, dtype=float)
+    if q.shape != (len(uncertain),) or not np.all(np.isfinite(q)):
+        raise InputError(f"q = {q.tolist()}: expected {len(uncertain)} finite unit coordinates")
+    out = []
+    for u, qk in zip(uncertain, q):
+        if not u.dist.startswith("uniform") and not 0.0 <= qk < 1.0:
+            raise InputError(f"q[{u.key}] = {qk:g}: a {u.dist} has no point outside [0, 1)")
+        out.append((u.key, u.value(parameter_value(nominal, u.key), float(qk))))
+    return tuple(out)
+
+
 #: a normal's edges as the box check takes them: +-4 sigma (q = 3.2e-5 and 1 - 3.2e-5)
 NORMAL_EDGE_Q = float(norm.cdf(-4.0))
 #: up to this many uncertain parameters every corner of the box is checked; beyond, each edge alone
@@ -237,7 +252,7 @@ def check_box(origin: str, nominal: dict[str, Vehicle], uncertain: tuple[Uncerta
         points = [mid[:k] + [e] + mid[k + 1:] for k, pair in enumerate(edges) for e in pair]
     for alt, v in nominal.items():
         for q in points:
-            pars = tuple((u.key, u.value(parameter_value(v, u.key), qk)) for u, qk in zip(uncertain, q))
+            pars = box_parameters(uncertain, v, np.asarray(q))
             try:
                 perturbed_plant(v, pars)
             except ParameterError as exc:

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from ..campaign.cases import perturbed_plant
-from ..campaign.spec import Campaign, Uncertain, load_campaign, load_vehicle, parameter_value
+from ..campaign.spec import Campaign, Uncertain, box_parameters, load_campaign, load_vehicle
 from ..errors import InputError
 from ..params import Vehicle
 from ..validate import integer_in
@@ -82,20 +82,6 @@ class DesignSet:
         return {"name": self.name, "source": self.source, "seed": self.seed, "alternatives": list(self.alternatives),
                 "uncertain": [dataclasses.asdict(u) for u in self.uncertain],
                 "members": [{"label": m.label, "alternative": m.alternative, "q": list(m.q)} for m in self.members]}
-
-
-def box_parameters(uncertain: tuple[Uncertain, ...], nominal: Vehicle, q: np.ndarray) -> tuple[tuple[str, float], ...]:
-    """The uncertain parameters' values at unit coordinates ``q`` (any real for a uniform
-    distribution: the box extended linearly; in [0, 1) for a normal one, its quantile)."""
-    q = np.asarray(q, dtype=float)
-    if q.shape != (len(uncertain),) or not np.all(np.isfinite(q)):
-        raise InputError(f"q = {q.tolist()}: expected {len(uncertain)} finite unit coordinates")
-    out = []
-    for u, qk in zip(uncertain, q):
-        if not u.dist.startswith("uniform") and not 0.0 <= qk < 1.0:
-            raise InputError(f"q[{u.key}] = {qk:g}: a {u.dist} has no point outside [0, 1)")
-        out.append((u.key, u.value(parameter_value(nominal, u.key), float(qk))))
-    return tuple(out)
 
 
 def box_plant(ds: DesignSet, alternative: str, q: np.ndarray) -> Vehicle:

@@ -46,12 +46,9 @@ class _Group(click.Group):
                 else:
                     click.echo("petrel-ctrl: (run with --verbose for what the solver tried)", err=True)
             sys.exit(2)
-        except SystemExit as exc:
-            if exc.code not in (0, None):
+        except BaseException as exc:  # a failure of any other kind (a success exits 0)
+            if not (isinstance(exc, SystemExit) and exc.code in (0, None)):
                 _remove_empty_created()
-            raise
-        except BaseException:
-            _remove_empty_created()
             raise
         finally:
             _CREATED.clear()
@@ -124,12 +121,8 @@ def report_cmd(params_file: Path | None, out_dir: Path, quick: bool, sections: s
     from .. import stability_report
     from ..control.autopilot import load_gains
 
-    gains = {}
-    for o in gains_opts:
-        ctrl, eq, file = o.partition("=")
-        if ctrl != "pid" or not eq or not file:
-            raise click.BadParameter(f"{o!r}: expected pid=FILE (a PID gains file)", param_hint="--gains")
-        gains[Path(file).stem] = load_gains(file)
+    gains = {Path(file).stem: load_gains(file)
+             for _, file in _controller_files(gains_opts, "pid=FILE (a PID gains file)", kinds=("pid",), unique=False)}
 
     chosen = None if sections is None else stability_report.sections_named(
         [n.strip() for n in sections.split(",") if n.strip()])
@@ -181,6 +174,21 @@ def _design_set_options(f):
                      help="With --robust: box corners per alternative.")(f)
     return click.option("--set-samples", type=click.IntRange(0, 1000), default=8, show_default=True,
                         help="With --robust: box samples per alternative.")(f)
+
+
+def _controller_files(opts: tuple[str, ...], expected: str, *, kinds: tuple[str, ...] | None = None,
+                      unique: bool = True) -> list[tuple[str, str]]:
+    """``--gains CONTROLLER=FILE`` options as (controller, file) pairs: each well formed, a
+    controller among ``kinds`` (if given), and (``unique``) one per controller; else the
+    option is refused, saying ``expected``."""
+    out: list[tuple[str, str]] = []
+    for o in opts:
+        ctrl, eq, file = o.partition("=")
+        if (not eq or not ctrl or not file or (unique and ctrl in dict(out))
+                or (kinds is not None and ctrl not in kinds)):
+            raise click.BadParameter(f"{o!r}: expected {expected}", param_hint="--gains")
+        out.append((ctrl, file))
+    return out
 
 
 def _out_file(path: Path, suffixes: tuple[str, ...], inputs: dict[str, Any] | None = None,

@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from ..params import bundled_names
-from .app import _out_dir, main
+from .app import _controller_files, _out_dir, main
 
 __all__: list[str] = []
 
@@ -91,13 +91,7 @@ def _with_gains(c, opts: tuple[str, ...]):
         raise click.BadParameter(f"{c.origin} has a [gains] table already: give the gains there or here, not both",
                                  param_hint="--gains")
     lines = ["", "[gains]  # added by campaign run --gains"]
-    seen = set()
-    for o in opts:
-        ctrl, eq, file = o.partition("=")
-        if not eq or not ctrl or not file or ctrl in seen:
-            raise click.BadParameter(f"{o!r}: expected CONTROLLER=FILE, one per controller, e.g. pid=robust.json",
-                                     param_hint="--gains")
-        seen.add(ctrl)
+    for ctrl, file in _controller_files(opts, "CONTROLLER=FILE, one per controller, e.g. pid=robust.json"):
         lines.append(f"{ctrl} = '''{json.dumps(gains_dict(load_gains(file)))}'''")
     text = c.text.rstrip("\n") + "\n" + "\n".join(lines) + "\n"
     base = None if c.origin.startswith("bundled:") else Path(c.origin).parent

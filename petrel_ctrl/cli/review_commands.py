@@ -157,9 +157,8 @@ def _schedule_check(controller: str, vehicle, sc, plant, out_dir: Path):
     req = DesignRequest.of(sc)
     speeds = rsched.dense_speeds(ENVELOPE["cruise"], 3)
     with _stage(f"the gain schedule at {len(speeds)} speeds"):
-        c = rsched.check_schedule(vehicle, rsched.nominal_schedule(vehicle, req), req, speeds,
-                                           plant_vehicle=plant)
-    (out_dir / "schedule.json").write_text(json.dumps(report.jsonable(c.summary()), indent=1) + "\n")
+        c = rsched.check_schedule(vehicle, rsched.nominal_schedule(vehicle, req), req, speeds, plant_vehicle=plant)
+    report.write_json(out_dir / "schedule.json", c.summary())
     w = c.worst
     click.echo(f"  gain schedule (nodes {', '.join(_g(v, 3) for v in c.nodes)} m/s): smallest loop-break disk "
                "margin / all inputs / all outputs", err=True)
@@ -192,8 +191,7 @@ def _robust_review(controller: str, vehicle, sc, robust_set: str, gains_file: Pa
         sm = robust.stability_margin(controller, vehicle, sc, ds, review=rv, **build)
     summary = {**rv.summary(), "stability_margin": sm.summary(), "design": str(gains_file or "nominal"),
                "design_set_members": ds.summary()["members"], "provenance": prov}
-    path = out_dir / "robust.json"
-    path.write_text(json.dumps(report.jsonable(summary), indent=2) + "\n", encoding="utf-8")
+    path = report.write_json(out_dir / "robust.json", summary)
     if as_json:
         click.echo(json.dumps(report.jsonable(summary), indent=2))
     else:

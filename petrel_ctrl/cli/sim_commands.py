@@ -249,7 +249,7 @@ def _tune_robust(vehicle: Any, mode: str, robust_set: str, scenario: str, sample
     summary = {**res.summary(), "design_set_members": ds.summary()["members"], "scenario": sc.name}
     if out is not None:
         autopilot.save_gains(res.gains, str(out))
-        side.write_text(json.dumps(report.jsonable(summary), indent=2) + "\n", encoding="utf-8")
+        report.write_json(side, summary)
     if as_json:
         click.echo(json.dumps(report.jsonable(summary), indent=2))
     else:

@@ -80,7 +80,6 @@ def design_loops(vehicle: Vehicle, req: DesignRequest, plant_vehicle: Vehicle, *
 def design_with_gains(vehicle: Vehicle, req: DesignRequest, gains: autopilot.AutopilotGains) -> Any:
     """The request's PID design with every loop's gains replaced by ``gains``' (a gains
     file tuned at the request's trims: another mode or trim is refused, naming both)."""
-    design = autopilots.pid_design(vehicle, req)
     if gains.mode != req.mode:
         raise GainsError(f"gains are for mode {gains.mode!r}, {req.origin} is {req.mode!r}")
     if req.mode == "cruise":
@@ -92,6 +91,7 @@ def design_with_gains(vehicle: Vehicle, req: DesignRequest, gains: autopilot.Aut
     if any(not math.isclose(given.get(ph, {}).get(k, math.nan), v, rel_tol=1e-9, abs_tol=1e-12)
            for ph, t in here.items() for k, v in t.items()):
         raise GainsError(f"the gains were tuned at {given}; {req.origin}'s design is at {here}: tune them there")
+    design = autopilots.pid_design(vehicle, req)  # tuned only for gains that can replace its own
     missing = sorted(set(design.loops) - set(gains.gains))
     if missing:
         raise GainsError(f"the gains have no loop {missing[0]!r} (a {req.mode} design's loops: {sorted(design.loops)})")

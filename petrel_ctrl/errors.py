@@ -20,6 +20,7 @@ __all__ = [
     "TuningError",
     "GainsError",
     "CampaignError",
+    "ExportError",
 ]
 
 
@@ -79,3 +80,8 @@ class GainsError(PetrelError, ValueError):
 
 class CampaignError(PetrelError, ValueError):
     """A campaign file, its results or a campaign value is invalid (names the key, value, expectation)."""
+
+
+class ExportError(PetrelError, RuntimeError):
+    """A controller could not be exported as C or flown from its generated code (names the
+    tool or file missing, the command that failed and what it printed)."""

@@ -64,9 +64,13 @@ def _metrics_table(summary: dict[str, Any]) -> str:
                    "[-schedule][-<T>s]/: a parameter, plant, gains or scenario file given names the folder.")
 @click.option("--duration", type=click.FloatRange(min=0.01, max=86400.0), default=None,
               help="Override the scenario's duration [s] (a short look; its own folder, -<T>s).")
+@click.option("--sil", "sil_dir", type=click.Path(path_type=Path), default=None,
+              help="Software in the loop: fly the C library 'petrel-ctrl export' wrote to this folder (built now "
+                   "if need be) instead of the Python controller; its design is its own (no --gains, --schedule).")
 @click.option("--json", "as_json", is_flag=True, help="Print {scenario, controller, metrics, events}.")
 def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file: Path | None,
-            gains_file: Path | None, schedule: bool, out_root: Path, duration: float | None, as_json: bool) -> None:
+            gains_file: Path | None, schedule: bool, out_root: Path, duration: float | None, sil_dir: Path | None,
+            as_json: bool) -> None:
     """Run a closed-loop scenario (a bundled NAME or a scenario FILE) on the nonlinear model.
 
     Bundled: cruise_depth_step, cruise_heading_step, cruise_depth_heading, cruise_speed_step,
@@ -90,8 +94,11 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     if duration is not None and not math.isfinite(duration):
         raise click.BadParameter(f"{duration!r}: expected a finite number of seconds", param_hint="--duration")
     gains = autopilot.load_gains(str(gains_file)) if gains_file else None
-    with _stage(f"designing the {controller} for {sc.name}" + (" (from the gains file)" if gains else "")):
-        ctrl = kinds.get(controller).build(vehicle, sc, gains=gains, schedule=schedule)
+    if sil_dir is not None:
+        ctrl, sil_prov = _sil_controller(sil_dir, sc, controller, gains_file, schedule)
+    else:
+        with _stage(f"designing the {controller} for {sc.name}" + (" (from the gains file)" if gains else "")):
+            ctrl = kinds.get(controller).build(vehicle, sc, gains=gains, schedule=schedule)
     if duration is not None:
         last_step = max((t for table in (sc.depth_ref, sc.heading_ref_deg, sc.speed_ref) for t, _ in table[1:]),
                         default=0.0)
@@ -108,8 +115,10 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
         res = closed_loop.run(plant, sc, ctrl, duration=duration, progress=progress)
     prov = _provenance(scenario=scenario, controller=controller, params=params_file, plant_params=plant_file,
                        gains=gains_file, schedule=schedule, duration_s=duration)
+    if sil_dir is not None:
+        prov["sil"] = sil_prov
     # every input that changes the run names its folder: a robustness run never replaces the nominal one
-    tag = _run_tag(prov, ("scenario", "params", "plant_params", "gains"), ("schedule",))
+    tag = _run_tag(prov, ("scenario", "params", "plant_params", "gains", "sil"), ("schedule",))
     out = out_root / (f"{sc.name}-{controller}{tag}" + (f"-{duration:g}s" if duration is not None else ""))
     band = (sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None
     report.write_closed_loop_report(vehicle, res, sc.description, out, band, provenance=prov)
@@ -133,6 +142,28 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     if carried:
         click.echo("petrel-ctrl: error: the run was carried by the MPC's fallbacks (exit status 3)", err=True)
         sys.exit(EXIT_FALLBACK)
+
+
+def _sil_controller(folder: Path, sc: Any, controller: str, gains_file: Path | None,
+                    schedule: bool) -> tuple[Any, dict[str, Any]]:
+    """The exported controller in ``folder`` for ``sim --sil``, checked against the
+    scenario and the other options, and its provenance (the folder, its sources' hash)."""
+    from ..export import SILController, check_request
+    from ..request import DesignRequest
+
+    for flag, given in (("--gains", gains_file is not None), ("--schedule", schedule)):
+        if given:
+            raise click.BadParameter(f"{flag} with --sil: the exported library's design is built in "
+                                     "(export it with that option instead)", param_hint=flag)
+    with _stage(f"loading the exported controller in {folder}"):
+        ctrl = SILController(folder)
+    if controller != ctrl.manifest["kind"]:
+        raise click.BadParameter(f"--controller {controller}: the export in {folder} is a {ctrl.manifest['kind']}",
+                                 param_hint="--controller")
+    req = DesignRequest.of(sc)
+    check_request(ctrl.manifest, sc.mode, sc.dt, band=(sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None,
+                  pitch_bound_deg=req.pitch_bound_deg if sc.mode == "cruise" else None, where=f"scenario {sc.name}")
+    return ctrl, {"path": str(folder), "sha256": ctrl.manifest["sources_sha256"]}
 
 
 @main.group("tune")

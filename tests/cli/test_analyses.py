@@ -21,6 +21,7 @@ RUNS = {
     # a smoke run of the report (two sections): the whole report is built by tests/stability_report/test_report.py
     "bench_report.py": (["--quick", "--sections", "trim families,modes"], []),
     "bench_mpc.py": (["--quick"], []),
+    "bench_export.py": (["--quick"], []),
     "stability_report.py": (["--quick", "--sections", "trim families,modes", "--out", "out", "--no-progress"],
                             ["out/index.html", "out/summary.json"]),
     "design_channels.py": (["glide", "--speed", "0.4"], []),
@@ -46,7 +47,7 @@ RUNS = {
                                 ["c/robust_cruise/report/index.html", "c/robust_glide/report/summary.json"]),
 }
 #: scripts that take more than a few seconds even on their short horizon
-SLOW = {"identify_coverage.py", "trim_families.py", "paper_scenarios.py", "bench_report.py", "bench_mpc.py", "stability_report.py", "behaviour_snapshot.py",
+SLOW = {"identify_coverage.py", "trim_families.py", "paper_scenarios.py", "bench_report.py", "bench_mpc.py", "bench_export.py", "stability_report.py", "behaviour_snapshot.py",
         "bench_campaign.py", "robustness_campaigns.py", "synthetic_dive.py", "hybrid_missions.py", "robust_design.py"}
 
 

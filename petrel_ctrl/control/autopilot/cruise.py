@@ -88,10 +88,14 @@ class GainSchedule:
     designs: tuple[CruiseDesign, ...]
 
     def gains_at(self, loop: str, speed: float) -> PIDGains:
-        """Linear interpolation of kp, ki, kd, t_f in speed; end values outside the range."""
+        """Linear interpolation of kp, ki, kd, t_f and t_y in speed; end values outside the
+        range (b is the first design's)."""
         v = float(np.clip(speed, self.speeds[0], self.speeds[-1]))
         g = [d.loops[loop].gains for d in self.designs]
-        interp = {k: float(np.interp(v, self.speeds, [getattr(x, k) for x in g])) for k in ("kp", "ki", "kd", "t_f")}
+        # t_y too: a design's measurement low-pass is part of its loop (it was dropped here,
+        # harmless while the cruise loops had none)
+        interp = {k: float(np.interp(v, self.speeds, [getattr(x, k) for x in g]))
+                  for k in ("kp", "ki", "kd", "t_f", "t_y")}
         return PIDGains(**interp, b=g[0].b)
 
     def feedforward_at(self, speed: float) -> dict[str, float]:

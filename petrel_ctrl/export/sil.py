@@ -1,0 +1,148 @@
+"""Software in the loop: the generated C autopilot flown as a workbench controller.
+
+:class:`SILController` loads an export's shared library (:func:`~.library.sil_library`,
+built if need be) through ctypes and implements the
+:class:`~petrel_ctrl.control.interface.Controller` protocol, so
+:func:`petrel_ctrl.closed_loop.run`, ``sim --sil`` and the back-to-back tests fly the C
+code on the nonlinear model exactly where they fly the Python.  Each instance owns its
+own state struct (the library has no global mutable state), so several can fly at once.
+
+Units: the protocol's (SI, radians; Table 3 units for the commands).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..control.interface import Measurement, References
+from ..errors import ExportError, InputError
+from .library import read_manifest, sil_library
+
+__all__ = ["SILController", "check_request"]
+
+_N = 6
+_ERRORS = {1: "a measurement or reference is not finite", 2: "stepped before it was started",
+           3: "the design is not one this code flies"}
+
+
+class _Meas(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double) for n in ("z", "phi", "theta", "psi", "u", "q", "r")] + \
+               [("act", ctypes.c_double * _N)]
+
+
+class _Refs(ctypes.Structure):
+    _fields_ = [("depth", ctypes.c_double), ("heading", ctypes.c_double), ("speed", ctypes.c_double)]
+
+
+def _load(path: Path) -> ctypes.CDLL:
+    lib = ctypes.CDLL(str(path))
+    vec = ctypes.c_double * _N
+    lib.petrel_controller_size.restype = ctypes.c_ulong
+    lib.petrel_init.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    lib.petrel_start.argtypes = [ctypes.c_void_p, ctypes.POINTER(_Meas), ctypes.POINTER(_Refs), vec]
+    lib.petrel_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.POINTER(_Meas), ctypes.POINTER(_Refs), vec]
+    for f in (lib.petrel_init, lib.petrel_start, lib.petrel_step):
+        f.restype = ctypes.c_int
+    lib.petrel_saturated_steps.argtypes, lib.petrel_saturated_steps.restype = [ctypes.c_void_p, ctypes.c_int], ctypes.c_long
+    lib.petrel_phase.argtypes, lib.petrel_phase.restype = [ctypes.c_void_p], ctypes.c_int
+    return lib
+
+
+def check_request(manifest: dict[str, Any], mode: str, dt: float, *, band: tuple[float, float] | None = None,
+                  pitch_bound_deg: float | None = None, where: str = "the scenario") -> None:
+    """Refuse to fly an export where its design does not belong: another mode, sample time
+    [s] or glide band [m] than ``where``'s (the C has them built in), or (cruise) another
+    pitch bound [deg] than the one every controller of ``where`` flies under."""
+    d = manifest["design"]
+    if manifest["mode"] != mode:
+        raise InputError(f"the export is a {manifest['mode']} autopilot, {where} is a {mode} one")
+    if manifest["sample_time_s"] != dt:
+        raise InputError(f"the export samples every {manifest['sample_time_s']:g} s, {where} every {dt:g} s: "
+                         "export it again for this sample time")
+    if band is not None and tuple(d["band_m"]) != tuple(band):
+        raise InputError(f"the export's yo band is {d['band_m'][0]:g}-{d['band_m'][1]:g} m, {where}'s "
+                         f"{band[0]:g}-{band[1]:g} m: export it again for this band")
+    if mode == "cruise" and pitch_bound_deg is not None:
+        th = math.degrees(d["loops"]["depth"]["u_max"])
+        if not math.isclose(th, pitch_bound_deg, rel_tol=1e-12):
+            raise InputError(f"the export's pitch command limit is {th:g} deg, {where} flies every controller "
+                             f"under {pitch_bound_deg:g} deg: export it again for this scenario")
+
+
+class SILController:
+    """The C autopilot of an export folder, as a workbench controller (module docstring).
+
+    Parameters
+    ----------
+    folder : path
+        A folder written by ``petrel-ctrl export`` (built now if need be).
+
+    ``events`` are the Python controller's: ``saturated_s`` per loop [s] and, in glide,
+    the ``switches`` (time [s], depth [m], the phase switched to).
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder)
+        self.manifest = read_manifest(self.folder)
+        if self.manifest.get("kind") != "pid":
+            raise ExportError(f"{folder}: a {self.manifest.get('kind')!r} export; software in the loop flies "
+                              "the PID exports")
+        self.name: str = "pid"
+        self.mode: str = self.manifest["mode"]
+        self.h: float = float(self.manifest["sample_time_s"])
+        self.loops: tuple[str, ...] = tuple(self.manifest["loops"])
+        self._lib = _load(sil_library(self.folder))
+        words = -(-int(self._lib.petrel_controller_size()) // 8)
+        self._state = (ctypes.c_double * words)()  # aligned as a double, as the struct needs
+        self._design = ctypes.addressof(ctypes.c_byte.in_dll(self._lib, "PETREL_DESIGN"))
+        self._call(self._lib.petrel_init(self._state, self._design), "petrel_init")
+        self._meas, self._refs, self._u = _Meas(), _Refs(), (ctypes.c_double * _N)()
+        self.switches: list[dict[str, float]] = []
+
+    def _call(self, rc: int, what: str) -> None:
+        if rc != 0:
+            raise InputError(f"{what} of the exported autopilot ({self.folder}) returned {rc}: "
+                             f"{_ERRORS.get(rc, 'an unknown error')}")
+
+    def _set(self, meas: Measurement, refs: References) -> None:
+        m = self._meas
+        for n in ("z", "phi", "theta", "psi", "u", "q", "r"):
+            setattr(m, n, float(getattr(meas, n)))
+        for i in range(_N):
+            m.act[i] = float(meas.act[i])
+        self._refs.depth, self._refs.heading, self._refs.speed = refs.depth, refs.heading, refs.speed
+
+    def _counters(self) -> tuple[list[int], int]:
+        lib = self._lib
+        return [int(lib.petrel_saturated_steps(self._state, k)) for k in range(len(self.loops))], \
+            int(lib.petrel_phase(self._state))
+
+    def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:
+        """Engage (``petrel_start``): ``u0`` the actuators' current commands (6,)."""
+        self._set(meas, refs)
+        self._call(self._lib.petrel_start(self._state, self._meas, self._refs,
+                                          (ctypes.c_double * _N)(*map(float, u0))), "petrel_start")
+
+    def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
+        """The six commands for the sample at ``t`` [s] (``petrel_step``)."""
+        self._set(meas, refs)
+        before = self._counters()[1]
+        self._call(self._lib.petrel_step(self._state, float(t), self._meas, self._refs, self._u), "petrel_step")
+        after = self._counters()[1]
+        if self.mode == "glide" and after != before:
+            self.switches.append({"t": t, "depth": meas.z, "to": "dive" if after == 0 else "climb"})
+        return np.array(self._u[:], dtype=float)
+
+    @property
+    def events(self) -> dict[str, Any]:
+        steps = self._counters()[0]
+        sat = {name: n * self.h for name, n in zip(self.loops, steps)}
+        ev: dict[str, Any] = {"saturated_s": sat}
+        if self.mode == "glide":
+            ev["switches"] = list(self.switches)
+        return ev

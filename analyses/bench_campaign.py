@@ -18,12 +18,44 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import tempfile
 import time
 from pathlib import Path
 
 from petrel_ctrl import campaign as cp
+from petrel_ctrl import kinds
+from petrel_ctrl.campaign.runner import fly_case
+from petrel_ctrl.campaign.spec import load_vehicle
 from petrel_ctrl.campaign.screen import run_and_screen
+from petrel_ctrl.export import export_controller
+from petrel_ctrl.flight import PLANT_CODE_ENV
+
+
+def _generated_path(c: cp.Campaign, cases: list) -> dict:
+    """The PID runs flown in-process twice: the Python controller on the interpreted plant,
+    and the exported C on the compiled plant (each warmed on one run per plant alternative:
+    designs and libraries are built once a worker); worker-seconds per run and the largest
+    metric difference between the two."""
+    pid = [k for k in cases if k.controller == "pid"]
+    if not pid:
+        return {}
+    with tempfile.TemporaryDirectory() as tmp:
+        sc = c.scenarios[0].scenario
+        export_controller(kinds.get("pid").build(load_vehicle(c.design), sc), Path(tmp) / "pid")
+        gen = dataclasses.replace(c, sil=(("pid", str(Path(tmp) / "pid")),))
+        out = {}
+        for label, camp, code in (("python", c, "interpreted"), ("generated", gen, "compiled")):
+            os.environ[PLANT_CODE_ENV] = code
+            for k in {k.plant: k for k in pid}.values():
+                fly_case(camp, k)
+            out[label] = [fly_case(camp, k)[0] for k in pid if k.scenario == 0]
+        os.environ.pop(PLANT_CODE_ENV)
+    diff = max((abs(a[k] - b[k]) for a, b in zip(out["python"], out["generated"]) for k in a
+                if k.startswith("m.") and isinstance(a[k], float) and a[k] == a[k]), default=0.0)
+    mean = {k: sum(r["time.wall_s"] for r in v) / len(v) for k, v in out.items()}
+    return {"python_s": mean["python"], "generated_s": mean["generated"], "ratio": mean["generated"] / mean["python"],
+            "max_metric_difference": diff, "runs": len(out["python"])}
 
 
 def _campaign(samples: int, duration: float, controllers: tuple[str, ...]) -> cp.Campaign:
@@ -111,7 +143,13 @@ def main() -> None:
     else:
         hours_mpc = None
         print(f"10^4 runs on 2 workers at this mix: {hours_mix:.2f} h")
+    g = _generated_path(c, cases)
+    if g:
+        print(f"PID run, compiled plant and generated C: {g['generated_s']:.3f} worker-s against the Python path's "
+              f"{g['python_s']:.3f} in the same run: {g['ratio']:.2f} of it (target <= 0.33); metrics the same to "
+              f"{g['max_metric_difference']:.1e} over {g['runs']} runs")
     print(json.dumps({"runs": n, "engine_overhead": t_serial / t_plain - 1, "speedup_2_workers": speedup,
+                      "generated_path": g,
                       "runs_per_min_1": 60 * n / timings[1][2], "runs_per_min_2": 60 * n / timings[2][2],
                       "worker_s_per_run": {k: sum(v) / len(v) for k, v in per.items()},
                       "screen_s_per_sample": {k: sum(v) / len(v) for k, v in scr.items()},

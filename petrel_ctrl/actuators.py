@@ -12,6 +12,7 @@ in-range command, the actuator stays inside the limits.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from typing import Any
 
@@ -47,6 +48,13 @@ def control_vector(controls: Mapping[str, float] | Any) -> np.ndarray:
     return u
 
 
+@functools.lru_cache(maxsize=64)
+def _bounds(limits: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    # every closed-loop step checks its commands: the arrays once per parameter set
+    lo, hi = np.array(limits.lower, dtype=float), np.array(limits.upper, dtype=float)
+    return lo, hi, _LIMIT_RTOL * np.maximum(hi - lo, 1.0)
+
+
 def check_controls(vehicle: Vehicle, u: Any, where: str = "control") -> np.ndarray:
     """Validate a control vector against Table 3 and return it as an ndarray (6,).
 
@@ -56,8 +64,7 @@ def check_controls(vehicle: Vehicle, u: Any, where: str = "control") -> np.ndarr
         Naming the control, its value, its unit and the allowed range.
     """
     u = control_vector(u)
-    lo, hi = np.array(vehicle.limits.lower), np.array(vehicle.limits.upper)
-    tol = _LIMIT_RTOL * np.maximum(hi - lo, 1.0)
+    lo, hi, tol = _bounds(vehicle.limits)
     # one vector test (every closed-loop step calls this), naming the first bad control
     bad = ~(np.isfinite(u) & (u >= lo - tol) & (u <= hi + tol))
     if bad.any():

@@ -100,13 +100,14 @@ def _refs(sc: Scenario, t: float) -> References:
 
 def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: float | None = None,
         start: TrimPoint | None = None, progress: Callable[[int, int], None] | None = None,
-        guard: Guard = Guard()) -> ClosedLoopResult:
+        guard: Guard = Guard(), plant_code: str | None = None) -> ClosedLoopResult:
     """Run a scenario in closed loop from its initial trim.
 
     ``duration`` [s] overrides the scenario's (short test runs); ``progress(k, n)`` is
     called every 100 samples (a progress bar).  Raises :class:`DivergenceError` (a
     :class:`SimulationError`: time, state, commands) if the state leaves the ``guard``'s
-    domain (default: the model's).
+    domain (default: the model's).  ``plant_code``: how the plant is evaluated
+    (:data:`petrel_ctrl.flight.PLANT_CODES`; default ``$PETREL_CTRL_PLANT``, else interpreted).
     """
     t0_wall = time.perf_counter()
     h = sc.dt
@@ -118,7 +119,7 @@ def run(vehicle: Vehicle, sc: Scenario, controller: Controller, *, duration: flo
     x = np.r_[tp.x, tp.u]
     x[STATE_INDEX["psi"]] = math.radians(sc.initial_heading_deg)
     flight = Flight(vehicle, h, current=sc.current.parameters() if sc.current.any else None, noise=sc.noise,
-                    seed=sc.seed, guard=guard)
+                    seed=sc.seed, guard=guard, code=plant_code)
     ts = np.arange(n_steps + 1) * h
     X = np.empty((n_steps + 1, len(x)))
     U = np.empty((n_steps + 1, len(CONTROL_NAMES)))

@@ -14,20 +14,75 @@ mission's supervisor and navigation, the excitation.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import os
+
+import casadi as ca
 import numpy as np
 
+from .codegen import c_compiler, compile_function
 from .control.interface import Measurement
 from .errors import InputError
-from .model import N_STATES
+from .model import CURRENT_PARAMETERS, N_STATES, parametric_key, parametric_values
 from .params import Vehicle
 from .scenario import Noise
 from .signals import STATE_INDEX
-from .simulate import array_call, flight_step
+from .simulate import array_call, flight_step, parametric_flight_step
 
-__all__ = ["Guard", "Flight", "measure", "exact_measurement"]
+__all__ = ["Guard", "Flight", "measure", "exact_measurement", "PLANT_CODES", "PLANT_CODE_ENV", "plant_code"]
+
+#: how a flight evaluates the plant: CasADi's interpreter, compiled C (an error without a
+#: compiler), or compiled where a compiler exists and interpreted elsewhere
+PLANT_CODES = ("interpreted", "compiled", "auto")
+#: the environment variable giving the default (``sim`` and ``campaign run --compiled-plant``
+#: set it, so a campaign's local workers inherit it; set it on a cluster's workers yourself)
+PLANT_CODE_ENV = "PETREL_CTRL_PLANT"
+
+
+def plant_code(code: str | None = None) -> str:
+    """The plant evaluation a flight uses: ``code``, else ``$PETREL_CTRL_PLANT``, else
+    'interpreted'; 'auto' resolved to what this machine can do."""
+    code = code if code is not None else os.environ.get(PLANT_CODE_ENV, "interpreted")
+    if code not in PLANT_CODES:
+        raise InputError(f"plant code = {code!r} (argument or ${PLANT_CODE_ENV}): expected one of {PLANT_CODES}")
+    if code == "auto":
+        return "compiled" if c_compiler() is not None else "interpreted"
+    return code
+
+
+#: compiled flight steps by (what the parametric model builds in, h): one library serves
+#: every plant of a campaign's box (petrel_ctrl.model.parametric_dynamics)
+_COMPILED: dict[tuple[object, ...], tuple[ca.Function, tuple[str, ...]]] = {}
+
+
+def _compiled_step(plant: Vehicle, h: float) -> tuple[ca.Function, tuple[str, ...]]:
+    key = (parametric_key(plant), h)
+    if key not in _COMPILED:
+        F, names = parametric_flight_step(plant, h)
+        _COMPILED[key] = (compile_function(F), names)
+    return _COMPILED[key]
+
+
+def _bound_call(F: ca.Function, c: np.ndarray, p: np.ndarray) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """``F(x, u, c, p)`` with ``c`` and ``p`` bound once: each call copies only x and u into
+    CasADi's buffer (the closed loop calls it every sample)."""
+    buf, f_eval = F.buffer()
+    x, u, out = np.zeros(F.nnz_in(0)), np.zeros(F.nnz_in(1)), np.zeros(F.nnz_out(0))
+    fixed = (np.array(c, dtype=float), np.array(p, dtype=float))
+    for i, a in enumerate((x, u, *fixed)):
+        buf.set_arg(i, memoryview(a))
+    buf.set_res(0, memoryview(out))
+
+    def call(x_: np.ndarray, u_: np.ndarray) -> np.ndarray:
+        x[:] = x_
+        u[:] = u_
+        f_eval()
+        return out.copy()
+
+    call.keep = (buf, fixed)  # type: ignore[attr-defined]  # the buffer's arrays live with the closure
+    return call
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -105,14 +160,27 @@ class Flight:
         The sensors' one-sigma noise, drawn from ``np.random.default_rng(seed)``; None: exact.
     guard : Guard
         The domain the state must stay in (default: the model's).
+    code : str, optional
+        How the plant is evaluated (:data:`PLANT_CODES`; default :func:`plant_code`'s):
+        compiled, the step is the C CasADi generates for the RK4 step with the current and
+        the plant's numbers as inputs (:func:`petrel_ctrl.model.parametric_dynamics`), built once per machine and parameter set
+        (:mod:`petrel_ctrl.codegen`), ~10x faster and the interpreter's to ~1e-16.
     """
 
     def __init__(self, plant: Vehicle, h: float, *, current: Sequence[float] | None = None,
-                 noise: Noise | None = None, seed: int | None = None, guard: Guard | None = None) -> None:
+                 noise: Noise | None = None, seed: int | None = None, guard: Guard | None = None,
+                 code: str | None = None) -> None:
         self.plant, self.h, self.noise = plant, h, noise
         self.guard = guard if guard is not None else Guard()
         self._c = None if current is None else np.array(current, dtype=float)
-        self._F = array_call(flight_step(plant, h, current=current is not None))
+        self.code = plant_code(code)
+        if self.code == "compiled":
+            F, names = _compiled_step(plant, h)
+            c = self._c if self._c is not None else np.zeros(len(CURRENT_PARAMETERS))
+            self._F = _bound_call(F, c, np.array(parametric_values(plant, names)))
+            self._c = None  # the current is bound into the compiled call
+        else:
+            self._F = array_call(flight_step(plant, h, current=current is not None))
         self._rng = np.random.default_rng(seed) if noise is not None else None
 
     def measure(self, x: np.ndarray) -> Measurement:

@@ -54,7 +54,7 @@ def bodies(vehicle: Vehicle, m_b: Any, l_p: Any, gamma_r: Any) -> list[tuple[Any
         (mp.m_w, ca.vertcat(mp.x_w, 0.0, mp.z_w), ca.diag(ca.DM(mp.J_w))),
         (mp.m_p, r_p, J_p),
         (mp.m_r, r_r, J_r),
-        (m_b, ca.DM([mp.l_b, 0.0, 0.0]), ca.DM.zeros(3, 3)),  # ballast: a point mass
+        (m_b, ca.vertcat(mp.l_b, 0.0, 0.0), ca.DM.zeros(3, 3)),  # ballast: a point mass (vertcat: l_b may be a symbol)
     ]
 
 

@@ -13,6 +13,7 @@ State, control and output names and units: :mod:`petrel_ctrl.signals`.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 import casadi as ca
@@ -40,6 +41,10 @@ __all__ = [
     "current_n",
     "CURRENT_PARAMETERS",
     "kinetic_energy",
+    "parametric_dynamics",
+    "parametric_key",
+    "parametric_values",
+    "PARAMETRIC_SECTIONS",
     "symbolic_rhs",
     "N_STATES",
     "N_CONTROLS",
@@ -49,8 +54,31 @@ N_STATES = len(STATE_NAMES)
 N_CONTROLS = len(CONTROL_NAMES)
 
 
-def _rhs(vehicle: Vehicle, x: ca.SX, u: ca.SX) -> tuple[ca.SX, list[ca.SX]]:
-    """State derivative and named outputs for state ``x`` (12) and controls ``u`` (6)."""
+def _spd_solve(M: ca.SX, b: ca.SX) -> ca.SX:
+    """``M \\ b`` for a symmetric positive definite ``M`` by Cholesky, M = L L^T: stable
+    with no pivoting, whatever entries are numerically zero.  CasADi's symbolic solve
+    (QR without pivoting on the structural non-zeros) divides 0 by 0 where an entry that
+    is a symbol here (a mass parameter) is zero at the point evaluated; a constant entry
+    would have been folded away."""
+    n = M.size1()
+    L = [[None] * n for _ in range(n)]
+    for j in range(n):
+        d = M[j, j] - sum((L[j][k] * L[j][k] for k in range(j)), ca.SX(0))
+        L[j][j] = ca.sqrt(d)
+        for i in range(j + 1, n):
+            L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), ca.SX(0))) / L[j][j]
+    y = []
+    for i in range(n):  # L y = b
+        y.append((b[i] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))) / L[i][i])
+    x = [None] * n
+    for i in reversed(range(n)):  # L^T x = y
+        x[i] = (y[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))) / L[i][i]
+    return ca.vertcat(*x)
+
+
+def _rhs(vehicle: Vehicle, x: ca.SX, u: ca.SX, *, spd_solve: bool = False) -> tuple[ca.SX, list[ca.SX]]:
+    """State derivative and named outputs for state ``x`` (12) and controls ``u`` (6)
+    (``spd_solve``: the mass matrix solved by :func:`_spd_solve`, for symbolic masses)."""
     nu_b, omega_b = x[0:3], x[3:6]
     phi, theta, psi = x[6], x[7], x[8]
     m_b, l_p, gamma_r, n_rps, delta_h, delta_v = (u[i] for i in range(N_CONTROLS))
@@ -71,7 +99,7 @@ def _rhs(vehicle: Vehicle, x: ca.SX, u: ca.SX) -> tuple[ca.SX, list[ca.SX]]:
 
     force = ca.cross(P, omega_b) + F_gb + F_prop + F_visc + F_A       # eq. 33
     moment = ca.cross(Pi, omega_b) + ca.cross(P, nu_b) + M_gb + T_prop + M_visc + M_A  # eq. 34
-    nu6_dot = ca.solve(M, ca.vertcat(force, moment))
+    nu6_dot = (_spd_solve if spd_solve else ca.solve)(M, ca.vertcat(force, moment))
 
     v_n = ca.mtimes(R_nb(phi, theta, psi), nu_b)
     xdot = ca.vertcat(nu6_dot, ca.mtimes(T_euler(phi, theta), omega_b), v_n)
@@ -165,6 +193,69 @@ def dynamics_in_current(vehicle: Vehicle, actuators: bool = False) -> ca.Functio
     c = ca.SX.sym("c", len(CURRENT_PARAMETERS))
     add = ca.vertcat(ca.DM.zeros(9), current_n(x[11], c), ca.DM.zeros(f.size1_in(0) - N_STATES))
     return ca.Function("f_c", [x, u, c], [f(x, u)[0] + add], ["x", "u", "c"], ["xdot"])
+
+
+#: the parameter sections whose numbers :func:`parametric_dynamics` takes as an input
+#: (every float of them: what the robustness campaigns sample, Table 2's coefficients and the
+#: mass layout among them), so one compiled model serves every plant of a campaign's box;
+#: the readings (``model``), the added masses (made a matrix by numpy), the inertia
+#: tuples, limits and actuators stay built in
+PARAMETRIC_SECTIONS = ("environment", "mass", "geometry", "propeller", "viscous")
+
+
+def _parametric_fields(vehicle: Vehicle) -> list[tuple[str, str]]:
+    return [(s, f.name) for s in PARAMETRIC_SECTIONS for f in dataclasses.fields(getattr(vehicle, s))
+            if isinstance(getattr(getattr(vehicle, s), f.name), float)]
+
+
+def parametric_key(vehicle: Vehicle) -> tuple[object, ...]:
+    """What :func:`parametric_dynamics` builds in (hashable): two parameter sets with the
+    same key share one parametric function, whatever their parametric numbers."""
+    numbers = set(_parametric_fields(vehicle))
+    return tuple((s, f.name, getattr(getattr(vehicle, s), f.name))
+                 for s in PARAMETRIC_SECTIONS + ("model", "actuators", "added_mass")
+                 for f in dataclasses.fields(getattr(vehicle, s)) if (s, f.name) not in numbers)
+
+
+def parametric_values(vehicle: Vehicle, names: tuple[str, ...]) -> list[float]:
+    """The parametric numbers of ``vehicle`` in the order ``names`` ('section.field')."""
+    return [getattr(getattr(vehicle, n.split(".")[0]), n.split(".")[1]) for n in names]
+
+
+def parametric_dynamics(vehicle: Vehicle) -> tuple[ca.Function, tuple[str, ...]]:
+    """``f_p(x, u, c, p) -> xdot``: :func:`dynamics_in_current` with the actuators, the
+    floats of the :data:`PARAMETRIC_SECTIONS` (``p``) an input instead of constants.
+
+    Returns the function and the numbers' names ('section.field', ``p``'s order).  Every
+    other parameter of ``vehicle`` is built in (:func:`parametric_key`), so one function
+    (one compiled library) serves every plant that differs from ``vehicle`` in those numbers
+    only.  At ``p`` equal to a plant's numbers it gives that plant's
+    :func:`dynamics_in_current` to round-off (constants folded there, and the mass
+    matrix solved by Cholesky here, :func:`_spd_solve`).
+    """
+    fields = _parametric_fields(vehicle)
+    p = ca.SX.sym("p", len(fields))
+    # the loads read the numbers as attributes of the sections: a stand-in vehicle whose
+    # sections hold the symbols, made outside the validating constructors
+    stand_in = object.__new__(type(vehicle))
+    for f in dataclasses.fields(vehicle):
+        object.__setattr__(stand_in, f.name, getattr(vehicle, f.name))
+    for s in PARAMETRIC_SECTIONS:
+        sec = getattr(vehicle, s)
+        sym = object.__new__(type(sec))
+        for f in dataclasses.fields(sec):
+            key = (s, f.name)
+            object.__setattr__(sym, f.name, p[fields.index(key)] if key in fields else getattr(sec, f.name))
+        object.__setattr__(stand_in, s, sym)
+    x = ca.SX.sym("x", N_STATES + N_CONTROLS)
+    u = ca.SX.sym("u", N_CONTROLS)
+    c = ca.SX.sym("c", len(CURRENT_PARAMETERS))
+    a = x[N_STATES:]
+    xdot, _ = _rhs(stand_in, x[:N_STATES], a, spd_solve=True)
+    xdot = ca.vertcat(xdot, actuator_rates(vehicle, a, u))
+    add = ca.vertcat(ca.DM.zeros(9), current_n(x[11], c), ca.DM.zeros(N_CONTROLS))
+    names = tuple(f"{s}.{n}" for s, n in fields)
+    return ca.Function("f_p", [x, u, c, p], [xdot + add], ["x", "u", "c", "p"], ["xdot"]), names
 
 
 @functools.lru_cache(maxsize=1)

@@ -23,14 +23,15 @@ import numpy as np
 
 from .actuators import check_controls
 from .errors import InputError, SimulationError
-from .model import N_CONTROLS, N_STATES, dynamics, dynamics_in_current, dynamics_with_actuators
+from .model import N_CONTROLS, N_STATES, dynamics, dynamics_in_current, dynamics_with_actuators, parametric_dynamics
 from .model import outputs as model_outputs
 from .params import Vehicle
 from .signals import CONTROL_NAMES, OUTPUT_NAMES, OUTPUT_UNITS, STATE_NAMES
 from .timeseries import TimeSeries
 from .validate import finite_real, integer_in, positive
 
-__all__ = ["Segment", "SimResult", "simulate", "zoh_step", "flight_step", "RK4_MAX_STEP", "array_call", "DEFAULT_X0"]
+__all__ = ["Segment", "SimResult", "simulate", "zoh_step", "flight_step", "RK4_MAX_STEP", "array_call", "DEFAULT_X0",
+           "parametric_flight_step", "flight_substeps"]
 
 #: The paper's initial state (sec. 4): u = 0.01 m/s, everything else zero.
 DEFAULT_X0 = np.r_[0.01, np.zeros(N_STATES - 1)]
@@ -278,14 +279,7 @@ def zoh_step(vehicle: Vehicle, h: float, actuators: bool = False, substeps: int 
     u = ca.SX.sym("u", N_CONTROLS)
     c = ca.SX.sym("c", fc.size1_in(2))
     f = (lambda xx: fc(xx, u, c)) if current else (lambda xx: fc(xx, u, ca.DM.zeros(c.numel())))
-    dh = h / substeps
-    xk = x
-    for _ in range(substeps):
-        k1 = f(xk)
-        k2 = f(xk + dh / 2 * k1)
-        k3 = f(xk + dh / 2 * k2)
-        k4 = f(xk + dh * k3)
-        xk = xk + dh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    xk = _rk4(f, x, h, substeps)
     if current:
         return ca.Function("F", [x, u, c], [xk], ["x", "u", "c"], ["x_next"])
     return ca.Function("F", [x, u], [xk], ["x", "u"], ["x_next"])
@@ -297,12 +291,43 @@ def zoh_step(vehicle: Vehicle, h: float, actuators: bool = False, substeps: int 
 RK4_MAX_STEP = 0.025
 
 
+def _rk4(f: Callable[[Any], Any], x: Any, h: float, substeps: int) -> Any:
+    """``substeps`` classical Runge-Kutta steps of ``x' = f(x)`` over ``h`` [s]."""
+    dh = h / substeps
+    xk = x
+    for _ in range(substeps):
+        k1 = f(xk)
+        k2 = f(xk + dh / 2 * k1)
+        k3 = f(xk + dh / 2 * k2)
+        k4 = f(xk + dh * k3)
+        xk = xk + dh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return xk
+
+
+def flight_substeps(h: float) -> int:
+    """The RK4 substeps of a flight sample of ``h`` [s]: each at most :data:`RK4_MAX_STEP`."""
+    return max(1, math.ceil(h / RK4_MAX_STEP - 1e-9))
+
+
 def flight_step(vehicle: Vehicle, h: float, *, current: bool = False) -> ca.Function:
     """The zero-order-hold step every closed-loop flight integrates (``closed_loop.run``,
     the mission runner, ``loops.measure_response``): :func:`zoh_step` over the sample time
     ``h`` [s] with the actuators, in substeps of at most :data:`RK4_MAX_STEP`."""
-    return zoh_step(vehicle, h, actuators=True, substeps=max(1, math.ceil(h / RK4_MAX_STEP - 1e-9)),
-                    current=current)
+    return zoh_step(vehicle, h, actuators=True, substeps=flight_substeps(h), current=current)
+
+
+def parametric_flight_step(vehicle: Vehicle, h: float) -> tuple[ca.Function, tuple[str, ...]]:
+    """:func:`flight_step` with the current and the viscous coefficients as inputs,
+    ``F(x, u, c, p) -> x_next`` (:func:`petrel_ctrl.model.parametric_dynamics`: ``p`` in
+    the order of the names returned), the function a compiled plant is generated from.
+    Still water is ``c = 0``."""
+    fp, names = parametric_dynamics(vehicle)
+    x = ca.SX.sym("x", fp.size1_in(0))
+    u = ca.SX.sym("u", N_CONTROLS)
+    c = ca.SX.sym("c", fp.size1_in(2))
+    p = ca.SX.sym("p", fp.size1_in(3))
+    xk = _rk4(lambda xx: fp(xx, u, c, p), x, h, flight_substeps(h))
+    return ca.Function("petrel_flight_step", [x, u, c, p], [xk], ["x", "u", "c", "p"], ["x_next"]), names
 
 
 def array_call(F: ca.Function) -> Callable[..., np.ndarray]:

@@ -63,6 +63,10 @@ def case_setup(campaign: Campaign, case: Case) -> tuple[Vehicle, Vehicle, Scenar
 
 
 def _controller(design: Vehicle, sc: Scenario, name: str, options: dict[str, Any]):
+    if "sil" in options:  # the export's generated C (checked against every scenario at load)
+        from ..export import SILController
+
+        return SILController(Path(options["sil"]))
     return kinds.get(name).build(design, sc, **options)
 
 

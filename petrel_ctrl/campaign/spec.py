@@ -31,6 +31,10 @@ the key, its value and the valid range)::
     pid = "robust.json"     PID: ``petrel-ctrl tune pid --out``), flown instead of its nominal
                             design; or the file's JSON object itself as a string (what
                             ``campaign run --gains`` stores with the results)
+    [sil]                   optional: an export folder per controller kind
+    pid = {folder = "exp", sources_sha256 = "..."}   (``petrel-ctrl export``), whose generated
+                            C is flown instead (software in the loop); the hash, that of its
+                            sources, refuses an export changed since (``campaign run --sil``)
 
     [plant]
     alternatives = ["petrel", "petrel_turn_calibrated"]  discrete plant bases (bundled names
@@ -65,6 +69,7 @@ from ..params import (
 )
 from ..scenario import BUNDLED_SCENARIOS, Scenario, load_scenario
 from ..validate import folder_name
+from .options import parse_gains, parse_sil
 
 __all__ = ["Uncertain", "ScenarioVariation", "Campaign", "load_campaign", "loads_campaign", "BUNDLED_CAMPAIGNS",
            "bundled_campaign_text", "load_vehicle", "parameter_value", "perturbed_plant", "box_parameters", "check_box", "DISTRIBUTIONS",
@@ -152,6 +157,8 @@ class Campaign:
     uncertain: tuple[Uncertain, ...] = ()
     #: (controller, gains) flown instead of the controller's nominal design
     gains: tuple[tuple[str, Any], ...] = ()
+    #: (controller, export folder) flown as generated C instead (software in the loop)
+    sil: tuple[tuple[str, str], ...] = ()
     origin: str = "<string>"
     #: the file's text (kept with the results, so they can be reported and re-run alone)
     text: str = ""
@@ -193,8 +200,9 @@ class Campaign:
 
     def build_options(self, controller: str) -> dict[str, Any]:
         """What the controller kind is built with in this campaign: its ``gains`` if the
-        campaign gives some (else nothing: its nominal design)."""
-        return {"gains": g for c, g in self.gains if c == controller}
+        campaign gives some, its export folder (``sil``) if it flies generated C (else
+        nothing: its nominal design)."""
+        return {"gains": g for c, g in self.gains if c == controller} | {"sil": f for c, f in self.sil if c == controller}
 
     @property
     def n_runs(self) -> int:
@@ -314,46 +322,11 @@ def _expect(origin: str, where: str, table: dict[str, Any], allowed: set[str], r
     check_keys(origin, where, table, allowed, required, CampaignError)
 
 
-def _gains(origin: str, table: Any, controllers: list, scenarios: list, path: Any) -> tuple[tuple[str, Any], ...]:
-    """The ``[gains]`` table: controller -> a gains file, or its JSON object as a string;
-    each for a controller of the campaign, of its scenarios' mode and pitch bound."""
-    import json
-
-    from ..control.autopilot import gains_from_dict, load_gains
-    from ..errors import GainsError
-
-    if not isinstance(table, dict):
-        raise CampaignError(f"{origin}: [gains] = {table!r}: expected a table, e.g. pid = \"gains.json\"")
-    out = []
-    for ctrl, v in table.items():
-        if ctrl not in controllers:
-            raise CampaignError(f"{origin}: gains.{ctrl}: not one of the campaign's controllers {list(controllers)}")
-        if not isinstance(v, str):
-            raise CampaignError(f"{origin}: gains.{ctrl} = {v!r}: expected a gains file's name or its JSON text")
-        try:
-            if v.lstrip().startswith("{"):
-                g = gains_from_dict(json.loads(v), f"gains.{ctrl}")
-            else:
-                g = load_gains(path(v, f"gains.{ctrl}", ()))
-        except (GainsError, json.JSONDecodeError) as exc:
-            raise CampaignError(f"{origin}: gains.{ctrl}: {exc}") from None
-        for sv in scenarios:
-            sc = sv.scenario
-            if g.mode != sc.mode:
-                raise CampaignError(f"{origin}: gains.{ctrl} are {g.mode} gains; scenario {sc.name!r} is {sc.mode}")
-            if sc.mode == "cruise" and g.settings.theta_max_deg != sc.pitch_bound_deg:
-                raise CampaignError(f"{origin}: gains.{ctrl}: settings.theta_max_deg = {g.settings.theta_max_deg:g} "
-                                    f"deg; scenario {sc.name!r} flies every controller under {sc.pitch_bound_deg:g} "
-                                    "deg ([limits] pitch_max_deg)")
-        out.append((ctrl, g))
-    return tuple(out)
-
-
 def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None) -> Campaign:
     """Parse and validate campaign text; relative file names are relative to ``base``."""
     data = parse_toml(text, origin, CampaignError)
     _expect(origin, "top level", data, {"name", "description", "samples", "seed", "sampler", "controllers",
-                                        "design", "duration", "scenario", "plant", "gains"},
+                                        "design", "duration", "scenario", "plant", "gains", "sil"},
             {"name", "description", "samples", "seed", "scenario"})
 
     def path(s: Any, what: str, bundled_names: tuple[str, ...] | dict) -> str:
@@ -409,7 +382,11 @@ def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None
     controllers = data.get("controllers", list(CONTROLLERS))
     if not isinstance(controllers, list):
         raise CampaignError(f"{origin}: controllers = {controllers!r}: expected a list, e.g. ['pid', 'mpc']")
-    gains = _gains(origin, data.get("gains", {}), controllers, scenarios, path)
+    gains = parse_gains(origin, data.get("gains", {}), controllers, scenarios, path)
+    sil = parse_sil(origin, data.get("sil", {}), controllers, scenarios, path)
+    if set(dict(gains)) & set(dict(sil)):
+        raise CampaignError(f"{origin}: {sorted(set(dict(gains)) & set(dict(sil)))}: in [gains] and [sil]; an "
+                            "exported controller's gains are built in")
     for k in ("name", "description", "sampler"):
         if k in data and not isinstance(data[k], str):
             raise CampaignError(f"{origin}: {k} = {data[k]!r}: expected a string")
@@ -417,7 +394,8 @@ def loads_campaign(text: str, origin: str = "<string>", base: Path | None = None
         return Campaign(name=data["name"], description=data["description"], samples=data["samples"],
                         seed=data["seed"], sampler=data.get("sampler", "lhs"), controllers=tuple(controllers),
                         design=design, duration=data.get("duration"), scenarios=tuple(scenarios),
-                        alternatives=alts, uncertain=tuple(unc), gains=gains, origin=origin, text=text)
+                        alternatives=alts, uncertain=tuple(unc), gains=gains, sil=sil, origin=origin,
+                        text=text)
     except CampaignError as exc:
         raise CampaignError(f"{origin}: {exc}") from None
 

@@ -177,7 +177,7 @@ def _design_set_options(f):
 
 
 def _controller_files(opts: tuple[str, ...], expected: str, *, kinds: tuple[str, ...] | None = None,
-                      unique: bool = True) -> list[tuple[str, str]]:
+                      unique: bool = True, option: str = "--gains") -> list[tuple[str, str]]:
     """``--gains CONTROLLER=FILE`` options as (controller, file) pairs: each well formed, a
     controller among ``kinds`` (if given), and (``unique``) one per controller; else the
     option is refused, saying ``expected``."""
@@ -186,7 +186,7 @@ def _controller_files(opts: tuple[str, ...], expected: str, *, kinds: tuple[str,
         ctrl, eq, file = o.partition("=")
         if (not eq or not ctrl or not file or (unique and ctrl in dict(out))
                 or (kinds is not None and ctrl not in kinds)):
-            raise click.BadParameter(f"{o!r}: expected {expected}", param_hint="--gains")
+            raise click.BadParameter(f"{o!r}: expected {expected}", param_hint=option)
         out.append((ctrl, file))
     return out
 

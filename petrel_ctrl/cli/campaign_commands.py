@@ -39,12 +39,20 @@ COST_LIMIT_WORKER_H = 8.0
 @click.option("--gains", "gains_opts", multiple=True, metavar="CONTROLLER=FILE",
               help="Fly CONTROLLER (pid) with these gains (e.g. 'tune pid --robust --out') instead of its nominal "
                    "design; stored with the results (default folder reports/campaigns/<name>-<file stem>).")
+@click.option("--sil", "sil_opts", multiple=True, metavar="CONTROLLER=DIR",
+              help="Fly CONTROLLER (pid) as the generated C 'petrel-ctrl export' wrote to DIR (software in the loop); "
+                   "the folder and its sources' hash are stored with the results (default folder "
+                   "reports/campaigns/<name>-sil-<dir name>).")
+@click.option("--compiled-plant", is_flag=True,
+              help="Integrate the plant with CasADi's generated C (built once per parameter set; the same runs to "
+                   "1e-12): sets $PETREL_CTRL_PLANT=compiled for this run's local workers (on a cluster, set it on "
+                   "the workers).")
 @click.option("--accept-cost", is_flag=True,
               help=f"Fly a campaign estimated at more than {COST_LIMIT_WORKER_H:g} worker-hours (refused otherwise).")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, address: str | None, serial: bool,
             resume: bool, limit: int | None, samples: int | None, gains_opts: tuple[str, ...],
-            accept_cost: bool, no_progress: bool) -> None:
+            sil_opts: tuple[str, ...], compiled_plant: bool, accept_cost: bool, no_progress: bool) -> None:
     """Run a campaign (a bundled NAME: robust_cruise, robust_glide; or a campaign file) and
     write its results, then its report."""
     from .. import campaign as cp
@@ -55,6 +63,11 @@ def run_cmd(campaign_file: str, out_dir: Path | None, workers: int | None, addre
     if gains_opts:  # other designs' results are not the campaign's own either
         c = _with_gains(c, gains_opts)
         suffix += "".join(f"-{Path(o.partition('=')[2]).stem}" for o in gains_opts)
+    if sil_opts:
+        c = _with_sil(c, sil_opts)
+        suffix += "".join(f"-sil-{Path(o.partition('=')[2]).name}" for o in sil_opts)
+    if compiled_plant:
+        _compiled_plant()
     if samples is not None and samples != c.samples:
         c = dataclasses.replace(c, samples=samples)
         suffix += f"-{samples}samples"  # a trial is not the campaign's own results
@@ -96,6 +109,41 @@ def _with_gains(c, opts: tuple[str, ...]):
     text = c.text.rstrip("\n") + "\n" + "\n".join(lines) + "\n"
     base = None if c.origin.startswith("bundled:") else Path(c.origin).parent
     return cp.loads_campaign(text, c.origin, base)
+
+
+def _with_sil(c, opts: tuple[str, ...]):
+    """The campaign with ``[sil]`` added to its text: each export folder (absolute) and its
+    sources' hash, so a resume refuses an export changed since."""
+    from .. import campaign as cp
+    from ..export import read_manifest, sources_hash
+
+    if c.sil:
+        raise click.BadParameter(f"{c.origin} has a [sil] table already: give the exports there or here, not both",
+                                 param_hint="--sil")
+    lines = ["", "[sil]  # added by campaign run --sil"]
+    for ctrl, folder in _controller_files(opts, "CONTROLLER=DIR, one per controller, e.g. pid=exported_pid",
+                                          option="--sil"):
+        read_manifest(Path(folder))  # an export, or a clear error
+        lines.append(f"{ctrl} = {{folder = {json.dumps(str(Path(folder).resolve()))}, "
+                     f"sources_sha256 = \"{sources_hash(Path(folder))}\"}}")
+    text = c.text.rstrip("\n") + "\n" + "\n".join(lines) + "\n"
+    base = None if c.origin.startswith("bundled:") else Path(c.origin).parent
+    return cp.loads_campaign(text, c.origin, base)
+
+
+def _compiled_plant() -> None:
+    """Fly this command's plants compiled (workers it starts inherit the setting); a
+    machine without a C compiler is told now, before any run."""
+    import os
+
+    from ..codegen import c_compiler
+    from ..errors import ExportError
+    from ..flight import PLANT_CODE_ENV
+
+    if c_compiler() is None:
+        raise ExportError("--compiled-plant needs a C compiler ($CC, cc, gcc or clang) on the PATH; this machine "
+                          "has none (the interpreted plant needs none: leave the option out)")
+    os.environ[PLANT_CODE_ENV] = "compiled"
 
 
 @campaign_group.command("report")

@@ -67,10 +67,13 @@ def _metrics_table(summary: dict[str, Any]) -> str:
 @click.option("--sil", "sil_dir", type=click.Path(path_type=Path), default=None,
               help="Software in the loop: fly the C library 'petrel-ctrl export' wrote to this folder (built now "
                    "if need be) instead of the Python controller; its design is its own (no --gains, --schedule).")
+@click.option("--compiled-plant", is_flag=True,
+              help="Integrate the plant with CasADi's generated C (built once per parameter set, then ~4x faster; "
+                   "the interpreted run's results to 1e-12). Needs a C compiler.")
 @click.option("--json", "as_json", is_flag=True, help="Print {scenario, controller, metrics, events}.")
 def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file: Path | None,
             gains_file: Path | None, schedule: bool, out_root: Path, duration: float | None, sil_dir: Path | None,
-            as_json: bool) -> None:
+            compiled_plant: bool, as_json: bool) -> None:
     """Run a closed-loop scenario (a bundled NAME or a scenario FILE) on the nonlinear model.
 
     Bundled: cruise_depth_step, cruise_heading_step, cruise_depth_heading, cruise_speed_step,
@@ -112,9 +115,11 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
             bar.total = n
             bar.update(k - bar.n)
 
-        res = closed_loop.run(plant, sc, ctrl, duration=duration, progress=progress)
+        res = closed_loop.run(plant, sc, ctrl, duration=duration, progress=progress,
+                              plant_code="compiled" if compiled_plant else None)
     prov = _provenance(scenario=scenario, controller=controller, params=params_file, plant_params=plant_file,
-                       gains=gains_file, schedule=schedule, duration_s=duration)
+                       gains=gains_file, schedule=schedule, duration_s=duration,
+                       compiled_plant=compiled_plant)
     if sil_dir is not None:
         prov["sil"] = sil_prov
     # every input that changes the run names its folder: a robustness run never replaces the nominal one
@@ -135,7 +140,8 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     if as_json:
         click.echo(json.dumps(summary, indent=2))
     else:
-        click.echo(f"{sc.name} with {controller}{' on ' + str(plant_file) if plant_file else ''} "
+        click.echo(f"{sc.name} with {controller}{' (the C in ' + str(sil_dir) + ')' if sil_dir else ''}"
+                   f"{' on ' + str(plant_file) if plant_file else ''} "
                    f"(SI units, every angle in degrees):")
         click.echo(_metrics_table(summary))
     click.echo(f"wrote {out}/closed_loop.png, metrics.json and timeseries.csv", err=True)

@@ -14,11 +14,11 @@ from typing import Any
 from ..control.autopilot import CruiseAutopilot, GlideAutopilot
 
 from .design import C_LOOPS, CDesign, c_design
-from .library import build_library, read_manifest, sil_library, toolchain, write_library
+from .library import build_library, read_manifest, sil_library, sources_hash, toolchain, write_library
 from .sil import SILController, check_request
 
 __all__ = ["CDesign", "c_design", "C_LOOPS", "toolchain", "write_library", "build_library", "read_manifest",
-           "sil_library", "SILController", "check_request", "export_controller"]
+           "sil_library", "sources_hash", "SILController", "check_request", "export_controller"]
 
 
 def export_controller(ctrl: CruiseAutopilot | GlideAutopilot, folder: Path,

@@ -31,7 +31,7 @@ from typing import Any
 from ..errors import ExportError
 from .design import CDesign
 
-__all__ = ["MANIFEST", "toolchain", "write_library", "build_library", "read_manifest", "sil_library"]
+__all__ = ["MANIFEST", "toolchain", "write_library", "build_library", "read_manifest", "sil_library", "sources_hash"]
 
 MANIFEST = "manifest.json"
 #: what marks a folder as an export (a manifest without it is a user's file, never replaced)
@@ -89,10 +89,12 @@ def write_library(design: CDesign, folder: Path, provenance: dict[str, Any]) -> 
                              "api": {"header": "include/petrel_autopilot.h", "init": "petrel_init",
                                      "start": "petrel_start", "step": "petrel_step",
                                      "commands": ["m0", "lp", "gamma_r", "n", "delta_h", "delta_v"]},
-                             "sources_sha256": _sources_hash(folder)})
+                             "sources_sha256": sources_hash(folder)})
 
 
-def _sources_hash(folder: Path) -> str:
+def sources_hash(folder: Path) -> str:
+    """The SHA-256 of an export's sources as they are now (what its manifest records
+    after a build; a campaign's ``[sil]`` names it, so a changed export is refused)."""
     h = hashlib.sha256()
     for rel in sorted([*_STATIC, "src/petrel_design.c"]):
         h.update(rel.encode() + b"\0" + (folder / rel).read_bytes())
@@ -148,7 +150,7 @@ def build_library(folder: Path) -> dict[str, Any]:
                 "dynamic_allocation": allocators or False,
                 "compiler": tools["C compiler"], "flags": "-std=c99 -pedantic -Wall -Wextra -Werror -ffp-contract=off -O3"}
     manifest["build"] = measured
-    manifest["sources_sha256"] = _sources_hash(folder)
+    manifest["sources_sha256"] = sources_hash(folder)
     _write_manifest(folder, manifest)
     return measured
 
@@ -160,7 +162,7 @@ def sil_library(folder: Path) -> Path:
     folder = Path(folder)
     manifest = read_manifest(folder)
     so = folder / "build" / "libpetrel_autopilot_sil.so"
-    if not so.is_file() or manifest.get("build") is None or manifest.get("sources_sha256") != _sources_hash(folder):
+    if not so.is_file() or manifest.get("build") is None or manifest.get("sources_sha256") != sources_hash(folder):
         build_library(folder)
     data = so.read_bytes()
     digest = hashlib.sha256(data).hexdigest()[:16]

@@ -102,6 +102,12 @@ class SILController:
         self._design = ctypes.addressof(ctypes.c_byte.in_dll(self._lib, "PETREL_DESIGN"))
         self._call(self._lib.petrel_init(self._state, self._design), "petrel_init")
         self._meas, self._refs, self._u = _Meas(), _Refs(), (ctypes.c_double * _N)()
+        # numpy views on the structs: one vector copy a sample, not thirteen attribute sets
+        self._m = np.ctypeslib.as_array(ctypes.cast(ctypes.pointer(self._meas), ctypes.POINTER(ctypes.c_double)),
+                                        shape=(7 + _N,))
+        self._r = np.ctypeslib.as_array(ctypes.cast(ctypes.pointer(self._refs), ctypes.POINTER(ctypes.c_double)),
+                                        shape=(3,))
+        self._u_view = np.ctypeslib.as_array(self._u)
         self.switches: list[dict[str, float]] = []
 
     def _call(self, rc: int, what: str) -> None:
@@ -110,12 +116,10 @@ class SILController:
                              f"{_ERRORS.get(rc, 'an unknown error')}")
 
     def _set(self, meas: Measurement, refs: References) -> None:
-        m = self._meas
-        for n in ("z", "phi", "theta", "psi", "u", "q", "r"):
-            setattr(m, n, float(getattr(meas, n)))
-        for i in range(_N):
-            m.act[i] = float(meas.act[i])
-        self._refs.depth, self._refs.heading, self._refs.speed = refs.depth, refs.heading, refs.speed
+        m = self._m
+        m[0], m[1], m[2], m[3], m[4], m[5], m[6] = meas.z, meas.phi, meas.theta, meas.psi, meas.u, meas.q, meas.r
+        m[7:] = meas.act
+        self._r[0], self._r[1], self._r[2] = refs.depth, refs.heading, refs.speed
 
     def _counters(self) -> tuple[list[int], int]:
         lib = self._lib
@@ -131,12 +135,14 @@ class SILController:
     def step(self, t: float, meas: Measurement, refs: References) -> np.ndarray:
         """The six commands for the sample at ``t`` [s] (``petrel_step``)."""
         self._set(meas, refs)
-        before = self._counters()[1]
+        glide = self.mode == "glide"
+        before = int(self._lib.petrel_phase(self._state)) if glide else 0
         self._call(self._lib.petrel_step(self._state, float(t), self._meas, self._refs, self._u), "petrel_step")
-        after = self._counters()[1]
-        if self.mode == "glide" and after != before:
-            self.switches.append({"t": t, "depth": meas.z, "to": "dive" if after == 0 else "climb"})
-        return np.array(self._u[:], dtype=float)
+        if glide:
+            after = int(self._lib.petrel_phase(self._state))
+            if after != before:
+                self.switches.append({"t": t, "depth": meas.z, "to": "dive" if after == 0 else "climb"})
+        return self._u_view.copy()
 
     @property
     def events(self) -> dict[str, Any]:

@@ -16,7 +16,7 @@ PKG = Path(__file__).resolve().parents[2] / "petrel_ctrl"
 #: bottom to top; a module may import from any earlier layer, never from its own or a later
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors", "frames", "diskcache"),
-    ("signals", "validate"),
+    ("signals", "validate", "codegen"),
     ("params.fields", "timeseries"),
     ("params.vehicle",),
     ("params.loading",),
@@ -65,6 +65,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("export.library",),
     ("export.sil",),
     ("export",),
+    ("campaign.options",),
     ("campaign.spec", "loops.designs"),
     ("loops.review",),
     ("loops",),

@@ -1,7 +1,7 @@
-"""Benchmark: per-step time of the exported C autopilots against the Python controllers,
-on the same recorded inputs, in the same run.
+"""Benchmark: per-step time of the exported C autopilots (PID and LQI) against the Python
+controllers, on the same recorded inputs, in the same run.
 
-Each scenario is flown once in closed loop with the Python PID (every bundled scenario,
+Each scenario is flown once in closed loop with each Python controller (every bundled scenario,
 and a robust_cruise plant: reading B with its Table 2 coefficients drawn from the
 campaign's box, seed 20261225, not a sample the campaign flew); the measurements and
 references of every sample are recorded.  Then, on those inputs:
@@ -16,7 +16,7 @@ It prints median, p99 and max per step for both, the ratio (Python / C), the
 footprint from the manifest, and, last, one JSON line.  A benchmark, not a test: the
 machine is shared, so read the ratios.
 
-    python analyses/bench_export.py [--quick] [--out DIR]
+    python analyses/bench_export.py [--quick] [--kinds pid,lqi] [--out DIR]
 """
 
 from __future__ import annotations
@@ -82,10 +82,8 @@ int main(int argc, char **argv) {
 class _Recorder:
     """The Python controller in the loop, its inputs recorded sample by sample."""
 
-    name = "pid"
-
     def __init__(self, ctrl):
-        self.ctrl, self.mode, self.rows, self.u0 = ctrl, ctrl.mode, [], None
+        self.ctrl, self.mode, self.name, self.rows, self.u0 = ctrl, ctrl.mode, ctrl.name, [], None
 
     def _row(self, t, meas, refs, u):
         return [t, *(getattr(meas, f) for f in _FIELDS), *meas.act, refs.depth, refs.heading, refs.speed, *u]
@@ -141,19 +139,28 @@ def _robust_plant():
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="two scenarios, 60 s each")
+    ap.add_argument("--kinds", default="pid,lqi", help="comma-separated, from pid and lqi")
     ap.add_argument("--out", type=Path, default=None, help="keep the exports here (default: a temporary folder)")
     args = ap.parse_args()
+    kinds_asked = tuple(args.kinds.split(","))
+    if not kinds_asked or not set(kinds_asked) <= {"pid", "lqi"}:
+        ap.error(f"--kinds {args.kinds!r}: expected a comma-separated subset of pid,lqi")
+    for kind in kinds_asked:
+        _bench(kind, args)
+
+
+def _bench(kind: str, args: argparse.Namespace) -> None:
     tools = toolchain()
     r1 = params.bundled("petrel")
     cases = [(n, r1) for n in SCENARIOS] + [("cruise_depth_heading", _robust_plant())]
     if args.quick:
         cases = [("cruise_depth_step", r1), ("glide_sawtooth", r1)]
-    root = args.out or Path(tempfile.mkdtemp(prefix="bench_export_"))
+    root = (args.out or Path(tempfile.mkdtemp(prefix="bench_export_"))) / kind
     results, t_py, t_c, worst = [], [], [], 0.0
     for i, (name, plant) in enumerate(cases):
         sc = load_scenario(name)
         label = name + (" (robust_cruise plant)" if plant is not r1 else "")
-        build = lambda: kinds.get("pid").build(r1, sc)  # noqa: E731
+        build = lambda: kinds.get(kind).build(r1, sc)  # noqa: E731
         folder = root / f"{i}_{name}"
         export_controller(build(), folder, {"benchmark": label})
         harness = folder / "build" / "bench_harness"
@@ -176,14 +183,14 @@ def main() -> None:
     stats = lambda x: {"median_us": float(np.median(x)), "p99_us": float(np.percentile(x, 99)), "max_us": float(x.max())}  # noqa: E731
     s_py, s_c = stats(py), stats(c)
     m = read_manifest(root / f"0_{cases[0][0]}")["build"]
-    print(f"\nall {len(c)} steps:  Python median {s_py['median_us']:.2f} us, p99 {s_py['p99_us']:.2f}, "
+    print(f"\n{kind}, all {len(c)} steps:  Python median {s_py['median_us']:.2f} us, p99 {s_py['p99_us']:.2f}, "
           f"max {s_py['max_us']:.1f} | C median {s_c['median_us']:.3f} us, p99 {s_c['p99_us']:.3f}, "
           f"max {s_c['max_us']:.2f}")
     print(f"ratio Python / C: median {s_py['median_us'] / s_c['median_us']:.0f}x, p99 "
           f"{s_py['p99_us'] / s_c['p99_us']:.0f}x")
     print(f"footprint: {m['static_memory_bytes']['controller_state']} B state, "
           f"{m['static_memory_bytes']['design_constants']} B constants, {m['code_bytes']['text']} B text")
-    print(json.dumps({"steps": int(len(c)), "python": s_py, "c": s_c,
+    print(json.dumps({"kind": kind, "steps": int(len(c)), "python": s_py, "c": s_c,
                       "ratio_median": s_py["median_us"] / s_c["median_us"], "max_abs_command_difference": worst,
                       "footprint": m, "cases": results}))
 

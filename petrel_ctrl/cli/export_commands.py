@@ -18,7 +18,7 @@ __all__ = []
 #: the scenario whose design request an export takes when only --mode is given
 _DEFAULT_SCENARIO = {"cruise": "cruise_depth_heading", "glide": "glide_sawtooth"}
 #: the kinds the C export covers so far
-EXPORTED = ("pid",)
+EXPORTED = ("pid", "lqi")
 
 
 @main.command("export")

@@ -14,7 +14,7 @@ Units: those of the controller (SI, radians; Table 3 units for the commands).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from ..control.autopilot import CruiseAutopilot, GlideAutopilot
@@ -47,11 +47,16 @@ class CDesign:
     h : float
         Sample time [s].
     loops : tuple of str
-        The loops' names in the C library's order (:data:`C_LOOPS`).
+        What the library counts, in its order: the PID's loops (:data:`C_LOOPS`, samples
+        saturated), the LQI's counters (steps, clipped, governed).
     source : str
         The text of ``petrel_design.c``.
     summary : dict
         The design in the manifest's words: gains and limits per loop, trims, band, schedule.
+    kind : str
+        The controller kind ('pid', 'lqi'): which of the library's sources it takes.
+    extra_files : dict
+        Further generated files, path in the library -> text (the LQI's dimensions header).
     """
 
     mode: str
@@ -59,6 +64,8 @@ class CDesign:
     loops: tuple[str, ...]
     source: str
     summary: dict[str, Any]
+    kind: str = "pid"
+    extra_files: dict[str, str] = field(default_factory=dict)
 
 
 def _num(x: float) -> str:

@@ -36,8 +36,13 @@ __all__ = ["MANIFEST", "toolchain", "write_library", "build_library", "read_mani
 MANIFEST = "manifest.json"
 #: what marks a folder as an export (a manifest without it is a user's file, never replaced)
 _FORMAT = "petrel-ctrl C export 1"
-_STATIC = {"include/petrel_autopilot.h": "petrel_autopilot.h", "src/petrel_autopilot.c": "petrel_autopilot.c",
-           "src/petrel_footprint.c": "petrel_footprint.c", "CMakeLists.txt": "CMakeLists.txt"}
+#: the library's fixed files by kind: path in the library -> the package's source
+_STATIC = {
+    "pid": {"include/petrel_autopilot.h": "petrel_autopilot.h", "src/petrel_autopilot.c": "petrel_autopilot.c",
+            "src/petrel_footprint.c": "petrel_footprint.c", "CMakeLists.txt": "CMakeLists.txt"},
+    "lqi": {"include/petrel_autopilot.h": "petrel_lqi.h", "src/petrel_autopilot.c": "petrel_lqi.c",
+            "src/petrel_footprint.c": "petrel_lqi_footprint.c", "CMakeLists.txt": "CMakeLists.txt"},
+}
 _ALLOCATORS = ("malloc", "calloc", "realloc", "free", "aligned_alloc", "posix_memalign")
 
 
@@ -79,24 +84,33 @@ def write_library(design: CDesign, folder: Path, provenance: dict[str, Any]) -> 
         (folder / "include").mkdir(parents=True, exist_ok=True)
         (folder / "src").mkdir(exist_ok=True)
         src = resources.files("petrel_ctrl.export") / "c"
-        for dest, name in _STATIC.items():
+        for dest, name in _STATIC[design.kind].items():
             (folder / dest).write_text((src / name).read_text("utf-8"), "utf-8")
         (folder / "src" / "petrel_design.c").write_text(design.source, "utf-8")
+        for dest, text in design.extra_files.items():
+            (folder / dest).write_text(text, "utf-8")
     except OSError as exc:
         raise ExportError(f"--out {folder}: cannot write the library there ({exc.strerror or exc})") from None
-    _write_manifest(folder, {"format": _FORMAT, "kind": "pid", "mode": design.mode, "sample_time_s": design.h,
+    _write_manifest(folder, {"format": _FORMAT, "kind": design.kind, "mode": design.mode, "sample_time_s": design.h,
                              "loops": list(design.loops), "design": design.summary, "provenance": provenance,
+                             "files": sorted([*_STATIC[design.kind], "src/petrel_design.c", *design.extra_files]),
                              "api": {"header": "include/petrel_autopilot.h", "init": "petrel_init",
                                      "start": "petrel_start", "step": "petrel_step",
                                      "commands": ["m0", "lp", "gamma_r", "n", "delta_h", "delta_v"]},
-                             "sources_sha256": sources_hash(folder)})
+                             "sources_sha256": sources_hash(folder, design.kind, design.extra_files)})
 
 
-def sources_hash(folder: Path) -> str:
+def sources_hash(folder: Path, kind: str | None = None, extra: dict[str, str] | None = None) -> str:
     """The SHA-256 of an export's sources as they are now (what its manifest records
-    after a build; a campaign's ``[sil]`` names it, so a changed export is refused)."""
+    after a build; a campaign's ``[sil]`` names it, so a changed export is refused); the
+    file list is the manifest's unless ``kind`` (and its ``extra`` files) are given."""
+    folder = Path(folder)
+    if kind is None:
+        files = read_manifest(folder)["files"]
+    else:
+        files = sorted([*_STATIC[kind], "src/petrel_design.c", *(extra or {})])
     h = hashlib.sha256()
-    for rel in sorted([*_STATIC, "src/petrel_design.c"]):
+    for rel in files:
         h.update(rel.encode() + b"\0" + (folder / rel).read_bytes())
     return h.hexdigest()
 

@@ -48,7 +48,8 @@ def _load(path: Path) -> ctypes.CDLL:
     lib.petrel_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.POINTER(_Meas), ctypes.POINTER(_Refs), vec]
     for f in (lib.petrel_init, lib.petrel_start, lib.petrel_step):
         f.restype = ctypes.c_int
-    lib.petrel_saturated_steps.argtypes, lib.petrel_saturated_steps.restype = [ctypes.c_void_p, ctypes.c_int], ctypes.c_long
+    counter = lib.petrel_saturated_steps if hasattr(lib, "petrel_saturated_steps") else lib.petrel_count
+    counter.argtypes, counter.restype = [ctypes.c_void_p, ctypes.c_int], ctypes.c_long
     lib.petrel_phase.argtypes, lib.petrel_phase.restype = [ctypes.c_void_p], ctypes.c_int
     return lib
 
@@ -67,7 +68,11 @@ def check_request(manifest: dict[str, Any], mode: str, dt: float, *, band: tuple
     if band is not None and tuple(d["band_m"]) != tuple(band):
         raise InputError(f"the export's yo band is {d['band_m'][0]:g}-{d['band_m'][1]:g} m, {where}'s "
                          f"{band[0]:g}-{band[1]:g} m: export it again for this band")
-    if mode == "cruise" and pitch_bound_deg is not None:
+    asked = (manifest.get("provenance") or {}).get("design_request") or {}
+    if pitch_bound_deg is not None and asked.get("pitch_bound_deg") not in (None, pitch_bound_deg):
+        raise InputError(f"the export was designed for a pitch bound of {asked['pitch_bound_deg']:g} deg, {where} "
+                         f"flies every controller under {pitch_bound_deg:g} deg: export it again for this scenario")
+    if mode == "cruise" and pitch_bound_deg is not None and manifest["kind"] == "pid":
         th = math.degrees(d["loops"]["depth"]["u_max"])
         if not math.isclose(th, pitch_bound_deg, rel_tol=1e-12):
             raise InputError(f"the export's pitch command limit is {th:g} deg, {where} flies every controller "
@@ -82,17 +87,18 @@ class SILController:
     folder : path
         A folder written by ``petrel-ctrl export`` (built now if need be).
 
-    ``events`` are the Python controller's: ``saturated_s`` per loop [s] and, in glide,
-    the ``switches`` (time [s], depth [m], the phase switched to).
+    ``events`` are the Python controller's: the PID's ``saturated_s`` per loop [s], the
+    LQI's counts (steps, clipped, governed), and in glide the ``switches`` (time [s],
+    depth [m], the phase switched to).
     """
 
     def __init__(self, folder: Path) -> None:
         self.folder = Path(folder)
         self.manifest = read_manifest(self.folder)
-        if self.manifest.get("kind") != "pid":
+        if self.manifest.get("kind") not in ("pid", "lqi"):
             raise ExportError(f"{folder}: a {self.manifest.get('kind')!r} export; software in the loop flies "
-                              "the PID exports")
-        self.name: str = "pid"
+                              "the PID and LQI exports")
+        self.name: str = self.manifest["kind"]
         self.mode: str = self.manifest["mode"]
         self.h: float = float(self.manifest["sample_time_s"])
         self.loops: tuple[str, ...] = tuple(self.manifest["loops"])
@@ -121,10 +127,9 @@ class SILController:
         m[7:] = meas.act
         self._r[0], self._r[1], self._r[2] = refs.depth, refs.heading, refs.speed
 
-    def _counters(self) -> tuple[list[int], int]:
-        lib = self._lib
-        return [int(lib.petrel_saturated_steps(self._state, k)) for k in range(len(self.loops))], \
-            int(lib.petrel_phase(self._state))
+    def _counters(self) -> list[int]:
+        count = self._lib.petrel_saturated_steps if self.name == "pid" else self._lib.petrel_count
+        return [int(count(self._state, k)) for k in range(len(self.loops))]
 
     def start(self, meas: Measurement, refs: References, u0: np.ndarray) -> None:
         """Engage (``petrel_start``): ``u0`` the actuators' current commands (6,)."""
@@ -146,9 +151,10 @@ class SILController:
 
     @property
     def events(self) -> dict[str, Any]:
-        steps = self._counters()[0]
-        sat = {name: n * self.h for name, n in zip(self.loops, steps)}
-        ev: dict[str, Any] = {"saturated_s": sat}
+        counts = self._counters()
+        if self.name == "lqi":  # the LQI's own counts, and its switches (none in cruise)
+            return {**dict(zip(self.loops, counts)), "switches": list(self.switches)}
+        ev: dict[str, Any] = {"saturated_s": {name: n * self.h for name, n in zip(self.loops, counts)}}
         if self.mode == "glide":
             ev["switches"] = list(self.switches)
         return ev

@@ -62,6 +62,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("kinds.pid", "kinds.mpc", "kinds.lqi"),
     ("kinds",),
     ("export.design",),
+    ("export.lqi",),
     ("export.library",),
     ("export.sil",),
     ("export",),

@@ -1,8 +1,9 @@
-"""The exported C PID autopilots (issue 37): the library builds with the strict flags and
-no allocator, and flown back to back with the Python controller (the same measurements
-in, every sample) it gives the same commands to 1e-9 of each actuator's range, the same
-saturation counts and glide switches, on every bundled scenario, on a gain schedule, on a
-gains file, and beyond the nominal: a large-step scenario on a perturbed reading-B plant.
+"""The exported C autopilots, PID and LQI (issue 37): the library builds with the strict
+flags and no allocator, and flown back to back with the Python controller (the same
+measurements in, every sample) it gives the same commands to 1e-9 of each actuator's range
+(the PID's bit for bit), the same counts (saturation; clipped and governed steps) and glide
+switches, on every bundled scenario, on a gain schedule, on a gains file, and beyond the
+nominal: a large-step scenario on a perturbed reading-B plant, and random inputs.
 
 These tests need cmake and a C compiler (``.ci/run`` installs them where missing); without
 them they fail, saying so, rather than pass having tested nothing.
@@ -45,10 +46,8 @@ def _compiler():
 class BackToBack:
     """Flies the Python controller and steps the C one beside it on the same inputs."""
 
-    name = "pid"
-
     def __init__(self, py, c, vehicle):
-        self.py, self.c, self.mode = py, c, py.mode
+        self.py, self.c, self.mode, self.name = py, c, py.mode, py.name
         lo, hi = (np.array(b, dtype=float) for b in zip(*(vehicle.limits.bounds(n) for n in CONTROL_NAMES)))
         self.range = hi - lo
         self.worst = np.zeros(len(CONTROL_NAMES))
@@ -70,27 +69,28 @@ class BackToBack:
         return self.py.events
 
 
-def _export(tmp_path_factory, vehicle, sc, **kw):
-    ctrl = kinds.get("pid").build(vehicle, sc, **kw)
+def _export(tmp_path_factory, vehicle, sc, kind="pid", **kw):
+    ctrl = kinds.get(kind).build(vehicle, sc, **kw)
     folder = tmp_path_factory.mktemp("export")
     export_controller(ctrl, folder, {"test": True})
     return folder
 
 
-def _back_to_back(vehicle, plant, sc, folder, **kw):
-    run = BackToBack(kinds.get("pid").build(vehicle, sc, **kw), SILController(folder), plant)
+def _back_to_back(vehicle, plant, sc, folder, kind="pid", **kw):
+    run = BackToBack(kinds.get(kind).build(vehicle, sc, **kw), SILController(folder), plant)
     res = closed_loop.run(plant, sc, run)
     assert run.worst.max() <= TOL, dict(zip(CONTROL_NAMES, run.worst))
     assert run.c.events == run.py.events
     return run, res
 
 
+@pytest.mark.parametrize("kind", ["pid", "lqi"])
 @pytest.mark.parametrize("name", BUNDLED)
-def test_the_c_autopilot_flies_every_bundled_scenario_as_the_python_one(name, r1, tmp_path_factory):
+def test_the_c_autopilot_flies_every_bundled_scenario_as_the_python_one(name, kind, r1, tmp_path_factory):
     sc = load_scenario(name)
-    folder = _export(tmp_path_factory, r1, sc)
-    run, res = _back_to_back(r1, r1, sc, folder)
-    # the events compared are real: the glide turned, and some loop saturated somewhere
+    folder = _export(tmp_path_factory, r1, sc, kind)
+    run, res = _back_to_back(r1, r1, sc, folder, kind)
+    # the events compared are real: the glide turned
     if sc.mode == "glide":
         assert len(run.c.events["switches"]) >= 3
     m = read_manifest(folder)
@@ -136,15 +136,16 @@ pitch_max_deg = 20.0
     return load_scenario(str(f))
 
 
-def test_a_large_step_on_a_perturbed_reading_b_plant_agrees_and_keeps_the_limits(r1, reading_b, tmp_path,
+@pytest.mark.parametrize("kind", ["pid", "lqi"])
+def test_a_large_step_on_a_perturbed_reading_b_plant_agrees_and_keeps_the_limits(kind, r1, reading_b, tmp_path,
                                                                                    tmp_path_factory):
     sc = _large_step(tmp_path)
     rng = np.random.default_rng(37)  # a plant this test draws, not one any design saw
     keys = ("viscous.Z_alpha", "viscous.M_alpha", "viscous.M_q", "viscous.N_dv", "viscous.Y_beta")
     plant = perturbed_plant(reading_b, tuple((k, getattr(reading_b.viscous, k.split(".")[1]) * f)
                                              for k, f in zip(keys, rng.uniform(0.7, 1.3, len(keys)))))
-    folder = _export(tmp_path_factory, r1, sc)
-    run, res = _back_to_back(r1, plant, sc, folder)
+    folder = _export(tmp_path_factory, r1, sc, kind)
+    run, res = _back_to_back(r1, plant, sc, folder, kind)
     U = np.array(run.commands)
     for i, n in enumerate(CONTROL_NAMES):
         lo, hi = plant.limits.bounds(n)
@@ -152,8 +153,11 @@ def test_a_large_step_on_a_perturbed_reading_b_plant_agrees_and_keeps_the_limits
         rate = plant.actuators.rate[i]
         if math.isfinite(rate):
             assert np.all(np.abs(np.diff(U[:, i])) <= rate * sc.dt * (1 + 1e-12)), n
-    sat = run.c.events["saturated_s"]
-    assert sat["depth"] > 5.0 and sat["heading"] > 1.0  # the limits were reached, and the two agree on them
+    ev = run.c.events  # the limits were reached, and the two agree on them
+    if kind == "pid":
+        assert ev["saturated_s"]["depth"] > 5.0 and ev["saturated_s"]["heading"] > 1.0
+    else:
+        assert ev["clipped"] > 10 and ev["reference_governed"] > 100 and ev["heading_governed"] > 100
 
 
 def test_a_gains_file_is_flown_as_given(r1, tmp_path, tmp_path_factory):
@@ -213,29 +217,72 @@ def test_export_refuses_a_folder_of_the_users_and_a_machine_without_a_compiler(t
     monkeypatch.setenv("PATH", str(tmp_path / "empty"))
     res = CliRunner().invoke(main, ["export", "pid", "--out", str(tmp_path / "new")])
     assert res.exit_code == 2 and "needs cmake" in res.stderr and "Traceback" not in res.output
-    res = CliRunner().invoke(main, ["export", "lqi", "--out", str(tmp_path / "x")])
+    res = CliRunner().invoke(main, ["export", "mpc", "--out", str(tmp_path / "x")])
     assert res.exit_code == 2 and "not exported yet" in res.stderr
 
 
-def test_sim_sil_gives_the_python_metrics_and_refuses_a_scenario_it_was_not_built_for(tmp_path):
+@pytest.mark.parametrize("kind", ["pid", "lqi"])
+def test_sim_sil_gives_the_python_metrics_and_refuses_a_scenario_it_was_not_built_for(kind, tmp_path):
     exp = tmp_path / "exp"
-    res = CliRunner().invoke(main, ["export", "pid", "--mode", "glide", "--out", str(exp)])
+    res = CliRunner().invoke(main, ["export", kind, "--mode", "glide", "--out", str(exp)])
     assert res.exit_code == 0, res.output
     out = tmp_path / "runs"
     metrics = {}
     for extra in ([], ["--sil", str(exp)]):
-        res = CliRunner().invoke(main, ["sim", "glide_sawtooth", "--duration", "900", "--json", "--out", str(out), *extra])
+        res = CliRunner().invoke(main, ["sim", "glide_sawtooth", "--controller", kind, "--duration", "900", "--json",
+                                        "--out", str(out), *extra])
         assert res.exit_code == 0, res.output
         metrics[bool(extra)] = json.loads(res.stdout)["metrics"]
     for d in metrics.values():
         d.pop("wall_time_s")
-    assert metrics[True] == metrics[False]
-    assert sorted(p.name for p in out.iterdir())[1].startswith("glide_sawtooth-pid-sil-exp-")
-    for args, msg in ((["cruise_depth_step"], "is a glide autopilot"),
-                      (["glide_sawtooth", "--schedule"], "--schedule"),
-                      (["glide_sawtooth", "--controller", "mpc"], "is a pid")):
+    if kind == "pid":  # bit for bit
+        assert metrics[True] == metrics[False]
+    else:  # to rounding
+        assert set(metrics[True]) == set(metrics[False])
+        for k, v in metrics[False].items():
+            assert metrics[True][k] == pytest.approx(v, rel=1e-9, abs=1e-9), k
+    assert sorted(p.name for p in out.iterdir())[1].startswith(f"glide_sawtooth-{kind}-sil-exp-")
+    other = "mpc" if kind == "pid" else "pid"
+    for args, msg in ((["cruise_depth_step", "--controller", kind], "is a glide autopilot"),
+                      (["glide_sawtooth", "--controller", kind, "--schedule"], "--schedule"),
+                      (["glide_sawtooth", "--controller", other], f"is a {kind}")):
         res = CliRunner().invoke(main, ["sim", *args, "--sil", str(exp), "--out", str(out)])
         assert res.exit_code == 2 and msg in res.stderr, res.output
+
+
+@pytest.mark.parametrize("name", ["cruise_depth_heading", "glide_sawtooth"])
+def test_the_lqi_on_random_inputs_far_outside_any_flight_agrees_to_rounding(name, r1, tmp_path_factory):
+    """Open loop: 3000 samples drawn wide (the estimate and the integrators wander far from
+    any trim, the governor and the limits act, the glide turns many times)."""
+    sc = load_scenario(name)
+    py = kinds.get("lqi").build(r1, sc)
+    folder = tmp_path_factory.mktemp("export")
+    export_controller(kinds.get("lqi").build(r1, sc), folder)
+    c = SILController(folder)
+    lo, hi = (np.array(b, dtype=float) for b in zip(*(r1.limits.bounds(n) for n in CONTROL_NAMES)))
+    rng = np.random.default_rng(4000 + len(name))
+
+    def draw(m=None):
+        if m is not None:
+            return dataclasses.replace(m, z=m.z + rng.normal(0, 5))
+        return Measurement(z=rng.uniform(-20, 150), phi=rng.normal(0, 0.3), theta=rng.normal(0, 0.5),
+                           psi=rng.uniform(-6 * math.pi, 6 * math.pi), u=rng.uniform(0.2, 2.6), q=rng.normal(0, 0.2),
+                           r=rng.normal(0, 0.2), act=rng.uniform(lo, hi))
+
+    refs = lambda: References(depth=rng.uniform(0, 120), heading=rng.uniform(-4 * math.pi, 4 * math.pi),  # noqa: E731
+                              speed=rng.uniform(0.5, 2.4))
+    m, r = draw(), refs()
+    u0 = np.clip(rng.uniform(lo, hi), lo, hi)
+    py.start(m, r, u0)
+    c.start(m, r, u0)
+    for k in range(3000):
+        m, r = (draw(), refs()) if k % 3 else (draw(m), r)
+        diff = np.abs(c.step(0.1 * k, m, r) - py.step(0.1 * k, m, r)) / (hi - lo)
+        assert diff.max() <= TOL, (k, dict(zip(CONTROL_NAMES, diff)))
+    assert c.events == py.events
+    assert py.events["clipped"] > 100
+    if sc.mode == "glide":
+        assert len(py.events["switches"]) > 100
 
 
 @pytest.mark.parametrize("name, schedule, anti_windup", [

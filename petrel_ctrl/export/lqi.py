@@ -14,6 +14,7 @@ Units: those of the controller (scaled states and inputs inside, SI and radians 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -21,7 +22,7 @@ import numpy as np
 
 from ..control.mpc.model import trim_value
 from ..errors import InputError
-from ..kinds.lqi import T_TRACK, LQIAutopilot
+from ..kinds.lqi import T_TRACK, LQIAutopilot, LQIWeights
 from ..signals import CONTROL_INDEX
 from .design import CDesign, _num
 
@@ -98,7 +99,9 @@ def c_lqi_design(ctrl: LQIAutopilot) -> CDesign:
                                                 for n, d, ph in zip(names, dims, phases)},
         "governor": {"depth_leash_m": ctrl.depth_leash, "heading_leash_rad": ctrl.heading_leash,
                      "depth_rate_max_mps": ctrl.depth_rate_max},
-        "t_track_s": T_TRACK}
+        "t_track_s": T_TRACK,
+        # the weights the kind designs with (its build takes no others)
+        "weights": dataclasses.asdict(LQIWeights.cruise() if ctrl.mode == "cruise" else LQIWeights.glide())}
     if ctrl.depth_band is not None:
         summary["band_m"] = list(ctrl.depth_band)
     if ctrl.mode == "cruise":

@@ -19,9 +19,10 @@
 #ifndef PETREL_AUTOPILOT_H
 #define PETREL_AUTOPILOT_H
 
+#include "petrel_sizes.h" /* PETREL_MAX_SCHEDULE: this design's schedule length (generated) */
+
 #define PETREL_N_CONTROLS 6
 #define PETREL_MAX_LOOPS 4
-#define PETREL_MAX_SCHEDULE 32
 
 /* return codes */
 #define PETREL_OK 0

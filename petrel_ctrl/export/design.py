@@ -125,6 +125,7 @@ def c_design(ctrl: CruiseAutopilot | GlideAutopilot) -> CDesign:
     if mode == "cruise":
         assert isinstance(ctrl, CruiseAutopilot)
         lines.append("    .u_trim = {" + _array(ctrl.trim.u) + ", " + _array([0.0] * 6) + "},")
+        lines.append(f"    .trim_speed = {_num(float(ctrl.trim.outputs['speed']))},")
         summary["trim"] = {"speed_mps": float(ctrl.trim.outputs["speed"]), "u": dict(zip(CONTROL_NAMES, map(float, ctrl.trim.u)))}
         lines += _schedule(ctrl, summary)
     else:

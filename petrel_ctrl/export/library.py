@@ -2,8 +2,12 @@
 
 A folder written by :func:`write_library` holds::
 
-    include/petrel_autopilot.h   the API (init/start/step, the state struct the caller owns)
-    src/petrel_autopilot.c       the autopilots' code (the same for every design)
+    include/petrel_autopilot.h   the kind's design and state structs (the caller owns the state)
+    include/petrel_io.h          the measurement and reference records, codes, modes
+    include/petrel_api.h         init/start/step and the accessors (every kind the same)
+    include/petrel_sizes.h       this design's dimensions (generated)
+    src/petrel_autopilot.c       the kind's code (the same for every design of the kind)
+    src/petrel_common.h          what the kinds' code shares (the heading wrap)
     src/petrel_design.c          this design's constants (generated)
     src/petrel_footprint.c       prints the static memory; the smallest use of the API
     CMakeLists.txt               C99, -Wall -Wextra -Werror -pedantic, no FP contraction
@@ -37,11 +41,13 @@ MANIFEST = "manifest.json"
 #: what marks a folder as an export (a manifest without it is a user's file, never replaced)
 _FORMAT = "petrel-ctrl C export 1"
 #: the library's fixed files by kind: path in the library -> the package's source
+_SHARED = {"include/petrel_io.h": "petrel_io.h", "include/petrel_api.h": "petrel_api.h",
+           "src/petrel_common.h": "petrel_common.h", "src/petrel_footprint.c": "petrel_footprint.c",
+           "CMakeLists.txt": "CMakeLists.txt"}
 _STATIC = {
     "pid": {"include/petrel_autopilot.h": "petrel_autopilot.h", "src/petrel_autopilot.c": "petrel_autopilot.c",
-            "src/petrel_footprint.c": "petrel_footprint.c", "CMakeLists.txt": "CMakeLists.txt"},
-    "lqi": {"include/petrel_autopilot.h": "petrel_lqi.h", "src/petrel_autopilot.c": "petrel_lqi.c",
-            "src/petrel_footprint.c": "petrel_lqi_footprint.c", "CMakeLists.txt": "CMakeLists.txt"},
+            **_SHARED},
+    "lqi": {"include/petrel_autopilot.h": "petrel_lqi.h", "src/petrel_autopilot.c": "petrel_lqi.c", **_SHARED},
 }
 _ALLOCATORS = ("malloc", "calloc", "realloc", "free", "aligned_alloc", "posix_memalign")
 

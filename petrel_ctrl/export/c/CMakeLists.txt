@@ -19,12 +19,12 @@ set(PETREL_SOURCES src/petrel_autopilot.c src/petrel_design.c)
 set(PETREL_FLAGS -Wall -Wextra -Werror -std=c99 -pedantic -ffp-contract=off)
 
 add_library(petrel_autopilot STATIC ${PETREL_SOURCES})
-target_include_directories(petrel_autopilot PUBLIC include)
+target_include_directories(petrel_autopilot PUBLIC include PRIVATE src)
 target_compile_options(petrel_autopilot PRIVATE ${PETREL_FLAGS})
 target_link_libraries(petrel_autopilot PUBLIC m)
 
 add_library(petrel_autopilot_sil SHARED ${PETREL_SOURCES})
-target_include_directories(petrel_autopilot_sil PUBLIC include)
+target_include_directories(petrel_autopilot_sil PUBLIC include PRIVATE src)
 target_compile_options(petrel_autopilot_sil PRIVATE ${PETREL_FLAGS})
 target_link_libraries(petrel_autopilot_sil PUBLIC m)
 

@@ -5,32 +5,10 @@
  * operations, and the build turns off floating-point contraction (CMakeLists.txt).
  */
 #include "petrel_autopilot.h"
+#include "petrel_common.h"
 
 #include <math.h>
 #include <string.h>
-
-#define PETREL_PI 3.141592653589793 /* math.pi */
-
-/* Python's float modulo: the result takes the divisor's sign */
-static double py_mod(double x, double p)
-{
-    double m = fmod(x, p);
-    if (m != 0.0) {
-        if ((p < 0.0) != (m < 0.0)) {
-            m += p;
-        }
-    } else {
-        m = copysign(0.0, p);
-    }
-    return m;
-}
-
-/* frames.heading_setpoint: the equivalent of psi_ref nearest psi (the short way round) */
-static double heading_setpoint(double psi, double psi_ref)
-{
-    const double period = 2.0 * PETREL_PI;
-    return psi + (py_mod((psi_ref - psi) + period / 2.0, period) - period / 2.0);
-}
 
 static double py_max(double a, double b) { return b > a ? b : a; }
 static double py_min(double a, double b) { return b < a ? b : a; }
@@ -51,20 +29,6 @@ static double pid_t_t(const petrel_pid *p, double h)
     return py_max(td != 0.0 ? sqrt(ti * td) : 0.3 * ti, 2.0 * h);
 }
 
-/* PID.reset(u0, r, y): the next output for (r, y) is u0 */
-static void pid_reset_bumpless(petrel_pid *p, double u0, double r, double y)
-{
-    p->d_state = 0.0;
-    p->y_prev = y;
-    p->has_y_prev = 1;
-    p->y_filt = y;
-    p->has_y_filt = 1;
-    p->saturated = 0;
-    p->integral = u0 - p->u_ff - p->gains.kp * (p->gains.b * r - y);
-    p->u_prev = u0;
-    p->has_u_prev = 1;
-}
-
 /* PID.reset(y=y, u_prev=u_prev): empty integral, the rate limit from u_prev (if any) */
 static void pid_reset(petrel_pid *p, double y, int has_u_prev, double u_prev)
 {
@@ -77,6 +41,13 @@ static void pid_reset(petrel_pid *p, double y, int has_u_prev, double u_prev)
     p->integral = 0.0;
     p->u_prev = u_prev;
     p->has_u_prev = has_u_prev;
+}
+
+/* PID.reset(u0, r, y): the next output for (r, y) is u0 */
+static void pid_reset_bumpless(petrel_pid *p, double u0, double r, double y)
+{
+    pid_reset(p, y, 1, u0);
+    p->integral = u0 - p->u_ff - p->gains.kp * (p->gains.b * r - y);
 }
 
 /* PID.step(r, y, y_rate) */
@@ -196,17 +167,11 @@ int petrel_start(petrel_controller *c, const petrel_measurement *m, const petrel
                  const double u_now[PETREL_N_CONTROLS])
 {
     const petrel_design *d = c->design;
-    int i;
     if (d == 0) {
         return PETREL_ERR_NOT_STARTED;
     }
-    if (!finite_inputs(d, m, r)) {
+    if (!finite_inputs(d, m, r) || !all_finite(u_now, PETREL_N_CONTROLS)) {
         return PETREL_ERR_NONFINITE;
-    }
-    for (i = 0; i < PETREL_N_CONTROLS; i++) {
-        if (!isfinite(u_now[i])) {
-            return PETREL_ERR_NONFINITE;
-        }
     }
     if (d->mode == PETREL_CRUISE) {
         /* CruiseAutopilot.start: depth and pitch bumpless, heading and speed from the
@@ -307,6 +272,21 @@ long petrel_saturated_steps(const petrel_controller *c, int loop)
 }
 
 int petrel_phase(const petrel_controller *c) { return c->phase; }
+
+void petrel_trim_point(const petrel_design *d, petrel_measurement *m, petrel_references *r,
+                       double u[PETREL_N_CONTROLS])
+{
+    memset(m, 0, sizeof *m);
+    memset(r, 0, sizeof *r);
+    memcpy(u, d->u_trim[0], sizeof d->u_trim[0]);
+    memcpy(m->act, d->u_trim[0], sizeof d->u_trim[0]);
+    if (d->mode == PETREL_GLIDE) {
+        m->z = r->depth = 0.5 * (d->depth_top + d->depth_bottom);
+        m->theta = d->theta_trim[PETREL_DIVE];
+    } else {
+        m->u = r->speed = d->trim_speed;
+    }
+}
 
 unsigned long petrel_controller_size(void) { return (unsigned long)sizeof(petrel_controller); }
 

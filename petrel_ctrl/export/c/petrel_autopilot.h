@@ -19,33 +19,15 @@
 #ifndef PETREL_AUTOPILOT_H
 #define PETREL_AUTOPILOT_H
 
+#include "petrel_io.h"
 #include "petrel_sizes.h" /* PETREL_MAX_SCHEDULE: this design's schedule length (generated) */
 
-#define PETREL_N_CONTROLS 6
 #define PETREL_MAX_LOOPS 4
 
-/* return codes */
-#define PETREL_OK 0
-#define PETREL_ERR_NONFINITE 1  /* a measurement or reference is NaN or infinite */
-#define PETREL_ERR_NOT_STARTED 2 /* petrel_step before petrel_start */
-#define PETREL_ERR_DESIGN 3     /* the design is not one this code flies */
-
-/* modes, glide phases and anti-windup schemes */
-#define PETREL_CRUISE 0
-#define PETREL_GLIDE 1
-#define PETREL_DIVE 0
-#define PETREL_CLIMB 1
+/* anti-windup schemes */
 #define PETREL_AW_BACK_CALCULATION 0
 #define PETREL_AW_CONDITIONAL 1
 #define PETREL_AW_NONE 2
-
-/* control indices */
-#define PETREL_M0 0
-#define PETREL_LP 1
-#define PETREL_GAMMA_R 2
-#define PETREL_N 3
-#define PETREL_DELTA_H 4
-#define PETREL_DELTA_V 5
 
 /* loop indices: cruise */
 #define PETREL_LOOP_DEPTH 0
@@ -53,17 +35,6 @@
 #define PETREL_LOOP_HEADING 2
 #define PETREL_LOOP_SPEED 3
 /* glide: loop = 2 * phase + (0 pitch, 1 heading) */
-
-typedef struct {
-    double z, phi, theta, psi, u, q, r;
-    double act[PETREL_N_CONTROLS]; /* actuator positions (encoders) */
-} petrel_measurement;
-
-typedef struct {
-    double depth;   /* [m, down]; unused in glide */
-    double heading; /* [rad] */
-    double speed;   /* [m/s]; unused in glide */
-} petrel_references;
 
 /* C(s) = (kp + ki/s + kd s/(t_f s + 1)) / (t_y s + 1) in the loop's SI units; b weights
  * the set point in the proportional term */
@@ -95,6 +66,7 @@ typedef struct {
     double u_trim[2][PETREL_N_CONTROLS]; /* cruise: [0]; glide: per phase */
     double theta_trim[2];                /* glide: the phase's pitch set-point [rad] */
     double depth_top, depth_bottom;      /* glide: the yo band [m, down] */
+    double trim_speed;                   /* cruise: the trim's surge speed [m/s] */
     int n_schedule;                      /* cruise speed schedule points; 0: none */
     double sched_speed[PETREL_MAX_SCHEDULE];                  /* [m/s], increasing */
     petrel_pid_gains sched_gains[PETREL_MAX_LOOPS][PETREL_MAX_SCHEDULE];
@@ -110,21 +82,9 @@ typedef struct {
     int started;
 } petrel_controller;
 
-/* the design this library was generated from (petrel_design.c) */
-extern const petrel_design PETREL_DESIGN;
+#include "petrel_api.h"
 
-int petrel_init(petrel_controller *c, const petrel_design *d);
-int petrel_start(petrel_controller *c, const petrel_measurement *m, const petrel_references *r,
-                 const double u_now[PETREL_N_CONTROLS]);
-int petrel_step(petrel_controller *c, double t, const petrel_measurement *m, const petrel_references *r,
-                double u_cmd[PETREL_N_CONTROLS]);
-
-/* what the controller reports: samples a loop's output was limited, the glide phase */
+/* samples each loop's output was limited (loop: PETREL_LOOP_*, or 2 * phase + loop in glide) */
 long petrel_saturated_steps(const petrel_controller *c, int loop);
-int petrel_phase(const petrel_controller *c);
-
-/* sizes for a caller that does not include this header (the workbench's SIL binding) */
-unsigned long petrel_controller_size(void);
-unsigned long petrel_design_size(void);
 
 #endif

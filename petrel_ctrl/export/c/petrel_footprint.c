@@ -1,5 +1,6 @@
 /* petrel_footprint.c -- prints the static memory of the exported autopilot (JSON), and
- * runs one engagement and one step of it: the smallest use of the library. */
+ * runs one engagement and one step of it at the design's trim: the smallest use of the
+ * library. */
 #include "petrel_autopilot.h"
 
 #include <stdio.h>
@@ -7,13 +8,13 @@
 int main(void)
 {
     static petrel_controller c; /* the caller owns the state: here, static storage */
-    petrel_measurement m = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
-    petrel_references r = {0.0, 0.0, 0.0};
-    double u[PETREL_N_CONTROLS];
+    petrel_measurement m;
+    petrel_references r;
+    double u_now[PETREL_N_CONTROLS], u[PETREL_N_CONTROLS];
     int rc = petrel_init(&c, &PETREL_DESIGN);
-    m.u = r.speed = PETREL_DESIGN.n_schedule > 0 ? PETREL_DESIGN.sched_speed[0] : 1.0;
+    petrel_trim_point(&PETREL_DESIGN, &m, &r, u_now);
     if (rc == PETREL_OK) {
-        rc = petrel_start(&c, &m, &r, PETREL_DESIGN.u_trim[0]);
+        rc = petrel_start(&c, &m, &r, u_now);
     }
     if (rc == PETREL_OK) {
         rc = petrel_step(&c, 0.0, &m, &r, u);

@@ -6,30 +6,10 @@
  * to rounding, not bit for bit (the back-to-back test asks 1e-9 of each actuator's range).
  */
 #include "petrel_autopilot.h"
+#include "petrel_common.h"
 
 #include <math.h>
 #include <string.h>
-
-#define PETREL_PI 3.141592653589793
-
-static double py_mod(double x, double p)
-{
-    double m = fmod(x, p);
-    if (m != 0.0) {
-        if ((p < 0.0) != (m < 0.0)) {
-            m += p;
-        }
-    } else {
-        m = copysign(0.0, p);
-    }
-    return m;
-}
-
-static double heading_setpoint(double psi, double psi_ref)
-{
-    const double period = 2.0 * PETREL_PI;
-    return psi + (py_mod((psi_ref - psi) + period / 2.0, period) - period / 2.0);
-}
 
 /* y = M x, M (rows x cols) row-major */
 static void matvec(const double *M, const double *x, int rows, int cols, double *y)
@@ -174,17 +154,11 @@ int petrel_start(petrel_controller *c, const petrel_measurement *m, const petrel
                  const double u_now[PETREL_N_CONTROLS])
 {
     const petrel_design *d = c->design;
-    int i;
     if (d == 0) {
         return PETREL_ERR_NOT_STARTED;
     }
-    if (!finite_inputs(m, r, d->mode)) {
+    if (!finite_inputs(m, r, d->mode) || !all_finite(u_now, PETREL_N_CONTROLS)) {
         return PETREL_ERR_NONFINITE;
-    }
-    for (i = 0; i < PETREL_N_CONTROLS; i++) {
-        if (!isfinite(u_now[i])) {
-            return PETREL_ERR_NONFINITE;
-        }
     }
     if (d->mode == PETREL_GLIDE) {
         c->phase = m->z < d->depth_bottom ? PETREL_DIVE : PETREL_CLIMB;
@@ -284,6 +258,26 @@ long petrel_count(const petrel_controller *c, int which)
 }
 
 int petrel_phase(const petrel_controller *c) { return c->phase; }
+
+void petrel_trim_point(const petrel_design *d, petrel_measurement *m, petrel_references *r,
+                       double u[PETREL_N_CONTROLS])
+{
+    const petrel_lqi_phase *p = &d->phase[0];
+    double *f[7];
+    int i;
+    memset(m, 0, sizeof *m);
+    f[0] = &m->z, f[1] = &m->phi, f[2] = &m->theta, f[3] = &m->psi, f[4] = &m->u, f[5] = &m->q, f[6] = &m->r;
+    memcpy(u, p->u_trim, sizeof p->u_trim);
+    memcpy(m->act, p->u_trim, sizeof p->u_trim);
+    for (i = 0; i < p->ny; i++) {
+        if (p->meas[i] > PETREL_MEAS_Z && p->meas[i] < 7) {
+            *f[p->meas[i]] = p->y_trim[i];
+        }
+    }
+    m->z = r->depth = d->mode == PETREL_GLIDE ? 0.5 * (d->depth_top + d->depth_bottom) : p->z_trim;
+    r->heading = p->psi_trim;
+    r->speed = p->speed_trim;
+}
 
 unsigned long petrel_controller_size(void) { return (unsigned long)sizeof(petrel_controller); }
 

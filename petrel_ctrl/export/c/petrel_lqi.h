@@ -21,19 +21,8 @@
 #ifndef PETREL_AUTOPILOT_H
 #define PETREL_AUTOPILOT_H
 
+#include "petrel_io.h"
 #include "petrel_sizes.h" /* this design's dimensions (generated) */
-
-#define PETREL_N_CONTROLS 6
-
-#define PETREL_OK 0
-#define PETREL_ERR_NONFINITE 1
-#define PETREL_ERR_NOT_STARTED 2
-#define PETREL_ERR_DESIGN 3
-
-#define PETREL_CRUISE 0
-#define PETREL_GLIDE 1
-#define PETREL_DIVE 0
-#define PETREL_CLIMB 1
 
 /* what petrel_count reports */
 #define PETREL_COUNT_STEPS 0
@@ -49,15 +38,6 @@
 #define PETREL_INT_Z 0
 #define PETREL_INT_PSI 1
 #define PETREL_INT_U 2
-
-typedef struct {
-    double z, phi, theta, psi, u, q, r;
-    double act[PETREL_N_CONTROLS];
-} petrel_measurement;
-
-typedef struct {
-    double depth, heading, speed;
-} petrel_references;
 
 /* one phase's design (row-major matrices; scaled states and inputs as in the workbench) */
 typedef struct {
@@ -98,17 +78,9 @@ typedef struct {
     long counts[5];
 } petrel_controller;
 
-extern const petrel_design PETREL_DESIGN;
+#include "petrel_api.h"
 
-int petrel_init(petrel_controller *c, const petrel_design *d);
-int petrel_start(petrel_controller *c, const petrel_measurement *m, const petrel_references *r,
-                 const double u_now[PETREL_N_CONTROLS]);
-int petrel_step(petrel_controller *c, double t, const petrel_measurement *m, const petrel_references *r,
-                double u_cmd[PETREL_N_CONTROLS]);
-
+/* what the controller counts (which: PETREL_COUNT_*) */
 long petrel_count(const petrel_controller *c, int which);
-int petrel_phase(const petrel_controller *c);
-unsigned long petrel_controller_size(void);
-unsigned long petrel_design_size(void);
 
 #endif

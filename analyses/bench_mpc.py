@@ -2,11 +2,13 @@
 identical QP through CVXPY (parametrised, OSQP, same tolerances) and (b) python-control's
 ``control.optimal`` MPC for a few steps; the wall time of a 600 s closed-loop cruise
 at 10 Hz; and the MPC build time with the sparse KKT factorisation against the dense solve
-it replaced, quiet and with two BLAS-busy processes loading the cores.  Each twice: as the controller runs by default (the QP's exact unconstrained
-optimum when it meets every bound, OSQP otherwise) and with OSQP on every step.  Its last
-line is one JSON object with median_ms_n40, ratio_vs_cvxpy and ratio_vs_python_control
-(default), the same with ``_osqp_only``, and the closed-loop wall times (ratios > 1:
-petrel-ctrl is faster).
+it replaced, quiet and with two BLAS-busy processes loading the cores.  Each three times:
+as the controller runs by default (the QP's exact unconstrained optimum when it meets every
+bound, else the active-set iteration, else OSQP), with OSQP on every step, and with the
+second QP backend, DAQP on the condensed QP, for the constrained steps (``[mpc] qp_backend
+= "daqp"``).  Its last line is one JSON object with median_ms_n40, ratio_vs_cvxpy and
+ratio_vs_python_control (default), the same with ``_osqp_only`` and ``_daqp``, the p99 and
+max at horizon 40, and the closed-loop wall times (ratios > 1: petrel-ctrl is faster).
 
     python analyses/bench_mpc.py [--quick]
 
@@ -30,15 +32,16 @@ from petrel_ctrl.control import mpc
 from petrel_ctrl.scenario import load_scenario
 
 
-def _autopilot(v, sc, horizon=40, shortcut=True):
+def _autopilot(v, sc, horizon=40, shortcut=True, backend="osqp"):
     a = autopilots.mpc_autopilot(v, sc, mpc.MPCWeights(horizon=horizon))
     for M in a.mpcs.values():
         M.shortcut = shortcut
+        M.use_backend(backend)
     return a
 
 
-def _recorded_run(v, sc, horizon, duration, shortcut):
-    a = _autopilot(v, sc, horizon, shortcut)
+def _recorded_run(v, sc, horizon, duration, shortcut, backend="osqp"):
+    a = _autopilot(v, sc, horizon, shortcut, backend)
     M = a.mpcs["cruise"]
     seen = []
     solve = M.solve
@@ -186,34 +189,39 @@ def main(argv: list[str] | None = None) -> dict:
     out: dict = {}
     print("MPC build (target < 0.3 s with the cores loaded)")
     out.update(_build_times(v, sc, 2 if args.quick else 5))
-    modes = {"": True, "_osqp_only": False}  # with the unconstrained-optimum path; OSQP every step
+    # the default (unconstrained optimum, active set, OSQP); OSQP every step; the default
+    # path with DAQP for the constrained steps ([mpc] qp_backend = "daqp")
+    modes = {"": (True, "osqp"), "_osqp_only": (False, "osqp"), "_daqp": (True, "daqp")}
+    titles = {"": "default (the QP's unconstrained optimum when no bound is active, else the active set, else OSQP)",
+              "_osqp_only": "OSQP every step",
+              "_daqp": "qp_backend daqp (the unconstrained optimum, else DAQP on the condensed QP)"}
     M40, seen40 = None, None
-    for suffix, shortcut in modes.items():
-        print("OSQP every step" if not shortcut else
-              "default (the QP's unconstrained optimum when no bound is active, else OSQP)")
+    for suffix, (shortcut, backend) in modes.items():
+        print(titles[suffix])
         for N in (20, 40, 60):
-            a, M, seen, _ = _recorded_run(v, sc, N, duration, shortcut)
+            a, M, seen, _ = _recorded_run(v, sc, N, duration, shortcut, backend)
             st = np.array(a.solve_times) * 1e3
             it = np.array([i for i in a.iters if i > 0] or [0])  # OSQP's, where it ran
             out[f"n{N}{suffix}"] = {"median_ms": float(np.median(st)), "p95_ms": float(np.percentile(st, 95)),
-                                    "max_ms": float(st.max()), "median_iterations": float(np.median(it)),
+                                    "p99_ms": float(np.percentile(st, 99)), "max_ms": float(st.max()),
+                                    "daqp_steps": a.counts["solved_daqp"], "median_iterations": float(np.median(it)),
                                     "not_solved": a.counts["not_solved"],
                                     "unconstrained_steps": a.counts["solved_unconstrained"],
                                     "active_set_steps": a.counts["solved_active_set"], "steps": a.counts["steps"]}
             print(f"  horizon {N}: solve median {np.median(st):.3f} ms, p95 {np.percentile(st, 95):.2f}, "
-                  f"max {st.max():.1f}; OSQP iterations median {np.median(it):.0f}; "
+                  f"p99 {np.percentile(st, 99):.2f}, max {st.max():.1f}; OSQP iterations median {np.median(it):.0f}; "
                   f"unconstrained optimum {a.counts['solved_unconstrained']}, active set "
-                  f"{a.counts['solved_active_set']} of {a.counts['steps']} steps; "
+                  f"{a.counts['solved_active_set']}, DAQP {a.counts['solved_daqp']} of {a.counts['steps']} steps; "
                   f"not solved {a.counts['not_solved']}")
-            if N == 40 and shortcut:
+            if N == 40 and suffix == "":
                 M40, seen40 = M, seen
     # the whole recorded sequence (quiet cruise, the depth step riding the pitch bound, the
     # heading change): which QPs are compared moves the ratio
     n_cmp = 20 if args.quick else len(seen40)
     t_ours = {}
-    for suffix, shortcut in modes.items():
+    for suffix, (shortcut, backend) in modes.items():
         fresh = mpc.LinearMPC(M40.model, M40.weights, dict(M40.settings), shortcut=shortcut,
-                              slack_unit=M40.slack_unit)
+                              slack_unit=M40.slack_unit, backend=backend)
         tt = []
         for s_ in seen40[:n_cmp]:
             t0 = time.perf_counter()
@@ -227,7 +235,7 @@ def main(argv: list[str] | None = None) -> dict:
         ratios[suffix] = r
         if r is not None:
             q = t_cvx / t_ours[suffix]
-            print(f"same {n_cmp} QPs (horizon 40), {'OSQP every step' if suffix else 'default'}: petrel-ctrl "
+            print(f"same {n_cmp} QPs (horizon 40), {titles[suffix].split(' (')[0]}: petrel-ctrl "
                   f"{1e3 * np.median(t_ours[suffix]):.3f} ms median (with vector updates), CVXPY+OSQP "
                   f"{1e3 * np.median(t_cvx):.2f} ms: ratio {r:.1f}x (per QP: median {np.median(q):.1f}x, "
                   f"range {np.min(q):.1f}-{np.max(q):.1f}x)")
@@ -242,19 +250,22 @@ def main(argv: list[str] | None = None) -> dict:
           f"({ratio_pc_osqp:.0f}x against OSQP every step)")
     T = 30.0 if args.quick else 600.0
     walls = {}
-    for suffix, shortcut in modes.items():
-        a = _autopilot(v, sc, 40, shortcut)
+    for suffix, (shortcut, backend) in modes.items():
+        a = _autopilot(v, sc, 40, shortcut, backend)
         t0 = time.perf_counter()
         cl.run(v, sc, a, duration=T)
         walls[suffix] = time.perf_counter() - t0
         print(f"closed loop {T:.0f} s at 10 Hz (cruise depth + heading), "
-              f"{'OSQP every step' if suffix else 'default'}: {walls[suffix]:.1f} s wall (target < 10 s for 600 s)")
+              f"{titles[suffix].split(' (')[0]}: {walls[suffix]:.1f} s wall (target < 10 s for 600 s)")
     out.update({"median_ms_n40": out["n40"]["median_ms"], "ratio_vs_cvxpy": ratios[""],
                 "ratio_vs_python_control": ratio_pc,
                 "median_ms_n40_osqp_only": out["n40_osqp_only"]["median_ms"],
                 "ratio_vs_cvxpy_osqp_only": ratios["_osqp_only"],
                 "ratio_vs_python_control_osqp_only": ratio_pc_osqp,
-                f"closed_loop_{T:.0f}s_wall_s": walls[""], f"closed_loop_{T:.0f}s_wall_s_osqp_only": walls["_osqp_only"]})
+                f"closed_loop_{T:.0f}s_wall_s": walls[""], f"closed_loop_{T:.0f}s_wall_s_osqp_only": walls["_osqp_only"],
+                "p99_ms_n40": out["n40"]["p99_ms"], "max_ms_n40": out["n40"]["max_ms"],
+                "p99_ms_n40_daqp": out["n40_daqp"]["p99_ms"], "max_ms_n40_daqp": out["n40_daqp"]["max_ms"],
+                f"closed_loop_{T:.0f}s_wall_s_daqp": walls["_daqp"]})
     print(json.dumps(out))
     return out
 

@@ -184,13 +184,15 @@ def mpc_models(vehicle: Vehicle, req: DesignRequest | Scenario) -> dict[str, mpc
 # case its own scenario (steps, current, seed), and building the QP's matrices and
 # unconstrained maps was ~50 ms of each 1.4 s MPC run.
 @functools.lru_cache(maxsize=32)
-def _linear_mpc(vehicle: Vehicle, spec: tuple, w: mpc.MPCWeights, hard_bounds: bool) -> mpc.LinearMPC:
-    """A phase's QP with its mode's solver settings and slack unit (``spec``: see _model_specs)."""
+def _linear_mpc(vehicle: Vehicle, spec: tuple, w: mpc.MPCWeights, hard_bounds: bool,
+                backend: str = "osqp") -> mpc.LinearMPC:
+    """A phase's QP with its mode's solver settings and slack unit (``spec``: see
+    _model_specs) and its constrained steps' solver (``[mpc] qp_backend``)."""
     m = _mpc_model(vehicle, *spec)
     if spec[0] == "cruise":
-        return mpc.LinearMPC(m, w, hard_bounds=hard_bounds)
+        return mpc.LinearMPC(m, w, hard_bounds=hard_bounds, backend=backend)
     return mpc.LinearMPC(m, w, dict(mpc.OSQP_SETTINGS_GLIDE), hard_bounds=hard_bounds,
-                         slack_unit=mpc.SLACK_UNIT_GLIDE)
+                         slack_unit=mpc.SLACK_UNIT_GLIDE, backend=backend)
 
 
 def _hashable(x: object) -> bool:
@@ -206,7 +208,7 @@ def _mpc_autopilot(vehicle: Vehicle, req: DesignRequest, weights: mpc.MPCWeights
     w = mpc_weights(req, weights)
     # weights given as lists are not hashable: their QPs are built for this autopilot alone
     build = (lambda *a: _linear_mpc(*a).fresh()) if _hashable(w) else _linear_mpc.__wrapped__
-    mpcs = {ph: build(vehicle, spec, w, o.hard_bounds) for ph, spec in _model_specs(req).items()}
+    mpcs = {ph: build(vehicle, spec, w, o.hard_bounds, o.qp_backend) for ph, spec in _model_specs(req).items()}
     if req.mode == "cruise":
         first = next(iter(mpcs.values())).model
         schedule = tuple(zip(o.schedule_speeds, mpcs)) if o.schedule else ()

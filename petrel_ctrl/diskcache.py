@@ -28,7 +28,7 @@ __all__ = ["ENV", "cache_dir", "code_version", "persistent"]
 ENV = "PETREL_CTRL_CACHE"
 _OFF = {"", "0", "off", "no", "false", "none"}
 #: the libraries whose numerics a design depends on (their versions are in the key)
-_LIBRARIES = ("casadi", "control", "numpy", "scipy", "osqp")
+_LIBRARIES = ("casadi", "control", "numpy", "scipy", "osqp", "daqp")
 
 F = TypeVar("F", bound=Callable[..., Any])
 

@@ -162,7 +162,9 @@ class MPCOptions:
     measured speed in use.  ``depth_leash`` [m] and ``heading_leash_deg`` (cruise): the
     reference governor's largest distance between the depth (heading) target and the
     estimated depth (heading) (see :class:`petrel_ctrl.control.mpc.MPCAutopilot`);
-    ``heading_leash_level_deg`` (optional) the heading's in level flight.
+    ``heading_leash_level_deg`` (optional) the heading's in level flight.  ``qp_backend``:
+    the solver of the steps whose unconstrained optimum breaks a bound, 'osqp' (after the
+    active-set iteration) or 'daqp' (:mod:`petrel_ctrl.control.mpc.dense_qp`).
     """
 
     depth_min: float = ranged("m", 0.0, 500.0, default=0.5)
@@ -193,9 +195,15 @@ class MPCOptions:
     #: the depth by up to 0.9 m against the spec's 0.5 m).  Unset by default: a trade-off
     #: to choose, not a fix
     heading_leash_level_deg: float | None = ranged("deg", 1.0, 180.0, default=None)
+    #: the QP solver of the constrained steps; 'daqp' is faster (horizon 40, cruise_depth_heading:
+    #: p99 0.9 ms, max 3.7 ms, against 1.5 and 34 ms; analyses/bench_mpc.py) but not yet the
+    #: default: the curated campaigns were flown with 'osqp'
+    qp_backend: str = "osqp"
 
     def __post_init__(self) -> None:
         validate_fields(self, "mpc", ScenarioError)
+        if self.qp_backend not in ("osqp", "daqp"):
+            raise ScenarioError(f"mpc.qp_backend = {self.qp_backend!r}: expected 'osqp' or 'daqp'")
         for k in _MPC_FLAGS:
             if not isinstance(getattr(self, k), bool):
                 raise ScenarioError(f"mpc.{k} = {getattr(self, k)!r}: expected true or false")

@@ -48,7 +48,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("control.autopilot.settings", "control.autopilot.topology", "control.mpc.model"),
     ("control.autopilot.cruise", "control.autopilot.glide"),
     ("control.autopilot",),
-    ("control.mpc.active_set", "control.mpc.status", "control.mpc.settings"),
+    ("control.mpc.active_set", "control.mpc.status", "control.mpc.settings", "control.mpc.dense_qp"),
     ("control.mpc.qp", "control.mpc.estimator"),
     ("control.mpc.supervisor",),
     ("control.mpc",),

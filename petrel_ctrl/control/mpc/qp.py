@@ -16,6 +16,7 @@ import scipy.sparse as sp
 
 from ...errors import InputError
 from .active_set import active_set, kkt_matrix, unconstrained_maps, unconstrained_optimum
+from .dense_qp import CondensedQP
 from .model import MPCModel, MPCWeights, augmented_lqr
 from .settings import OSQP_SETTINGS, SLACK_UNIT, OSQPSettings
 from .status import SolveResult, SolveStatus, status_of
@@ -39,6 +40,13 @@ def _stage_shift(blocks: tuple[tuple[int, int], ...]) -> np.ndarray:
     return np.concatenate(out)
 
 
+#: the active-set iterations the 'daqp' backend tries before DAQP; 0: DAQP at once.  Measured
+#: (bench_mpc.py's cruise_depth_heading at horizon 40; glide_sawtooth's wall time): 0 gives
+#: p99 0.9-1.0 ms, max 3.6-3.9 ms, glide 5.0-5.6 s; 6 gives p99 1.6-1.8 ms, max 4.1-4.8 ms,
+#: glide 4.1 s (the active set is the faster where it settles at once)
+DAQP_FIRST_ITERATIONS = 0
+
+
 @dataclass
 class LinearMPC:
     """The QP of one MPC model, built once; :meth:`solve` updates vectors and solves."""
@@ -57,6 +65,10 @@ class LinearMPC:
     #: when the unconstrained optimum breaks a bound, look for the exact optimum by a few
     #: active-set iterations (see :meth:`_active_set`) before OSQP; needs ``shortcut``
     active_set: bool = True
+    #: the QP solver of the steps the unconstrained optimum leaves: 'osqp' (after the
+    #: active-set iteration), or 'daqp' (instead of it: the QP condensed on its dynamics'
+    #: null space, :mod:`.dense_qp`; OSQP still where DAQP finds nothing)
+    backend: str = "osqp"
 
     def __post_init__(self) -> None:
         self.settings = OSQPSettings.of(self.settings)
@@ -98,6 +110,8 @@ class LinearMPC:
         #: the last plan's active bounds, over the input, rate and output rows: +1 at an
         #: upper bound, -1 at a lower, 0 free (the next step's active-set guess, shifted)
         self.last_side = np.zeros(self.maps.n_g, dtype=np.int8)
+        self._dense: CondensedQP | None = None  # the 'daqp' backend's workspace
+        self.use_backend(self.backend)
 
     # assembly -----------------------------------------------------------------------------
     def _cost_matrix(self, P: np.ndarray) -> sp.csc_matrix:
@@ -251,7 +265,11 @@ class LinearMPC:
                 return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
                                    time.perf_counter() - t0, "unconstrained")
             found = None
-            if self.active_set:
+            if self.active_set and self.backend == "daqp":
+                if DAQP_FIRST_ITERATIONS:  # a short try from the last plan's bounds, then DAQP
+                    found = self._active_set(p_q, p_b, l, u, self.last_side[self._side_shift],
+                                             DAQP_FIRST_ITERATIONS)
+            elif self.active_set:
                 guess = self.last_side[self._side_shift]
                 found = self._active_set(p_q, p_b, l, u, guess)
                 if found is None and guess.any():
@@ -263,7 +281,12 @@ class LinearMPC:
                 self.last_z, self.last_y = z, None
                 return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
                                    time.perf_counter() - t0, "active set", max_slack=self._max_slack(z))
-        self.prob.update(q=self._q0 + self._Mq @ p_q, l=l, u=u)
+        q = self._q0 + self._Mq @ p_q
+        if self.backend == "daqp":
+            got = self._dense_solve(q, l, u, t0)
+            if got is not None:
+                return got
+        self.prob.update(q=q, l=l, u=u)
         if self.last_z is not None:
             # primal and dual shifted a step: the duals cut the ADMM iterations by 12 % on
             # the campaign's constrained steps (see OSQP_SETTINGS).  After an unconstrained
@@ -278,16 +301,39 @@ class LinearMPC:
             return SolveResult(status if status is not SolveStatus.SOLVED else SolveStatus.OTHER, None,
                                int(res.info.iter), dt, "osqp", res.info.status)
         self.last_z, self.last_y = np.array(res.x), np.array(res.y)
-        # the rows OSQP holds at a bound: the next step's active-set guess
+        self._guess_from(self.last_y[self._n_eq: self._n_eq + self.maps.n_g], l, u)
+        plan = self.last_z[self._u_all].reshape(self.N, self.nu)
+        return SolveResult(status, plan, int(res.info.iter), dt, "osqp", res.info.status, self._max_slack(self.last_z))
+
+    def _guess_from(self, yg: np.ndarray, l: np.ndarray, u: np.ndarray) -> None:
+        """The rows a solver holds at a bound (multipliers ``yg`` of the inequality rows,
+        > 0 at the upper bound): the next step's active-set guess."""
         g = self.Acon[self._n_eq: self._n_eq + self.maps.n_g] @ self.last_z
-        yg = self.last_y[self._n_eq: self._n_eq + self.maps.n_g]
         near = _GUESS_TOL * (1.0 + np.abs(g))
         side = np.where((yg > 0) & (g >= u[self._n_eq: self._n_eq + self.maps.n_g] - near), 1,
                         np.where((yg < 0) & (g <= l[self._n_eq: self._n_eq + self.maps.n_g] + near), -1, 0))
         on_slack = self.maps.soft & (self.last_z[self.maps.slack_of] * self.slack_unit > _GUESS_TOL)
         self.last_side = np.where(on_slack & (side != 0), 2 * side, side).astype(np.int8)
-        plan = self.last_z[self._u_all].reshape(self.N, self.nu)
-        return SolveResult(status, plan, int(res.info.iter), dt, "osqp", res.info.status, self._max_slack(self.last_z))
+
+    def use_backend(self, backend: str) -> None:
+        """Solve the steps the shortcuts leave with ``backend`` ('osqp' or 'daqp'; the
+        latter's condensed QP is built now, ~0.2 s at horizon 40, not in a step)."""
+        if backend not in ("osqp", "daqp"):
+            raise InputError(f"LinearMPC backend = {backend!r}: expected 'osqp' or 'daqp'")
+        self.backend = backend
+        if backend == "daqp" and self._dense is None:
+            self._dense = CondensedQP(self.H, self.Acon, self._n_eq)
+
+    def _dense_solve(self, q: np.ndarray, l: np.ndarray, u: np.ndarray, t0: float) -> SolveResult | None:
+        """The step by DAQP on the condensed QP, or None (then OSQP)."""
+        assert self._dense is not None
+        z, lam, _ = self._dense.solve(q, l, u)
+        if z is None or not np.isfinite(z).all():
+            return None
+        self.last_z, self.last_y = z, None  # OSQP's next warm start: no duals of the dynamics
+        self._guess_from(lam[: self.maps.n_g], l, u)
+        return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
+                           time.perf_counter() - t0, "daqp", "solved", self._max_slack(z))
 
     def _max_slack(self, z: np.ndarray) -> float:
         """The largest planned soft-bound violation [rad of pitch, m of depth] (0 when the
@@ -305,6 +351,7 @@ class LinearMPC:
         new.prob.setup(self.H, self._q0, self.Acon, self._l0, self._u0, **self.settings)
         new.last_z = new.last_y = None
         new.last_side = np.zeros(self.maps.n_g, dtype=np.int8)
+        new._dense = None if self._dense is None else self._dense.fresh()
         return new
 
     def _build_unconstrained(self) -> None:
@@ -327,10 +374,11 @@ class LinearMPC:
         return self.maps.z(p_q, p_b, self.nz)
 
     def _active_set(self, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray,
-                    guess: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+                    guess: np.ndarray, iterations: int | None = None) -> tuple[np.ndarray, np.ndarray] | None:
         """The exact optimum by the active-set iteration from ``guess``, or None
-        (:func:`~petrel_ctrl.control.mpc.active_set.active_set`)."""
-        return active_set(self.maps, p_q, p_b, l, u, guess, self.weights.rho_slack, self.slack_unit, self.nz)
+        (:func:`~petrel_ctrl.control.mpc.active_set.active_set`; ``iterations`` its budget)."""
+        return active_set(self.maps, p_q, p_b, l, u, guess, self.weights.rho_slack, self.slack_unit, self.nz,
+                          iterations)
 
     def unconstrained_first_input(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The first input's rows of the unconstrained optimum's affine map: (u0_0, G_q,

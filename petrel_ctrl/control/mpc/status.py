@@ -54,7 +54,7 @@ class SolveResult:
         OSQP's ADMM iterations (0 on the unconstrained-optimum path).
     solve_time_s : float
         Wall time of the step's solve [s].
-    path : {'unconstrained', 'active set', 'osqp', 'none'}
+    path : {'unconstrained', 'active set', 'daqp', 'osqp', 'none'}
         How it was solved ('none': non-finite data, no solve; 'unconstrained' and 'active
         set' are the exact optima of :meth:`LinearMPC._unconstrained` and
         :meth:`LinearMPC._active_set`).

@@ -75,6 +75,7 @@ class MPCAutopilot:
         #: inflection, moving at the model's z_rate (see mpc_model)
         self.z_ref = math.nan
         self.counts = {"steps": 0, "solved": 0, "solved_unconstrained": 0, "solved_active_set": 0,
+                       "solved_daqp": 0,
                        "not_solved": 0,
                        "fallback_shifted": 0, "fallback_hold": 0, "reference_clipped": 0,
                        "reference_governed": 0, "heading_governed": 0, "soft_bound_planned_past": 0}
@@ -252,6 +253,7 @@ class MPCAutopilot:
             self.counts["solved"] += 1
             self.counts["solved_unconstrained"] += res.path == "unconstrained"
             self.counts["solved_active_set"] += res.path == "active set"
+            self.counts["solved_daqp"] += res.path == "daqp"
             self.plan, self.plan_age = res.plan, 0
             du = res.plan[0]
         else:

@@ -126,7 +126,8 @@ def sim_cmd(scenario: str, controller: str, params_file: Path | None, plant_file
     tag = _run_tag(prov, ("scenario", "params", "plant_params", "gains", "sil"), ("schedule",))
     out = out_root / (f"{sc.name}-{controller}{tag}" + (f"-{duration:g}s" if duration is not None else ""))
     band = (sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None
-    report.write_closed_loop_report(vehicle, res, sc.description, out, band, provenance=prov)
+    title = sc.description + (f" Flown as the C exported to {sil_dir.name}/ (software in the loop)." if sil_dir else "")
+    report.write_closed_loop_report(vehicle, res, title, out, band, provenance=prov)
     res.save(out / "timeseries.csv")
     summary = report.closed_loop_summary(res)
     ev = res.events

@@ -112,7 +112,10 @@ def sources_hash(folder: Path, kind: str | None = None, extra: dict[str, str] | 
     file list is the manifest's unless ``kind`` (and its ``extra`` files) are given."""
     folder = Path(folder)
     if kind is None:
-        files = read_manifest(folder)["files"]
+        files = read_manifest(folder).get("files")
+        if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
+            raise ExportError(f"{folder}: its {MANIFEST} lists no source files (an export of an earlier "
+                              "petrel-ctrl, or an edited manifest): export it again")
     else:
         files = sorted([*_STATIC[kind], "src/petrel_design.c", *(extra or {})])
     h = hashlib.sha256()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from typing import Any
 
 import matplotlib.pyplot as plt
@@ -177,5 +178,6 @@ def closed_loop_figure(vehicle: Vehicle, res, title: str,
     ax.set_title("horizontal track", fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    fig.suptitle(title, fontsize=11)
+    # a long description (a scenario's, with the run's provenance) wraps instead of running off the figure
+    fig.suptitle("\n".join(textwrap.wrap(title, 160)), fontsize=11)
     return fig

@@ -207,6 +207,15 @@ def test_non_finite_input_and_a_step_before_start_are_refused_as_by_the_python(r
     np.testing.assert_array_equal(c.step(0.1, meas, refs), py.step(0.1, meas, refs))
 
 
+def test_an_export_whose_manifest_lists_no_sources_is_refused_clearly(r1, tmp_path_factory, tmp_path):
+    folder = _export(tmp_path_factory, r1, load_scenario("cruise_depth_step"))
+    m = json.loads((folder / "manifest.json").read_text())
+    del m["files"]
+    (folder / "manifest.json").write_text(json.dumps(m))
+    res = CliRunner().invoke(main, ["sim", "cruise_depth_step", "--sil", str(folder), "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "lists no source files" in res.stderr and "Traceback" not in res.output
+
+
 def test_export_refuses_a_folder_of_the_users_and_a_machine_without_a_compiler(tmp_path, monkeypatch):
     mine = tmp_path / "mine"
     mine.mkdir()

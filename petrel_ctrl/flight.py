@@ -14,10 +14,9 @@ mission's supervisor and navigation, the excitation.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-
 import os
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -63,26 +62,6 @@ def _compiled_step(plant: Vehicle, h: float) -> tuple[ca.Function, tuple[str, ..
         F, names = parametric_flight_step(plant, h)
         _COMPILED[key] = (compile_function(F), names)
     return _COMPILED[key]
-
-
-def _bound_call(F: ca.Function, c: np.ndarray, p: np.ndarray) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-    """``F(x, u, c, p)`` with ``c`` and ``p`` bound once: each call copies only x and u into
-    CasADi's buffer (the closed loop calls it every sample)."""
-    buf, f_eval = F.buffer()
-    x, u, out = np.zeros(F.nnz_in(0)), np.zeros(F.nnz_in(1)), np.zeros(F.nnz_out(0))
-    fixed = (np.array(c, dtype=float), np.array(p, dtype=float))
-    for i, a in enumerate((x, u, *fixed)):
-        buf.set_arg(i, memoryview(a))
-    buf.set_res(0, memoryview(out))
-
-    def call(x_: np.ndarray, u_: np.ndarray) -> np.ndarray:
-        x[:] = x_
-        u[:] = u_
-        f_eval()
-        return out.copy()
-
-    call.keep = (buf, fixed)  # type: ignore[attr-defined]  # the buffer's arrays live with the closure
-    return call
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -164,7 +143,7 @@ class Flight:
         How the plant is evaluated (:data:`PLANT_CODES`; default :func:`plant_code`'s):
         compiled, the step is the C CasADi generates for the RK4 step with the current and
         the plant's numbers as inputs (:func:`petrel_ctrl.model.parametric_dynamics`), built once per machine and parameter set
-        (:mod:`petrel_ctrl.codegen`), ~10x faster and the interpreter's to ~1e-16.
+        (:mod:`petrel_ctrl.codegen`): a step about 9x faster, the interpreter's to ~1e-15.
     """
 
     def __init__(self, plant: Vehicle, h: float, *, current: Sequence[float] | None = None,
@@ -177,7 +156,7 @@ class Flight:
         if self.code == "compiled":
             F, names = _compiled_step(plant, h)
             c = self._c if self._c is not None else np.zeros(len(CURRENT_PARAMETERS))
-            self._F = _bound_call(F, c, np.array(parametric_values(plant, names)))
+            self._F = array_call(F, fixed={2: c, 3: parametric_values(plant, names)})
             self._c = None  # the current is bound into the compiled call
         else:
             self._F = array_call(flight_step(plant, h, current=current is not None))

@@ -317,10 +317,10 @@ def flight_step(vehicle: Vehicle, h: float, *, current: bool = False) -> ca.Func
 
 
 def parametric_flight_step(vehicle: Vehicle, h: float) -> tuple[ca.Function, tuple[str, ...]]:
-    """:func:`flight_step` with the current and the viscous coefficients as inputs,
-    ``F(x, u, c, p) -> x_next`` (:func:`petrel_ctrl.model.parametric_dynamics`: ``p`` in
-    the order of the names returned), the function a compiled plant is generated from.
-    Still water is ``c = 0``."""
+    """:func:`flight_step` with the current and the plant's numbers as inputs,
+    ``F(x, u, c, p) -> x_next`` (:func:`petrel_ctrl.model.parametric_dynamics`: ``p`` the
+    floats of its sections, in the order of the names returned), the function a compiled
+    plant is generated from.  Still water is ``c = 0``."""
     fp, names = parametric_dynamics(vehicle)
     x = ca.SX.sym("x", fp.size1_in(0))
     u = ca.SX.sym("u", N_CONTROLS)
@@ -330,14 +330,16 @@ def parametric_flight_step(vehicle: Vehicle, h: float) -> tuple[ca.Function, tup
     return ca.Function("petrel_flight_step", [x, u, c, p], [xk], ["x", "u", "c", "p"], ["x_next"]), names
 
 
-def array_call(F: ca.Function) -> Callable[..., np.ndarray]:
+def array_call(F: ca.Function, fixed: Mapping[int, Any] | None = None) -> Callable[..., np.ndarray]:
     """``F``'s numeric evaluation on float arrays, ``f(*args) -> ndarray`` (its first output,
     flattened, a new array each call), through CasADi's function buffer.
 
     The same arithmetic as ``np.array(F(*args)).ravel()`` (bit for bit) without converting
     each argument to a ``DM`` and the result back: on the closed loop's 18-state RK4 step
     that conversion was half of the call's 100 us.  For dense inputs and output (an SX
-    function of dense symbols, as :func:`zoh_step` returns).
+    function of dense symbols, as :func:`zoh_step` returns).  ``fixed``: inputs (by index)
+    given once here, the call then taking only the others, in order (a compiled plant's
+    current and parameters).
     """
     if not all(F.sparsity_in(i).is_dense() for i in range(F.n_in())) or not F.sparsity_out(0).is_dense():
         raise InputError(f"array_call: {F.name()} has a sparse input or output; expected dense ones")
@@ -348,17 +350,27 @@ def array_call(F: ca.Function) -> Callable[..., np.ndarray]:
         buf.set_arg(i, memoryview(a))
     buf.set_res(0, memoryview(out))
 
+    def put(i: int, a: np.ndarray, v: Any) -> None:
+        v = np.ravel(v)
+        if v.size != a.size:
+            raise InputError(f"{F.name()}: argument {i} ({F.name_in(i)}) has {v.size} values, expected {a.size}")
+        a[:] = v
+
+    fixed = fixed or {}
+    for i, v in fixed.items():
+        put(i, args[i], v)
+    free = [(i, args[i]) for i in range(len(args)) if i not in fixed]
+
     def call(*values: Any) -> np.ndarray:
-        if len(values) != len(args):
-            raise InputError(f"{F.name()}: {len(values)} argument(s) given, expected {len(args)}")
-        for i, (a, v) in enumerate(zip(args, values)):
-            v = np.ravel(v)
-            if v.size != a.size:
-                raise InputError(f"{F.name()}: argument {i} ({F.name_in(i)}) has {v.size} values, expected {a.size}")
-            a[:] = v
+        if len(values) != len(free):
+            raise InputError(f"{F.name()}: {len(values)} argument(s) given, expected {len(free)}")
+        for (i, a), v in zip(free, values):
+            put(i, a, v)
         f_eval()
         return out.copy()
 
-    call.buffer = buf  # type: ignore[attr-defined]  # keeps the buffer alive with the closure
+    # the buffer holds raw pointers into the argument arrays (the fixed ones included, which
+    # the call never touches): both live as long as the closure
+    call.buffer, call.args = buf, args  # type: ignore[attr-defined]
     return call
 

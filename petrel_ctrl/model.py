@@ -191,8 +191,13 @@ def dynamics_in_current(vehicle: Vehicle, actuators: bool = False) -> ca.Functio
     x = ca.SX.sym("x", f.size1_in(0))
     u = ca.SX.sym("u", N_CONTROLS)
     c = ca.SX.sym("c", len(CURRENT_PARAMETERS))
-    add = ca.vertcat(ca.DM.zeros(9), current_n(x[11], c), ca.DM.zeros(f.size1_in(0) - N_STATES))
-    return ca.Function("f_c", [x, u, c], [f(x, u)[0] + add], ["x", "u", "c"], ["xdot"])
+    return ca.Function("f_c", [x, u, c], [f(x, u)[0] + _current_rates(x, c)], ["x", "u", "c"], ["xdot"])
+
+
+def _current_rates(x: ca.SX, c: ca.SX) -> ca.SX:
+    """What the current adds to the state's rates: the water's velocity at the depth to
+    the position rates, nothing to the others (x: 12 states, or 18 with the actuators)."""
+    return ca.vertcat(ca.DM.zeros(9), current_n(x[11], c), ca.DM.zeros(x.numel() - N_STATES))
 
 
 #: the parameter sections whose numbers :func:`parametric_dynamics` takes as an input
@@ -253,9 +258,8 @@ def parametric_dynamics(vehicle: Vehicle) -> tuple[ca.Function, tuple[str, ...]]
     a = x[N_STATES:]
     xdot, _ = _rhs(stand_in, x[:N_STATES], a, spd_solve=True)
     xdot = ca.vertcat(xdot, actuator_rates(vehicle, a, u))
-    add = ca.vertcat(ca.DM.zeros(9), current_n(x[11], c), ca.DM.zeros(N_CONTROLS))
     names = tuple(f"{s}.{n}" for s, n in fields)
-    return ca.Function("f_p", [x, u, c, p], [xdot + add], ["x", "u", "c", "p"], ["xdot"]), names
+    return ca.Function("f_p", [x, u, c, p], [xdot + _current_rates(x, c)], ["x", "u", "c", "p"], ["xdot"]), names
 
 
 @functools.lru_cache(maxsize=1)

@@ -26,7 +26,7 @@ import casadi as ca
 from .diskcache import cache_dir
 from .errors import ExportError
 
-__all__ = ["c_compiler", "compile_function", "FLAGS"]
+__all__ = ["c_compiler", "compile_function", "library_folder", "FLAGS"]
 
 FLAGS = ("-O2", "-ffp-contract=off", "-fPIC", "-shared")
 
@@ -45,12 +45,15 @@ def c_compiler() -> tuple[str, str] | None:
     return None
 
 
-def _folder() -> Path:
+def library_folder(name: str) -> Path:
+    """The folder (made if need be) where the compiled libraries of kind ``name`` live:
+    ``$PETREL_CTRL_CACHE/<name>``, or the user's own under the system's temporary folder
+    when that cache is off (content-named files, shared by the processes of a machine)."""
     base = cache_dir()
     if base is None:
         uid = os.getuid() if hasattr(os, "getuid") else 0
         base = Path(tempfile.gettempdir()) / f"petrel_ctrl_{uid}"
-    folder = base / "compiled"
+    folder = base / name
     folder.mkdir(parents=True, exist_ok=True)
     return folder
 
@@ -73,7 +76,7 @@ def compile_function(F: ca.Function) -> ca.Function:
         gen.generate(tmp + os.sep)
         source = Path(tmp, name).read_bytes()
         digest = hashlib.sha256(source + "\0".join((*cc, *FLAGS)).encode()).hexdigest()[:24]
-        lib = _folder() / f"{F.name()}_{digest}.so"
+        lib = library_folder("compiled") / f"{F.name()}_{digest}.so"
         if not lib.is_file():
             part = lib.with_name(f".{lib.name}.{os.getpid()}.tmp")
             p = subprocess.run([cc[0], *FLAGS, str(Path(tmp, name)), "-o", str(part), "-lm"],

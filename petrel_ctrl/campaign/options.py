@@ -9,7 +9,6 @@ from typing import Any
 
 from ..errors import CampaignError, ExportError, InputError
 from ..export import check_request, read_manifest, sources_hash
-from ..request import DesignRequest
 
 __all__ = ["parse_gains", "parse_sil"]
 
@@ -73,12 +72,8 @@ def parse_sil(origin: str, table: Any, controllers: list, scenarios: list, path:
             raise CampaignError(f"{where}: the export in {folder} has changed since the campaign was started (its "
                                 "sources' SHA-256 differs): export it again into a new folder, or start a new campaign")
         for sv in scenarios:
-            sc = sv.scenario
-            req = DesignRequest.of(sc)
             try:
-                check_request(m, sc.mode, sc.dt, band=(sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None,
-                              pitch_bound_deg=req.pitch_bound_deg if sc.mode == "cruise" else None,
-                              where=f"scenario {sc.name!r}")
+                check_request(m, sv.scenario, where=f"scenario {sv.scenario.name!r}")
             except InputError as exc:
                 raise CampaignError(f"{where}: {exc}") from None
         out.append((ctrl, folder))

@@ -115,7 +115,7 @@ def _with_sil(c, opts: tuple[str, ...]):
     """The campaign with ``[sil]`` added to its text: each export folder (absolute) and its
     sources' hash, so a resume refuses an export changed since."""
     from .. import campaign as cp
-    from ..export import read_manifest, sources_hash
+    from ..export import sources_hash
 
     if c.sil:
         raise click.BadParameter(f"{c.origin} has a [sil] table already: give the exports there or here, not both",
@@ -123,7 +123,7 @@ def _with_sil(c, opts: tuple[str, ...]):
     lines = ["", "[sil]  # added by campaign run --sil"]
     for ctrl, folder in _controller_files(opts, "CONTROLLER=DIR, one per controller, e.g. pid=exported_pid",
                                           option="--sil"):
-        read_manifest(Path(folder))  # an export, or a clear error
+        # sources_hash reads the folder's manifest: a folder that is no export is named there
         lines.append(f"{ctrl} = {{folder = {json.dumps(str(Path(folder).resolve()))}, "
                      f"sources_sha256 = \"{sources_hash(Path(folder))}\"}}")
     text = c.text.rstrip("\n") + "\n" + "\n".join(lines) + "\n"

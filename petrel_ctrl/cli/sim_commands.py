@@ -156,7 +156,6 @@ def _sil_controller(folder: Path, sc: Any, controller: str, gains_file: Path | N
     """The exported controller in ``folder`` for ``sim --sil``, checked against the
     scenario and the other options, and its provenance (the folder, its sources' hash)."""
     from ..export import SILController, check_request
-    from ..request import DesignRequest
 
     for flag, given in (("--gains", gains_file is not None), ("--schedule", schedule)):
         if given:
@@ -167,9 +166,7 @@ def _sil_controller(folder: Path, sc: Any, controller: str, gains_file: Path | N
     if controller != ctrl.manifest["kind"]:
         raise click.BadParameter(f"--controller {controller}: the export in {folder} is a {ctrl.manifest['kind']}",
                                  param_hint="--controller")
-    req = DesignRequest.of(sc)
-    check_request(ctrl.manifest, sc.mode, sc.dt, band=(sc.glide.depth_top, sc.glide.depth_bottom) if sc.glide else None,
-                  pitch_bound_deg=req.pitch_bound_deg if sc.mode == "cruise" else None, where=f"scenario {sc.name}")
+    check_request(ctrl.manifest, sc)
     return ctrl, {"path": str(folder), "sha256": ctrl.manifest["sources_sha256"]}
 
 

@@ -27,11 +27,11 @@ import json
 import os
 import shutil
 import subprocess
-import tempfile
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ..codegen import library_folder
 from ..errors import ExportError
 from .design import CDesign
 
@@ -68,11 +68,13 @@ def toolchain() -> dict[str, str]:
     return found
 
 
-def _is_export(folder: Path) -> bool:
+def _manifest_or_none(folder: Path) -> dict[str, Any] | None:
+    """The folder's manifest if it is an export's (read once), else None."""
     try:
-        return json.loads((folder / MANIFEST).read_text("utf-8")).get("format") == _FORMAT
-    except (OSError, ValueError, AttributeError):
-        return False
+        m = json.loads((folder / MANIFEST).read_text("utf-8"))
+    except (OSError, ValueError):
+        return None
+    return m if isinstance(m, dict) and m.get("format") == _FORMAT else None
 
 
 def write_library(design: CDesign, folder: Path, provenance: dict[str, Any]) -> None:
@@ -83,7 +85,7 @@ def write_library(design: CDesign, folder: Path, provenance: dict[str, Any]) -> 
     never written over.
     """
     folder = Path(folder)
-    if folder.exists() and (not folder.is_dir() or (any(folder.iterdir()) and not _is_export(folder))):
+    if folder.exists() and (not folder.is_dir() or (any(folder.iterdir()) and _manifest_or_none(folder) is None)):
         raise ExportError(f"--out {folder}: exists and is not an earlier export (no petrel-ctrl manifest.json "
                           "in it): give a new or empty folder")
     try:
@@ -97,27 +99,26 @@ def write_library(design: CDesign, folder: Path, provenance: dict[str, Any]) -> 
             (folder / dest).write_text(text, "utf-8")
     except OSError as exc:
         raise ExportError(f"--out {folder}: cannot write the library there ({exc.strerror or exc})") from None
+    files = sorted([*_STATIC[design.kind], "src/petrel_design.c", *design.extra_files])
     _write_manifest(folder, {"format": _FORMAT, "kind": design.kind, "mode": design.mode, "sample_time_s": design.h,
                              "loops": list(design.loops), "design": design.summary, "provenance": provenance,
-                             "files": sorted([*_STATIC[design.kind], "src/petrel_design.c", *design.extra_files]),
+                             "files": files,
                              "api": {"header": "include/petrel_autopilot.h", "init": "petrel_init",
                                      "start": "petrel_start", "step": "petrel_step",
                                      "commands": ["m0", "lp", "gamma_r", "n", "delta_h", "delta_v"]},
-                             "sources_sha256": sources_hash(folder, design.kind, design.extra_files)})
+                             "sources_sha256": sources_hash(folder, files)})
 
 
-def sources_hash(folder: Path, kind: str | None = None, extra: dict[str, str] | None = None) -> str:
+def sources_hash(folder: Path, files: list[str] | None = None) -> str:
     """The SHA-256 of an export's sources as they are now (what its manifest records
-    after a build; a campaign's ``[sil]`` names it, so a changed export is refused); the
-    file list is the manifest's unless ``kind`` (and its ``extra`` files) are given."""
+    after a build; a campaign's ``[sil]`` names it, so a changed export is refused):
+    ``files``, or the manifest's list of them."""
     folder = Path(folder)
-    if kind is None:
+    if files is None:
         files = read_manifest(folder).get("files")
         if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
             raise ExportError(f"{folder}: its {MANIFEST} lists no source files (an export of an earlier "
                               "petrel-ctrl, or an edited manifest): export it again")
-    else:
-        files = sorted([*_STATIC[kind], "src/petrel_design.c", *(extra or {})])
     h = hashlib.sha256()
     for rel in files:
         h.update(rel.encode() + b"\0" + (folder / rel).read_bytes())
@@ -132,10 +133,10 @@ def _write_manifest(folder: Path, manifest: dict[str, Any]) -> None:
 
 def read_manifest(folder: Path) -> dict[str, Any]:
     """An export's manifest; a folder that is not one is an :class:`ExportError`."""
-    folder = Path(folder)
-    if not _is_export(folder):
+    m = _manifest_or_none(Path(folder))
+    if m is None:
         raise ExportError(f"{folder}: not a folder written by 'petrel-ctrl export' (no petrel-ctrl {MANIFEST})")
-    return json.loads((folder / MANIFEST).read_text("utf-8"))
+    return m
 
 
 def _run(cmd: list[str], what: str) -> str:
@@ -189,8 +190,7 @@ def sil_library(folder: Path) -> Path:
         build_library(folder)
     data = so.read_bytes()
     digest = hashlib.sha256(data).hexdigest()[:16]
-    cache = Path(tempfile.gettempdir()) / f"petrel_ctrl_sil_{os.getuid() if hasattr(os, 'getuid') else 0}"
-    cache.mkdir(exist_ok=True)
+    cache = library_folder("sil")
     target = cache / f"libpetrel_autopilot_{digest}.so"
     if not target.is_file():
         tmp = cache / f".{digest}.{os.getpid()}.tmp"

@@ -21,6 +21,8 @@ import numpy as np
 
 from ..control.interface import Measurement, References
 from ..errors import ExportError, InputError
+from ..request import DesignRequest
+from ..scenario import Scenario
 from .library import read_manifest, sil_library
 
 __all__ = ["SILController", "check_request"]
@@ -54,29 +56,33 @@ def _load(path: Path) -> ctypes.CDLL:
     return lib
 
 
-def check_request(manifest: dict[str, Any], mode: str, dt: float, *, band: tuple[float, float] | None = None,
-                  pitch_bound_deg: float | None = None, where: str = "the scenario") -> None:
+def check_request(manifest: dict[str, Any], sc: Scenario, where: str | None = None) -> None:
     """Refuse to fly an export where its design does not belong: another mode, sample time
-    [s] or glide band [m] than ``where``'s (the C has them built in), or (cruise) another
-    pitch bound [deg] than the one every controller of ``where`` flies under."""
-    d = manifest["design"]
+    [s] or glide band [m] than the scenario ``sc``'s (the C has them built in), or (cruise)
+    another pitch bound [deg] than the one every controller of ``sc`` flies under.
+    ``where`` names the scenario in the message (default: 'scenario <name>')."""
+    where = where or f"scenario {sc.name}"
+    d, mode = manifest["design"], sc.mode
     if manifest["mode"] != mode:
         raise InputError(f"the export is a {manifest['mode']} autopilot, {where} is a {mode} one")
-    if manifest["sample_time_s"] != dt:
-        raise InputError(f"the export samples every {manifest['sample_time_s']:g} s, {where} every {dt:g} s: "
+    if manifest["sample_time_s"] != sc.dt:
+        raise InputError(f"the export samples every {manifest['sample_time_s']:g} s, {where} every {sc.dt:g} s: "
                          "export it again for this sample time")
-    if band is not None and tuple(d["band_m"]) != tuple(band):
+    if sc.glide is not None and tuple(d["band_m"]) != (sc.glide.depth_top, sc.glide.depth_bottom):
         raise InputError(f"the export's yo band is {d['band_m'][0]:g}-{d['band_m'][1]:g} m, {where}'s "
-                         f"{band[0]:g}-{band[1]:g} m: export it again for this band")
+                         f"{sc.glide.depth_top:g}-{sc.glide.depth_bottom:g} m: export it again for this band")
+    if mode != "cruise":
+        return
+    bound = DesignRequest.of(sc).pitch_bound_deg
     asked = (manifest.get("provenance") or {}).get("design_request") or {}
-    if pitch_bound_deg is not None and asked.get("pitch_bound_deg") not in (None, pitch_bound_deg):
+    if asked.get("pitch_bound_deg") not in (None, bound):
         raise InputError(f"the export was designed for a pitch bound of {asked['pitch_bound_deg']:g} deg, {where} "
-                         f"flies every controller under {pitch_bound_deg:g} deg: export it again for this scenario")
-    if mode == "cruise" and pitch_bound_deg is not None and manifest["kind"] == "pid":
+                         f"flies every controller under {bound:g} deg: export it again for this scenario")
+    if manifest["kind"] == "pid":
         th = math.degrees(d["loops"]["depth"]["u_max"])
-        if not math.isclose(th, pitch_bound_deg, rel_tol=1e-12):
+        if not math.isclose(th, bound, rel_tol=1e-12):
             raise InputError(f"the export's pitch command limit is {th:g} deg, {where} flies every controller "
-                             f"under {pitch_bound_deg:g} deg: export it again for this scenario")
+                             f"under {bound:g} deg: export it again for this scenario")
 
 
 class SILController:

@@ -123,8 +123,7 @@ def unconstrained_optimum(maps: UnconstrainedMaps, p_q: np.ndarray, p_b: np.ndar
 
 
 def active_set(maps: UnconstrainedMaps, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray,
-               guess: np.ndarray, rho: float, slack_unit: float, nz: int,
-               iterations: int | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+               guess: np.ndarray, rho: float, slack_unit: float, nz: int) -> tuple[np.ndarray, np.ndarray] | None:
     """The QP's exact optimum, found by an active-set iteration from ``guess`` (over the
     input, rate and output rows: +-1 held at the upper/lower bound, +-2 an output row
     past it on a slack, 0 free); (z, the final sides) or None when it does not converge
@@ -143,14 +142,13 @@ def active_set(maps: UnconstrainedMaps, p_q: np.ndarray, p_b: np.ndarray, l: np.
     slack, which join on it together).  When neither happens the point
     meets the KKT conditions of the QP, whose strictly convex objective makes it the
     unique optimum.  The tests allow 1e-9 in the scaled variables, round-off against
-    OSQP's 3e-6 tolerances.  ``iterations``: the budget (default
-    :data:`ACTIVE_SET_ITERATIONS`).
+    OSQP's 3e-6 tolerances.
     """
     n_eq, n_g, tol = maps.n_eq, maps.n_g, ACTIVE_SET_TOL
     c_u = maps.rows(p_q, p_b)[:n_g]
     lo, hi = l[n_eq: n_eq + n_g], u[n_eq: n_eq + n_g]
     side = _start_sides(maps, guess, lo, hi)
-    for _ in range(ACTIVE_SET_ITERATIONS if iterations is None else iterations):
+    for _ in range(ACTIVE_SET_ITERATIONS):
         idx = np.flatnonzero(side)
         sw = side[idx]
         sgn = np.sign(sw)

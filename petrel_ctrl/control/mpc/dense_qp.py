@@ -78,10 +78,10 @@ class CondensedQP:
         new._setup()
         return new
 
-    def solve(self, q: np.ndarray, l: np.ndarray, u: np.ndarray) -> tuple[np.ndarray | None, np.ndarray, str]:
+    def solve(self, q: np.ndarray, l: np.ndarray, u: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
         """The step's optimum for cost vector ``q`` and bounds ``l``, ``u`` (the OSQP form's
-        vectors): (z, the inequality rows' multipliers (> 0 at an upper bound, < 0 at a
-        lower), 'solved'), or (None, zeros, DAQP's exit) when it finds none."""
+        vectors): (z, the inequality rows' multipliers, > 0 at an upper bound, < 0 at a
+        lower), or (None, zeros) when DAQP finds none (its exit flag below 1)."""
         z_p = self.A_eq_pinv @ l[: self.n_eq]
         Gz = self.G @ z_p
         f = self.PN.T @ z_p + self.N.T @ q
@@ -90,5 +90,5 @@ class CondensedQP:
         self.model.update(f=f, bupper=bu, blower=bl)
         w, _, flag, info = self.model.solve()
         if flag < 1:
-            return None, np.zeros(len(bu)), f"daqp exit flag {flag}"
-        return z_p + self.N @ np.asarray(w), np.asarray(info["lam"], dtype=float), "solved"
+            return None, np.zeros(len(bu))
+        return z_p + self.N @ np.asarray(w), np.asarray(info["lam"], dtype=float)

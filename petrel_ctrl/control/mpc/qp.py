@@ -40,13 +40,6 @@ def _stage_shift(blocks: tuple[tuple[int, int], ...]) -> np.ndarray:
     return np.concatenate(out)
 
 
-#: the active-set iterations the 'daqp' backend tries before DAQP; 0: DAQP at once.  Measured
-#: (bench_mpc.py's cruise_depth_heading at horizon 40; glide_sawtooth's wall time): 0 gives
-#: p99 0.9-1.0 ms, max 3.6-3.9 ms, glide 5.0-5.6 s; 6 gives p99 1.6-1.8 ms, max 4.1-4.8 ms,
-#: glide 4.1 s (the active set is the faster where it settles at once)
-DAQP_FIRST_ITERATIONS = 0
-
-
 @dataclass
 class LinearMPC:
     """The QP of one MPC model, built once; :meth:`solve` updates vectors and solves."""
@@ -265,11 +258,10 @@ class LinearMPC:
                 return SolveResult(SolveStatus.SOLVED, z[self._u_all].reshape(self.N, self.nu), 0,
                                    time.perf_counter() - t0, "unconstrained")
             found = None
-            if self.active_set and self.backend == "daqp":
-                if DAQP_FIRST_ITERATIONS:  # a short try from the last plan's bounds, then DAQP
-                    found = self._active_set(p_q, p_b, l, u, self.last_side[self._side_shift],
-                                             DAQP_FIRST_ITERATIONS)
-            elif self.active_set:
+            # with DAQP the active set is not tried: measured (bench_mpc.py, horizon 40) DAQP
+            # alone gives p99 1.0 ms, max 3.6 ms; six active-set iterations first, p99 1.8 ms,
+            # max 4.8 ms (the glide sawtooth's wall time then 4.1 s against 5.0 s)
+            if self.active_set and self.backend != "daqp":
                 guess = self.last_side[self._side_shift]
                 found = self._active_set(p_q, p_b, l, u, guess)
                 if found is None and guess.any():
@@ -327,7 +319,7 @@ class LinearMPC:
     def _dense_solve(self, q: np.ndarray, l: np.ndarray, u: np.ndarray, t0: float) -> SolveResult | None:
         """The step by DAQP on the condensed QP, or None (then OSQP)."""
         assert self._dense is not None
-        z, lam, _ = self._dense.solve(q, l, u)
+        z, lam = self._dense.solve(q, l, u)
         if z is None or not np.isfinite(z).all():
             return None
         self.last_z, self.last_y = z, None  # OSQP's next warm start: no duals of the dynamics
@@ -374,11 +366,10 @@ class LinearMPC:
         return self.maps.z(p_q, p_b, self.nz)
 
     def _active_set(self, p_q: np.ndarray, p_b: np.ndarray, l: np.ndarray, u: np.ndarray,
-                    guess: np.ndarray, iterations: int | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+                    guess: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """The exact optimum by the active-set iteration from ``guess``, or None
-        (:func:`~petrel_ctrl.control.mpc.active_set.active_set`; ``iterations`` its budget)."""
-        return active_set(self.maps, p_q, p_b, l, u, guess, self.weights.rho_slack, self.slack_unit, self.nz,
-                          iterations)
+        (:func:`~petrel_ctrl.control.mpc.active_set.active_set`)."""
+        return active_set(self.maps, p_q, p_b, l, u, guess, self.weights.rho_slack, self.slack_unit, self.nz)
 
     def unconstrained_first_input(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The first input's rows of the unconstrained optimum's affine map: (u0_0, G_q,
@@ -414,9 +405,11 @@ class LinearMPC:
             u[rows.start + n: rows.stop] -= shift       # upper bounds: C_c x - s <= y_hi - shift
         return l, u
 
-    def _vectors(self, p_q: np.ndarray, p_b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, l, u) of the step's QP, from the precomputed affine maps."""
-        return (self._q0 + self._Mq @ p_q, *self._bound_vectors(p_b))
+    def _vectors(self, p_q: np.ndarray, p_b: np.ndarray,
+                 y_shift: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, l, u) of the step's QP, from the precomputed affine maps (``y_shift``: see
+        :meth:`solve`)."""
+        return (self._q0 + self._Mq @ p_q, *self._bound_vectors(p_b, y_shift))
 
     def output_bound_rows(self) -> slice:
         """Rows of the QP's constraint matrix holding the output bounds (lower, then upper)."""
@@ -438,7 +431,8 @@ class LinearMPC:
             return st, None, None
         return st, np.array(res.x), np.array(res.y)
 
-    def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray):
+    def qp_matrices(self, x0: np.ndarray, u_prev: np.ndarray, d: np.ndarray, r: np.ndarray,
+                    y_shift: np.ndarray | None = None):
         """(P, q, A, l, u) of the QP :meth:`solve` gives OSQP (for checking with another solver)."""
-        q, l, u = self._vectors(*self._data(x0, u_prev, d, r))
+        q, l, u = self._vectors(*self._data(x0, u_prev, d, r), y_shift)
         return self.H, q, self.Acon, l, u

@@ -46,7 +46,7 @@ def test_the_daqp_optimum_is_clarabels_on_the_constrained_steps(name, r1):
     dense = [(a, z) for a, r, z in steps if r.path == "daqp"]
     assert len(dense) >= 5, [r.path for _, r, _ in steps][:50]
     for args, z in dense[:: max(1, len(dense) // 8)]:
-        P, q, A, l, u = _with_shift(M, args)
+        P, q, A, l, u = M.qp_matrices(*args)  # the glide's output bounds move with its depth (y_shift)
         ref = clarabel_qp(P, q, A, l, u)
         Az = A @ z
         assert np.all(Az <= u + 1e-8) and np.all(Az >= l - 1e-8)
@@ -55,15 +55,6 @@ def test_the_daqp_optimum_is_clarabels_on_the_constrained_steps(name, r1):
         obj = lambda x: 0.5 * x @ Pf @ x + q @ x  # noqa: E731
         assert obj(z) <= obj(ref) + 1e-7 * max(1.0, abs(obj(ref)))
         np.testing.assert_allclose(z[M._u_all], ref[M._u_all], atol=1e-5)
-
-
-def _with_shift(M, args):
-    # the vectors as solve() built them (the glide's output bounds move with its depth)
-    x0, u_prev, d, r, y_shift = (*args, None)[:5]
-    p_q, p_b = M._data(x0, u_prev, d, r)
-    l, u = M._bound_vectors(p_b, y_shift)
-    q = M._q0 + M._Mq @ p_q
-    return M.H, q, M.Acon, l, u
 
 
 def test_a_large_step_on_a_perturbed_reading_b_plant_keeps_the_limits(r1, reading_b, tmp_path):
